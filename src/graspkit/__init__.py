@@ -1,0 +1,26 @@
+"""graspkit: the mechanics of multifingered grasping.
+
+Grasp statics (contact models, friction cones, the grasp map, force closure with certificates,
+contact-force optimisation, internal forces). Formulas follow ``CONVENTIONS.md``.
+"""
+
+from graspkit.closure import ClosureResult, ClosureStatus, force_closure
+from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
+from graspkit.errors import GraspkitError, InputError
+from graspkit.grasp import Grasp
+
+__all__ = [
+    "ClosureResult",
+    "ClosureStatus",
+    "ContactModel",
+    "EllipticSoftFinger",
+    "Frictionless",
+    "Grasp",
+    "GraspkitError",
+    "HardFinger",
+    "InputError",
+    "SoftFinger",
+    "force_closure",
+]
+
+__version__ = "0.1.0"

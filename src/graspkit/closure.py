@@ -1,0 +1,235 @@
+"""Force closure, decided with proof (CONVENTIONS.md, "Force closure").
+
+Force closure ⇔ ``rank G = p`` and some internal force lies strictly inside every cone. With
+exact cones the program is the SOCP
+
+.. math:: d^* = \\max d \\ \\text{s.t.}\\ G x = 0,\\ \\textstyle\\sum_i x_{i,n} = 1,\\
+          \\|x_{i,t}\\| \\le \\mu_i x_{i,n} - d \\ (\\text{and } |x_{i,4}| \\le \\gamma_i x_{i,n} - d),
+
+with linearised cones the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d`` over the primitive wrenches.
+Closure ⇔ rank = p and ``d* > 0``. The rank check is required: two antipodal hard fingers have
+``d* > 0`` and rank 5.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.certificates import internal_force_holds, separating_wrench_holds
+from graspkit.conic import ConicProgram, SolveStatus
+from graspkit.formulation import (
+    ConeLayout,
+    cone_layout,
+    normalised_grasp_map,
+    torque_factors,
+)
+from graspkit.grasp import Grasp
+from graspkit.tolerances import MARGIN_TOL, RANK_RTOL
+
+
+class ClosureStatus(Enum):
+    """Answer to "is this grasp force closure?"."""
+
+    CLOSURE = "force closure"
+    NOT_CLOSURE = "not force closure"
+    INCONCLUSIVE = "inconclusive"
+
+
+@dataclass(frozen=True, eq=False)
+class ClosureResult:
+    """A force-closure answer with its certificate; fields have the grasp's batch shape.
+
+    Attributes
+    ----------
+    status : ClosureStatus or ndarray of ClosureStatus
+        The answer. ``INCONCLUSIVE`` when the solver stopped short or ``|d*| ≤ MARGIN_TOL``.
+    rank : int or ndarray
+        Rank of G over the components the cones allow (of ``W`` for linearised cones).
+    margin : float or ndarray
+        ``d*`` of the closure program (−inf when it is infeasible, NaN when the solver failed).
+    internal_force : ndarray, shape (..., Σ m_i), or None
+        Contact forces with ``G x = 0``, ``Σ x_n = 1``, strictly inside every cone; present
+        whenever ``margin > 0`` (also when rank < p), NaN rows (``None`` alone) otherwise.
+    separating_wrench : ndarray, shape (..., p), or None
+        For grasps that are not force closure: a unit ``v`` with ``Gᵀv`` in the dual cones, so
+        ``vᵀ G x ≥ 0`` for all admissible forces and the wrench ``−v`` cannot be produced (a
+        left null vector of G when rank < p). NaN rows (``None`` alone) otherwise.
+    weights : ndarray, shape (..., n_generators), or None
+        Linearised cones only: generator weights λ with ``internal_force = S λ``.
+    solver_status : str or ndarray of str
+        Clarabel's own status of the closure program.
+    """
+
+    status: ClosureStatus | NDArray[np.object_]
+    rank: int | NDArray[np.intp]
+    margin: float | NDArray[np.float64]
+    internal_force: NDArray[np.float64] | None
+    separating_wrench: NDArray[np.float64] | None
+    weights: NDArray[np.float64] | None
+    solver_status: str | NDArray[np.object_]
+    cone: str
+    edges: int
+    grasp: Grasp = field(repr=False)
+
+    @property
+    def is_closure(self) -> bool | NDArray[np.bool_]:
+        """``True`` where the status is ``CLOSURE`` (inconclusive answers are ``False``)."""
+        closure = np.asarray(self.status, dtype=object) == ClosureStatus.CLOSURE
+        return bool(closure) if closure.ndim == 0 else closure
+
+    def verify(self) -> bool | NDArray[np.bool_]:
+        """Re-check each certificate against G recomputed from the grasp.
+
+        Closure: the internal force, projected onto ker G, lies strictly inside the cones and
+        G has rank p. Not closure: the separating wrench is a unit vector with ``Gᵀv`` in the
+        dual cones. Inconclusive answers carry no certificate and give ``False``.
+        """
+        layout = cone_layout(self.grasp, self.cone, self.edges)
+        grasp_map, scale = normalised_grasp_map(self.grasp)
+        batch = self.grasp.batch_shape
+        p = self.grasp.wrench_dim
+        status = np.asarray(self.status, dtype=object).reshape(batch)
+        if self.cone == "linear":
+            variables = _as_batch(self.weights, batch, layout.num_vars)
+        else:
+            variables = _as_batch(self.internal_force, batch, layout.num_vars)
+        wrench = _as_batch(self.separating_wrench, batch, p) * torque_factors(self.grasp, scale)
+        wrench /= np.linalg.norm(wrench, axis=-1, keepdims=True)
+        closure = internal_force_holds(layout, grasp_map, variables)
+        separated = separating_wrench_holds(layout, grasp_map, wrench)
+        ok = np.where(
+            status == ClosureStatus.CLOSURE,
+            closure,
+            np.where(status == ClosureStatus.NOT_CLOSURE, separated, False),
+        ).astype(bool)
+        return bool(ok) if ok.ndim == 0 else ok
+
+
+def _as_batch(value: NDArray[np.float64] | None, batch: tuple[int, ...], size: int) -> NDArray:
+    """A certificate field as a ``batch + (size,)`` array, NaN where absent."""
+    if value is None:
+        return np.full((*batch, size), np.nan)
+    return np.asarray(value, dtype=float).reshape(*batch, size)
+
+
+def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureResult:
+    """Decide force closure of ``grasp`` (a single grasp or a batch), with a certificate.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        The grasp; a batch gives results of its batch shape.
+    cone : {"exact", "linear"}
+        Exact friction cones (SOCP) or inscribed pyramids with ``edges`` edges (LP).
+    edges : int
+        Edges of the linearised cones (ignored by exact cones; at least 3).
+
+    Returns
+    -------
+    ClosureResult
+        Status, rank, margin ``d*`` and the certificate; ``verify()`` re-checks it.
+
+    Raises
+    ------
+    InputError
+        For an unknown ``cone`` or invalid ``edges``.
+    """
+    layout = cone_layout(grasp, cone, edges)
+    maps, scale = normalised_grasp_map(grasp)
+    batch = grasp.batch_shape
+    p = grasp.wrench_dim
+    n = layout.num_vars
+    status = np.empty(batch, dtype=object)
+    solver = np.empty(batch, dtype=object)
+    rank = np.zeros(batch, dtype=np.intp)
+    margin = np.zeros(batch)
+    variables = np.full((*batch, n), np.nan)
+    wrench = np.full((*batch, p), np.nan)
+    for index in np.ndindex(batch):
+        outcome = _decide(layout, maps[index])
+        status[index], solver[index], rank[index], margin[index] = outcome[:4]
+        variables[index], wrench[index] = outcome[4], outcome[5]
+    # Back to raw wrench coordinates: the program's G is D G with D = diag(1, 1/scale).
+    wrench = wrench / torque_factors(grasp, scale)
+    wrench /= np.linalg.norm(wrench, axis=-1, keepdims=True)
+    forces = variables @ layout.to_forces.T
+    linear = cone == "linear"
+    single = not batch
+    return ClosureResult(
+        status=status.item() if single else status,
+        rank=int(rank) if single else rank,
+        margin=float(margin) if single else margin,
+        internal_force=_maybe_none(forces, single),
+        separating_wrench=_maybe_none(wrench, single),
+        weights=_maybe_none(variables, single) if linear else None,
+        solver_status=solver.item() if single else solver,
+        cone=cone,
+        edges=edges,
+        grasp=grasp,
+    )
+
+
+def _maybe_none(array: NDArray[np.float64], single: bool) -> NDArray[np.float64] | None:
+    """For a single grasp, ``None`` instead of an all-NaN certificate."""
+    if single and np.all(np.isnan(array)):
+        return None
+    return array
+
+
+def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
+    """Closure of one grasp: (status, solver status, rank, d*, variables, separating wrench).
+
+    ``grasp_map`` is the torque-normalised G of the grasp; the wrench returned is in the same
+    normalised coordinates.
+    """
+    matrix = grasp_map @ layout.to_forces
+    p, n = matrix.shape
+    nan_vars, nan_wrench = np.full(n, np.nan), np.full(p, np.nan)
+    free_matrix = matrix[:, layout.free]
+    left, values, _ = np.linalg.svd(free_matrix, full_matrices=True)
+    rank = int(np.sum(values > RANK_RTOL * values[0])) if values.size and values[0] > 0 else 0
+
+    program = ConicProgram(n + 1)
+    program.add("wrench", "zero", np.hstack([matrix, np.zeros((p, 1))]), np.zeros(p))
+    total = np.append(layout.normal_rows.sum(axis=0), 0.0)[None, :]
+    program.add("normalise", "zero", total, -np.ones(1))
+    layout.add_cones(program, margin_index=n)
+    objective = np.zeros(n + 1)
+    objective[n] = -1.0
+    solution = program.solve(objective)
+
+    if solution.status == SolveStatus.INFEASIBLE:
+        d_star, variables = -np.inf, nan_vars
+        dual_wrench = -solution.duals["wrench"]
+    elif solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE):
+        d_star, variables = float(solution.primal[n]), solution.primal[:n]
+        dual_wrench = -solution.duals["wrench"]
+    else:
+        return ClosureStatus.INCONCLUSIVE, solution.solver_status, rank, np.nan, nan_vars, nan_wrench
+
+    internal = variables if d_star > MARGIN_TOL else nan_vars
+    if rank < p:
+        status, wrench = ClosureStatus.NOT_CLOSURE, left[:, -1]
+    elif d_star > MARGIN_TOL:
+        status, wrench = ClosureStatus.CLOSURE, nan_wrench
+    elif d_star < -MARGIN_TOL:
+        norm = np.linalg.norm(dual_wrench)
+        status = ClosureStatus.NOT_CLOSURE
+        wrench = dual_wrench / norm if norm > 0 else nan_wrench
+    else:
+        status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
+
+    if solution.status == SolveStatus.INACCURATE and status != ClosureStatus.INCONCLUSIVE:
+        # An inaccurate solve decides only if its certificate checks out independently.
+        proof = (
+            internal_force_holds(layout, grasp_map, internal)
+            if status == ClosureStatus.CLOSURE
+            else separating_wrench_holds(layout, grasp_map, wrench)
+        )
+        if not proof:
+            status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
+    return status, solution.solver_status, rank, d_star, internal, wrench

@@ -1,0 +1,123 @@
+"""The one place that talks to a conic solver (Clarabel), for LPs, SOCPs and QPs.
+
+A :class:`ConicProgram` is
+
+.. math:: \\min_z \\tfrac12 z^T P z + q^T z \\quad \\text{s.t.} \\quad M_j z + c_j \\in K_j,
+
+with each ``K_j`` the zero cone ``{0}``, the non-negative orthant or a second-order cone
+``{(t, u) : ‖u‖ ≤ t}``. Its dual multipliers ``y_j ∈ K_j*`` satisfy ``P z + q = Σ M_jᵀ y_j`` at an
+optimum; for an infeasible program the solver returns instead a Farkas certificate
+``y_j ∈ K_j*`` with ``Σ M_jᵀ y_j = 0`` and ``Σ c_jᵀ y_j < 0``. Solver statuses are mapped onto
+:class:`SolveStatus`; the solver's own status string is kept alongside.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+import clarabel
+import numpy as np
+from numpy.typing import NDArray
+from scipy import sparse
+
+from graspkit.tolerances import SOLVER_TOL
+
+
+class SolveStatus(Enum):
+    """Outcome of a conic solve."""
+
+    SOLVED = "solved"
+    INFEASIBLE = "infeasible"
+    UNBOUNDED = "unbounded"
+    INACCURATE = "inaccurate"
+    FAILED = "failed"
+
+
+_STATUS = {
+    "Solved": SolveStatus.SOLVED,
+    "PrimalInfeasible": SolveStatus.INFEASIBLE,
+    "DualInfeasible": SolveStatus.UNBOUNDED,
+    "AlmostSolved": SolveStatus.INACCURATE,
+    "AlmostPrimalInfeasible": SolveStatus.INACCURATE,
+    "AlmostDualInfeasible": SolveStatus.INACCURATE,
+}
+
+
+@dataclass(frozen=True)
+class ConicSolution:
+    """A solver's answer: status, primal point, and the multipliers of each constraint block."""
+
+    status: SolveStatus
+    solver_status: str
+    primal: NDArray[np.float64]
+    duals: dict[str, NDArray[np.float64]]
+    objective: float
+
+
+class ConicProgram:
+    """A conic program over ``num_vars`` variables, built block by block, then solved once."""
+
+    def __init__(self, num_vars: int) -> None:
+        self.num_vars = num_vars
+        self._blocks: list[tuple[str, str, NDArray[np.float64], NDArray[np.float64]]] = []
+
+    def add(
+        self, name: str, kind: str, matrix: NDArray[np.float64], offset: NDArray[np.float64]
+    ) -> None:
+        """Add the block ``matrix @ z + offset ∈ K`` with ``kind`` in {"zero", "nonneg", "soc"}.
+
+        Block names must be unique; the multipliers come back under the same name.
+        """
+        if matrix.shape[0] == 0:
+            return
+        if any(block[0] == name for block in self._blocks):
+            raise ValueError(f"duplicate constraint block name {name!r}")
+        self._blocks.append((name, kind, np.asarray(matrix, float), np.asarray(offset, float)))
+
+    def solve(
+        self, linear: NDArray[np.float64], quadratic: NDArray[np.float64] | None = None
+    ) -> ConicSolution:
+        """Minimise ``½ zᵀ P z + qᵀ z`` with ``q = linear`` and ``P = quadratic`` (PSD)."""
+        matrix = -np.vstack([b[2] for b in self._blocks])
+        offset = np.concatenate([b[3] for b in self._blocks])
+        cones = []
+        for _, kind, block, _ in self._blocks:
+            rows = block.shape[0]
+            if kind == "zero":
+                cones.append(clarabel.ZeroConeT(rows))
+            elif kind == "nonneg":
+                cones.append(clarabel.NonnegativeConeT(rows))
+            else:
+                cones.append(clarabel.SecondOrderConeT(rows))
+        hessian = (
+            sparse.csc_matrix((self.num_vars, self.num_vars))
+            if quadratic is None
+            else sparse.triu(sparse.csc_matrix(quadratic), format="csc")
+        )
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        settings.tol_feas = SOLVER_TOL
+        settings.tol_gap_abs = SOLVER_TOL
+        settings.tol_gap_rel = SOLVER_TOL
+        settings.tol_infeas_abs = SOLVER_TOL
+        settings.tol_infeas_rel = SOLVER_TOL
+        solver = clarabel.DefaultSolver(
+            hessian, np.asarray(linear, float), sparse.csc_matrix(matrix), offset, cones, settings
+        )
+        solution = solver.solve()
+        name = str(solution.status)
+        status = _STATUS.get(name, SolveStatus.FAILED)
+        multipliers = np.asarray(solution.z, dtype=float)
+        duals = {}
+        start = 0
+        for block_name, _, block, _ in self._blocks:
+            duals[block_name] = multipliers[start : start + block.shape[0]]
+            start += block.shape[0]
+        return ConicSolution(
+            status=status,
+            solver_status=name,
+            primal=np.asarray(solution.x, dtype=float),
+            duals=duals,
+            objective=float(solution.obj_val),
+        )

@@ -1,0 +1,329 @@
+"""Contact models: wrench basis B_i, friction cone FC_i, its generators and its dual cone.
+
+Follows CONVENTIONS.md, "Contacts and the grasp map". The contact force ``x_i`` is expressed in
+the contact frame C_i, whose z axis is the normal pointing into the object. Its components are
+
+============================  ==========  ===================================================
+model                         ``x_i``     cone ``FC_i``
+============================  ==========  ===================================================
+:class:`Frictionless`         (x_n,)      x_n ≥ 0
+:class:`HardFinger`           (x, y, n)   ‖(x₁, x₂)‖ ≤ μ x₃
+:class:`SoftFinger`           (x, y, n,   ‖(x₁, x₂)‖ ≤ μ x₃ and |x₄| ≤ γ x₃
+                              τ_n)
+:class:`EllipticSoftFinger`   same        ‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃
+============================  ==========  ===================================================
+
+In a planar grasp (2-D points) a contact frame has columns (t, n); a hard finger's force is
+(x_t, x_n) with |x_t| ≤ μ x_n, a frictionless one's is (x_n,). Soft fingers have no planar form.
+
+``B_i`` is a selection of columns of the contact's wrench transform ``Ad_{g_{oc}⁻¹}ᵀ``, so models
+describe it by :meth:`ContactModel.columns`. A coefficient of zero (μ = 0 or γ = 0) forces the
+matching components to zero; margins then measure the relative interior of the cone.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.errors import InputError
+from graspkit.validation import check_nonnegative, check_positive_int
+
+MIN_EDGES = 3
+"""The fewest edges a linearised 3-D cone may have: fewer span no open set."""
+
+
+@dataclass(frozen=True)
+class ConeRows:
+    """A contact cone shrunk by a margin ``d``, written as conic constraints on ``x_i``.
+
+    The shrunk cone is the set of ``x`` with ``x[zero] = 0``,
+    ``nonneg @ x − nonneg_margin · d ≥ 0`` and, for each ``(M, m)`` in ``socs``,
+    ``M @ x − m · d ∈ SOC`` (the second-order cone ``{(t, u) : ‖u‖ ≤ t}``). At ``d = 0`` it is
+    ``FC_i``; ``d > 0`` keeps ``x`` away from the boundary of the cone's relative interior.
+    """
+
+    size: int
+    zero: tuple[int, ...] = ()
+    nonneg: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    nonneg_margin: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    socs: tuple[tuple[NDArray[np.float64], NDArray[np.float64]], ...] = ()
+
+    def margin(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Largest ``d`` for which ``x`` (``(..., size)``) satisfies the shrunk constraints.
+
+        The forced-zero components are not part of this number; see :meth:`forced_residual`.
+        """
+        candidates = []
+        if self.nonneg.size:
+            candidates.append((x @ self.nonneg.T) / self.nonneg_margin)
+        for matrix, margin in self.socs:
+            image = x @ matrix.T
+            slack = image[..., 0] - np.linalg.norm(image[..., 1:], axis=-1)
+            candidates.append((slack / margin[0])[..., None])
+        return np.min(np.concatenate(candidates, axis=-1), axis=-1)
+
+    def forced_residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Largest absolute value among the components the cone forces to zero."""
+        if not self.zero:
+            return np.zeros(x.shape[:-1])
+        return np.max(np.abs(x[..., list(self.zero)]), axis=-1)
+
+
+def _rows(size: int, pairs: list[tuple[list[float], float]]) -> tuple[NDArray, NDArray]:
+    """Stack ``(coefficients, margin)`` pairs into the ``nonneg`` matrix and margin vector."""
+    if not pairs:
+        return np.zeros((0, size)), np.zeros(0)
+    return np.array([c for c, _ in pairs], dtype=float), np.array([m for _, m in pairs])
+
+
+class ContactModel(ABC):
+    """A contact model: which wrenches a contact transmits and its friction cone."""
+
+    @abstractmethod
+    def columns(self, planar: bool) -> tuple[int, ...]:
+        """Columns of ``Ad_{g_{oc}⁻¹}ᵀ`` kept by ``B_i`` (6 columns in 3-D, 3 in the plane)."""
+
+    @abstractmethod
+    def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """Cone generators at unit normal force, ``(m, n_generators)``, on the exact cone."""
+
+    @abstractmethod
+    def cone_rows(self, planar: bool) -> ConeRows:
+        """The cone, shrunk by a margin, as conic constraints (see :class:`ConeRows`)."""
+
+    @abstractmethod
+    def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
+        """``≥ 0`` exactly when ``y`` (``(..., m)``) lies in the dual cone ``FC_i*``."""
+
+    @abstractmethod
+    def describe(self) -> str:
+        """A short human-readable name with coefficients, for reports."""
+
+    def size(self, planar: bool) -> int:
+        """The number ``m_i`` of force components the contact transmits."""
+        return len(self.columns(planar))
+
+    def normal_index(self, planar: bool) -> int:
+        """Index of the normal-force component within ``x_i``."""
+        return self.columns(planar).index(1 if planar else 2)
+
+
+def _planar_only_frictionless_or_hard(model: ContactModel, planar: bool) -> None:
+    if planar:
+        raise InputError(
+            f"models: {type(model).__name__} has no planar form; "
+            "planar grasps take Frictionless or HardFinger"
+        )
+
+
+def _edge_angles(edges: int) -> NDArray[np.float64]:
+    """Angles ``2πj/k`` of the k edges of an inscribed pyramid."""
+    edges = check_positive_int(edges, "edges", MIN_EDGES)
+    return 2.0 * np.pi * np.arange(edges) / edges
+
+
+@dataclass(frozen=True)
+class Frictionless(ContactModel):
+    """Frictionless point contact: only a pushing normal force, ``B_i = e₃``, ``x ≥ 0``."""
+
+    def columns(self, planar: bool) -> tuple[int, ...]:
+        """The normal-force column."""
+        return (1,) if planar else (2,)
+
+    def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """The single generator: unit normal force."""
+        return np.ones((1, 1))
+
+    def cone_rows(self, planar: bool) -> ConeRows:
+        """``x_n − d ≥ 0``."""
+        return ConeRows(size=1, nonneg=np.ones((1, 1)), nonneg_margin=np.ones(1))
+
+    def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
+        """``y_n``: the cone is self-dual."""
+        return y[..., 0]
+
+    def describe(self) -> str:
+        """Name for reports."""
+        return "frictionless"
+
+
+@dataclass(frozen=True)
+class HardFinger(ContactModel):
+    """Point contact with Coulomb friction coefficient ``mu``: ``‖(x₁, x₂)‖ ≤ μ x₃``.
+
+    ``B_i = [I₃; 0]`` (CONVENTIONS.md). In the plane the force is ``(x_t, x_n)``.
+    """
+
+    mu: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mu", check_nonnegative(self.mu, "mu"))
+
+    def columns(self, planar: bool) -> tuple[int, ...]:
+        """The force columns."""
+        return (0, 1) if planar else (0, 1, 2)
+
+    def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """Edges ``(μ cos 2πj/k, μ sin 2πj/k, 1)``; in the plane the exact edges ``(±μ, 1)``."""
+        if planar:
+            return np.array([[self.mu, -self.mu], [1.0, 1.0]])
+        angles = _edge_angles(edges)
+        return np.stack(
+            [self.mu * np.cos(angles), self.mu * np.sin(angles), np.ones_like(angles)]
+        )
+
+    def cone_rows(self, planar: bool) -> ConeRows:
+        """``‖x_t‖ ≤ μ x_n − d``; with μ = 0, ``x_t = 0`` and ``x_n ≥ d``."""
+        if planar:
+            if self.mu == 0.0:
+                return ConeRows(2, zero=(0,), nonneg=np.array([[0.0, 1.0]]), nonneg_margin=np.ones(1))
+            matrix, margin = _rows(2, [([-1.0, self.mu], 1.0), ([1.0, self.mu], 1.0)])
+            return ConeRows(2, nonneg=matrix, nonneg_margin=margin)
+        if self.mu == 0.0:
+            return ConeRows(3, zero=(0, 1), nonneg=np.array([[0.0, 0.0, 1.0]]),
+                            nonneg_margin=np.ones(1))
+        soc = np.array([[0.0, 0.0, self.mu], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+        return ConeRows(3, socs=((soc, np.array([1.0, 0.0, 0.0])),))
+
+    def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
+        """``y_n − μ ‖y_t‖``: the dual of a friction cone of coefficient μ has coefficient 1/μ."""
+        if planar:
+            return y[..., 1] - self.mu * np.abs(y[..., 0])
+        return y[..., 2] - self.mu * np.linalg.norm(y[..., :2], axis=-1)
+
+    def describe(self) -> str:
+        """Name for reports."""
+        return f"hard finger (mu = {self.mu:g})"
+
+
+def _soft_rows(mu: float, gamma: float, elliptic: bool) -> ConeRows:
+    """Cone rows of the soft-finger models on ``x = (x₁, x₂, x₃, x₄)``."""
+    if elliptic and mu > 0.0 and gamma > 0.0:
+        # ‖(γx₁, γx₂, μx₄)‖ ≤ μγ (x₃ − d), the ellipsoid scaled to avoid dividing by μ or γ.
+        soc = np.array(
+            [[0.0, 0.0, mu * gamma, 0.0], [gamma, 0, 0, 0], [0, gamma, 0, 0], [0, 0, 0, mu]]
+        )
+        return ConeRows(4, socs=((soc, np.array([mu * gamma, 0.0, 0.0, 0.0])),))
+    # Elliptic with μ = 0 or γ = 0 is the same set as the MLS soft finger.
+    zero: list[int] = []
+    socs = ()
+    pairs: list[tuple[list[float], float]] = []
+    if mu > 0.0:
+        soc = np.array([[0.0, 0.0, mu, 0.0], [1.0, 0, 0, 0], [0, 1.0, 0, 0]])
+        socs = ((soc, np.array([1.0, 0.0, 0.0])),)
+    else:
+        zero += [0, 1]
+    if gamma > 0.0:
+        pairs += [([0.0, 0.0, gamma, -1.0], 1.0), ([0.0, 0.0, gamma, 1.0], 1.0)]
+    else:
+        zero.append(3)
+    if mu == 0.0 and gamma == 0.0:
+        pairs.append(([0.0, 0.0, 1.0, 0.0], 1.0))
+    matrix, margin = _rows(4, pairs)
+    return ConeRows(4, zero=tuple(zero), nonneg=matrix, nonneg_margin=margin, socs=socs)
+
+
+@dataclass(frozen=True)
+class SoftFinger(ContactModel):
+    """Soft finger (MLS): friction ``mu`` and torsional friction ``gamma`` (a length).
+
+    ``B_i = [[I₃, 0], [0, e₃]]``; ``FC_i``: ``‖(x₁, x₂)‖ ≤ μ x₃`` and ``|x₄| ≤ γ x₃``
+    (CONVENTIONS.md). For a contact disk of radius a under uniform pressure, γ = (2/3) μ a.
+    """
+
+    mu: float
+    gamma: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mu", check_nonnegative(self.mu, "mu"))
+        object.__setattr__(self, "gamma", check_nonnegative(self.gamma, "gamma"))
+
+    def columns(self, planar: bool) -> tuple[int, ...]:
+        """The force columns and the moment about the normal."""
+        _planar_only_frictionless_or_hard(self, planar)
+        return (0, 1, 2, 5)
+
+    def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """Each pyramid edge ``(μ cos, μ sin, 1)`` combined with torsion ``±γ``: 2k generators."""
+        _planar_only_frictionless_or_hard(self, planar)
+        angles = np.repeat(_edge_angles(edges), 2)
+        torsion = np.tile([self.gamma, -self.gamma], angles.size // 2)
+        return np.stack(
+            [self.mu * np.cos(angles), self.mu * np.sin(angles), np.ones_like(angles), torsion]
+        )
+
+    def cone_rows(self, planar: bool) -> ConeRows:
+        """``‖x_t‖ ≤ μ x_n − d`` and ``|x₄| ≤ γ x_n − d``."""
+        _planar_only_frictionless_or_hard(self, planar)
+        return _soft_rows(self.mu, self.gamma, elliptic=False)
+
+    def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
+        """``y₃ − μ ‖(y₁, y₂)‖ − γ |y₄|``, the dual of a product of a cone and an interval."""
+        return y[..., 2] - self.mu * np.linalg.norm(y[..., :2], axis=-1) - self.gamma * np.abs(
+            y[..., 3]
+        )
+
+    def describe(self) -> str:
+        """Name for reports."""
+        return f"soft finger (mu = {self.mu:g}, gamma = {self.gamma:g} m)"
+
+
+@dataclass(frozen=True)
+class EllipticSoftFinger(ContactModel):
+    """Soft finger with the elliptic cone ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃`` (CONVENTIONS.md).
+
+    The margin of this model is measured in normal-force units: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d``.
+    """
+
+    mu: float
+    gamma: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mu", check_nonnegative(self.mu, "mu"))
+        object.__setattr__(self, "gamma", check_nonnegative(self.gamma, "gamma"))
+
+    def columns(self, planar: bool) -> tuple[int, ...]:
+        """The force columns and the moment about the normal."""
+        _planar_only_frictionless_or_hard(self, planar)
+        return (0, 1, 2, 5)
+
+    def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """Points ``(μ sin s cos t, μ sin s sin t, 1, γ cos s)`` on the ellipsoid's boundary.
+
+        ``t`` runs over the k edge angles and ``s`` over ``πi/n`` for ``i = 0..n`` with
+        ``n = 2 max(1, k // 4)`` (so the equator ``s = π/2`` is included); the poles ``s = 0, π``
+        appear once each.
+        """
+        _planar_only_frictionless_or_hard(self, planar)
+        angles = _edge_angles(edges)
+        rings = 2 * max(1, angles.size // 4)
+        polar = np.pi * np.arange(1, rings) / rings
+        s, t = (a.ravel() for a in np.meshgrid(polar, angles, indexing="ij"))
+        s = np.concatenate([[0.0], s, [np.pi]])
+        t = np.concatenate([[0.0], t, [0.0]])
+        return np.stack(
+            [
+                self.mu * np.sin(s) * np.cos(t),
+                self.mu * np.sin(s) * np.sin(t),
+                np.ones_like(s),
+                self.gamma * np.cos(s),
+            ]
+        )
+
+    def cone_rows(self, planar: bool) -> ConeRows:
+        """``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d`` (the MLS rows when μ or γ is zero)."""
+        _planar_only_frictionless_or_hard(self, planar)
+        return _soft_rows(self.mu, self.gamma, elliptic=True)
+
+    def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
+        """``y₃ − ‖(μ y₁, μ y₂, γ y₄)‖``: the dual ellipsoidal cone."""
+        scaled = np.stack([self.mu * y[..., 0], self.mu * y[..., 1], self.gamma * y[..., 3]], -1)
+        return y[..., 2] - np.linalg.norm(scaled, axis=-1)
+
+    def describe(self) -> str:
+        """Name for reports."""
+        return f"elliptic soft finger (mu = {self.mu:g}, gamma = {self.gamma:g} m)"

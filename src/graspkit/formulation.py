@@ -1,0 +1,180 @@
+"""Contact forces as conic-program variables: exact cones or linearised (inscribed) cones.
+
+Both force-closure and force-distribution programs work on a variable vector ``z``:
+
+* ``cone="exact"``: ``z = x``, the contact forces, constrained by each model's exact cone;
+* ``cone="linear"``: ``z = λ ≥ 0``, weights of the cone generators at unit normal force, with
+  ``x = S λ`` (:meth:`Grasp.generator_matrix`). Every generator has unit normal force, so
+  ``Σ_j λ_j`` is the total normal force.
+
+A :class:`ConeLayout` holds what the programs need and does not depend on where the contacts
+are, only on the models, so one layout serves a whole batch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.conic import ConicProgram
+from graspkit.contact import ConeRows
+from graspkit.grasp import Grasp
+from graspkit.validation import check_choice, check_positive_int
+
+CONES = ("exact", "linear")
+
+
+@dataclass(frozen=True)
+class ConeLayout:
+    """Program variables of one grasp structure and the cone constraints on them.
+
+    Attributes
+    ----------
+    cone : str
+        ``"exact"`` or ``"linear"``.
+    edges : int
+        Edges of the linearised cones (recorded for both).
+    to_forces : ndarray, shape (Σ m_i, n)
+        Map from variables to contact forces.
+    normal_rows : ndarray, shape (k, n)
+        Row i gives the normal force of contact i.
+    rows : ConeRows
+        The cones (shrunk by a margin ``d``) on the n variables.
+    """
+
+    grasp: Grasp
+    cone: str
+    edges: int
+    to_forces: NDArray[np.float64]
+    normal_rows: NDArray[np.float64]
+    rows: ConeRows
+
+    @property
+    def num_vars(self) -> int:
+        """The number n of program variables."""
+        return self.to_forces.shape[1]
+
+    @property
+    def free(self) -> NDArray[np.intp]:
+        """Variables not forced to zero by a zero friction coefficient."""
+        return np.setdiff1d(np.arange(self.num_vars), self.rows.zero)
+
+    def dual_margin(self, covector: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Smallest dual-cone margin of ``c`` (``(..., Σ m_i)``, a covector on forces).
+
+        ``≥ 0`` exactly when ``cᵀx ≥ 0`` for every ``x`` in the cones: per contact
+        :meth:`ContactModel.dual_margin` for exact cones, ``min_j cᵀs_j`` over the generators
+        for linearised ones.
+        """
+        if self.cone == "linear":
+            return np.min(covector @ self.to_forces, axis=-1)
+        grasp = self.grasp
+        margins = [
+            model.dual_margin(covector[..., start:stop], grasp.planar)
+            for model, start, stop in zip(grasp.models, grasp.offsets[:-1], grasp.offsets[1:])
+        ]
+        return np.min(np.stack(margins, axis=-1), axis=-1)
+
+    def add_cones(
+        self, program: ConicProgram, margin_index: int | None, prefix: str = "cone"
+    ) -> None:
+        """Add ``z ∈ cones shrunk by d`` to ``program``; ``d = z[margin_index]`` or 0."""
+        total = program.num_vars
+
+        def embed(matrix: NDArray[np.float64], margin: NDArray[np.float64]) -> NDArray:
+            out = np.zeros((matrix.shape[0], total))
+            out[:, : self.num_vars] = matrix
+            if margin_index is not None:
+                out[:, margin_index] = -margin
+            return out
+
+        rows = self.rows
+        if rows.zero:
+            program.add(f"{prefix}:zero", "zero", np.eye(total)[list(rows.zero)], np.zeros(len(rows.zero)))
+        if rows.nonneg.size:
+            program.add(f"{prefix}:nonneg", "nonneg", embed(rows.nonneg, rows.nonneg_margin),
+                        np.zeros(rows.nonneg.shape[0]))
+        for index, (matrix, margin) in enumerate(rows.socs):
+            program.add(f"{prefix}:soc{index}", "soc", embed(matrix, margin), np.zeros(matrix.shape[0]))
+
+
+def cone_layout(grasp: Grasp, cone: str, edges: int) -> ConeLayout:
+    """Build the :class:`ConeLayout` of ``grasp`` for ``cone`` in {"exact", "linear"}.
+
+    Raises
+    ------
+    InputError
+        If ``cone`` is unknown or ``edges`` is not an integer ≥ 3.
+    """
+    check_choice(cone, "cone", CONES)
+    check_positive_int(edges, "edges", 3)
+    if cone == "linear":
+        to_forces = grasp.generator_matrix(edges)
+        count = to_forces.shape[1]
+        normal_rows = np.zeros((grasp.num_contacts, count))
+        normal_rows[grasp.generator_contacts(edges), np.arange(count)] = 1.0
+        rows = ConeRows(count, nonneg=np.eye(count), nonneg_margin=np.ones(count))
+        return ConeLayout(grasp, cone, edges, to_forces, normal_rows, rows)
+    size = grasp.offsets[-1]
+    normal_rows = np.zeros((grasp.num_contacts, size))
+    normal_rows[np.arange(grasp.num_contacts), grasp.normal_components] = 1.0
+    return ConeLayout(grasp, cone, edges, np.eye(size), normal_rows, _stack_rows(grasp))
+
+
+def _stack_rows(grasp: Grasp) -> ConeRows:
+    """Block-diagonal union of every contact's :class:`ConeRows` over the flat force vector."""
+    size = grasp.offsets[-1]
+    zero: list[int] = []
+    nonneg, nonneg_margin, socs = [], [], []
+    for model, start in zip(grasp.models, grasp.offsets[:-1]):
+        rows = model.cone_rows(grasp.planar)
+        zero += [start + i for i in rows.zero]
+        if rows.nonneg.size:
+            block = np.zeros((rows.nonneg.shape[0], size))
+            block[:, start : start + rows.size] = rows.nonneg
+            nonneg.append(block)
+            nonneg_margin.append(rows.nonneg_margin)
+        for matrix, margin in rows.socs:
+            block = np.zeros((matrix.shape[0], size))
+            block[:, start : start + rows.size] = matrix
+            socs.append((block, margin))
+    return ConeRows(
+        size,
+        zero=tuple(zero),
+        nonneg=np.vstack(nonneg) if nonneg else np.zeros((0, size)),
+        nonneg_margin=np.concatenate(nonneg_margin) if nonneg_margin else np.zeros(0),
+        socs=tuple(socs),
+    )
+
+
+def torque_normaliser(grasp: Grasp) -> NDArray[np.float64]:
+    """Per-grasp length that makes torques commensurate with forces, ``(...,)``.
+
+    The largest distance from the torque centre to a contact (1 where that is 0). Closure and
+    feasibility do not depend on it; it only conditions the programs.
+    """
+    distance = np.linalg.norm(grasp.positions - grasp.center[..., None, :], axis=-1)
+    scale = np.max(distance, axis=-1)
+    return np.where(scale > 0.0, scale, 1.0)
+
+
+def normalised_grasp_map(grasp: Grasp) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(D G, scale)``: G with torque rows divided by :func:`torque_normaliser` per grasp."""
+    scale = torque_normaliser(grasp)
+    grasp_map = grasp.G.copy()
+    grasp_map[..., grasp.torque_rows, :] /= scale[..., None, None]
+    return grasp_map, scale
+
+
+def torque_factors(grasp: Grasp, scale: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``(..., p)`` factors equal to ``scale`` on torque rows and 1 on force rows.
+
+    A covector ``v`` of the raw wrench space is ``D (v / factors)``-related to the normalised
+    program's: ``v_raw ∝ v_scaled / factors`` and ``v_scaled ∝ v_raw · factors``.
+    """
+    factors = np.ones((*np.shape(scale), grasp.wrench_dim))
+    factors[..., grasp.torque_rows] = np.asarray(scale)[..., None]
+    return factors
+

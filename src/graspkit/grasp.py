@@ -1,0 +1,270 @@
+"""The grasp: contact frames and contact models on an object, the grasp map G and its wrenches.
+
+CONVENTIONS.md, "Contacts and the grasp map":
+``G_i = Ad_{g_{oc_i}⁻¹}ᵀ B_i = [[R_i, 0], [p̂_i R_i, R_i]] B_i`` and ``G = [G_1 … G_k]``, so
+``F_o = G x`` is the wrench (force, torque about ``center``) that contact forces ``x`` apply to the
+object. Normals point into the object. Arrays carry optional leading batch axes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from graspkit.contact import ContactModel
+from graspkit.errors import InputError
+from graspkit.spatial import wrench_transform
+from graspkit.validation import check_finite_array, check_rotations, check_unit_vectors
+
+
+def _check_models(
+    models: ContactModel | Sequence[ContactModel], count: int, planar: bool
+) -> tuple[ContactModel, ...]:
+    """One model for every contact, or a sequence of ``count`` models."""
+    if isinstance(models, ContactModel):
+        result = (models,) * count
+    else:
+        try:
+            result = tuple(models)
+        except TypeError as exc:
+            raise InputError(
+                f"models must be a contact model or a sequence of them, got {models!r}"
+            ) from exc
+        if len(result) != count:
+            raise InputError(f"models must hold one model per contact ({count}), got {len(result)}")
+    for index, model in enumerate(result):
+        if not isinstance(model, ContactModel):
+            raise InputError(f"models[{index}] must be a contact model, got {model!r}")
+        model.columns(planar)  # raises for a model without a planar form
+    return result
+
+
+def frames_from_normals(normals: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Right-handed contact frames ``[x y z]`` with ``z`` the given unit normals.
+
+    The tangent ``x`` is the world axis least aligned with the normal, projected onto the tangent
+    plane and normalised; ``y = z × x``. In the plane the frame is ``[t n]`` with
+    ``t = (n_y, −n_x)``. The choice is deterministic; any other choice rotates the tangential
+    forces and leaves ``G x`` unchanged.
+    """
+    if normals.shape[-1] == 2:
+        tangents = np.stack([normals[..., 1], -normals[..., 0]], axis=-1)
+        return np.stack([tangents, normals], axis=-1)
+    axis = np.argmin(np.abs(normals), axis=-1)
+    reference = np.eye(3)[axis]
+    x = reference - np.sum(reference * normals, axis=-1, keepdims=True) * normals
+    x /= np.linalg.norm(x, axis=-1, keepdims=True)
+    y = np.cross(normals, x)
+    return np.stack([x, y, normals], axis=-1)
+
+
+class Grasp:
+    """Contacts on an object: positions, contact frames, contact models and a torque centre.
+
+    Parameters
+    ----------
+    positions : array_like, shape (..., k, 3) or (..., k, 2)
+        Contact points in the object frame. Two coordinates make a planar grasp.
+    rotations : array_like, shape (..., k, 3, 3) or (..., k, 2, 2)
+        Contact frames ``R_{oc_i}`` as columns ``[x y z]`` (planar: ``[t n]``), with the last
+        column the normal pointing **into** the object.
+    models : ContactModel or sequence of ContactModel
+        One model for all contacts, or one per contact. The same for every grasp of a batch.
+    center : array_like, shape (..., 3) or (..., 2), optional
+        Reference point of torques in the object frame; the origin when omitted.
+
+    Raises
+    ------
+    InputError
+        For non-finite numbers, wrong or mismatched shapes, non-orthonormal or left-handed frames,
+        or a model without a planar form in a planar grasp.
+    """
+
+    def __init__(
+        self,
+        positions: ArrayLike,
+        rotations: ArrayLike,
+        models: ContactModel | Sequence[ContactModel],
+        center: ArrayLike | None = None,
+    ) -> None:
+        points = check_finite_array(positions, "positions", min_ndim=2)
+        dim = points.shape[-1]
+        if dim not in (2, 3):
+            raise InputError(f"positions must have shape (..., k, 3) or (..., k, 2), got {points.shape}")
+        count = points.shape[-2]
+        if count < 1:
+            raise InputError("positions must hold at least one contact")
+        frames = check_rotations(rotations, "rotations", dim)
+        if frames.ndim < 3 or frames.shape[-3] != count:
+            raise InputError(
+                f"rotations must have shape (..., {count}, {dim}, {dim}) to match positions "
+                f"{points.shape}, got {frames.shape}"
+            )
+        origin = np.zeros(dim) if center is None else check_finite_array(center, "center", 1)
+        if origin.shape[-1] != dim:
+            raise InputError(f"center must have shape (..., {dim}), got {origin.shape}")
+        try:
+            batch = np.broadcast_shapes(points.shape[:-2], frames.shape[:-3], origin.shape[:-1])
+        except ValueError as exc:
+            raise InputError(
+                f"batch shapes of positions {points.shape}, rotations {frames.shape} and "
+                f"center {origin.shape} do not broadcast"
+            ) from exc
+        self._planar = dim == 2
+        self._models = _check_models(models, count, self._planar)
+        self._positions = np.broadcast_to(points, (*batch, count, dim))
+        self._rotations = np.broadcast_to(frames, (*batch, count, dim, dim))
+        self._center = np.broadcast_to(origin, (*batch, dim))
+
+    @classmethod
+    def from_normals(
+        cls,
+        positions: ArrayLike,
+        normals: ArrayLike,
+        models: ContactModel | Sequence[ContactModel],
+        center: ArrayLike | None = None,
+    ) -> Grasp:
+        """Build a grasp from inward normals ``(..., k, d)``; tangents by :func:`frames_from_normals`.
+
+        Normals are normalised; a zero normal raises :class:`InputError`.
+        """
+        unit = check_unit_vectors(normals, "normals")
+        return cls(positions, frames_from_normals(unit), models, center)
+
+    # -- geometry ---------------------------------------------------------------------------
+
+    @property
+    def positions(self) -> NDArray[np.float64]:
+        """Contact points, ``(..., k, d)``."""
+        return self._positions
+
+    @property
+    def rotations(self) -> NDArray[np.float64]:
+        """Contact frames, ``(..., k, d, d)``."""
+        return self._rotations
+
+    @property
+    def normals(self) -> NDArray[np.float64]:
+        """Inward unit normals ``rotations[..., :, -1]``, ``(..., k, d)``."""
+        return self._rotations[..., -1]
+
+    @property
+    def center(self) -> NDArray[np.float64]:
+        """Reference point of torques, ``(..., d)``."""
+        return self._center
+
+    @property
+    def models(self) -> tuple[ContactModel, ...]:
+        """One contact model per contact."""
+        return self._models
+
+    @property
+    def planar(self) -> bool:
+        """Whether the grasp lives in the plane (wrenches ``(f_x, f_y, τ_z)``)."""
+        return self._planar
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        """Leading batch axes; ``()`` for a single grasp."""
+        return self._center.shape[:-1]
+
+    @property
+    def num_contacts(self) -> int:
+        """The number k of contacts."""
+        return len(self._models)
+
+    @property
+    def wrench_dim(self) -> int:
+        """The dimension p of object wrenches: 6 in 3-D, 3 in the plane."""
+        return 3 if self._planar else 6
+
+    @property
+    def torque_rows(self) -> slice:
+        """Rows of a wrench that hold torques: ``3:6`` in 3-D, ``2:3`` in the plane."""
+        return slice(2, 3) if self._planar else slice(3, 6)
+
+    @cached_property
+    def sizes(self) -> tuple[int, ...]:
+        """Force components ``m_i`` of each contact."""
+        return tuple(m.size(self._planar) for m in self._models)
+
+    @cached_property
+    def offsets(self) -> tuple[int, ...]:
+        """Start of each contact's block in the flat force vector (length k + 1)."""
+        return (0, *np.cumsum(self.sizes).tolist())
+
+    @cached_property
+    def normal_components(self) -> NDArray[np.intp]:
+        """Index of each contact's normal force in the flat force vector, ``(k,)``."""
+        return np.array(
+            [o + m.normal_index(self._planar) for o, m in zip(self.offsets, self._models)],
+            dtype=np.intp,
+        )
+
+    # -- the grasp map ----------------------------------------------------------------------
+
+    @cached_property
+    def G(self) -> NDArray[np.float64]:
+        """The grasp map ``G = [G_1 … G_k]``, ``(..., p, Σ m_i)`` (CONVENTIONS.md)."""
+        relative = self._positions - self._center[..., None, :]
+        transforms = np.swapaxes(wrench_transform(relative, self._rotations), -1, -2)
+        contact = np.repeat(np.arange(self.num_contacts), self.sizes)
+        column = np.concatenate([m.columns(self._planar) for m in self._models])
+        return np.swapaxes(transforms[..., contact, column, :], -1, -2)
+
+    def generator_matrix(self, edges: int = 8) -> NDArray[np.float64]:
+        """Block-diagonal matrix ``S`` of cone generators at unit normal force, ``(Σ m_i, n)``.
+
+        ``x = S λ`` with ``λ ≥ 0`` spans the linearised (inscribed) cones.
+        """
+        blocks = [m.generators(edges, self._planar) for m in self._models]
+        out = np.zeros((sum(b.shape[0] for b in blocks), sum(b.shape[1] for b in blocks)))
+        row = col = 0
+        for block in blocks:
+            out[row : row + block.shape[0], col : col + block.shape[1]] = block
+            row, col = row + block.shape[0], col + block.shape[1]
+        return out
+
+    def generator_contacts(self, edges: int = 8) -> NDArray[np.intp]:
+        """The contact each column of :meth:`generator_matrix` belongs to, ``(n,)``."""
+        counts = [m.generators(edges, self._planar).shape[1] for m in self._models]
+        return np.repeat(np.arange(self.num_contacts), counts)
+
+    def scaled_G(self, torque_scale: float = 1.0) -> NDArray[np.float64]:
+        """``G`` with its torque rows divided by ``torque_scale`` (a length, > 0)."""
+        try:
+            scale = float(torque_scale)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"torque_scale must be a number, got {torque_scale!r}") from exc
+        if not np.isfinite(scale) or scale <= 0.0:
+            raise InputError(f"torque_scale must be a finite number > 0, got {torque_scale!r}")
+        grasp_map = self.G.copy()
+        grasp_map[..., self.torque_rows, :] /= scale
+        return grasp_map
+
+    def primitive_wrenches(self, edges: int = 8, torque_scale: float = 1.0) -> NDArray[np.float64]:
+        """Primitive wrenches ``w_ij = G_i s_ij`` with torques divided by ``torque_scale``.
+
+        Returns ``(..., p, n_generators)``, columns ordered contact by contact as in
+        :meth:`generator_matrix` (CONVENTIONS.md, "Ferrari–Canny quality").
+        """
+        return self.scaled_G(torque_scale) @ self.generator_matrix(edges)
+
+    # -- batches ----------------------------------------------------------------------------
+
+    def __getitem__(self, index: int | slice | tuple) -> Grasp:
+        """Select grasps of the batch (indexing the batch axes only)."""
+        if not self.batch_shape:
+            raise InputError("a single grasp has no batch axes to index")
+        centers = self._center[index]
+        if centers.ndim == 0:
+            raise InputError(f"index {index!r} selects inside a grasp, not among grasps")
+        return Grasp(self._positions[index], self._rotations[index], self._models, centers)
+
+    def __repr__(self) -> str:
+        kind = "planar " if self._planar else ""
+        batch = f", batch_shape={self.batch_shape}" if self.batch_shape else ""
+        return f"Grasp({kind}{self.num_contacts} contacts{batch})"

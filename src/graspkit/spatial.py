@@ -1,0 +1,54 @@
+"""Spatial algebra on batched arrays: hat maps and the wrench transform of a contact frame.
+
+Twists and wrenches are (linear, angular) everywhere (CONVENTIONS.md, "Spatial algebra").
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+
+def hat(vectors: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Skew-symmetric matrices ``p̂`` with ``p̂ q = p × q``, for ``(..., 3)`` -> ``(..., 3, 3)``."""
+    x, y, z = vectors[..., 0], vectors[..., 1], vectors[..., 2]
+    zero = np.zeros_like(x)
+    return np.stack(
+        [
+            np.stack([zero, -z, y], axis=-1),
+            np.stack([z, zero, -x], axis=-1),
+            np.stack([-y, x, zero], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def wrench_transform(
+    positions: NDArray[np.float64], rotations: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The map ``Ad_{g⁻¹}ᵀ`` taking a wrench in frame ``g = (R, p)`` to the reference frame.
+
+    In 3-D (positions ``(..., 3)``, rotations ``(..., 3, 3)``) it is the ``(..., 6, 6)`` matrix
+
+    .. math:: \\mathrm{Ad}_{g^{-1}}^T = \\begin{bmatrix} R & 0 \\\\ \\hat p R & R \\end{bmatrix}
+
+    (CONVENTIONS.md, "Spatial algebra"). In the plane (``(..., 2)``, ``(..., 2, 2)``) it is the
+    ``(..., 3, 3)`` matrix ``[[R, 0], [p × R, 1]]`` acting on ``(f_x, f_y, τ_z)``, where row
+    ``p × R`` holds ``p_x R_{1j} − p_y R_{0j}``.
+    """
+    dim = positions.shape[-1]
+    batch = np.broadcast_shapes(positions.shape[:-1], rotations.shape[:-2])
+    if dim == 3:
+        out = np.zeros((*batch, 6, 6))
+        out[..., :3, :3] = rotations
+        out[..., 3:, 3:] = rotations
+        out[..., 3:, :3] = hat(positions) @ rotations
+        return out
+    out = np.zeros((*batch, 3, 3))
+    out[..., :2, :2] = rotations
+    out[..., 2, :2] = (
+        positions[..., 0, None] * rotations[..., 1, :]
+        - positions[..., 1, None] * rotations[..., 0, :]
+    )
+    out[..., 2, 2] = 1.0
+    return out

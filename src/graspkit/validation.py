@@ -1,0 +1,119 @@
+"""Input validators: each converts one kind of input and raises :class:`InputError` naming it.
+
+Shapes follow the batching convention of DESIGN.md: optional leading batch axes, then fixed
+trailing axes documented per argument (points are ``(..., k, d)``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from graspkit.errors import InputError
+from graspkit.tolerances import ORTHONORMAL_ATOL
+
+
+def check_finite_array(value: ArrayLike, name: str, min_ndim: int = 0) -> NDArray[np.float64]:
+    """Return ``value`` as a float64 array, rejecting non-numeric or non-finite entries.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not numeric, has fewer than ``min_ndim`` axes, or holds NaN or inf.
+    """
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be an array of numbers, got {value!r}") from exc
+    if array.ndim < min_ndim:
+        raise InputError(f"{name} must have at least {min_ndim} axes, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        bad = array[~np.isfinite(array)].ravel()[0]
+        raise InputError(f"{name} must be finite, got {bad} in an array of shape {array.shape}")
+    return array
+
+
+def check_nonnegative(value: float, name: str) -> float:
+    """Return ``value`` as a float, rejecting non-finite or negative values.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a finite number ``≥ 0``.
+    """
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a number, got {value!r}") from exc
+    if not np.isfinite(number) or number < 0.0:
+        raise InputError(f"{name} must be a finite number >= 0, got {value!r}")
+    return number
+
+
+def check_positive_int(value: int, name: str, minimum: int = 1) -> int:
+    """Return ``value`` as an int, rejecting non-integers and values below ``minimum``.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not an integer ``≥ minimum``.
+    """
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
+        raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def check_choice(value: str, name: str, choices: tuple[str, ...]) -> str:
+    """Return ``value`` if it is one of ``choices``.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not one of ``choices``.
+    """
+    if value not in choices:
+        raise InputError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+def check_unit_vectors(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """Return the vectors along the last axis of ``value`` normalised to unit length.
+
+    Raises
+    ------
+    InputError
+        If an entry is non-finite or a vector has zero length.
+    """
+    array = check_finite_array(value, name, min_ndim=1)
+    norms = np.linalg.norm(array, axis=-1, keepdims=True)
+    scale = max(float(np.max(np.abs(array), initial=0.0)), 1.0)
+    if np.any(norms <= 1e-12 * scale):
+        index = np.argwhere(norms[..., 0] <= 1e-12 * scale)[0]
+        raise InputError(f"{name} has a zero vector at index {tuple(int(i) for i in index)}")
+    return array / norms
+
+
+def check_rotations(value: ArrayLike, name: str, dim: int) -> NDArray[np.float64]:
+    """Return ``value`` as rotation matrices of shape ``(..., dim, dim)``.
+
+    Each matrix must satisfy ``|RᵀR − I| ≤ ORTHONORMAL_ATOL`` entrywise and ``det R > 0``.
+
+    Raises
+    ------
+    InputError
+        If the trailing shape is wrong, or a matrix is not a proper rotation.
+    """
+    array = check_finite_array(value, name, min_ndim=2)
+    if array.shape[-2:] != (dim, dim):
+        raise InputError(f"{name} must have shape (..., {dim}, {dim}), got {array.shape}")
+    gram = np.swapaxes(array, -1, -2) @ array
+    error = np.max(np.abs(gram - np.eye(dim)), axis=(-2, -1))
+    if np.any(error > ORTHONORMAL_ATOL):
+        index = np.unravel_index(int(np.argmax(error)), error.shape)
+        raise InputError(
+            f"{name} must hold orthonormal matrices: |RᵀR − I| = {float(error[index]):.3g} "
+            f"at index {tuple(int(i) for i in index)}"
+        )
+    if np.any(np.linalg.det(array) <= 0.0):
+        raise InputError(f"{name} must hold right-handed frames (det R = +1), got det R = -1")
+    return array
