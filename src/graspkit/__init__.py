@@ -7,12 +7,15 @@ contact-force optimisation, internal forces). Formulas follow ``CONVENTIONS.md``
 from graspkit.closure import ClosureResult, ClosureStatus, force_closure
 from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.errors import GraspkitError, InputError
+from graspkit.forces import ForceResult, ForceStatus, contact_forces, internal_forces
 from graspkit.grasp import Grasp
 
 __all__ = [
     "ClosureResult",
     "ClosureStatus",
     "ContactModel",
+    "ForceResult",
+    "ForceStatus",
     "EllipticSoftFinger",
     "Frictionless",
     "Grasp",
@@ -20,7 +23,9 @@ __all__ = [
     "HardFinger",
     "InputError",
     "SoftFinger",
+    "contact_forces",
     "force_closure",
+    "internal_forces",
 ]
 
 __version__ = "0.1.0"

@@ -60,3 +60,67 @@ def separating_wrench_holds(
     covector = (vector[..., None, :] @ grasp_map)[..., 0, :]
     dual = layout.dual_margin(covector) >= -VERIFY_TOL * matrix_scale(grasp_map)
     return finite & unit & dual
+
+
+def _residual_scale(grasp_map: NDArray, wrench: NDArray, forces: NDArray) -> NDArray:
+    """``1 + ‖w‖∞ + max|G| ‖x‖∞``: what the residual of ``G x = w`` is measured against."""
+    return (
+        1.0
+        + np.max(np.abs(wrench), axis=-1)
+        + matrix_scale(grasp_map) * np.max(np.abs(forces), axis=-1)
+    )
+
+
+def forces_hold(
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+    variables: NDArray[np.float64],
+    max_normal: float | None,
+) -> NDArray[np.bool_]:
+    """Whether ``variables`` give forces in the cones with ``G x = w`` (and ``x_n ≤ max_normal``).
+
+    ``variables`` are forces (exact cones) or generator weights (linearised), ``(..., n)``.
+    NaN rows are False.
+    """
+    finite = np.all(np.isfinite(variables), axis=-1)
+    point = np.nan_to_num(variables)
+    forces = point @ layout.to_forces.T
+    residual = np.max(np.abs((grasp_map @ forces[..., None])[..., 0] - wrench), axis=-1)
+    size = np.maximum(1.0, np.max(np.abs(point), axis=-1))
+    ok = residual <= VERIFY_TOL * _residual_scale(grasp_map, wrench, forces)
+    ok &= layout.rows.margin(point) >= -VERIFY_TOL * size
+    ok &= layout.rows.forced_residual(point) <= VERIFY_TOL * size
+    if max_normal is not None:
+        normals = point @ layout.normal_rows.T
+        ok &= np.all(normals <= max_normal * (1.0 + VERIFY_TOL), axis=-1)
+    return finite & ok
+
+
+def infeasibility_holds(
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+    direction: NDArray[np.float64],
+    bound_multipliers: NDArray[np.float64],
+    max_normal: float | None,
+) -> NDArray[np.bool_]:
+    """Whether ``(v, u)`` proves that no admissible ``x`` has ``G x = w``.
+
+    The Farkas certificate: ``u ≥ 0``, ``Gᵀv + Σ_i u_i e_{i,n}`` in the dual cones and
+    ``vᵀw + max_normal Σ u_i < 0`` (``u = 0`` without a normal-force bound). For every
+    admissible x, ``vᵀw = vᵀGx ≥ −Σ u_i x_{i,n} ≥ −max_normal Σ u_i``: a contradiction.
+    NaN rows are False.
+    """
+    finite = np.all(np.isfinite(direction), axis=-1) & np.all(np.isfinite(bound_multipliers), -1)
+    vector = np.nan_to_num(direction)
+    bounds = np.nan_to_num(bound_multipliers)
+    covector = (vector[..., None, :] @ grasp_map)[..., 0, :]
+    covector[..., layout.grasp.normal_components] += bounds
+    scale = matrix_scale(grasp_map)
+    ok = layout.dual_margin(covector) >= -VERIFY_TOL * scale
+    ok &= np.all(bounds >= -VERIFY_TOL, axis=-1)
+    limit = 0.0 if max_normal is None else max_normal
+    gap = np.sum(vector * wrench, axis=-1) + limit * np.sum(bounds, axis=-1)
+    ok &= gap < -VERIFY_TOL * (1.0 + np.max(np.abs(wrench), axis=-1))
+    return finite & ok

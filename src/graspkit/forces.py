@@ -1,0 +1,345 @@
+"""Contact forces: feasibility and optimal distribution, and internal forces.
+
+``contact_forces`` solves ``G x = w`` for ``x ∈ FC``, where ``w`` is the wrench the contacts apply
+to the object (to resist an external wrench ``w_e`` pass ``−w_e``), optionally optimising a
+criterion Φ(x) (seed section 19.1, problems 2 and 3; CONVENTIONS.md "Contacts and the grasp map").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from graspkit.certificates import forces_hold, infeasibility_holds, numerical_rank
+from graspkit.conic import ConicProgram, ConicSolution, SolveStatus
+from graspkit.errors import InputError
+from graspkit.formulation import ConeLayout, cone_layout, normalised_grasp_map, torque_factors
+from graspkit.grasp import Grasp
+from graspkit.validation import check_choice, check_finite_array
+
+OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
+
+
+class ForceStatus(Enum):
+    """Answer to "can the contacts apply this wrench?"."""
+
+    FEASIBLE = "feasible"
+    INFEASIBLE = "infeasible"
+    INCONCLUSIVE = "inconclusive"
+
+
+@dataclass(frozen=True, eq=False)
+class ForceResult:
+    """Contact forces for a wrench, or a proof that none exist; fields have the batch shape.
+
+    Attributes
+    ----------
+    status : ForceStatus or ndarray of ForceStatus
+        ``INCONCLUSIVE`` when the solver stopped short and neither answer could be checked.
+    forces : ndarray, shape (..., Σ m_i), or None
+        Contact forces in the contact frames with ``G x = w``; NaN rows (``None`` alone) where
+        infeasible.
+    normal_forces : ndarray, shape (..., k), or None
+        The normal component of each contact force.
+    value : float, ndarray or None
+        The optimal objective (``Σ x_n``, ``max x_n``, the margin ``d*`` or ``‖x‖²``); ``None``
+        for a pure feasibility question, NaN where infeasible.
+    certificate : ndarray, shape (..., p), or None
+        Where infeasible: a unit ``v`` with ``vᵀw + max_normal Σ u < 0`` and ``Gᵀv + Σ u_i e_{i,n}``
+        in the dual cones (``u = 0`` except for ``max_margin``), so ``vᵀw < 0 ≤ vᵀGx``.
+    bound_multipliers : ndarray, shape (..., k), or None
+        The ``u ≥ 0`` of the certificate, for the normal-force bound of ``max_margin``.
+    weights : ndarray, shape (..., n_generators), or None
+        Linearised cones only: generator weights λ with ``forces = S λ``.
+    """
+
+    status: ForceStatus | NDArray[np.object_]
+    forces: NDArray[np.float64] | None
+    normal_forces: NDArray[np.float64] | None
+    value: float | NDArray[np.float64] | None
+    certificate: NDArray[np.float64] | None
+    bound_multipliers: NDArray[np.float64] | None
+    weights: NDArray[np.float64] | None
+    wrench: NDArray[np.float64]
+    objective: str | None
+    cone: str
+    edges: int
+    max_normal: float
+    solver_status: str | NDArray[np.object_]
+    grasp: Grasp = field(repr=False)
+
+    @property
+    def feasible(self) -> bool | NDArray[np.bool_]:
+        """``True`` where forces were found (inconclusive answers are ``False``)."""
+        found = np.asarray(self.status, dtype=object) == ForceStatus.FEASIBLE
+        return bool(found) if found.ndim == 0 else found
+
+    def verify(self) -> bool | NDArray[np.bool_]:
+        """Re-check forces or certificate against G recomputed from the grasp.
+
+        Feasible: ``G x = w`` to relative precision, ``x`` in the cones (and under
+        ``max_normal`` for ``max_margin``), and ``value`` equal to the objective at ``x``.
+        Infeasible: the Farkas inequalities of ``certificate``. Inconclusive: ``False``.
+        """
+        grasp = self.grasp
+        layout = cone_layout(grasp, self.cone, self.edges)
+        grasp_map, scale = normalised_grasp_map(grasp)
+        batch = grasp.batch_shape
+        factors = torque_factors(grasp, scale)
+        wrench = np.broadcast_to(self.wrench, (*batch, grasp.wrench_dim)) / factors
+        bound = self.max_normal if self.objective == "max_margin" else None
+        status = np.asarray(self.status, dtype=object).reshape(batch)
+        source = self.weights if self.cone == "linear" else self.forces
+        variables = _as_batch(source, batch, layout.num_vars)
+        feasible = forces_hold(layout, grasp_map, wrench, variables, bound)
+        feasible &= _value_matches(self, layout, variables)
+        direction = _as_batch(self.certificate, batch, grasp.wrench_dim) * factors
+        multipliers = _as_batch(self.bound_multipliers, batch, grasp.num_contacts)
+        proof = infeasibility_holds(layout, grasp_map, wrench, direction, multipliers, bound)
+        ok = np.where(
+            status == ForceStatus.FEASIBLE,
+            feasible,
+            np.where(status == ForceStatus.INFEASIBLE, proof, False),
+        ).astype(bool)
+        return bool(ok) if ok.ndim == 0 else ok
+
+
+def _as_batch(value: ArrayLike | None, batch: tuple[int, ...], size: int) -> NDArray:
+    """A result field as a ``batch + (size,)`` array, NaN where absent."""
+    if value is None:
+        return np.full((*batch, size), np.nan)
+    return np.asarray(value, dtype=float).reshape(*batch, size)
+
+
+def _objective_value(
+    objective: str | None, layout: ConeLayout, variables: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The objective evaluated at ``variables`` (``(..., n)``) from its definition."""
+    forces = variables @ layout.to_forces.T
+    normals = variables @ layout.normal_rows.T
+    if objective == "min_normal_sum":
+        return np.sum(normals, axis=-1)
+    if objective == "min_max_normal":
+        return np.max(normals, axis=-1)
+    if objective == "min_norm":
+        return np.sum(forces**2, axis=-1)
+    if objective == "max_margin":
+        return layout.rows.margin(variables)
+    return np.zeros(variables.shape[:-1])
+
+
+def _value_matches(
+    result: ForceResult, layout: ConeLayout, variables: NDArray[np.float64]
+) -> NDArray[np.bool_]:
+    """Whether ``result.value`` is the objective at the forces (the margin: at most it)."""
+    batch = result.grasp.batch_shape
+    if result.objective is None:
+        return np.ones(batch, dtype=bool)
+    value = np.asarray(result.value, dtype=float).reshape(batch)
+    actual = _objective_value(result.objective, layout, np.nan_to_num(variables))
+    slack = 1e-6 * np.maximum(1.0, np.abs(actual))
+    if result.objective == "max_margin":
+        return actual >= value - slack
+    return np.abs(actual - value) <= slack
+
+
+def contact_forces(
+    grasp: Grasp,
+    wrench: ArrayLike,
+    objective: str | None = None,
+    cone: str = "exact",
+    edges: int = 8,
+    max_normal: float = 1.0,
+) -> ForceResult:
+    """Find contact forces ``x ∈ FC`` with ``G x = wrench``, optionally optimal.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        A grasp or a batch of grasps.
+    wrench : array_like, shape (p,) or (..., p)
+        The wrench ``(f, τ)`` the contacts must apply to the object, torque about
+        ``grasp.center``; broadcast against the batch.
+    objective : {None, "min_normal_sum", "min_max_normal", "max_margin", "min_norm"}
+        ``None``: feasibility only. ``min_normal_sum``: minimise ``Σ x_{i,n}``.
+        ``min_max_normal``: minimise ``max_i x_{i,n}``. ``min_norm``: minimise ``‖x‖₂²``.
+        ``max_margin``: maximise ``d ≥ 0`` with ``‖x_{i,t}‖ ≤ μ x_{i,n} − d`` (and
+        ``|x_{i,4}| ≤ γ x_{i,n} − d``; elliptic: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d``;
+        linearised cones: ``λ_j ≥ d``) subject to ``x_{i,n} ≤ max_normal``.
+    cone : {"exact", "linear"}
+        Exact friction cones or inscribed pyramids with ``edges`` edges.
+    edges : int
+        Edges of the linearised cones (at least 3).
+    max_normal : float
+        Upper bound on each normal force, used by ``max_margin`` only.
+
+    Returns
+    -------
+    ForceResult
+        Forces (or an infeasibility certificate); ``verify()`` re-checks them.
+
+    Raises
+    ------
+    InputError
+        For an unknown objective or cone, invalid ``edges`` or ``max_normal``, or a wrench that is
+        not finite or does not have p components.
+    """
+    if objective is not None:
+        check_choice(objective, "objective", OBJECTIVES)
+    layout = cone_layout(grasp, cone, edges)
+    bound = float(max_normal) if np.isscalar(max_normal) else np.nan
+    if not np.isfinite(bound) or bound <= 0.0:
+        raise InputError(f"max_normal must be a finite number > 0, got {max_normal!r}")
+    batch = grasp.batch_shape
+    p = grasp.wrench_dim
+    target = check_finite_array(wrench, "wrench", min_ndim=1)
+    if target.shape[-1] != p:
+        raise InputError(f"wrench must have {p} components (f, τ), got shape {target.shape}")
+    try:
+        target = np.broadcast_to(target, (*batch, p))
+    except ValueError as exc:
+        raise InputError(f"wrench of shape {target.shape} does not match the batch {batch}") from exc
+    grasp_map, scale = normalised_grasp_map(grasp)
+    factors = torque_factors(grasp, scale)
+    scaled_target = target / factors
+
+    n = layout.num_vars
+    status = np.empty(batch, dtype=object)
+    solver = np.empty(batch, dtype=object)
+    variables = np.full((*batch, n), np.nan)
+    values = np.full(batch, np.nan)
+    direction = np.full((*batch, p), np.nan)
+    multipliers = np.full((*batch, grasp.num_contacts), np.nan)
+    for index in np.ndindex(batch):
+        outcome = _solve_one(layout, grasp_map[index], scaled_target[index], objective, bound)
+        status[index], solver[index], variables[index], values[index] = outcome[:4]
+        direction[index], multipliers[index] = outcome[4], outcome[5]
+    # Certificates back to raw wrench coordinates: v_raw ∝ D v, with u scaled alike.
+    direction = direction / factors
+    norm = np.linalg.norm(direction, axis=-1, keepdims=True)
+    direction, multipliers = direction / norm, multipliers / norm
+    forces = variables @ layout.to_forces.T
+    normals = variables @ layout.normal_rows.T
+    single = not batch
+
+    def pack(array: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        if single and np.all(np.isnan(array)):
+            return None
+        return array
+
+    return ForceResult(
+        status=status.item() if single else status,
+        forces=pack(forces),
+        normal_forces=pack(normals),
+        value=None if objective is None else (float(values) if single else values),
+        certificate=pack(direction),
+        bound_multipliers=pack(multipliers),
+        weights=pack(variables) if cone == "linear" else None,
+        wrench=target,
+        objective=objective,
+        cone=cone,
+        edges=edges,
+        max_normal=bound,
+        solver_status=solver.item() if single else solver,
+        grasp=grasp,
+    )
+
+
+def _build(
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+    objective: str | None,
+    max_normal: float,
+) -> tuple[ConicProgram, NDArray[np.float64], NDArray[np.float64] | None]:
+    """The conic program of one grasp: (program, linear objective, quadratic objective)."""
+    n = layout.num_vars
+    k = layout.normal_rows.shape[0]
+    extra = 1 if objective in ("min_max_normal", "max_margin") else 0
+    total = n + extra
+    program = ConicProgram(total)
+    matrix = np.zeros((wrench.size, total))
+    matrix[:, :n] = grasp_map @ layout.to_forces
+    program.add("wrench", "zero", matrix, -wrench)
+    layout.add_cones(program, margin_index=n if objective == "max_margin" else None)
+    linear = np.zeros(total)
+    quadratic = None
+    normals = np.zeros((k, total))
+    normals[:, :n] = layout.normal_rows
+    if objective == "min_normal_sum":
+        linear[:n] = layout.normal_rows.sum(axis=0)
+    elif objective == "min_max_normal":
+        below = -normals
+        below[:, n] = 1.0
+        program.add("peak", "nonneg", below, np.zeros(k))
+        linear[n] = 1.0
+    elif objective == "min_norm":
+        quadratic = np.zeros((total, total))
+        quadratic[:n, :n] = 2.0 * layout.to_forces.T @ layout.to_forces
+    elif objective == "max_margin":
+        program.add("bound", "nonneg", -normals, np.full(k, max_normal))
+        program.add("margin", "nonneg", np.eye(total)[n : n + 1], np.zeros(1))
+        linear[n] = -1.0
+    return program, linear, quadratic
+
+
+def _solve_one(
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+    objective: str | None,
+    max_normal: float,
+) -> tuple:
+    """(status, solver status, variables, value, certificate v, bound multipliers u) of one grasp."""
+    program, linear, quadratic = _build(layout, grasp_map, wrench, objective, max_normal)
+    solution = program.solve(linear, quadratic)
+    n = layout.num_vars
+    k = layout.normal_rows.shape[0]
+    nan_vars, nan_v, nan_u = np.full(n, np.nan), np.full(wrench.size, np.nan), np.full(k, np.nan)
+    bound = max_normal if objective == "max_margin" else None
+    variables, direction, multipliers = _candidates(solution, n, k)
+    if solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE) and forces_hold(
+        layout, grasp_map, wrench, variables, bound
+    ):
+        value = _objective_value(objective, layout, variables)
+        if objective == "max_margin":
+            value = solution.primal[n]
+        return ForceStatus.FEASIBLE, solution.solver_status, variables, float(value), nan_v, nan_u
+    if solution.status in (SolveStatus.INFEASIBLE, SolveStatus.INACCURATE) and infeasibility_holds(
+        layout, grasp_map, wrench, direction, multipliers, bound
+    ):
+        return ForceStatus.INFEASIBLE, solution.solver_status, nan_vars, np.nan, direction, multipliers
+    return ForceStatus.INCONCLUSIVE, solution.solver_status, nan_vars, np.nan, nan_v, nan_u
+
+
+def _candidates(solution: ConicSolution, n: int, k: int) -> tuple[NDArray, NDArray, NDArray]:
+    """Primal variables and the Farkas pair ``(v, u) = (−y_wrench, y_bound)`` of a solve."""
+    direction = -solution.duals["wrench"]
+    multipliers = solution.duals.get("bound", np.zeros(k))
+    return solution.primal[:n], direction, multipliers
+
+
+def internal_forces(grasp: Grasp) -> NDArray[np.float64]:
+    """An orthonormal basis of ``ker G``, ``(..., Σ m_i, d)`` with ``d = Σ m_i − rank G``.
+
+    Internal forces ``x_N`` with ``G x_N = 0`` squeeze the object without moving it; those
+    inside the cones are ``ker G ∩ FC`` (seed section 19.1).
+
+    Raises
+    ------
+    InputError
+        If the grasps of a batch have kernels of different dimensions (index the batch).
+    """
+    grasp_map, _ = normalised_grasp_map(grasp)
+    ranks = np.atleast_1d(numerical_rank(grasp_map))
+    if np.any(ranks != ranks.flat[0]):
+        raise InputError(
+            "grasp: the grasps of this batch have grasp maps of different ranks "
+            f"({sorted(set(ranks.tolist()))}), so their kernels differ in dimension; "
+            "call internal_forces on each grasp"
+        )
+    _, _, right = np.linalg.svd(grasp_map, full_matrices=True)
+    return np.swapaxes(right[..., int(ranks.flat[0]) :, :], -1, -2)
