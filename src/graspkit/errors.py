@@ -11,3 +11,7 @@ class GraspkitError(Exception):
 
 class InputError(GraspkitError, ValueError):
     """An argument, a spec field or a file content is invalid; the message names it."""
+
+
+class SpecError(InputError):
+    """A spec file is unreadable or invalid; the message names the file and the field."""

@@ -1,0 +1,1 @@
+"""Reading spec files and writing reports. No mathematics lives here."""

@@ -1,0 +1,168 @@
+"""Reports of an analysis: readable text and a JSON-ready dictionary. No mathematics here."""
+
+from __future__ import annotations
+
+from collections import Counter
+from typing import Any
+
+import numpy as np
+
+from graspkit.closure import ClosureResult, ClosureStatus
+from graspkit.forces import ForceResult, ForceStatus
+from graspkit.grasp import Grasp
+
+
+def _vector(values: np.ndarray | None, digits: int = 4) -> str:
+    """``(a, b, …)`` with solver noise (below 1e-9 of the largest entry) shown as 0."""
+    if values is None:
+        return "-"
+    array = np.asarray(values, dtype=float)
+    noise = 1e-9 * max(1.0, float(np.max(np.abs(array), initial=0.0)))
+    array = np.where(np.abs(array) < noise, 0.0, array) + 0.0
+    return "(" + ", ".join(f"{v:.{digits}g}" for v in array) + ")"
+
+
+def _number(value: float | None) -> float | None:
+    """A JSON-safe float: non-finite numbers become ``None``."""
+    if value is None or not np.isfinite(value):
+        return None
+    return float(value)
+
+
+def _array(values: np.ndarray | None) -> list[float] | None:
+    return None if values is None else [float(v) + 0.0 for v in np.asarray(values)]
+
+
+def _per_contact(grasp: Grasp, flat: np.ndarray) -> list[np.ndarray]:
+    offsets = grasp.offsets
+    return [flat[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+
+
+def closure_reason(result: ClosureResult) -> str:
+    """Why the grasp is, or is not, force closure, in one sentence."""
+    p = result.grasp.wrench_dim
+    if result.status == ClosureStatus.CLOSURE:
+        return (
+            f"G has full rank {p} and an internal force lies strictly inside every cone "
+            f"(margin {result.margin:.4g})"
+        )
+    if result.status == ClosureStatus.INCONCLUSIVE:
+        return (
+            f"the solver could not decide (margin {result.margin:.3g}, "
+            f"solver status {result.solver_status})"
+        )
+    if result.rank < p:
+        return (
+            f"rank G = {result.rank} < {p}: wrenches along {_vector(result.separating_wrench, 3)} "
+            "cannot be resisted"
+        )
+    return (
+        "no internal force lies strictly inside the cones "
+        f"(margin {result.margin:.4g}); every wrench w the contacts apply has "
+        f"v·w >= 0 for v = {_vector(result.separating_wrench, 3)}"
+    )
+
+
+def _grasp_lines(grasp: Grasp, name: str | None) -> list[str]:
+    kinds = Counter(m.describe() for m in grasp.models)
+    models = ", ".join(f"{count} x {kind}" for kind, count in kinds.items())
+    dim = "planar" if grasp.planar else "3-D"
+    title = f"Grasp {name!r}: " if name else "Grasp: "
+    return [
+        f"{title}{grasp.num_contacts} contacts ({dim}), {models}",
+        f"  torque centre {_vector(grasp.center)}",
+    ]
+
+
+def text_report(
+    grasp: Grasp,
+    closure: ClosureResult,
+    forces: ForceResult | None,
+    name: str | None = None,
+) -> str:
+    """A readable report of a closure answer and, if given, a force distribution."""
+    verdict = {
+        ClosureStatus.CLOSURE: "yes",
+        ClosureStatus.NOT_CLOSURE: "no",
+        ClosureStatus.INCONCLUSIVE: "inconclusive",
+    }[closure.status]
+    lines = _grasp_lines(grasp, name)
+    lines += [
+        f"Force closure ({closure.cone} cones): {verdict}",
+        f"  why: {closure_reason(closure)}",
+        f"  rank G = {closure.rank} of {grasp.wrench_dim}",
+        f"  certificate verified independently: {'yes' if closure.verify() else 'no'}",
+    ]
+    if closure.internal_force is not None:
+        lines.append("  internal force (contact frames, sum of normal forces = 1):")
+        for i, part in enumerate(_per_contact(grasp, closure.internal_force)):
+            lines.append(f"    contact {i}: {_vector(part)}")
+    if forces is not None:
+        objective = forces.objective or "feasibility only"
+        lines.append(
+            f"Contact forces for wrench {_vector(forces.wrench)} ({objective}, {forces.cone} cones):"
+        )
+        if forces.status == ForceStatus.FEASIBLE:
+            value = "" if forces.value is None else f", objective value {forces.value:.6g}"
+            lines.append(f"  feasible: yes{value}")
+            for i, part in enumerate(_per_contact(grasp, forces.forces)):
+                lines.append(
+                    f"    contact {i}: x = {_vector(part)}"
+                )
+        elif forces.status == ForceStatus.INFEASIBLE:
+            lines.append(
+                "  feasible: no; proof: v·w < 0 while v·(G x) >= 0 for every admissible x, "
+                f"v = {_vector(forces.certificate, 3)}"
+            )
+        else:
+            lines.append(f"  feasible: inconclusive (solver status {forces.solver_status})")
+        lines.append(f"  verified independently: {'yes' if forces.verify() else 'no'}")
+    return "\n".join(lines)
+
+
+def json_report(
+    grasp: Grasp,
+    closure: ClosureResult,
+    forces: ForceResult | None,
+    name: str | None = None,
+) -> dict[str, Any]:
+    """The same content as :func:`text_report` as a JSON-ready dictionary."""
+    report: dict[str, Any] = {
+        "name": name,
+        "grasp": {
+            "num_contacts": grasp.num_contacts,
+            "planar": grasp.planar,
+            "models": [m.describe() for m in grasp.models],
+            "center": _array(grasp.center),
+        },
+        "closure": {
+            "status": closure.status.value,
+            "is_closure": bool(closure.is_closure),
+            "reason": closure_reason(closure),
+            "cone": closure.cone,
+            "edges": closure.edges,
+            "rank": int(closure.rank),
+            "wrench_dim": grasp.wrench_dim,
+            "margin": _number(closure.margin),
+            "internal_force": _array(closure.internal_force),
+            "separating_wrench": _array(closure.separating_wrench),
+            "verified": bool(closure.verify()),
+            "solver_status": closure.solver_status,
+        },
+        "forces": None,
+    }
+    if forces is not None:
+        report["forces"] = {
+            "status": forces.status.value,
+            "feasible": bool(forces.feasible),
+            "wrench": _array(forces.wrench),
+            "objective": forces.objective,
+            "cone": forces.cone,
+            "value": None if forces.value is None else _number(forces.value),
+            "forces": _array(forces.forces),
+            "normal_forces": _array(forces.normal_forces),
+            "certificate": _array(forces.certificate),
+            "verified": bool(forces.verify()),
+            "solver_status": forces.solver_status,
+        }
+    return report
