@@ -46,7 +46,9 @@ class ClosureResult:
     Attributes
     ----------
     status : ClosureStatus or ndarray of ClosureStatus
-        The answer. ``INCONCLUSIVE`` when the solver stopped short or ``|d*| ≤ MARGIN_TOL``.
+        The answer. Closure needs ``rank = p`` and ``d* > MARGIN_TOL``. A margin within
+        ``±MARGIN_TOL`` counts as not closure only if the dual's separating wrench verifies;
+        otherwise, and when the solver stopped short, the answer is ``INCONCLUSIVE``.
     rank : int or ndarray
         Rank of G over the components the cones allow (of ``W`` for linearised cones).
     margin : float or ndarray
@@ -193,10 +195,15 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
     left, values, _ = np.linalg.svd(free_matrix, full_matrices=True)
     rank = int(np.sum(values > RANK_RTOL * values[0])) if values.size and values[0] > 0 else 0
 
+    total = layout.normal_rows.sum(axis=0)
+    direction = _kernel_normalisation_obstruction(free_matrix, total[layout.free])
+    if direction is not None:
+        # No x with G x = 0 and Σ x_n = 1 at all: d* = −∞, and Gᵀv = N proves it.
+        return ClosureStatus.NOT_CLOSURE, "not solved", rank, -np.inf, nan_vars, direction
+
     program = ConicProgram(n + 1)
     program.add("wrench", "zero", np.hstack([matrix, np.zeros((p, 1))]), np.zeros(p))
-    total = np.append(layout.normal_rows.sum(axis=0), 0.0)[None, :]
-    program.add("normalise", "zero", total, -np.ones(1))
+    program.add("normalise", "zero", np.append(total, 0.0)[None, :], -np.ones(1))
     layout.add_cones(program, margin_index=n)
     objective = np.zeros(n + 1)
     objective[n] = -1.0
@@ -204,23 +211,26 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
 
     if solution.status == SolveStatus.INFEASIBLE:
         d_star, variables = -np.inf, nan_vars
-        dual_wrench = -solution.duals["wrench"]
     elif solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE):
         d_star, variables = float(solution.primal[n]), solution.primal[:n]
-        dual_wrench = -solution.duals["wrench"]
     else:
-        return ClosureStatus.INCONCLUSIVE, solution.solver_status, rank, np.nan, nan_vars, nan_wrench
+        d_star, variables = np.nan, nan_vars
+    dual_wrench = -solution.duals["wrench"]
 
     internal = variables if d_star > MARGIN_TOL else nan_vars
-    if rank < p:
+    if rank < p:  # decided by linear algebra alone, whatever the solver did
         status, wrench = ClosureStatus.NOT_CLOSURE, left[:, -1]
     elif d_star > MARGIN_TOL:
         status, wrench = ClosureStatus.CLOSURE, nan_wrench
-    elif d_star < -MARGIN_TOL:
+    elif d_star <= MARGIN_TOL:
+        # d* < 0, or d* within the band: closure needs d* > MARGIN_TOL, and the dual vector
+        # separates (up to VERIFY_TOL) when d* ≤ MARGIN_TOL; the check below settles it.
         norm = np.linalg.norm(dual_wrench)
-        status = ClosureStatus.NOT_CLOSURE
         wrench = dual_wrench / norm if norm > 0 else nan_wrench
-    else:
+        status = ClosureStatus.NOT_CLOSURE
+        if d_star >= -MARGIN_TOL and not separating_wrench_holds(layout, grasp_map, wrench):
+            status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
+    else:  # the solver failed
         status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
 
     if solution.status == SolveStatus.INACCURATE and status != ClosureStatus.INCONCLUSIVE:
@@ -233,3 +243,19 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
         if not proof:
             status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
     return status, solution.solver_status, rank, d_star, internal, wrench
+
+
+def _kernel_normalisation_obstruction(
+    matrix: NDArray[np.float64], normal_sum: NDArray[np.float64]
+) -> NDArray[np.float64] | None:
+    """A unit ``v`` with ``matrixᵀ v ∝ normal_sum``, if there is one; else ``None``.
+
+    Such a ``v`` exists exactly when ``matrix z = 0, normal_sumᵀ z = 1`` has no solution
+    (Fredholm alternative), which makes the closure program infeasible. Since the normal-force
+    functional lies in the interior of every dual cone, ``v`` is then a separating wrench.
+    """
+    solution, *_ = np.linalg.lstsq(matrix.T, normal_sum, rcond=None)
+    residual = np.linalg.norm(matrix.T @ solution - normal_sum)
+    if residual > 1e-9 * np.linalg.norm(normal_sum):
+        return None
+    return solution / np.linalg.norm(solution)

@@ -100,8 +100,6 @@ class ConicProgram:
         settings.tol_feas = SOLVER_TOL
         settings.tol_gap_abs = SOLVER_TOL
         settings.tol_gap_rel = SOLVER_TOL
-        settings.tol_infeas_abs = SOLVER_TOL
-        settings.tol_infeas_rel = SOLVER_TOL
         solver = clarabel.DefaultSolver(
             hessian, np.asarray(linear, float), sparse.csc_matrix(matrix), offset, cones, settings
         )

@@ -13,11 +13,15 @@ RANK_RTOL = 1e-9
 """A singular value counts towards the rank when it exceeds ``RANK_RTOL · σ_max``."""
 
 SOLVER_TOL = 1e-10
-"""Feasibility and duality-gap tolerance handed to the conic solver (Clarabel)."""
+"""Feasibility and duality-gap tolerance handed to the conic solver (Clarabel). Its
+infeasibility-detection tolerances stay at Clarabel's defaults (1e-8): tighter ones make it stall
+on infeasible closure programs instead of returning a certificate."""
 
 MARGIN_TOL = 1e-7
-"""Force-closure margins ``d*`` with ``|d*| ≤ MARGIN_TOL`` are too close to zero for a solver at
-:data:`SOLVER_TOL` to decide: the result is inconclusive rather than a guess."""
+"""Force closure needs a margin ``d* > MARGIN_TOL`` (normal forces summing to 1). Margins with
+``|d*| ≤ MARGIN_TOL`` are too close to zero to trust the sign: such a grasp is reported as not
+force closure only when the separating wrench the solver returns passes the independent check,
+and as inconclusive otherwise."""
 
 VERIFY_TOL = 1e-7
 """Slack allowed when re-checking a certificate: relative residual of ``G x = w``, the amount by

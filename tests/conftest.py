@@ -1,0 +1,69 @@
+"""Shared fixtures and hypothesis strategies for random grasps."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from hypothesis import HealthCheck, settings
+from hypothesis import strategies as st
+
+import graspkit as gk
+
+settings.register_profile(
+    "default",
+    max_examples=40,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.register_profile("thorough", parent=settings.get_profile("default"), max_examples=600)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
+
+
+def sphere_points(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+    """Random points on the unit sphere, ``shape + (3,)``."""
+    points = rng.normal(size=(*shape, 3))
+    return points / np.linalg.norm(points, axis=-1, keepdims=True)
+
+
+def random_sphere_grasps(
+    seed: int, count: int, contacts: int, model: gk.ContactModel, noise: float = 0.3
+) -> gk.Grasp:
+    """Contacts on the unit sphere with inward normals −p + noise·N(0, I) (the benchmark's set)."""
+    rng = np.random.default_rng(seed)
+    points = sphere_points(rng, (count, contacts))
+    normals = -points + noise * rng.normal(size=points.shape)
+    return gk.Grasp.from_normals(points, normals, model)
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A uniformly random rotation matrix (QR of a Gaussian matrix, sign-fixed)."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q * np.sign(np.diag(r))
+    if np.linalg.det(q) < 0:
+        q[:, 0] = -q[:, 0]
+    return q
+
+
+models_3d = st.sampled_from(
+    [
+        gk.HardFinger(0.5),
+        gk.HardFinger(0.2),
+        gk.HardFinger(1.0),
+        gk.SoftFinger(0.5, 0.05),
+        gk.EllipticSoftFinger(0.6, 0.08),
+        gk.Frictionless(),
+    ]
+)
+
+
+@st.composite
+def sphere_grasps(draw: st.DrawFn, min_contacts: int = 2, max_contacts: int = 5) -> gk.Grasp:
+    """A random grasp on the unit sphere with a random (mixed) model per contact."""
+    seed = draw(st.integers(0, 2**32 - 1))
+    count = draw(st.integers(min_contacts, max_contacts))
+    models = [draw(models_3d) for _ in range(count)]
+    rng = np.random.default_rng(seed)
+    points = sphere_points(rng, (count,))
+    normals = -points + 0.3 * rng.normal(size=points.shape)
+    return gk.Grasp.from_normals(points, normals, models)
