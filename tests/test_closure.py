@@ -102,7 +102,9 @@ def test_seven_frictionless_contacts_hold_a_cube_and_no_six_of_them_do() -> None
     assert origin_strictly_inside_hull(grasp.G.T)
     for subset in itertools.combinations(range(7), 6):
         points = CUBE_SEVEN[list(subset)]
-        six = gk.force_closure(gk.Grasp.from_normals(points, cube_normals(points), gk.Frictionless()))
+        six = gk.force_closure(
+            gk.Grasp.from_normals(points, cube_normals(points), gk.Frictionless())
+        )
         assert six.status == gk.ClosureStatus.NOT_CLOSURE and six.verify()
 
 
@@ -189,7 +191,10 @@ def test_answers_are_invariant_under_a_rigid_motion(grasp: gk.Grasp, seed: int) 
     rotation = random_rotation(rng)
     shift = rng.normal(size=3)
     moved = gk.Grasp(
-        grasp.positions @ rotation.T + shift, rotation @ grasp.rotations, grasp.models, center=shift
+        grasp.positions @ rotation.T + shift,
+        rotation @ grasp.rotations,
+        grasp.models,
+        center=shift,
     )
     before, after = gk.force_closure(grasp), gk.force_closure(moved)
     assume(abs(before.margin) > 1e-5)
@@ -200,7 +205,9 @@ def test_answers_are_invariant_under_a_rigid_motion(grasp: gk.Grasp, seed: int) 
 
 
 def _with_mu(grasp: gk.Grasp, factor: float) -> gk.Grasp:
-    models = [dataclasses.replace(m, mu=m.mu * factor) if hasattr(m, "mu") else m for m in grasp.models]
+    models = [
+        dataclasses.replace(m, mu=m.mu * factor) if hasattr(m, "mu") else m for m in grasp.models
+    ]
     return gk.Grasp(grasp.positions, grasp.rotations, models, grasp.center)
 
 
@@ -243,7 +250,9 @@ def test_tampered_certificates_do_not_verify() -> None:
     assert not dataclasses.replace(closure, internal_force=-closure.internal_force).verify()
 
     antipodal = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
-    rank_short = gk.force_closure(gk.Grasp.from_normals(antipodal, -antipodal, gk.SoftFinger(0.5, 0.0)))
+    rank_short = gk.force_closure(
+        gk.Grasp.from_normals(antipodal, -antipodal, gk.SoftFinger(0.5, 0.0))
+    )
     assert rank_short.status == gk.ClosureStatus.NOT_CLOSURE and rank_short.verify()
     wrong = np.array([1.0, 0, 0, 0, 0, 0])
     assert not dataclasses.replace(rank_short, separating_wrench=wrong).verify()

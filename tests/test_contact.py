@@ -28,7 +28,9 @@ def exact_margin(model: gk.ContactModel, x: np.ndarray) -> np.ndarray:
     if isinstance(model, gk.HardFinger):
         return model.mu * x[..., 2] - tangential
     if isinstance(model, gk.SoftFinger):
-        return np.minimum(model.mu * x[..., 2] - tangential, model.gamma * x[..., 2] - np.abs(x[..., 3]))
+        return np.minimum(
+            model.mu * x[..., 2] - tangential, model.gamma * x[..., 2] - np.abs(x[..., 3])
+        )
     scaled = np.stack([x[..., 0] / model.mu, x[..., 1] / model.mu, x[..., 3] / model.gamma], -1)
     return x[..., 2] - np.linalg.norm(scaled, axis=-1)
 
@@ -56,12 +58,21 @@ def test_generators_lie_on_the_exact_cone_at_unit_normal_force(model: gk.Contact
     np.testing.assert_allclose(margins, 0.0, atol=1e-12)
 
 
-@pytest.mark.parametrize("model", [gk.HardFinger(0.5), gk.SoftFinger(0.4, 0.02),
-                                   gk.EllipticSoftFinger(0.7, 0.05), gk.Frictionless()])
+@pytest.mark.parametrize(
+    "model",
+    [
+        gk.HardFinger(0.5),
+        gk.SoftFinger(0.4, 0.02),
+        gk.EllipticSoftFinger(0.7, 0.05),
+        gk.Frictionless(),
+    ],
+)
 def test_margin_matches_the_closed_form(model: gk.ContactModel) -> None:
     rng = np.random.default_rng(0)
     x = rng.normal(size=(200, model.size(False)))
-    np.testing.assert_allclose(model.cone_rows(False).margin(x), exact_margin(model, x), atol=1e-12)
+    np.testing.assert_allclose(
+        model.cone_rows(False).margin(x), exact_margin(model, x), atol=1e-12
+    )
 
 
 def test_zero_coefficients_force_components_to_zero() -> None:

@@ -47,8 +47,9 @@ def membership_matrix(grasp: gk.Grasp, edges: int) -> np.ndarray:
     return out
 
 
-def linearised_reference(grasp: gk.Grasp, wrench: np.ndarray, objective: str, edges: int,
-                         max_normal: float) -> float:
+def linearised_reference(
+    grasp: gk.Grasp, wrench: np.ndarray, objective: str, edges: int, max_normal: float
+) -> float:
     S = grasp.generator_matrix(edges)
     W = grasp.G @ S
     n, k = W.shape[1], grasp.num_contacts
@@ -57,15 +58,27 @@ def linearised_reference(grasp: gk.Grasp, wrench: np.ndarray, objective: str, ed
     if objective == "min_normal_sum":
         return linprog(np.ones(n), A_eq=W, b_eq=wrench, bounds=(0, None), method="highs").fun
     if objective == "min_max_normal":
-        res = linprog(np.r_[np.zeros(n), 1.0], A_ub=np.hstack([membership, pad - 1.0]),
-                      b_ub=np.zeros(k), A_eq=np.hstack([W, np.zeros((6, 1))]), b_eq=wrench,
-                      bounds=(0, None), method="highs")
+        res = linprog(
+            np.r_[np.zeros(n), 1.0],
+            A_ub=np.hstack([membership, pad - 1.0]),
+            b_ub=np.zeros(k),
+            A_eq=np.hstack([W, np.zeros((6, 1))]),
+            b_eq=wrench,
+            bounds=(0, None),
+            method="highs",
+        )
         return res.fun
     if objective == "max_margin":
         A_ub = np.vstack([np.hstack([-np.eye(n), np.ones((n, 1))]), np.hstack([membership, pad])])
-        res = linprog(np.r_[np.zeros(n), -1.0], A_ub=A_ub, b_ub=np.r_[np.zeros(n), np.full(k, max_normal)],
-                      A_eq=np.hstack([W, np.zeros((6, 1))]), b_eq=wrench, bounds=(0, None),
-                      method="highs")
+        res = linprog(
+            np.r_[np.zeros(n), -1.0],
+            A_ub=A_ub,
+            b_ub=np.r_[np.zeros(n), np.full(k, max_normal)],
+            A_eq=np.hstack([W, np.zeros((6, 1))]),
+            b_eq=wrench,
+            bounds=(0, None),
+            method="highs",
+        )
         return -res.fun
     stacked = np.vstack([S, np.sqrt(PENALTY) * W])
     target = np.r_[np.zeros(S.shape[0]), np.sqrt(PENALTY) * wrench]
@@ -74,8 +87,14 @@ def linearised_reference(grasp: gk.Grasp, wrench: np.ndarray, objective: str, ed
     return float(np.sum((S @ weights) ** 2))
 
 
-def facet_lp(grasp: gk.Grasp, wrench: np.ndarray, objective: str, sides: int, shrink: float,
-             max_normal: float) -> float:
+def facet_lp(
+    grasp: gk.Grasp,
+    wrench: np.ndarray,
+    objective: str,
+    sides: int,
+    shrink: float,
+    max_normal: float,
+) -> float:
     """Exact-cone LP objectives with each friction disk replaced by a k-gon given by facets.
 
     Variables (x, t): t is the peak normal force (min_max_normal) or the margin d (max_margin).
@@ -85,7 +104,7 @@ def facet_lp(grasp: gk.Grasp, wrench: np.ndarray, objective: str, sides: int, sh
     angles = (2 * np.arange(sides) + 1) * np.pi / sides
     rows, bounds_rhs = [], []
     uses_margin = objective == "max_margin"
-    for model, a in zip(grasp.models, grasp.offsets[:-1]):
+    for model, a in zip(grasp.models, grasp.offsets[:-1], strict=True):
         block = np.zeros((sides, m + 1))
         block[:, a] = np.cos(angles)
         block[:, a + 1] = np.sin(angles)
@@ -120,8 +139,16 @@ def facet_lp(grasp: gk.Grasp, wrench: np.ndarray, objective: str, sides: int, sh
     bounds = [(None, None)] * m + [(0, None)]
     for index in normals:
         bounds[index] = (0, None)
-    res = linprog(c, A_ub=A_ub, b_ub=b_ub, A_eq=np.hstack([grasp.G, np.zeros((6, 1))]),
-                  b_eq=wrench, bounds=bounds, method="highs", options=HIGHS_TIGHT)
+    res = linprog(
+        c,
+        A_ub=A_ub,
+        b_ub=b_ub,
+        A_eq=np.hstack([grasp.G, np.zeros((6, 1))]),
+        b_eq=wrench,
+        bounds=bounds,
+        method="highs",
+        options=HIGHS_TIGHT,
+    )
     assert res.status == 0, res.message
     return -res.fun if uses_margin else res.fun
 
@@ -148,15 +175,17 @@ def dykstra_min_norm(grasp: gk.Grasp, wrench: np.ndarray, iterations: int = 6000
 
     def friction(x: np.ndarray) -> np.ndarray:
         out = x.copy()
-        for model, a in zip(grasp.models, grasp.offsets[:-1]):
+        for model, a in zip(grasp.models, grasp.offsets[:-1], strict=True):
             out[a + 2], out[a : a + 2] = project_to_cone(x[a + 2], x[a : a + 2], model.mu)
         return out
 
     def torsion(x: np.ndarray) -> np.ndarray:
         out = x.copy()
-        for model, a in zip(grasp.models, grasp.offsets[:-1]):
+        for model, a in zip(grasp.models, grasp.offsets[:-1], strict=True):
             if isinstance(model, gk.SoftFinger):
-                out[a + 2], out[a + 3 : a + 4] = project_to_cone(x[a + 2], x[a + 3 : a + 4], model.gamma)
+                out[a + 2], out[a + 3 : a + 4] = project_to_cone(
+                    x[a + 2], x[a + 3 : a + 4], model.gamma
+                )
         return out
 
     projections = [affine, friction, torsion]
@@ -196,8 +225,9 @@ def test_linearised_objectives_match_highs(objective: str, model: gk.ContactMode
     rng = np.random.default_rng(7)
     for grasp in closure_grasps(model, count=3):
         wrench = 0.3 * rng.normal(size=6)
-        result = gk.contact_forces(grasp, wrench, objective=objective, cone="linear", edges=8,
-                                   max_normal=2.0)
+        result = gk.contact_forces(
+            grasp, wrench, objective=objective, cone="linear", edges=8, max_normal=2.0
+        )
         assert result.feasible and result.verify()
         expected = linearised_reference(grasp, wrench, objective, 8, 2.0)
         assert result.value == pytest.approx(expected, rel=1e-6, abs=1e-9)
@@ -242,8 +272,12 @@ def test_exact_optimum_lies_between_inscribed_and_circumscribed_pyramids(objecti
     wide = gk.Grasp(grasp.positions, grasp.rotations, gk.HardFinger(0.5 / np.cos(np.pi / edges)))
     wrench = np.array([0.1, -0.2, 0.5, 0.01, 0.02, -0.01])
     exact = gk.contact_forces(grasp, wrench, objective=objective).value
-    inscribed = gk.contact_forces(grasp, wrench, objective=objective, cone="linear", edges=edges).value
-    circumscribed = gk.contact_forces(wide, wrench, objective=objective, cone="linear", edges=edges).value
+    inscribed = gk.contact_forces(
+        grasp, wrench, objective=objective, cone="linear", edges=edges
+    ).value
+    circumscribed = gk.contact_forces(
+        wide, wrench, objective=objective, cone="linear", edges=edges
+    ).value
     assert circumscribed - 1e-8 <= exact <= inscribed + 1e-8
 
 
@@ -334,7 +368,9 @@ def test_internal_forces_are_an_orthonormal_basis_of_the_kernel() -> None:
     squeeze = np.zeros(9)
     squeeze[2::3] = 1.0  # equal normal forces are internal
     np.testing.assert_allclose(basis @ (basis.T @ squeeze), squeeze, atol=1e-12)
-    batch = gk.internal_forces(random_sphere_grasps(seed=1, count=5, contacts=4, model=gk.HardFinger(0.5)))
+    batch = gk.internal_forces(
+        random_sphere_grasps(seed=1, count=5, contacts=4, model=gk.HardFinger(0.5))
+    )
     assert batch.shape == (5, 12, 6)
 
 

@@ -65,7 +65,9 @@ def test_planar_grasp_map() -> None:
 @given(sphere_grasps())
 def test_from_normals_gives_right_handed_frames_with_the_normal_last(grasp: gk.Grasp) -> None:
     frames = grasp.rotations
-    np.testing.assert_allclose(frames.swapaxes(-1, -2) @ frames, np.broadcast_to(np.eye(3), frames.shape), atol=1e-12)
+    np.testing.assert_allclose(
+        frames.swapaxes(-1, -2) @ frames, np.broadcast_to(np.eye(3), frames.shape), atol=1e-12
+    )
     np.testing.assert_allclose(np.linalg.det(frames), 1.0, atol=1e-12)
     np.testing.assert_allclose(grasp.normals, frames[..., :, 2])
 
@@ -81,15 +83,18 @@ def test_tangent_choice_only_rotates_the_forces(grasp: gk.Grasp, seed: int) -> N
     turned = gk.Grasp(grasp.positions, grasp.rotations @ spin, grasp.models)
     x = rng.normal(size=grasp.offsets[-1])
     x_turned = x.copy()
-    for i, (a, b) in enumerate(zip(grasp.offsets[:-1], grasp.offsets[1:])):
+    for i, (a, b) in enumerate(zip(grasp.offsets[:-1], grasp.offsets[1:], strict=True)):
         if b - a >= 3:
             x_turned[a : a + 2] = spin[i, :2, :2].T @ x[a : a + 2]
     np.testing.assert_allclose(turned.G @ x_turned, grasp.G @ x, atol=1e-12)
 
 
 def test_primitive_wrenches_are_G_times_generators_with_torque_scale() -> None:
-    grasp = gk.Grasp.from_normals([[1.0, 0, 0], [0, 1.0, 0]], [[-1.0, 0, 0], [0, -1.0, 0]],
-                                  [gk.HardFinger(0.5), gk.SoftFinger(0.3, 0.01)])
+    grasp = gk.Grasp.from_normals(
+        [[1.0, 0, 0], [0, 1.0, 0]],
+        [[-1.0, 0, 0], [0, -1.0, 0]],
+        [gk.HardFinger(0.5), gk.SoftFinger(0.3, 0.01)],
+    )
     wrenches = grasp.primitive_wrenches(edges=6, torque_scale=2.0)
     assert wrenches.shape == (6, 6 + 12)
     expected = grasp.G @ grasp.generator_matrix(6)
@@ -110,7 +115,9 @@ def test_batches_broadcast_and_index() -> None:
     assert single.batch_shape == ()
     np.testing.assert_allclose(single.G, grasp.G[2])
     assert grasp[1:3].G.shape == (2, 6, 9)
-    centered = gk.Grasp.from_normals(points[0], normals[0], gk.HardFinger(0.5), center=rng.normal(size=(4, 3)))
+    centered = gk.Grasp.from_normals(
+        points[0], normals[0], gk.HardFinger(0.5), center=rng.normal(size=(4, 3))
+    )
     assert centered.batch_shape == (4,)
 
 
@@ -129,7 +136,11 @@ def test_batches_broadcast_and_index() -> None:
     ],
 )
 def test_bad_input_raises_value_error_naming_the_argument(kwargs: dict, name: str) -> None:
-    arguments = {"positions": [[1.0, 0, 0]], "normals": [[-1.0, 0, 0]], "models": gk.HardFinger(0.5)}
+    arguments = {
+        "positions": [[1.0, 0, 0]],
+        "normals": [[-1.0, 0, 0]],
+        "models": gk.HardFinger(0.5),
+    }
     arguments.update(kwargs)
     with pytest.raises(ValueError, match=name):
         gk.Grasp.from_normals(**arguments)

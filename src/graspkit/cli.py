@@ -46,7 +46,12 @@ def _analyze(args: argparse.Namespace) -> int:
     if spec.target_wrench is not None:
         objective = None if spec.objective == "none" else spec.objective
         forces = contact_forces(
-            grasp, spec.target_wrench, objective, cone=cone, edges=edges, max_normal=spec.max_normal
+            grasp,
+            spec.target_wrench,
+            objective,
+            cone=cone,
+            edges=edges,
+            max_normal=spec.max_normal,
         )
     if args.json:
         print(json.dumps(json_report(grasp, closure, forces, spec.name), indent=2))

@@ -1,10 +1,10 @@
-"""Force closure, decided with proof (CONVENTIONS.md, "Force closure").
+r"""Force closure, decided with proof (CONVENTIONS.md, "Force closure").
 
 Force closure ⇔ ``rank G = p`` and some internal force lies strictly inside every cone. With
 exact cones the program is the SOCP
 
-.. math:: d^* = \\max d \\ \\text{s.t.}\\ G x = 0,\\ \\textstyle\\sum_i x_{i,n} = 1,\\
-          \\|x_{i,t}\\| \\le \\mu_i x_{i,n} - d \\ (\\text{and } |x_{i,4}| \\le \\gamma_i x_{i,n} - d),
+.. math:: d^* = \max d \ \text{s.t.}\ G x = 0,\ \textstyle\sum_i x_{i,n} = 1,\
+          \|x_{i,t}\| \le \mu_i x_{i,n} - d \ (\text{and } |x_{i,4}| \le \gamma_i x_{i,n} - d),
 
 with linearised cones the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d`` over the primitive wrenches.
 Closure ⇔ rank = p and ``d* > 0``. The rank check is required: two antipodal hard fingers have
@@ -64,6 +64,7 @@ class ClosureResult:
         Linearised cones only: generator weights λ with ``internal_force = S λ``.
     solver_status : str or ndarray of str
         Clarabel's own status of the closure program.
+
     """
 
     status: ClosureStatus | NDArray[np.object_]
@@ -139,6 +140,7 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
     ------
     InputError
         For an unknown ``cone`` or invalid ``edges``.
+
     """
     layout = cone_layout(grasp, cone, edges)
     maps, scale = normalised_grasp_map(grasp)

@@ -1,8 +1,8 @@
-"""The one place that talks to a conic solver (Clarabel), for LPs, SOCPs and QPs.
+r"""The one place that talks to a conic solver (Clarabel), for LPs, SOCPs and QPs.
 
 A :class:`ConicProgram` is
 
-.. math:: \\min_z \\tfrac12 z^T P z + q^T z \\quad \\text{s.t.} \\quad M_j z + c_j \\in K_j,
+.. math:: \min_z \tfrac12 z^T P z + q^T z \quad \text{s.t.} \quad M_j z + c_j \in K_j,
 
 with each ``K_j`` the zero cone ``{0}``, the non-negative orthant or a second-order cone
 ``{(t, u) : ‖u‖ ≤ t}``. Its dual multipliers ``y_j ∈ K_j*`` satisfy ``P z + q = Σ M_jᵀ y_j`` at an

@@ -172,20 +172,21 @@ class HardFinger(ContactModel):
         if planar:
             return np.array([[self.mu, -self.mu], [1.0, 1.0]])
         angles = _edge_angles(edges)
-        return np.stack(
-            [self.mu * np.cos(angles), self.mu * np.sin(angles), np.ones_like(angles)]
-        )
+        return np.stack([self.mu * np.cos(angles), self.mu * np.sin(angles), np.ones_like(angles)])
 
     def cone_rows(self, planar: bool) -> ConeRows:
         """``‖x_t‖ ≤ μ x_n − d``; with μ = 0, ``x_t = 0`` and ``x_n ≥ d``."""
         if planar:
             if self.mu == 0.0:
-                return ConeRows(2, zero=(0,), nonneg=np.array([[0.0, 1.0]]), nonneg_margin=np.ones(1))
+                return ConeRows(
+                    2, zero=(0,), nonneg=np.array([[0.0, 1.0]]), nonneg_margin=np.ones(1)
+                )
             matrix, margin = _rows(2, [([-1.0, self.mu], 1.0), ([1.0, self.mu], 1.0)])
             return ConeRows(2, nonneg=matrix, nonneg_margin=margin)
         if self.mu == 0.0:
-            return ConeRows(3, zero=(0, 1), nonneg=np.array([[0.0, 0.0, 1.0]]),
-                            nonneg_margin=np.ones(1))
+            return ConeRows(
+                3, zero=(0, 1), nonneg=np.array([[0.0, 0.0, 1.0]]), nonneg_margin=np.ones(1)
+            )
         soc = np.array([[0.0, 0.0, self.mu], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
         return ConeRows(3, socs=((soc, np.array([1.0, 0.0, 0.0])),))
 
@@ -263,8 +264,10 @@ class SoftFinger(ContactModel):
 
     def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
         """``y₃ − μ ‖(y₁, y₂)‖ − γ |y₄|``, the dual of a product of a cone and an interval."""
-        return y[..., 2] - self.mu * np.linalg.norm(y[..., :2], axis=-1) - self.gamma * np.abs(
-            y[..., 3]
+        return (
+            y[..., 2]
+            - self.mu * np.linalg.norm(y[..., :2], axis=-1)
+            - self.gamma * np.abs(y[..., 3])
         )
 
     def describe(self) -> str:

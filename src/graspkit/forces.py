@@ -48,12 +48,14 @@ class ForceResult:
         The optimal objective (``Σ x_n``, ``max x_n``, the margin ``d*`` or ``‖x‖²``); ``None``
         for a pure feasibility question, NaN where infeasible.
     certificate : ndarray, shape (..., p), or None
-        Where infeasible: a unit ``v`` with ``vᵀw + max_normal Σ u < 0`` and ``Gᵀv + Σ u_i e_{i,n}``
-        in the dual cones (``u = 0`` except for ``max_margin``), so ``vᵀw < 0 ≤ vᵀGx``.
+        Where infeasible: a unit ``v`` with ``vᵀw + max_normal Σ u < 0`` and
+        ``Gᵀv + Σ u_i e_{i,n}`` in the dual cones (``u = 0`` except for ``max_margin``); without
+        a bound this reads ``vᵀw < 0 ≤ vᵀGx`` for every admissible x.
     bound_multipliers : ndarray, shape (..., k), or None
         The ``u ≥ 0`` of the certificate, for the normal-force bound of ``max_margin``.
     weights : ndarray, shape (..., n_generators), or None
         Linearised cones only: generator weights λ with ``forces = S λ``.
+
     """
 
     status: ForceStatus | NDArray[np.object_]
@@ -186,6 +188,7 @@ def contact_forces(
     InputError
         For an unknown objective or cone, invalid ``edges`` or ``max_normal``, or a wrench that is
         not finite or does not have p components.
+
     """
     if objective is not None:
         check_choice(objective, "objective", OBJECTIVES)
@@ -201,7 +204,9 @@ def contact_forces(
     try:
         target = np.broadcast_to(target, (*batch, p))
     except ValueError as exc:
-        raise InputError(f"wrench of shape {target.shape} does not match the batch {batch}") from exc
+        raise InputError(
+            f"wrench of shape {target.shape} does not match the batch {batch}"
+        ) from exc
     grasp_map, scale = normalised_grasp_map(grasp)
     factors = torque_factors(grasp, scale)
     scaled_target = target / factors
@@ -293,7 +298,7 @@ def _solve_one(
     objective: str | None,
     max_normal: float,
 ) -> tuple:
-    """(status, solver status, variables, value, certificate v, bound multipliers u) of one grasp."""
+    """Solve one grasp: (status, solver status, variables, value, certificate v, multipliers u)."""
     program, linear, quadratic = _build(layout, grasp_map, wrench, objective, max_normal)
     solution = program.solve(linear, quadratic)
     n = layout.num_vars
@@ -311,7 +316,14 @@ def _solve_one(
     if solution.status in (SolveStatus.INFEASIBLE, SolveStatus.INACCURATE) and infeasibility_holds(
         layout, grasp_map, wrench, direction, multipliers, bound
     ):
-        return ForceStatus.INFEASIBLE, solution.solver_status, nan_vars, np.nan, direction, multipliers
+        return (
+            ForceStatus.INFEASIBLE,
+            solution.solver_status,
+            nan_vars,
+            np.nan,
+            direction,
+            multipliers,
+        )
     return ForceStatus.INCONCLUSIVE, solution.solver_status, nan_vars, np.nan, nan_v, nan_u
 
 
@@ -332,6 +344,7 @@ def internal_forces(grasp: Grasp) -> NDArray[np.float64]:
     ------
     InputError
         If the grasps of a batch have kernels of different dimensions (index the batch).
+
     """
     grasp_map, _ = normalised_grasp_map(grasp)
     ranks = np.atleast_1d(numerical_rank(grasp_map))

@@ -14,6 +14,7 @@ are, only on the models, so one layout serves a whole batch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +43,7 @@ class ConeLayout:
         Row i gives the normal force of contact i.
     rows : ConeRows
         The cones (shrunk by a margin ``d``) on the n variables.
+
     """
 
     grasp: Grasp
@@ -73,7 +75,7 @@ class ConeLayout:
         grasp = self.grasp
         margins = [
             model.dual_margin(covector[..., start:stop], grasp.planar)
-            for model, start, stop in zip(grasp.models, grasp.offsets[:-1], grasp.offsets[1:])
+            for model, (start, stop) in zip(grasp.models, pairwise(grasp.offsets), strict=True)
         ]
         return np.min(np.stack(margins, axis=-1), axis=-1)
 
@@ -92,12 +94,20 @@ class ConeLayout:
 
         rows = self.rows
         if rows.zero:
-            program.add(f"{prefix}:zero", "zero", np.eye(total)[list(rows.zero)], np.zeros(len(rows.zero)))
+            program.add(
+                f"{prefix}:zero", "zero", np.eye(total)[list(rows.zero)], np.zeros(len(rows.zero))
+            )
         if rows.nonneg.size:
-            program.add(f"{prefix}:nonneg", "nonneg", embed(rows.nonneg, rows.nonneg_margin),
-                        np.zeros(rows.nonneg.shape[0]))
+            program.add(
+                f"{prefix}:nonneg",
+                "nonneg",
+                embed(rows.nonneg, rows.nonneg_margin),
+                np.zeros(rows.nonneg.shape[0]),
+            )
         for index, (matrix, margin) in enumerate(rows.socs):
-            program.add(f"{prefix}:soc{index}", "soc", embed(matrix, margin), np.zeros(matrix.shape[0]))
+            program.add(
+                f"{prefix}:soc{index}", "soc", embed(matrix, margin), np.zeros(matrix.shape[0])
+            )
 
 
 def cone_layout(grasp: Grasp, cone: str, edges: int) -> ConeLayout:
@@ -107,6 +117,7 @@ def cone_layout(grasp: Grasp, cone: str, edges: int) -> ConeLayout:
     ------
     InputError
         If ``cone`` is unknown or ``edges`` is not an integer ≥ 3.
+
     """
     check_choice(cone, "cone", CONES)
     check_positive_int(edges, "edges", 3)
@@ -128,7 +139,7 @@ def _stack_rows(grasp: Grasp) -> ConeRows:
     size = grasp.offsets[-1]
     zero: list[int] = []
     nonneg, nonneg_margin, socs = [], [], []
-    for model, start in zip(grasp.models, grasp.offsets[:-1]):
+    for model, start in zip(grasp.models, grasp.offsets[:-1], strict=True):
         rows = model.cone_rows(grasp.planar)
         zero += [start + i for i in rows.zero]
         if rows.nonneg.size:
@@ -177,4 +188,3 @@ def torque_factors(grasp: Grasp, scale: NDArray[np.float64]) -> NDArray[np.float
     factors = np.ones((*np.shape(scale), grasp.wrench_dim))
     factors[..., grasp.torque_rows] = np.asarray(scale)[..., None]
     return factors
-

@@ -34,7 +34,9 @@ def _check_models(
                 f"models must be a contact model or a sequence of them, got {models!r}"
             ) from exc
         if len(result) != count:
-            raise InputError(f"models must hold one model per contact ({count}), got {len(result)}")
+            raise InputError(
+                f"models must hold one model per contact ({count}), got {len(result)}"
+            )
     for index, model in enumerate(result):
         if not isinstance(model, ContactModel):
             raise InputError(f"models[{index}] must be a contact model, got {model!r}")
@@ -81,6 +83,7 @@ class Grasp:
     InputError
         For non-finite numbers, wrong or mismatched shapes, non-orthonormal or left-handed frames,
         or a model without a planar form in a planar grasp.
+
     """
 
     def __init__(
@@ -93,7 +96,9 @@ class Grasp:
         points = check_finite_array(positions, "positions", min_ndim=2)
         dim = points.shape[-1]
         if dim not in (2, 3):
-            raise InputError(f"positions must have shape (..., k, 3) or (..., k, 2), got {points.shape}")
+            raise InputError(
+                f"positions must have shape (..., k, 3) or (..., k, 2), got {points.shape}"
+            )
         count = points.shape[-2]
         if count < 1:
             raise InputError("positions must hold at least one contact")
@@ -127,9 +132,10 @@ class Grasp:
         models: ContactModel | Sequence[ContactModel],
         center: ArrayLike | None = None,
     ) -> Grasp:
-        """Build a grasp from inward normals ``(..., k, d)``; tangents by :func:`frames_from_normals`.
+        """Build a grasp from inward normals ``(..., k, d)``.
 
-        Normals are normalised; a zero normal raises :class:`InputError`.
+        Tangents are chosen by :func:`frames_from_normals`. Normals are normalised; a zero normal
+        raises :class:`InputError`.
         """
         unit = check_unit_vectors(normals, "normals")
         return cls(positions, frames_from_normals(unit), models, center)
@@ -200,7 +206,10 @@ class Grasp:
     def normal_components(self) -> NDArray[np.intp]:
         """Index of each contact's normal force in the flat force vector, ``(k,)``."""
         return np.array(
-            [o + m.normal_index(self._planar) for o, m in zip(self.offsets, self._models)],
+            [
+                start + model.normal_index(self._planar)
+                for start, model in zip(self.offsets[:-1], self._models, strict=True)
+            ],
             dtype=np.intp,
         )
 

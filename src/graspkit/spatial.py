@@ -26,11 +26,11 @@ def hat(vectors: NDArray[np.float64]) -> NDArray[np.float64]:
 def wrench_transform(
     positions: NDArray[np.float64], rotations: NDArray[np.float64]
 ) -> NDArray[np.float64]:
-    """The map ``Ad_{g⁻¹}ᵀ`` taking a wrench in frame ``g = (R, p)`` to the reference frame.
+    r"""The map ``Ad_{g⁻¹}ᵀ`` taking a wrench in frame ``g = (R, p)`` to the reference frame.
 
     In 3-D (positions ``(..., 3)``, rotations ``(..., 3, 3)``) it is the ``(..., 6, 6)`` matrix
 
-    .. math:: \\mathrm{Ad}_{g^{-1}}^T = \\begin{bmatrix} R & 0 \\\\ \\hat p R & R \\end{bmatrix}
+    .. math:: \mathrm{Ad}_{g^{-1}}^T = \begin{bmatrix} R & 0 \\ \hat p R & R \end{bmatrix}
 
     (CONVENTIONS.md, "Spatial algebra"). In the plane (``(..., 2)``, ``(..., 2, 2)``) it is the
     ``(..., 3, 3)`` matrix ``[[R, 0], [p × R, 1]]`` acting on ``(f_x, f_y, τ_z)``, where row

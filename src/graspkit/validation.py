@@ -20,6 +20,7 @@ def check_finite_array(value: ArrayLike, name: str, min_ndim: int = 0) -> NDArra
     ------
     InputError
         If ``value`` is not numeric, has fewer than ``min_ndim`` axes, or holds NaN or inf.
+
     """
     try:
         array = np.asarray(value, dtype=np.float64)
@@ -40,6 +41,7 @@ def check_nonnegative(value: float, name: str) -> float:
     ------
     InputError
         If ``value`` is not a finite number ``≥ 0``.
+
     """
     try:
         number = float(value)
@@ -57,6 +59,7 @@ def check_positive_int(value: int, name: str, minimum: int = 1) -> int:
     ------
     InputError
         If ``value`` is not an integer ``≥ minimum``.
+
     """
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < minimum:
         raise InputError(f"{name} must be an integer >= {minimum}, got {value!r}")
@@ -70,6 +73,7 @@ def check_choice(value: str, name: str, choices: tuple[str, ...]) -> str:
     ------
     InputError
         If ``value`` is not one of ``choices``.
+
     """
     if value not in choices:
         raise InputError(f"{name} must be one of {', '.join(map(repr, choices))}, got {value!r}")
@@ -83,6 +87,7 @@ def check_unit_vectors(value: ArrayLike, name: str) -> NDArray[np.float64]:
     ------
     InputError
         If an entry is non-finite or a vector has zero length.
+
     """
     array = check_finite_array(value, name, min_ndim=1)
     norms = np.linalg.norm(array, axis=-1, keepdims=True)
@@ -102,6 +107,7 @@ def check_rotations(value: ArrayLike, name: str, dim: int) -> NDArray[np.float64
     ------
     InputError
         If the trailing shape is wrong, or a matrix is not a proper rotation.
+
     """
     array = check_finite_array(value, name, min_ndim=2)
     if array.shape[-2:] != (dim, dim):

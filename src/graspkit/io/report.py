@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections import Counter
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -34,8 +35,7 @@ def _array(values: np.ndarray | None) -> list[float] | None:
 
 
 def _per_contact(grasp: Grasp, flat: np.ndarray) -> list[np.ndarray]:
-    offsets = grasp.offsets
-    return [flat[a:b] for a, b in zip(offsets[:-1], offsets[1:])]
+    return [flat[a:b] for a, b in pairwise(grasp.offsets)]
 
 
 def closure_reason(result: ClosureResult) -> str:
@@ -99,16 +99,13 @@ def text_report(
             lines.append(f"    contact {i}: {_vector(part)}")
     if forces is not None:
         objective = forces.objective or "feasibility only"
-        lines.append(
-            f"Contact forces for wrench {_vector(forces.wrench)} ({objective}, {forces.cone} cones):"
-        )
+        wrench = _vector(forces.wrench)
+        lines.append(f"Contact forces for wrench {wrench} ({objective}, {forces.cone} cones):")
         if forces.status == ForceStatus.FEASIBLE:
             value = "" if forces.value is None else f", objective value {forces.value:.6g}"
             lines.append(f"  feasible: yes{value}")
             for i, part in enumerate(_per_contact(grasp, forces.forces)):
-                lines.append(
-                    f"    contact {i}: x = {_vector(part)}"
-                )
+                lines.append(f"    contact {i}: x = {_vector(part)}")
         elif forces.status == ForceStatus.INFEASIBLE:
             lines.append(
                 "  feasible: no; proof: v·w < 0 while v·(G x) >= 0 for every admissible x, "

@@ -13,7 +13,8 @@ A spec describes contacts on an object and, optionally, a wrench to apply::
         model: soft                        # per-contact overrides of model, mu, gamma
     external_wrench: [0, 0, -9.81, 0, 0, 0]   # to resist (forces solve G x = -external_wrench)
     # or wrench: [...]                     # the wrench the contacts apply (G x = wrench)
-    objective: min_max_normal              # none | min_normal_sum | min_max_normal | max_margin | min_norm
+    objective: min_max_normal              # none, min_normal_sum, min_max_normal,
+                                           # max_margin or min_norm
     cone: exact                            # exact | linear
     edges: 8
     max_normal: 1.0                        # bound on normal forces for max_margin
@@ -137,8 +138,15 @@ def build_grasp(spec: GraspSpec) -> Grasp:
     SpecError
         Naming the contact field whose values the grasp rejects (zero normal, a frame that is
         not a rotation, a soft model in a planar spec).
+
     """
     models = [_model(spec, contact, i) for i, contact in enumerate(spec.contacts)]
+    planar = len(spec.contacts[0].position) == 2
+    for i, model in enumerate(models):
+        try:
+            model.columns(planar)
+        except InputError as exc:
+            raise SpecError(f"contacts[{i}].model: {exc}") from exc
     frames = []
     for i, contact in enumerate(spec.contacts):
         try:
@@ -169,6 +177,7 @@ def parse_spec(data: object, source: str = "spec") -> GraspSpec:
     ------
     SpecError
         One line: the source, the first invalid field and what is wrong with it.
+
     """
     try:
         return GraspSpec.model_validate(data)
@@ -187,6 +196,7 @@ def load_spec(path: str | Path) -> GraspSpec:
     ------
     SpecError
         If the file is missing, unreadable, not YAML/JSON, or invalid.
+
     """
     file = Path(path)
     try:
@@ -197,7 +207,9 @@ def load_spec(path: str | Path) -> GraspSpec:
         data = json.loads(text) if file.suffix.lower() == ".json" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
         detail = str(exc).splitlines()[0]
-        raise SpecError(f"{file}: not valid {'JSON' if file.suffix == '.json' else 'YAML'}: {detail}") from exc
+        raise SpecError(
+            f"{file}: not valid {'JSON' if file.suffix == '.json' else 'YAML'}: {detail}"
+        ) from exc
     if not isinstance(data, dict):
         raise SpecError(f"{file}: a spec must be a mapping with a `contacts` list")
     return parse_spec(data, str(file))

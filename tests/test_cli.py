@@ -1,0 +1,152 @@
+"""The `graspkit analyze` command and spec files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspkit as gk
+from graspkit.cli import main
+from graspkit.io.spec import build_grasp, load_spec
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+SPECS = sorted(EXAMPLES.glob("*.yaml")) + sorted(EXAMPLES.glob("*.json"))
+
+EXPECTED_CLOSURE = {
+    "three_fingers_sphere.yaml": True,
+    "antipodal_hard.yaml": False,
+    "antipodal_soft.json": True,
+    "box_seven_frictionless.yaml": True,
+    "planar_square.yaml": True,
+}
+
+
+def run_json(path: Path, capsys: pytest.CaptureFixture, *extra: str) -> dict:
+    assert main(["analyze", str(path), "--json", *extra]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_every_shipped_example_is_covered() -> None:
+    assert {p.name for p in SPECS} == set(EXPECTED_CLOSURE)
+
+
+@pytest.mark.parametrize("path", SPECS, ids=lambda p: p.name)
+def test_examples_analyze_with_verified_certificates(
+    path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    report = run_json(path, capsys)
+    assert report["closure"]["is_closure"] is EXPECTED_CLOSURE[path.name]
+    assert report["closure"]["verified"] is True
+    assert report["forces"]["feasible"] is True and report["forces"]["verified"] is True
+    # The JSON forces are the library's: G x equals the requested wrench.
+    grasp = build_grasp(load_spec(path))
+    forces = np.array(report["forces"]["forces"])
+    np.testing.assert_allclose(grasp.G @ forces, report["forces"]["wrench"], atol=1e-7)
+
+
+def test_text_report_says_why(capsys: pytest.CaptureFixture) -> None:
+    assert main(["analyze", str(EXAMPLES / "antipodal_hard.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "Force closure (exact cones): no" in out
+    assert "rank G = 5 < 6" in out
+    assert "certificate verified independently: yes" in out
+
+
+def test_external_wrench_is_resisted(capsys: pytest.CaptureFixture) -> None:
+    report = run_json(EXAMPLES / "three_fingers_sphere.yaml", capsys)
+    np.testing.assert_allclose(report["forces"]["wrench"], [0, 0, 1.962, 0, 0, 0])
+    # Closed form: each finger carries mg/3 by friction, so max normal = mg / (3 μ).
+    assert report["forces"]["value"] == pytest.approx(1.962 / 1.5, rel=1e-6)
+
+
+def test_cone_override(capsys: pytest.CaptureFixture) -> None:
+    report = run_json(
+        EXAMPLES / "three_fingers_sphere.yaml", capsys, "--cone", "linear", "--edges", "4"
+    )
+    assert report["closure"]["cone"] == "linear" and report["closure"]["edges"] == 4
+    assert report["closure"]["margin"] == pytest.approx(1 / 12, rel=1e-6)
+
+
+BAD_SPECS = [
+    ("contacts: []", "contacts"),
+    ("contacts:\n  - {position: [1, 0, 0], normal: [-1, 0, 0], mu: -0.5}", "contacts[0].mu"),
+    ("contacts:\n  - {position: [1, 0, 0], normal: [0, 0, 0], mu: 0.5}", "contacts[0].normal"),
+    ("contacts:\n  - {position: [1, 0, 0], mu: 0.5}", "normal"),
+    (
+        "contacts:\n  - {position: [.nan, 0, 0], normal: [-1, 0, 0], mu: 0.5}",
+        "contacts[0].position",
+    ),
+    ("contacts:\n  - {position: [1, 0, 0], normal: [-1, 0, 0]}", "contacts[0].mu"),
+    ("model: soft\nmu: 0.5\ncontacts:\n  - {position: [1, 0, 0], normal: [-1, 0, 0]}", "gamma"),
+    ("contacts:\n  - {position: [1, 0, 0], normal: [-1, 0, 0], mu: 0.5, colour: red}", "colour"),
+    (
+        "mu: 0.5\ncontacts:\n  - {position: [1, 0, 0], frame: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]}",
+        "contacts[0].frame",
+    ),
+    (
+        "mu: 0.5\ncontacts:\n  - {position: [1, 0], normal: [-1, 0]}\nwrench: [0, 0, 0, 0, 0, 0]",
+        "wrench",
+    ),
+    (
+        "model: soft\nmu: 0.5\ngamma: 0.1\ncontacts:\n  - {position: [1, 0], normal: [-1, 0]}",
+        "contacts[0].model",
+    ),
+    ("mu: 0.5\nedges: 2\ncontacts:\n  - {position: [1, 0, 0], normal: [-1, 0, 0]}", "edges"),
+    ("- just a list", "mapping"),
+    ("contacts: [unclosed", "YAML"),
+]
+
+
+@pytest.mark.parametrize(("text", "field"), BAD_SPECS)
+def test_bad_specs_give_one_line_naming_the_field_and_exit_2(
+    text: str, field: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert err.startswith("graspkit: error:")
+    assert field in err
+
+
+def test_missing_file_and_bad_json(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["analyze", str(tmp_path / "absent.yaml")]) == 2
+    assert "cannot read" in capsys.readouterr().err
+    broken = tmp_path / "broken.json"
+    broken.write_text("{")
+    assert main(["analyze", str(broken)]) == 2
+    assert "JSON" in capsys.readouterr().err
+
+
+def test_bad_command_line_edges(capsys: pytest.CaptureFixture) -> None:
+    assert main(["analyze", str(EXAMPLES / "three_fingers_sphere.yaml"), "--edges", "2"]) == 2
+    assert "edges" in capsys.readouterr().err
+
+
+def test_console_script_runs_without_traceback(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("contacts: []")
+    done = subprocess.run(
+        [sys.executable, "-m", "graspkit.cli", "analyze", str(bad)], capture_output=True, text=True
+    )
+    assert done.returncode == 2
+    assert "Traceback" not in done.stderr
+    good = subprocess.run(
+        [sys.executable, "-m", "graspkit.cli", "analyze", str(EXAMPLES / "antipodal_soft.json")],
+        capture_output=True,
+        text=True,
+    )
+    assert good.returncode == 0 and "Force closure (exact cones): yes" in good.stdout
+
+
+def test_spec_models_and_defaults() -> None:
+    spec = load_spec(EXAMPLES / "antipodal_soft.json")
+    grasp = build_grasp(spec)
+    assert grasp.models == (gk.SoftFinger(0.8, 0.005),) * 2
+    np.testing.assert_allclose(spec.target_wrench, [0, 0, 1.0, 0, 0, -0.005])
