@@ -6,11 +6,13 @@ import dataclasses
 
 import numpy as np
 import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 from scipy.optimize import linprog, nnls
 
 import graspkit as gk
 
-from .conftest import random_sphere_grasps
+from .conftest import random_rotation, random_sphere_grasps, sphere_grasps
 
 OBJECTIVES = ["min_normal_sum", "min_max_normal", "max_margin", "min_norm"]
 
@@ -401,3 +403,56 @@ def test_bad_arguments_raise_value_error_naming_them(kwargs: dict, name: str) ->
     arguments.update(kwargs)
     with pytest.raises(ValueError, match=name):
         gk.contact_forces(grasp, **arguments)
+
+
+@given(
+    sphere_grasps(),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([None, *OBJECTIVES]),
+    st.sampled_from(["exact", "linear"]),
+)
+def test_every_force_answer_verifies(
+    grasp: gk.Grasp, seed: int, objective: str | None, cone: str
+) -> None:
+    wrench = np.random.default_rng(seed).normal(size=6)
+    result = gk.contact_forces(grasp, wrench, objective=objective, cone=cone, max_normal=3.0)
+    assume(result.status != gk.ForceStatus.INCONCLUSIVE)
+    assert result.verify()
+
+
+@given(sphere_grasps(min_contacts=3), st.integers(0, 2**32 - 1))
+def test_force_answers_are_invariant_under_a_rigid_motion(grasp: gk.Grasp, seed: int) -> None:
+    """Moving the grasp by g moves the wrench by Ad_{g⁻¹}ᵀ; forces in contact frames stay."""
+    rng = np.random.default_rng(seed)
+    rotation, shift = random_rotation(rng), rng.normal(size=3)
+    moved = gk.Grasp(
+        grasp.positions @ rotation.T + shift,
+        rotation @ grasp.rotations,
+        grasp.models,
+        center=shift,
+    )
+    wrench = rng.normal(size=6)
+    moved_wrench = np.r_[rotation @ wrench[:3], rotation @ wrench[3:]]  # centre moves along
+    before = gk.contact_forces(grasp, wrench, objective="min_norm")
+    after = gk.contact_forces(moved, moved_wrench, objective="min_norm")
+    assume(gk.ForceStatus.INCONCLUSIVE not in (before.status, after.status))
+    assert before.status == after.status
+    if before.feasible:
+        assert after.value == pytest.approx(before.value, rel=1e-6, abs=1e-9)
+        np.testing.assert_allclose(after.forces, before.forces, atol=1e-5 * (1 + before.value))
+
+
+@given(
+    st.integers(2, 5),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([gk.Frictionless(), gk.HardFinger(0.4)]),
+)
+def test_planar_certificates_verify(count: int, seed: int, model: gk.ContactModel) -> None:
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-1, 1, (count, 2))
+    grasp = gk.Grasp.from_normals(points, -points + 0.5 * rng.normal(size=(count, 2)), model)
+    closure = gk.force_closure(grasp)
+    forces = gk.contact_forces(grasp, rng.normal(size=3), objective="min_normal_sum")
+    assume(closure.status != gk.ClosureStatus.INCONCLUSIVE)
+    assume(forces.status != gk.ForceStatus.INCONCLUSIVE)
+    assert closure.verify() and forces.verify()

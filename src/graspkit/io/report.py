@@ -14,11 +14,11 @@ from graspkit.grasp import Grasp
 
 
 def _vector(values: np.ndarray | None, digits: int = 4) -> str:
-    """``(a, b, …)`` with solver noise (below 1e-9 of the largest entry) shown as 0."""
+    """``(a, b, …)`` with solver noise (below 1e-8 of the largest entry) shown as 0."""
     if values is None:
         return "-"
     array = np.asarray(values, dtype=float)
-    noise = 1e-9 * max(1.0, float(np.max(np.abs(array), initial=0.0)))
+    noise = 1e-8 * max(1.0, float(np.max(np.abs(array), initial=0.0)))
     array = np.where(np.abs(array) < noise, 0.0, array) + 0.0
     return "(" + ", ".join(f"{v:.{digits}g}" for v in array) + ")"
 
