@@ -28,6 +28,7 @@ from graspkit.formulation import (
     torque_factors,
 )
 from graspkit.grasp import Grasp
+from graspkit.results import as_batch, none_if_absent
 from graspkit.tolerances import MARGIN_TOL, RANK_RTOL
 
 
@@ -97,10 +98,10 @@ class ClosureResult:
         p = self.grasp.wrench_dim
         status = np.asarray(self.status, dtype=object).reshape(batch)
         if self.cone == "linear":
-            variables = _as_batch(self.weights, batch, layout.num_vars)
+            variables = as_batch(self.weights, batch, layout.num_vars)
         else:
-            variables = _as_batch(self.internal_force, batch, layout.num_vars)
-        wrench = _as_batch(self.separating_wrench, batch, p) * torque_factors(self.grasp, scale)
+            variables = as_batch(self.internal_force, batch, layout.num_vars)
+        wrench = as_batch(self.separating_wrench, batch, p) * torque_factors(self.grasp, scale)
         wrench /= np.linalg.norm(wrench, axis=-1, keepdims=True)
         closure = internal_force_holds(layout, grasp_map, variables)
         separated = separating_wrench_holds(layout, grasp_map, wrench)
@@ -110,13 +111,6 @@ class ClosureResult:
             np.where(status == ClosureStatus.NOT_CLOSURE, separated, False),
         ).astype(bool)
         return bool(ok) if ok.ndim == 0 else ok
-
-
-def _as_batch(value: NDArray[np.float64] | None, batch: tuple[int, ...], size: int) -> NDArray:
-    """A certificate field as a ``batch + (size,)`` array, NaN where absent."""
-    if value is None:
-        return np.full((*batch, size), np.nan)
-    return np.asarray(value, dtype=float).reshape(*batch, size)
 
 
 def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureResult:
@@ -167,21 +161,14 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
         status=status.item() if single else status,
         rank=int(rank) if single else rank,
         margin=float(margin) if single else margin,
-        internal_force=_maybe_none(forces, single),
-        separating_wrench=_maybe_none(wrench, single),
-        weights=_maybe_none(variables, single) if linear else None,
+        internal_force=none_if_absent(forces, single),
+        separating_wrench=none_if_absent(wrench, single),
+        weights=none_if_absent(variables, single) if linear else None,
         solver_status=solver.item() if single else solver,
         cone=cone,
         edges=edges,
         grasp=grasp,
     )
-
-
-def _maybe_none(array: NDArray[np.float64], single: bool) -> NDArray[np.float64] | None:
-    """For a single grasp, ``None`` instead of an all-NaN certificate."""
-    if single and np.all(np.isnan(array)):
-        return None
-    return array
 
 
 def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:

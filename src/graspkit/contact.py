@@ -229,11 +229,10 @@ def _soft_rows(mu: float, gamma: float, elliptic: bool) -> ConeRows:
 
 
 @dataclass(frozen=True)
-class SoftFinger(ContactModel):
-    """Soft finger (MLS): friction ``mu`` and torsional friction ``gamma`` (a length).
+class _TorsionalContact(ContactModel, ABC):
+    """A soft contact: friction ``mu`` and torsional friction ``gamma`` (a length, in m).
 
-    ``B_i = [[I₃, 0], [0, e₃]]``; ``FC_i``: ``‖(x₁, x₂)‖ ≤ μ x₃`` and ``|x₄| ≤ γ x₃``
-    (CONVENTIONS.md). For a contact disk of radius a under uniform pressure, γ = (2/3) μ a.
+    ``B_i = [[I₃, 0], [0, e₃]]``: the force and the moment about the normal (CONVENTIONS.md).
     """
 
     mu: float
@@ -247,6 +246,15 @@ class SoftFinger(ContactModel):
         """The force columns and the moment about the normal."""
         _planar_only_frictionless_or_hard(self, planar)
         return (0, 1, 2, 5)
+
+
+@dataclass(frozen=True)
+class SoftFinger(_TorsionalContact):
+    """Soft finger (MLS): friction ``mu`` and torsional friction ``gamma`` (a length).
+
+    ``FC_i``: ``‖(x₁, x₂)‖ ≤ μ x₃`` and ``|x₄| ≤ γ x₃`` (CONVENTIONS.md). For a contact disk of
+    radius a under uniform pressure, γ = (2/3) μ a.
+    """
 
     def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
         """Each pyramid edge ``(μ cos, μ sin, 1)`` combined with torsion ``±γ``: 2k generators."""
@@ -276,23 +284,11 @@ class SoftFinger(ContactModel):
 
 
 @dataclass(frozen=True)
-class EllipticSoftFinger(ContactModel):
+class EllipticSoftFinger(_TorsionalContact):
     """Soft finger with the elliptic cone ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃`` (CONVENTIONS.md).
 
     The margin of this model is measured in normal-force units: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d``.
     """
-
-    mu: float
-    gamma: float
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "mu", check_nonnegative(self.mu, "mu"))
-        object.__setattr__(self, "gamma", check_nonnegative(self.gamma, "gamma"))
-
-    def columns(self, planar: bool) -> tuple[int, ...]:
-        """The force columns and the moment about the normal."""
-        _planar_only_frictionless_or_hard(self, planar)
-        return (0, 1, 2, 5)
 
     def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
         """Points ``(μ sin s cos t, μ sin s sin t, 1, γ cos s)`` on the ellipsoid's boundary.

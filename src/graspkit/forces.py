@@ -18,6 +18,7 @@ from graspkit.conic import ConicProgram, ConicSolution, SolveStatus
 from graspkit.errors import InputError
 from graspkit.formulation import ConeLayout, cone_layout, normalised_grasp_map, torque_factors
 from graspkit.grasp import Grasp
+from graspkit.results import as_batch, none_if_absent
 from graspkit.validation import check_choice, check_finite_array
 
 OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
@@ -95,11 +96,11 @@ class ForceResult:
         bound = self.max_normal if self.objective == "max_margin" else None
         status = np.asarray(self.status, dtype=object).reshape(batch)
         source = self.weights if self.cone == "linear" else self.forces
-        variables = _as_batch(source, batch, layout.num_vars)
+        variables = as_batch(source, batch, layout.num_vars)
         feasible = forces_hold(layout, grasp_map, wrench, variables, bound)
         feasible &= _value_matches(self, layout, variables)
-        direction = _as_batch(self.certificate, batch, grasp.wrench_dim) * factors
-        multipliers = _as_batch(self.bound_multipliers, batch, grasp.num_contacts)
+        direction = as_batch(self.certificate, batch, grasp.wrench_dim) * factors
+        multipliers = as_batch(self.bound_multipliers, batch, grasp.num_contacts)
         proof = infeasibility_holds(layout, grasp_map, wrench, direction, multipliers, bound)
         ok = np.where(
             status == ForceStatus.FEASIBLE,
@@ -107,13 +108,6 @@ class ForceResult:
             np.where(status == ForceStatus.INFEASIBLE, proof, False),
         ).astype(bool)
         return bool(ok) if ok.ndim == 0 else ok
-
-
-def _as_batch(value: ArrayLike | None, batch: tuple[int, ...], size: int) -> NDArray:
-    """A result field as a ``batch + (size,)`` array, NaN where absent."""
-    if value is None:
-        return np.full((*batch, size), np.nan)
-    return np.asarray(value, dtype=float).reshape(*batch, size)
 
 
 def _objective_value(
@@ -230,19 +224,14 @@ def contact_forces(
     normals = variables @ layout.normal_rows.T
     single = not batch
 
-    def pack(array: NDArray[np.float64]) -> NDArray[np.float64] | None:
-        if single and np.all(np.isnan(array)):
-            return None
-        return array
-
     return ForceResult(
         status=status.item() if single else status,
-        forces=pack(forces),
-        normal_forces=pack(normals),
+        forces=none_if_absent(forces, single),
+        normal_forces=none_if_absent(normals, single),
         value=None if objective is None else (float(values) if single else values),
-        certificate=pack(direction),
-        bound_multipliers=pack(multipliers),
-        weights=pack(variables) if cone == "linear" else None,
+        certificate=none_if_absent(direction, single),
+        bound_multipliers=none_if_absent(multipliers, single),
+        weights=none_if_absent(variables, single) if cone == "linear" else None,
         wrench=target,
         objective=objective,
         cone=cone,
