@@ -394,6 +394,7 @@ def test_internal_forces_reject_batches_of_mixed_rank() -> None:
         ({"edges": 1, "cone": "linear"}, "edges"),
         ({"max_normal": 0.0}, "max_normal"),
         ({"max_normal": np.inf}, "max_normal"),
+        ({"max_normal": "a lot"}, "max_normal"),
     ],
 )
 def test_bad_arguments_raise_value_error_naming_them(kwargs: dict, name: str) -> None:

@@ -19,7 +19,11 @@ from enum import Enum
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.certificates import internal_force_holds, separating_wrench_holds
+from graspkit.certificates import (
+    internal_force_holds,
+    numerical_rank,
+    separating_wrench_holds,
+)
 from graspkit.conic import ConicProgram, SolveStatus
 from graspkit.formulation import (
     ConeLayout,
@@ -29,7 +33,7 @@ from graspkit.formulation import (
 )
 from graspkit.grasp import Grasp
 from graspkit.results import as_batch, none_if_absent
-from graspkit.tolerances import MARGIN_TOL, RANK_RTOL
+from graspkit.tolerances import MARGIN_TOL
 
 
 class ClosureStatus(Enum):
@@ -181,14 +185,14 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
     p, n = matrix.shape
     nan_vars, nan_wrench = np.full(n, np.nan), np.full(p, np.nan)
     free_matrix = matrix[:, layout.free]
-    left, values, _ = np.linalg.svd(free_matrix, full_matrices=True)
-    rank = int(np.sum(values > RANK_RTOL * values[0])) if values.size and values[0] > 0 else 0
+    rank = int(numerical_rank(free_matrix))
 
     total = layout.normal_rows.sum(axis=0)
     direction = _kernel_normalisation_obstruction(free_matrix, total[layout.free])
     if direction is not None:
         # No x with G x = 0 and Σ x_n = 1 at all: d* = −∞, and Gᵀv = N proves it.
-        return ClosureStatus.NOT_CLOSURE, "not solved", rank, -np.inf, nan_vars, direction
+        solver = "not run: no internal force has unit normal sum"
+        return ClosureStatus.NOT_CLOSURE, solver, rank, -np.inf, nan_vars, direction
 
     program = ConicProgram(n + 1)
     program.add("wrench", "zero", np.hstack([matrix, np.zeros((p, 1))]), np.zeros(p))
@@ -208,7 +212,7 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
 
     internal = variables if d_star > MARGIN_TOL else nan_vars
     if rank < p:  # decided by linear algebra alone, whatever the solver did
-        status, wrench = ClosureStatus.NOT_CLOSURE, left[:, -1]
+        status, wrench = ClosureStatus.NOT_CLOSURE, _left_null_vector(free_matrix)
     elif d_star > MARGIN_TOL:
         status, wrench = ClosureStatus.CLOSURE, nan_wrench
     elif d_star <= MARGIN_TOL:
@@ -248,3 +252,9 @@ def _kernel_normalisation_obstruction(
     if residual > 1e-9 * np.linalg.norm(normal_sum):
         return None
     return solution / np.linalg.norm(solution)
+
+
+def _left_null_vector(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The unit left singular vector of the smallest singular value (``‖matrixᵀ v‖ = σ_min``)."""
+    left, _, _ = np.linalg.svd(matrix, full_matrices=True)
+    return left[:, -1]

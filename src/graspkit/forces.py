@@ -19,7 +19,7 @@ from graspkit.errors import InputError
 from graspkit.formulation import ConeLayout, cone_layout, normalised_grasp_map, torque_factors
 from graspkit.grasp import Grasp
 from graspkit.results import as_batch, none_if_absent
-from graspkit.validation import check_choice, check_finite_array
+from graspkit.validation import check_choice, check_finite_array, check_positive
 
 OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
 
@@ -187,9 +187,7 @@ def contact_forces(
     if objective is not None:
         check_choice(objective, "objective", OBJECTIVES)
     layout = cone_layout(grasp, cone, edges)
-    bound = float(max_normal) if np.isscalar(max_normal) else np.nan
-    if not np.isfinite(bound) or bound <= 0.0:
-        raise InputError(f"max_normal must be a finite number > 0, got {max_normal!r}")
+    bound = check_positive(max_normal, "max_normal")
     batch = grasp.batch_shape
     p = grasp.wrench_dim
     target = check_finite_array(wrench, "wrench", min_ndim=1)

@@ -17,7 +17,12 @@ from numpy.typing import ArrayLike, NDArray
 from graspkit.contact import ContactModel
 from graspkit.errors import InputError
 from graspkit.spatial import wrench_transform
-from graspkit.validation import check_finite_array, check_rotations, check_unit_vectors
+from graspkit.validation import (
+    check_finite_array,
+    check_positive,
+    check_rotations,
+    check_unit_vectors,
+)
 
 
 def _check_models(
@@ -244,12 +249,7 @@ class Grasp:
 
     def scaled_G(self, torque_scale: float = 1.0) -> NDArray[np.float64]:
         """``G`` with its torque rows divided by ``torque_scale`` (a length, > 0)."""
-        try:
-            scale = float(torque_scale)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"torque_scale must be a number, got {torque_scale!r}") from exc
-        if not np.isfinite(scale) or scale <= 0.0:
-            raise InputError(f"torque_scale must be a finite number > 0, got {torque_scale!r}")
+        scale = check_positive(torque_scale, "torque_scale")
         grasp_map = self.G.copy()
         grasp_map[..., self.torque_rows, :] /= scale
         return grasp_map

@@ -52,6 +52,20 @@ def check_nonnegative(value: float, name: str) -> float:
     return number
 
 
+def check_positive(value: float, name: str) -> float:
+    """Return ``value`` as a float, rejecting non-finite values and values ``≤ 0``.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a finite number ``> 0``.
+    """
+    number = check_nonnegative(value, name)
+    if number == 0.0:
+        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
+    return number
+
+
 def check_positive_int(value: int, name: str, minimum: int = 1) -> int:
     """Return ``value`` as an int, rejecting non-integers and values below ``minimum``.
 
