@@ -59,6 +59,7 @@ def check_positive(value: float, name: str) -> float:
     ------
     InputError
         If ``value`` is not a finite number ``> 0``.
+
     """
     number = check_nonnegative(value, name)
     if number == 0.0:
