@@ -13,12 +13,15 @@ Closure ⇔ rank = p and ``d* > 0``. The rank check is required: two antipodal h
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from enum import Enum
 
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit.batch_lp import solve_standard_lps
 from graspkit.certificates import (
     internal_force_holds,
     numerical_rank,
@@ -34,6 +37,12 @@ from graspkit.formulation import (
 from graspkit.grasp import Grasp
 from graspkit.results import as_batch, none_if_absent
 from graspkit.tolerances import MARGIN_TOL
+
+BATCH_CHUNK = 8192
+"""Grasps per chunk of the batched LP: bounds its memory (about 0.5 MB per 100 grasps)."""
+
+THREADS = min(4, os.cpu_count() or 1)
+"""Threads that solve chunks of a batch in parallel (NumPy releases the GIL in its loops)."""
 
 
 class ClosureStatus(Enum):
@@ -151,7 +160,19 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
     margin = np.zeros(batch)
     variables = np.full((*batch, n), np.nan)
     wrench = np.full((*batch, p), np.nan)
+    pending = np.ones(batch, dtype=bool)
+    if cone == "linear":
+        decided = _linear_closure_batched(layout, maps)
+        pending = ~decided.settled
+        status[decided.settled] = decided.status[decided.settled]
+        solver[decided.settled] = "batched interior point: solved"
+        rank[decided.settled] = p
+        margin[decided.settled] = decided.margin[decided.settled]
+        variables[decided.settled] = decided.weights[decided.settled]
+        wrench[decided.settled] = decided.wrench[decided.settled]
     for index in np.ndindex(batch):
+        if not pending[index]:
+            continue
         outcome = _decide(layout, maps[index])
         status[index], solver[index], rank[index], margin[index] = outcome[:4]
         variables[index], wrench[index] = outcome[4], outcome[5]
@@ -172,6 +193,76 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
         cone=cone,
         edges=edges,
         grasp=grasp,
+    )
+
+
+@dataclass(frozen=True)
+class _BatchedDecisions:
+    """Closure answers the batched LP settled (``settled``); the others go to :func:`_decide`."""
+
+    settled: NDArray[np.bool_]
+    status: NDArray[np.object_]
+    margin: NDArray[np.float64]
+    weights: NDArray[np.float64]
+    wrench: NDArray[np.float64]
+
+
+def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
+    """Solve the linearised closure LP of every grasp at once (:mod:`graspkit.batch_lp`).
+
+    With ``s = λ − d 1`` the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d`` becomes the standard form
+    ``min 1ᵀs s.t. (W − w̄ 1ᵀ) s = −w̄, s ≥ 0`` with ``w̄ = W 1 / n`` and
+    ``d* = (1 − 1ᵀs*) / n``. Its dual ``y`` gives the separating wrench ``v = −y``:
+    ``w_j·v ≥ −n d* ≥ 0`` when ``d* ≤ 0``. A full-rank ``W − w̄1ᵀ`` implies rank W = p.
+
+    Settled are the grasps whose LP converged with ``d* > MARGIN_TOL``, or with
+    ``d* ≤ MARGIN_TOL`` and a separating wrench that passes the check; rank-deficient,
+    unconverged and unsettled borderline grasps are left to :func:`_decide`.
+    """
+    batch = maps.shape[:-2]
+    flat_maps = maps.reshape(-1, *maps.shape[-2:])
+    count, n = flat_maps.shape[0], layout.num_vars
+    settled = np.zeros(count, dtype=bool)
+    status = np.empty(count, dtype=object)
+    margin = np.full(count, np.nan)
+    weights = np.full((count, n), np.nan)
+    wrench = np.full((count, flat_maps.shape[1]), np.nan)
+
+    def solve_chunk(chunk: slice) -> None:
+        wrenches = flat_maps[chunk] @ layout.to_forces
+        mean = wrenches.mean(axis=-1)
+        solution = solve_standard_lps(
+            wrenches - mean[..., None], -mean, np.ones(wrenches.shape[::2])
+        )
+        d_star = (1.0 - solution.objective) / n
+        closure = solution.converged & (d_star > MARGIN_TOL)
+        direction = -solution.y / np.linalg.norm(solution.y, axis=-1, keepdims=True)
+        separated = solution.converged & (d_star < -MARGIN_TOL)
+        # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in _decide).
+        band = solution.converged & ~closure & ~separated
+        band[band] = separating_wrench_holds(layout, flat_maps[chunk][band], direction[band])
+        separated |= band
+        rows = np.arange(count)[chunk]
+        settled[rows] = closure | separated
+        status[rows[closure]] = ClosureStatus.CLOSURE
+        status[rows[separated]] = ClosureStatus.NOT_CLOSURE
+        margin[rows] = d_star
+        weights[rows[closure]] = solution.x[closure] + d_star[closure, None]
+        wrench[rows[separated]] = direction[separated]
+
+    size = max(256, min(BATCH_CHUNK, -(-count // THREADS)))
+    chunks = [slice(start, min(start + size, count)) for start in range(0, count, size)]
+    if len(chunks) == 1:
+        solve_chunk(chunks[0])
+    else:
+        with ThreadPoolExecutor(THREADS) as pool:
+            list(pool.map(solve_chunk, chunks))
+    return _BatchedDecisions(
+        settled=settled.reshape(batch),
+        status=status.reshape(batch),
+        margin=margin.reshape(batch),
+        weights=weights.reshape(*batch, n),
+        wrench=wrench.reshape(*batch, -1),
     )
 
 
