@@ -264,3 +264,56 @@ def solve_standard_lps(
         objective=np.sum(c * x, axis=-1),
         iterations=iterations,
     )
+
+
+def clearly_full_row_rank(A: NDArray[np.float64]) -> NDArray[np.bool_]:
+    """Whether each ``A (N, m, n)`` has full row rank by a wide margin.
+
+    True where the Cholesky factor of ``A Aᵀ`` has every squared pivot above
+    :data:`RANK_PIVOT_RTOL` of its diagonal entry (roughly σ_min/σ_max > 1e-6). False means
+    "not clearly": such matrices need an exact rank test (an SVD), not a verdict from here.
+    """
+    gram = A @ np.swapaxes(A, -1, -2)
+    diagonal = np.einsum("kii->ki", gram)
+    try:
+        factor = np.linalg.cholesky(gram)
+    except np.linalg.LinAlgError:
+        factor = np.zeros_like(gram)
+        for k in range(gram.shape[0]):
+            try:
+                factor[k] = np.linalg.cholesky(gram[k])
+            except np.linalg.LinAlgError:
+                continue
+    pivots = np.einsum("kii->ki", factor) ** 2
+    return np.all(pivots > RANK_PIVOT_RTOL * diagonal, axis=-1)
+
+
+def solve_small_lps(
+    A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
+) -> BatchLPSolution:
+    """Solve a batch of small standard-form LPs: batched simplex, then this module's IPM.
+
+    The simplex (:func:`graspkit.batch_simplex.solve_by_simplex`) returns exact vertex
+    solutions and settles almost every problem in a few dozen cheap pivots; the problems whose
+    final basis fails its check go to :func:`solve_standard_lps`. ``converged`` is False only
+    where both failed.
+    """
+    from graspkit.batch_simplex import solve_by_simplex
+
+    first = solve_by_simplex(A, b, c)
+    missing = np.flatnonzero(~first.converged)
+    if missing.size == 0:
+        return first
+    second = solve_standard_lps(A[missing], b[missing], c[missing])
+    x, y, z = first.x.copy(), first.y.copy(), first.z.copy()
+    converged = first.converged.copy()
+    x[missing], y[missing], z[missing] = second.x, second.y, second.z
+    converged[missing] = second.converged
+    return BatchLPSolution(
+        converged=converged,
+        x=x,
+        y=y,
+        z=z,
+        objective=np.sum(c * x, axis=-1),
+        iterations=first.iterations + second.iterations,
+    )

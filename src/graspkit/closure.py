@@ -21,7 +21,7 @@ from enum import Enum
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.batch_lp import solve_standard_lps
+from graspkit.batch_lp import clearly_full_row_rank, solve_small_lps
 from graspkit.certificates import (
     internal_force_holds,
     numerical_rank,
@@ -165,7 +165,7 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
         decided = _linear_closure_batched(layout, maps)
         pending = ~decided.settled
         status[decided.settled] = decided.status[decided.settled]
-        solver[decided.settled] = "batched interior point: solved"
+        solver[decided.settled] = "batched LP: solved"
         rank[decided.settled] = p
         margin[decided.settled] = decided.margin[decided.settled]
         variables[decided.settled] = decided.weights[decided.settled]
@@ -208,12 +208,13 @@ class _BatchedDecisions:
 
 
 def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
-    """Solve the linearised closure LP of every grasp at once (:mod:`graspkit.batch_lp`).
+    """Solve the linearised closure LP of every grasp at once (:func:`solve_small_lps`).
 
     With ``s = λ − d 1`` the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d`` becomes the standard form
     ``min 1ᵀs s.t. (W − w̄ 1ᵀ) s = −w̄, s ≥ 0`` with ``w̄ = W 1 / n`` and
     ``d* = (1 − 1ᵀs*) / n``. Its dual ``y`` gives the separating wrench ``v = −y``:
-    ``w_j·v ≥ −n d* ≥ 0`` when ``d* ≤ 0``. A full-rank ``W − w̄1ᵀ`` implies rank W = p.
+    ``w_j·v ≥ −n d* ≥ 0`` when ``d* ≤ 0``. Closure also needs rank W = p, settled here only
+    where it is clear (:func:`clearly_full_row_rank`).
 
     Settled are the grasps whose LP converged with ``d* > MARGIN_TOL``, or with
     ``d* ≤ MARGIN_TOL`` and a separating wrench that passes the check; rank-deficient,
@@ -231,11 +232,10 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
     def solve_chunk(chunk: slice) -> None:
         wrenches = flat_maps[chunk] @ layout.to_forces
         mean = wrenches.mean(axis=-1)
-        solution = solve_standard_lps(
-            wrenches - mean[..., None], -mean, np.ones(wrenches.shape[::2])
-        )
+        solution = solve_small_lps(wrenches - mean[..., None], -mean, np.ones(wrenches.shape[::2]))
         d_star = (1.0 - solution.objective) / n
-        closure = solution.converged & (d_star > MARGIN_TOL)
+        # Closure needs rank W = p too (the LP alone accepts two antipodal hard fingers).
+        closure = solution.converged & (d_star > MARGIN_TOL) & clearly_full_row_rank(wrenches)
         direction = -solution.y / np.linalg.norm(solution.y, axis=-1, keepdims=True)
         separated = solution.converged & (d_star < -MARGIN_TOL)
         # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in _decide).

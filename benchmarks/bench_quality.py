@@ -1,0 +1,129 @@
+"""Batched grasp analysis against per-grasp SciPy loops, on the same grasps in one process.
+
+    python benchmarks/bench_quality.py [--grasps 2000] [--memory-grasps 100000]
+
+Grasps: 4 hard fingers (μ = 0.5, 8 edges) at random points of the unit sphere with inward
+normals −p + 0.3·N(0, I), renormalised; about half are force closure. Every timing follows a
+warm-up call. Prints throughput of both paths, their ratio and the largest difference.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.spatial import ConvexHull, QhullError
+
+import graspkit as gk
+
+EDGES = 8
+
+
+def random_grasps(count: int, seed: int = 0) -> gk.Grasp:
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(count, 4, 3))
+    points /= np.linalg.norm(points, axis=-1, keepdims=True)
+    normals = -points + 0.3 * rng.normal(size=points.shape)
+    return gk.Grasp.from_normals(points, normals, gk.HardFinger(0.5))
+
+
+def timed(function, *args):
+    function(*args)  # warm-up
+    start = time.perf_counter()
+    result = function(*args)
+    return result, time.perf_counter() - start
+
+
+def linprog_closure(wrenches: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per grasp: rank test and max d s.t. Wλ = 0, Σλ = 1, λ ≥ d, by HiGHS."""
+    decisions, margins = [], []
+    for w in wrenches:
+        p, n = w.shape
+        c = np.r_[np.zeros(n), -1.0]
+        a_eq = np.vstack([np.hstack([w, np.zeros((p, 1))]), np.r_[np.ones(n), 0.0]])
+        b_eq = np.r_[np.zeros(p), 1.0]
+        a_ub = np.hstack([-np.eye(n), np.ones((n, 1))])
+        res = linprog(c, A_ub=a_ub, b_ub=np.zeros(n), A_eq=a_eq, b_eq=b_eq,
+                      bounds=[(None, None)] * (n + 1), method="highs")
+        margin = -res.fun if res.status == 0 else -np.inf
+        decisions.append(np.linalg.matrix_rank(w) == p and margin > gk.tolerances.MARGIN_TOL)
+        margins.append(margin)
+    return np.array(decisions), np.array(margins)
+
+
+def hull_epsilon(wrenches: np.ndarray) -> np.ndarray:
+    """Per grasp: ε = −max facet offset of qhull's hull of the primitive wrenches (0 if ≤ 0)."""
+    out = []
+    for w in wrenches:
+        try:
+            offsets = ConvexHull(w.T).equations[:, -1]
+            out.append(max(0.0, -float(np.max(offsets))))
+        except QhullError:
+            out.append(0.0)
+    return np.array(out)
+
+
+def report(name: str, count: int, base_time: float, fast_time: float, difference: str) -> None:
+    print(f"{name}")
+    print(f"  baseline  {count / base_time:12.0f} grasps/s  ({base_time:.3f} s)")
+    print(f"  graspkit  {count / fast_time:12.0f} grasps/s  ({fast_time:.3f} s)")
+    print(f"  ratio     {base_time / fast_time:12.1f} x")
+    print(f"  {difference}")
+
+
+def peak_memory_child(count: int) -> None:
+    grasps = random_grasps(count, seed=1)
+    result = gk.force_closure(grasps, cone="linear", edges=EDGES)
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB -> MiB
+    print(f"{peak:.0f} {np.mean(result.is_closure):.3f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--grasps", type=int, default=2000)
+    parser.add_argument("--memory-grasps", type=int, default=100_000)
+    parser.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.memory_child:
+        peak_memory_child(args.memory_child)
+        return
+
+    print(f"cores: {os.cpu_count()} (graspkit threads: {gk.closure.THREADS}); numpy {np.__version__}")
+    grasps = random_grasps(args.grasps)
+    wrenches = grasps.primitive_wrenches(edges=EDGES, torque_scale=1.0)
+
+    (base_decisions, base_margins), base_time = timed(linprog_closure, wrenches)
+    result, fast_time = timed(gk.force_closure, grasps, "linear", EDGES)
+    agree = int(np.sum(result.is_closure == base_decisions))
+    finite = np.isfinite(base_margins) & np.isfinite(result.margin)
+    report(
+        f"force closure, {args.grasps} grasps ({np.mean(base_decisions):.1%} closure)",
+        args.grasps, base_time, fast_time,
+        f"identical decisions: {agree}/{args.grasps}; max |margin difference| "
+        f"{np.max(np.abs(base_margins[finite] - result.margin[finite])):.2e}",
+    )
+
+    base_eps, base_time = timed(hull_epsilon, wrenches)
+    eps, fast_time = timed(gk.quality.epsilon, grasps, "L1", EDGES, 1.0)
+    report(
+        f"epsilon L1, {args.grasps} grasps", args.grasps, base_time, fast_time,
+        f"max |difference| {np.max(np.abs(base_eps - eps)):.2e}",
+    )
+
+    child = subprocess.run(
+        [sys.executable, __file__, "--memory-child", str(args.memory_grasps)],
+        capture_output=True, text=True, check=True,
+    )
+    peak, share = child.stdout.split()
+    print(f"peak memory of one closure call on {args.memory_grasps} grasps: {peak} MiB "
+          f"(process total, {float(share):.1%} closure)")
+
+
+if __name__ == "__main__":
+    main()
