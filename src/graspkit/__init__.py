@@ -4,6 +4,7 @@ Grasp statics (contact models, friction cones, the grasp map, force closure with
 contact-force optimisation, internal forces). Formulas follow ``CONVENTIONS.md``.
 """
 
+from graspkit import quality, tolerances
 from graspkit.closure import ClosureResult, ClosureStatus, force_closure
 from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.errors import GraspkitError, InputError
@@ -26,6 +27,8 @@ __all__ = [
     "contact_forces",
     "force_closure",
     "internal_forces",
+    "quality",
+    "tolerances",
 ]
 
 __version__ = "0.1.0"

@@ -1,0 +1,69 @@
+"""Grasp wrench spaces as convex hulls (qhull through SciPy), one grasp at a time, threaded.
+
+The L1 wrench space is ``conv(⋃ W_i)`` (Σ normal forces ≤ 1, CONVENTIONS.md "Ferrari–Canny
+quality"); the L∞ one is the Minkowski sum ``⊕_i conv({0} ∪ W_i)`` (each normal force ≤ 1),
+whose points are all sums of one point of each ``{0} ∪ W_i``: their number is
+``Π_i (n_i + 1)``, so L∞ hulls cost far more than L1 ones. qhull releases the GIL, so hulls of
+a batch are computed in threads.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial import ConvexHull, QhullError
+
+from graspkit.closure import THREADS
+
+FAST_OPTIONS = "Q0"
+"""qhull options tried first: no pre-merging, several times faster on grasp wrench sets. When
+qhull reports a precision problem with them, the default options (merged facets) are used."""
+
+
+@dataclass(frozen=True)
+class Facets:
+    """Facets ``normals @ x + offsets ≤ 0`` of a full-dimensional hull, and its volume."""
+
+    normals: NDArray[np.float64]
+    offsets: NDArray[np.float64]
+    volume: float
+
+
+def hull_facets(points: NDArray[np.float64]) -> Facets | None:
+    """Facets of ``conv(points)`` for points ``(count, p)``; ``None`` if not full-dimensional."""
+    for options in (FAST_OPTIONS, None):
+        try:
+            hull = ConvexHull(points, qhull_options=options)
+        except QhullError:
+            continue
+        return Facets(hull.equations[:, :-1], hull.equations[:, -1], float(hull.volume))
+    return None
+
+
+def l1_points(wrenches: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Points spanning the L1 wrench space: the primitive wrenches ``(p, n)`` as ``(n, p)``."""
+    return wrenches.T
+
+
+def linf_points(wrenches: NDArray[np.float64], groups: Sequence[int]) -> NDArray[np.float64]:
+    """All sums of one point from each ``{0} ∪ W_i``; ``groups`` gives each column's contact."""
+    groups = np.asarray(groups)
+    total = np.zeros((1, wrenches.shape[0]))
+    for contact in np.unique(groups):
+        choices = np.vstack([np.zeros(wrenches.shape[0]), wrenches[:, groups == contact].T])
+        total = (total[:, None, :] + choices[None, :, :]).reshape(-1, wrenches.shape[0])
+    return total
+
+
+def map_hulls(
+    point_sets: Callable[[int], NDArray[np.float64]], indices: Sequence[int]
+) -> list[Facets | None]:
+    """``hull_facets(point_sets(i))`` for each index, in threads."""
+    if len(indices) <= 1:
+        return [hull_facets(point_sets(i)) for i in indices]
+    with ThreadPoolExecutor(THREADS) as pool:
+        return list(pool.map(lambda i: hull_facets(point_sets(i)), indices))
