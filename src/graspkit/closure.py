@@ -170,9 +170,8 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
         margin[decided.settled] = decided.margin[decided.settled]
         variables[decided.settled] = decided.weights[decided.settled]
         wrench[decided.settled] = decided.wrench[decided.settled]
-    for index in np.ndindex(batch):
-        if not pending[index]:
-            continue
+    for flat in np.flatnonzero(pending.reshape(-1)):
+        index = np.unravel_index(flat, batch)
         outcome = _decide(layout, maps[index])
         status[index], solver[index], rank[index], margin[index] = outcome[:4]
         variables[index], wrench[index] = outcome[4], outcome[5]

@@ -20,7 +20,12 @@ from graspkit.errors import InputError
 from graspkit.forces import ForceStatus, contact_forces
 from graspkit.formulation import torque_factors, torque_normaliser
 from graspkit.grasp import Grasp
-from graspkit.validation import check_choice, check_finite_array, check_positive, check_positive_int
+from graspkit.validation import (
+    check_choice,
+    check_finite_array,
+    check_positive,
+    check_positive_int,
+)
 from graspkit.wrench_space import Facets, l1_points, linf_points, map_hulls
 
 NORMS = ("L1", "Linf")
@@ -40,6 +45,7 @@ class QualityResult:
         ε only: the outward unit normal of the wrench-space facet closest to the origin, in
         scaled wrench coordinates (force, torque / λ): the direction the grasp resists least.
         NaN rows where ε = 0.
+
     """
 
     value: float | NDArray[np.float64]
@@ -118,6 +124,7 @@ def epsilon(
         λ; default, per grasp, the largest distance from ``grasp.center`` to a contact.
     return_details : bool
         Return a :class:`QualityResult` with λ and the weakest wrench direction.
+
     """
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
@@ -183,7 +190,11 @@ def min_singular(grasp: Grasp, torque_scale: float = 1.0) -> float | NDArray[np.
 def isotropy(grasp: Grasp, torque_scale: float = 1.0) -> float | NDArray[np.float64]:
     """``σ_min(G) / σ_max(G)`` in [0, 1]; 1 for a grasp equally strong in every direction."""
     values = _singular_values(grasp, torque_scale)
-    ratio = np.where(values[..., 0] > 0.0, values[..., -1] / np.where(values[..., 0] > 0, values[..., 0], 1.0), 0.0)
+    ratio = np.where(
+        values[..., 0] > 0.0,
+        values[..., -1] / np.where(values[..., 0] > 0, values[..., 0], 1.0),
+        0.0,
+    )
     return _shape(ratio, grasp.batch_shape)
 
 
