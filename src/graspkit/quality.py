@@ -1,8 +1,8 @@
-"""Grasp quality indices, batched: Ferrari–Canny ε, wrench-space volume, task ε, resistance,
-and the singular-value indices of the grasp map.
+"""Grasp quality indices, batched.
 
-Every function takes a :class:`Grasp` (single or batched) and returns an array of its batch
-shape (a float for a single grasp). Torques are divided by a torque scale λ before wrench
+Ferrari–Canny ε, wrench-space volume, task ε, resistance, and the singular-value indices of the
+grasp map. Every function takes a :class:`Grasp` (single or batched) and returns an array of
+its batch shape (a float for a single grasp). Torques are divided by a torque scale λ before wrench
 spaces are compared: ``torque_scale=None`` takes, per grasp, the largest distance from the
 grasp's centre to a contact (CONVENTIONS.md "Ferrari–Canny quality"); the value used is
 reported with ``return_details=True``.
@@ -100,11 +100,11 @@ def epsilon(
     torque_scale: float | None = None,
     return_details: bool = False,
 ) -> float | NDArray[np.float64] | QualityResult:
-    """Ferrari–Canny ε: distance from the origin to the boundary of the grasp wrench space.
+    r"""Ferrari–Canny ε: distance from the origin to the boundary of the grasp wrench space.
 
-    .. math:: \\varepsilon = \\min_{\\|u\\| = 1} h(u), \\quad
-              h_{L1}(u) = \\max_{ij} u \\cdot w_{ij}, \\quad
-              h_{L\\infty}(u) = \\sum_i \\max(0, \\max_j u \\cdot w_{ij})
+    .. math:: \varepsilon = \min_{\|u\| = 1} h(u), \quad
+              h_{L1}(u) = \max_{ij} u \cdot w_{ij}, \quad
+              h_{L\infty}(u) = \sum_i \max(0, \max_j u \cdot w_{ij})
 
     over primitive wrenches ``w_ij`` with torques divided by λ (CONVENTIONS.md,
     "Ferrari–Canny quality"); the minimum is attained at the closest facet of the hull.
