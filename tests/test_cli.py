@@ -12,10 +12,11 @@ import pytest
 
 import graspkit as gk
 from graspkit.cli import main
-from graspkit.io.spec import build_grasp, load_spec
+from graspkit.io.spec import build_grasp, load_spec, load_specs
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-SPECS = sorted(EXAMPLES.glob("*.yaml")) + sorted(EXAMPLES.glob("*.json"))
+MANY = EXAMPLES / "sphere_grasps.json"
+SPECS = [p for p in sorted(EXAMPLES.glob("*.yaml")) + sorted(EXAMPLES.glob("*.json")) if p != MANY]
 
 EXPECTED_CLOSURE = {
     "three_fingers_sphere.yaml": True,
@@ -150,3 +151,51 @@ def test_spec_models_and_defaults() -> None:
     grasp = build_grasp(spec)
     assert grasp.models == (gk.SoftFinger(0.8, 0.005),) * 2
     np.testing.assert_allclose(spec.target_wrench, [0, 0, 1.0, 0, 0, -0.005])
+
+
+def test_analyze_reports_every_quality_index(capsys: pytest.CaptureFixture) -> None:
+    report = run_json(EXAMPLES / "three_fingers_sphere.yaml", capsys)
+    quality = report["quality"]
+    grasp = build_grasp(load_spec(EXAMPLES / "three_fingers_sphere.yaml"))
+    assert quality["torque_scale"] == pytest.approx(0.05)
+    assert quality["epsilon_l1"] == pytest.approx(gk.quality.epsilon(grasp), rel=1e-12)
+    assert quality["epsilon_linf"] == pytest.approx(gk.quality.epsilon(grasp, "Linf"), rel=1e-12)
+    assert quality["resistance"] == pytest.approx(1.962 / 0.5, rel=1e-6)
+    for key in ("volume_l1", "volume_linf", "min_singular", "isotropy", "ellipsoid_volume"):
+        assert quality[key] > 0
+    assert main(["analyze", str(EXAMPLES / "three_fingers_sphere.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "Quality (torque scale 0.05 m, 8 cone edges):" in out
+    assert "epsilon L1" in out and "epsilon Linf" in out
+
+
+def test_rank_sorts_by_epsilon_and_agrees_with_the_library(capsys: pytest.CaptureFixture) -> None:
+    assert main(["rank", str(MANY), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 300
+    values = [row["epsilon"] for row in rows]
+    assert values == sorted(values, reverse=True)
+    assert 0 < sum(row["is_closure"] for row in rows) < 300
+    specs = load_specs(MANY)
+    best = int(rows[0]["source"].split("[")[-1].rstrip(")]"))
+    assert rows[0]["epsilon"] == pytest.approx(
+        gk.quality.epsilon(build_grasp(specs[best])), rel=1e-12
+    )
+
+
+def test_rank_table_and_progress_bar(
+    capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("GRASPKIT_PROGRESS", "1")
+    paths = [str(p) for p in SPECS]
+    assert main(["rank", str(MANY), *paths, "--top", "4"]) == 0
+    captured = capsys.readouterr()
+    lines = captured.out.splitlines()
+    assert lines[0].split() == ["rank", "epsilon", "closure", "torque", "scale", "grasp"]
+    assert len(lines) == 2 + 4
+    assert "ranking [" in captured.err and "305/305" in captured.err
+
+
+def test_analyze_refuses_a_many_grasp_file(capsys: pytest.CaptureFixture) -> None:
+    assert main(["analyze", str(MANY)]) == 2
+    assert "graspkit rank" in capsys.readouterr().err

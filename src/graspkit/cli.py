@@ -28,6 +28,17 @@ def _parser() -> argparse.ArgumentParser:
     analyze.add_argument("--json", action="store_true", help="print one JSON object")
     analyze.add_argument("--cone", choices=("exact", "linear"), help="override the spec's cone")
     analyze.add_argument("--edges", type=int, help="override the spec's number of cone edges")
+    rank = commands.add_parser(
+        "rank",
+        help="rank grasps by Ferrari-Canny epsilon",
+        description="Compute epsilon for every grasp of the given specs (each a single grasp or "
+        "a `grasps:` list) in batches, and print them best first.",
+    )
+    rank.add_argument("specs", nargs="+", help="spec files (.yaml, .yml, .json)")
+    rank.add_argument("--norm", choices=("L1", "Linf"), default="L1", help="epsilon's norm")
+    rank.add_argument("--edges", type=int, help="cone edges (default: each spec's)")
+    rank.add_argument("--top", type=int, help="print only the best N")
+    rank.add_argument("--json", action="store_true", help="print a JSON list")
     return parser
 
 
@@ -36,6 +47,7 @@ def _analyze(args: argparse.Namespace) -> int:
     from graspkit.forces import contact_forces
     from graspkit.io.report import json_report, text_report
     from graspkit.io.spec import build_grasp, load_spec
+    from graspkit.quality import summary
 
     spec = load_spec(args.spec)
     grasp = build_grasp(spec)
@@ -53,18 +65,87 @@ def _analyze(args: argparse.Namespace) -> int:
             edges=edges,
             max_normal=spec.max_normal,
         )
+    quality = summary(
+        grasp,
+        edges=edges,
+        torque_scale=spec.torque_scale,
+        external_wrench=spec.external,
+        task_wrenches=spec.task_wrenches,
+        cone=cone,
+    )
     if args.json:
-        print(json.dumps(json_report(grasp, closure, forces, spec.name), indent=2))
+        print(json.dumps(json_report(grasp, closure, forces, spec.name, quality), indent=2))
     else:
-        print(text_report(grasp, closure, forces, spec.name))
+        print(text_report(grasp, closure, forces, spec.name, quality))
+    return 0
+
+
+RANK_CHUNK = 64
+"""Grasps per batched call of ``graspkit rank`` (the progress bar advances per chunk)."""
+
+
+def _rank(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from graspkit.grasp import Grasp
+    from graspkit.io.progress import progress
+    from graspkit.io.report import ranking_table
+    from graspkit.io.spec import build_grasp, load_specs
+    from graspkit.quality import epsilon
+    from graspkit.validation import check_positive_int
+
+    if args.top is not None:
+        check_positive_int(args.top, "--top")
+    entries = []
+    for path in args.specs:
+        specs = load_specs(path)
+        for i, spec in enumerate(specs):
+            source = f"{path}[{i}]" if len(specs) > 1 else path
+            label = f"{spec.name} ({source})" if spec.name else source
+            entries.append((label, spec, build_grasp(spec)))
+    groups: dict[tuple, list[int]] = {}
+    for index, (_, spec, grasp) in enumerate(entries):
+        edges = spec.edges if args.edges is None else args.edges
+        key = (grasp.models, grasp.planar, edges, spec.torque_scale)
+        groups.setdefault(key, []).append(index)
+    chunks = [
+        (key, members[start : start + RANK_CHUNK])
+        for key, members in groups.items()
+        for start in range(0, len(members), RANK_CHUNK)
+    ]
+    rows = []
+    sizes = [len(members) for _, members in chunks]
+    for (models, _, edges, scale), members in progress(chunks, sizes, "ranking"):
+        batch = Grasp(
+            np.stack([entries[i][2].positions for i in members]),
+            np.stack([entries[i][2].rotations for i in members]),
+            models,
+            np.stack([entries[i][2].center for i in members]),
+        )
+        details = epsilon(batch, args.norm, edges, scale, return_details=True)
+        for j, i in enumerate(members):
+            rows.append(
+                {
+                    "source": entries[i][0],
+                    "epsilon": float(details.value[j]),
+                    "is_closure": bool(details.value[j] > 0.0),
+                    "torque_scale": float(details.torque_scale[j]),
+                    "edges": edges,
+                    "norm": args.norm,
+                }
+            )
+    rows.sort(key=lambda row: -row["epsilon"])
+    rows = rows[: args.top] if args.top else rows
+    print(json.dumps(rows, indent=2) if args.json else ranking_table(rows))
     return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 success, 2 bad input)."""
     args = _parser().parse_args(argv)
+    command = {"analyze": _analyze, "rank": _rank}[args.command]
     try:
-        return _analyze(args)
+        return command(args)
     except InputError as exc:
         message = " ".join(str(exc).split())
         print(f"graspkit: error: {message}", file=sys.stderr)

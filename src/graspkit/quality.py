@@ -261,3 +261,75 @@ def resistance(
         np.where(status == ForceStatus.INFEASIBLE, np.inf, np.nan),
     )
     return _shape(values, grasp.batch_shape)
+
+
+LINF_POINT_LIMIT = 20_000
+"""Largest Minkowski-sum point count for which :func:`summary` computes the L∞ indices."""
+
+
+@dataclass(frozen=True)
+class QualitySummary:
+    """Every quality index of one grasp (see the functions of the same names).
+
+    ``epsilon_linf`` and ``volume_linf`` are ``None`` when the L∞ wrench space would need more
+    than :data:`LINF_POINT_LIMIT` points (``linf_points`` says how many); ``resistance`` and
+    ``task_epsilon`` are ``None`` when no external wrench or task was given.
+    """
+
+    torque_scale: float
+    edges: int
+    epsilon_l1: float
+    epsilon_linf: float | None
+    volume_l1: float
+    volume_linf: float | None
+    linf_points: int
+    min_singular: float
+    isotropy: float
+    ellipsoid_volume: float
+    resistance: float | None
+    task_epsilon: float | None
+
+
+def summary(
+    grasp: Grasp,
+    edges: int = 8,
+    torque_scale: float | None = None,
+    external_wrench: ArrayLike | None = None,
+    task_wrenches: ArrayLike | None = None,
+    cone: str = "exact",
+) -> QualitySummary:
+    """All quality indices of a single grasp, with the torque scale they used.
+
+    The singular-value indices use G with torques divided by the same torque scale as ε.
+
+    Raises
+    ------
+    InputError
+        For a batched grasp, or invalid arguments of the underlying indices.
+
+    """
+    if grasp.batch_shape:
+        raise InputError("grasp: summary takes a single grasp; index the batch")
+    edges = check_positive_int(edges, "edges", 3)
+    scale = float(_torque_scales(grasp, torque_scale))
+    counts = [m.generators(edges, grasp.planar).shape[1] + 1 for m in grasp.models]
+    points = int(np.prod(counts))
+    small = points <= LINF_POINT_LIMIT
+    return QualitySummary(
+        torque_scale=scale,
+        edges=edges,
+        epsilon_l1=epsilon(grasp, "L1", edges, scale),
+        epsilon_linf=epsilon(grasp, "Linf", edges, scale) if small else None,
+        volume_l1=volume(grasp, "L1", edges, scale),
+        volume_linf=volume(grasp, "Linf", edges, scale) if small else None,
+        linf_points=points,
+        min_singular=min_singular(grasp, scale),
+        isotropy=isotropy(grasp, scale),
+        ellipsoid_volume=ellipsoid_volume(grasp, scale),
+        resistance=None
+        if external_wrench is None
+        else resistance(grasp, external_wrench, cone=cone, edges=edges),
+        task_epsilon=None
+        if task_wrenches is None
+        else task_epsilon(grasp, task_wrenches, edges, scale),
+    )

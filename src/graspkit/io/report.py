@@ -11,6 +11,7 @@ import numpy as np
 from graspkit.closure import ClosureResult, ClosureStatus
 from graspkit.forces import ForceResult, ForceStatus
 from graspkit.grasp import Grasp
+from graspkit.quality import QualitySummary
 
 
 def _vector(values: np.ndarray | None, digits: int = 4) -> str:
@@ -74,13 +75,59 @@ def _grasp_lines(grasp: Grasp, name: str | None) -> list[str]:
     ]
 
 
+def _optional(value: float | None, missing: str) -> str:
+    return missing if value is None else f"{value:.6g}"
+
+
+def quality_lines(quality: QualitySummary) -> list[str]:
+    """The quality indices as report lines, with the torque scale they used."""
+    skipped = f"skipped ({quality.linf_points} Minkowski points; use fewer --edges)"
+    lines = [
+        f"Quality (torque scale {quality.torque_scale:.6g} m, {quality.edges} cone edges):",
+        f"  epsilon L1 (sum of normal forces <= 1):   {quality.epsilon_l1:.6g}",
+        f"  epsilon Linf (each normal force <= 1):    {_optional(quality.epsilon_linf, skipped)}",
+        f"  wrench space volume L1:                   {quality.volume_l1:.6g}",
+        f"  wrench space volume Linf:                 {_optional(quality.volume_linf, skipped)}",
+        f"  smallest singular value of G:             {quality.min_singular:.6g}",
+        f"  isotropy sigma_min / sigma_max:           {quality.isotropy:.6g}",
+        f"  ellipsoid volume sqrt(det G G^T):         {quality.ellipsoid_volume:.6g}",
+    ]
+    if quality.resistance is not None:
+        lines.append(f"  least normal force resisting the load:    {quality.resistance:.6g} N")
+    if quality.task_epsilon is not None:
+        lines.append(f"  task epsilon (scale of the task space):   {quality.task_epsilon:.6g}")
+    return lines
+
+
+def quality_json(quality: QualitySummary) -> dict[str, Any]:
+    """The quality indices as a JSON-ready dictionary (non-finite values become null)."""
+    return {
+        "torque_scale": quality.torque_scale,
+        "edges": quality.edges,
+        "epsilon_l1": _number(quality.epsilon_l1),
+        "epsilon_linf": _number(quality.epsilon_linf),
+        "volume_l1": _number(quality.volume_l1),
+        "volume_linf": _number(quality.volume_linf),
+        "linf_points": quality.linf_points,
+        "min_singular": _number(quality.min_singular),
+        "isotropy": _number(quality.isotropy),
+        "ellipsoid_volume": _number(quality.ellipsoid_volume),
+        "resistance": _number(quality.resistance),
+        "resistance_possible": None
+        if quality.resistance is None
+        else bool(np.isfinite(quality.resistance)),
+        "task_epsilon": _number(quality.task_epsilon),
+    }
+
+
 def text_report(
     grasp: Grasp,
     closure: ClosureResult,
     forces: ForceResult | None,
     name: str | None = None,
+    quality: QualitySummary | None = None,
 ) -> str:
-    """A readable report of a closure answer and, if given, a force distribution."""
+    """A readable report of a closure answer, a force distribution and quality indices."""
     verdict = {
         ClosureStatus.CLOSURE: "yes",
         ClosureStatus.NOT_CLOSURE: "no",
@@ -114,6 +161,8 @@ def text_report(
         else:
             lines.append(f"  feasible: inconclusive (solver status {forces.solver_status})")
         lines.append(f"  verified independently: {'yes' if forces.verify() else 'no'}")
+    if quality is not None:
+        lines += quality_lines(quality)
     return "\n".join(lines)
 
 
@@ -122,6 +171,7 @@ def json_report(
     closure: ClosureResult,
     forces: ForceResult | None,
     name: str | None = None,
+    quality: QualitySummary | None = None,
 ) -> dict[str, Any]:
     """The same content as :func:`text_report` as a JSON-ready dictionary."""
     report: dict[str, Any] = {
@@ -147,6 +197,7 @@ def json_report(
             "solver_status": closure.solver_status,
         },
         "forces": None,
+        "quality": None if quality is None else quality_json(quality),
     }
     if forces is not None:
         report["forces"] = {
@@ -163,3 +214,16 @@ def json_report(
             "solver_status": forces.solver_status,
         }
     return report
+
+
+def ranking_table(rows: list[dict[str, Any]]) -> str:
+    """A table of grasps sorted by ε, best first: rank, ε, closure, torque scale, source."""
+    header = f"{'rank':>4}  {'epsilon':>10}  {'closure':>7}  {'torque scale':>12}  grasp"
+    lines = [header, "-" * len(header)]
+    for place, row in enumerate(rows, start=1):
+        closure = "yes" if row["is_closure"] else "no"
+        lines.append(
+            f"{place:>4}  {row['epsilon']:>10.6g}  {closure:>7}  {row['torque_scale']:>12.6g}  "
+            f"{row['source']}"
+        )
+    return "\n".join(lines)

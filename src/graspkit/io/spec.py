@@ -86,6 +86,8 @@ class GraspSpec(BaseModel):
     cone: Literal["exact", "linear"] = "exact"
     edges: int = Field(default=8, ge=3)
     max_normal: float = Field(default=1.0, gt=0.0)
+    torque_scale: float | None = Field(default=None, gt=0.0)
+    task_wrenches: list[list[float]] | None = Field(default=None, min_length=1)
 
     @model_validator(mode="after")
     def _consistent(self) -> GraspSpec:
@@ -101,7 +103,15 @@ class GraspSpec(BaseModel):
         p = 3 if dim == 2 else 6
         if given is not None and len(given) != p:
             raise ValueError(f"a wrench has {p} components (force, torque) for {dim}-D contacts")
+        if self.task_wrenches is not None and any(len(t) != p for t in self.task_wrenches):
+            raise ValueError(f"task_wrenches must each have {p} components for {dim}-D contacts")
         return self
+
+    @property
+    def external(self) -> np.ndarray | None:
+        """The external wrench to resist: ``external_wrench``, or ``−wrench``."""
+        target = self.target_wrench
+        return None if target is None else -target
 
     @property
     def target_wrench(self) -> np.ndarray | None:
@@ -189,15 +199,16 @@ def parse_spec(data: object, source: str = "spec") -> GraspSpec:
         raise SpecError(f"{source}: {_location(first)}: {message}{extra}") from exc
 
 
-def load_spec(path: str | Path) -> GraspSpec:
-    """Read and validate a YAML (``.yaml``, ``.yml``) or JSON (``.json``) spec file.
+class GraspSetSpec(BaseModel):
+    """A file of many grasps: ``grasps:`` followed by a list of grasp specs."""
 
-    Raises
-    ------
-    SpecError
-        If the file is missing, unreadable, not YAML/JSON, or invalid.
+    model_config = _STRICT
 
-    """
+    grasps: list[GraspSpec] = Field(min_length=1)
+
+
+def _read(path: str | Path) -> tuple[Path, dict]:
+    """Read and parse a YAML or JSON file into a mapping."""
     file = Path(path)
     try:
         text = file.read_text(encoding="utf-8")
@@ -207,9 +218,43 @@ def load_spec(path: str | Path) -> GraspSpec:
         data = json.loads(text) if file.suffix.lower() == ".json" else yaml.safe_load(text)
     except (json.JSONDecodeError, yaml.YAMLError) as exc:
         detail = str(exc).splitlines()[0]
-        raise SpecError(
-            f"{file}: not valid {'JSON' if file.suffix == '.json' else 'YAML'}: {detail}"
-        ) from exc
+        kind = "JSON" if file.suffix.lower() == ".json" else "YAML"
+        raise SpecError(f"{file}: not valid {kind}: {detail}") from exc
     if not isinstance(data, dict):
-        raise SpecError(f"{file}: a spec must be a mapping with a `contacts` list")
+        raise SpecError(f"{file}: a spec must be a mapping with a `contacts` or `grasps` list")
+    return file, data
+
+
+def load_specs(path: str | Path) -> list[GraspSpec]:
+    """Read a spec file of one grasp, or of many (``grasps: [...]``).
+
+    Raises
+    ------
+    SpecError
+        As :func:`load_spec`, naming the grasp's index in a many-grasp file.
+
+    """
+    file, data = _read(path)
+    if "grasps" not in data:
+        return [parse_spec(data, str(file))]
+    try:
+        return GraspSetSpec.model_validate(data).grasps
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        message = first["msg"].removeprefix("Value error, ")
+        raise SpecError(f"{file}: {_location(first)}: {message}") from exc
+
+
+def load_spec(path: str | Path) -> GraspSpec:
+    """Read and validate a YAML (``.yaml``, ``.yml``) or JSON (``.json``) spec of one grasp.
+
+    Raises
+    ------
+    SpecError
+        If the file is missing, unreadable, not YAML/JSON, holds many grasps, or is invalid.
+
+    """
+    file, data = _read(path)
+    if "grasps" in data:
+        raise SpecError(f"{file}: holds many grasps; analyze takes one (use `graspkit rank`)")
     return parse_spec(data, str(file))
