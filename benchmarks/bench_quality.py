@@ -107,7 +107,8 @@ def main() -> None:
         return
 
     print(
-        f"cores: {os.cpu_count()} (graspkit threads: {gk.closure.THREADS}); numpy {np.__version__}"
+        f"cores: {os.cpu_count()} (qhull threads: {gk.wrench_space.THREADS}; the LPs run in one "
+        f"thread); numpy {np.__version__}"
     )
     grasps = random_grasps(args.grasps)
     wrenches = grasps.primitive_wrenches(edges=EDGES, torque_scale=1.0)

@@ -4,7 +4,7 @@ Grasp statics (contact models, friction cones, the grasp map, force closure with
 contact-force optimisation, internal forces). Formulas follow ``CONVENTIONS.md``.
 """
 
-from graspkit import quality, tolerances
+from graspkit import quality, tolerances, wrench_space
 from graspkit.closure import ClosureResult, ClosureStatus, force_closure
 from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.errors import GraspkitError, InputError
@@ -29,6 +29,7 @@ __all__ = [
     "internal_forces",
     "quality",
     "tolerances",
+    "wrench_space",
 ]
 
 __version__ = "0.1.0"

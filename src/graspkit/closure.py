@@ -13,8 +13,6 @@ Closure ⇔ rank = p and ``d* > 0``. The rank check is required: two antipodal h
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from enum import Enum
 
@@ -40,9 +38,6 @@ from graspkit.tolerances import MARGIN_TOL
 
 BATCH_CHUNK = 8192
 """Grasps per chunk of the batched LP: bounds its memory (about 0.5 MB per 100 grasps)."""
-
-THREADS = min(4, os.cpu_count() or 1)
-"""Threads that solve chunks of a batch in parallel (NumPy releases the GIL in its loops)."""
 
 
 class ClosureStatus(Enum):
@@ -238,7 +233,7 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         direction = -solution.y / np.linalg.norm(solution.y, axis=-1, keepdims=True)
         separated = solution.converged & (d_star < -MARGIN_TOL)
         # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in _decide).
-        band = solution.converged & ~closure & ~separated
+        band = solution.converged & ~closure & ~separated & (d_star <= MARGIN_TOL)
         band[band] = separating_wrench_holds(layout, flat_maps[chunk][band], direction[band])
         separated |= band
         rows = np.arange(count)[chunk]
@@ -249,13 +244,10 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         weights[rows[closure]] = solution.x[closure] + d_star[closure, None]
         wrench[rows[separated]] = direction[separated]
 
-    size = max(256, min(BATCH_CHUNK, -(-count // THREADS)))
-    chunks = [slice(start, min(start + size, count)) for start in range(0, count, size)]
-    if len(chunks) == 1:
-        solve_chunk(chunks[0])
-    else:
-        with ThreadPoolExecutor(THREADS) as pool:
-            list(pool.map(solve_chunk, chunks))
+    # One chunk after another: the LP's many small NumPy operations hold the GIL, so threads
+    # do not help (measured), and worker processes cost more in transfers than they save.
+    for start in range(0, count, BATCH_CHUNK):
+        solve_chunk(slice(start, min(start + BATCH_CHUNK, count)))
     return _BatchedDecisions(
         settled=settled.reshape(batch),
         status=status.reshape(batch),

@@ -9,6 +9,7 @@ a batch are computed in threads.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -17,7 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import ConvexHull, QhullError
 
-from graspkit.closure import THREADS
+THREADS = min(4, os.cpu_count() or 1)
+"""Threads computing hulls of a batch (qhull releases the GIL)."""
 
 FAST_OPTIONS = "Q0"
 """qhull options tried first: no pre-merging, several times faster on grasp wrench sets. When
