@@ -61,11 +61,14 @@ def solve_by_simplex(
         optimal = np.take_along_axis(reduced, entering[:, None], axis=1)[:, 0] >= -PIVOT_TOL
         # Phase 1 done: infeasible if an artificial stays positive, else on to phase 2.
         switching = optimal & ~phase_two
-        artificial = np.sum(np.where(work_basis >= n, values, 0.0), axis=1)
-        infeasible = switching & (artificial > FEASIBILITY_TOL * (1.0 + np.abs(values).max(1)))
-        costs[switching] = phase_two_costs[index[switching]]
-        phase_two |= switching & ~infeasible
-        stop = ((optimal & ~switching) | infeasible) & ~done
+        stop = optimal & phase_two & ~done
+        if np.any(switching):
+            artificial = np.sum(np.where(work_basis >= n, values, 0.0), axis=1)
+            limit = FEASIBILITY_TOL * (1.0 + np.abs(values).max(axis=1))
+            infeasible = switching & (artificial > limit)
+            costs[switching] = phase_two_costs[index[switching]]
+            phase_two |= switching & ~infeasible
+            stop |= infeasible & ~done
         pivoting = ~optimal & ~done
         if np.any(pivoting):
             _pivot(cols, inverse, values, work_basis, entering, pivoting, phase_two, n)
