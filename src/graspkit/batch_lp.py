@@ -291,10 +291,10 @@ def clearly_full_row_rank(A: NDArray[np.float64]) -> NDArray[np.bool_]:
 def solve_small_lps(
     A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
 ) -> BatchLPSolution:
-    """Solve a batch of small standard-form LPs: batched simplex, then this module's IPM.
+    """Solve a batch of small standard-form LPs (``c > 0``): batched simplex, then the IPM.
 
-    The simplex (:func:`graspkit.batch_simplex.solve_by_simplex`) returns exact vertex
-    solutions and settles almost every problem in a few dozen cheap pivots; the problems whose
+    The dual simplex (:func:`graspkit.batch_simplex.solve_by_simplex`) returns exact vertex
+    solutions and settles almost every problem in a handful of cheap steps; the problems whose
     final basis fails its check go to :func:`solve_standard_lps`. ``converged`` is False only
     where both failed.
     """

@@ -1,16 +1,23 @@
-r"""A batched two-phase revised simplex method for many small standard-form LPs.
+r"""A batched dual simplex method with a ray-shooting crash, for many small LPs.
 
 For every problem ``k`` of a batch, ``min c_kᵀx s.t. A_k x = b_k, x ≥ 0`` with ``A_k`` of
-shape ``(m, n)``, m small (m = 6 for grasps). All problems pivot together, one pivot per
-step, with the basis inverse kept by rank-one (product-form) updates (Chvátal, *Linear
-Programming*, ch. 7): a pivot costs a few vector operations over the batch.
+shape ``(m, n)``, m small (m = 6 for grasps) and ``c_k > 0``, so that ``y = 0`` is strictly
+feasible for the dual ``max bᵀy s.t. Aᵀy ≤ c``.
 
-Phase 1 starts from the artificial basis ``diag(sign b)`` and minimises the sum of the
-artificials; phase 2 minimises ``cᵀx`` with artificials barred from entering. Dantzig's
-rule picks the entering column, the smallest ratio the leaving row. A problem whose final
-basis does not pass an independent optimality check — ``x_B = A_B⁻¹ b ≥ 0`` and reduced
-costs ``c − Aᵀy ≥ 0`` recomputed by fresh solves — is reported as not converged, so that a
-slower, more robust solver can take it; nothing is guessed.
+1. *Crash*: from ``y = 0``, m ray-shooting steps climb the dual objective: each moves along
+   ``b`` projected onto the orthogonal complement of the constraints already tight, until a
+   new constraint becomes tight. After m steps ``y`` is a vertex of the dual polytope: a
+   dual-feasible basis.
+2. *Dual simplex* (Chvátal, *Linear Programming*, ch. 10): while some ``x_B = B⁻¹b`` is
+   negative, that row leaves and the ratio test on the reduced costs picks the entering
+   column; the basis inverse is kept by rank-one updates.
+
+All problems step together, each step a few vector operations over the batch; finished
+problems drop out of the working set. On random grasp problems the crash vertex is nearly
+optimal (about two dual pivots on average). A problem whose final basis does not pass an
+independent optimality check — ``x_B = A_B⁻¹ b ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``
+recomputed by fresh solves — is reported as not converged, for a more robust solver to take;
+nothing is guessed.
 """
 
 from __future__ import annotations
@@ -20,162 +27,215 @@ from numpy.typing import NDArray
 
 from graspkit.batch_lp import BatchLPSolution
 
-MAX_PIVOTS = 80
-"""Pivots after which problems still running are reported as not converged."""
+MAX_PIVOTS = 60
+"""Dual simplex pivots after which problems still running are reported as not converged."""
 
-PIVOT_TOL = 1e-9
-"""Pivot entries and reduced costs smaller than this (relative) count as zero."""
+PIVOT_TOL = 1e-10
+"""Ray rates and pivot entries below this (relative to the data) count as zero."""
 
 FEASIBILITY_TOL = 1e-9
 """Relative slack allowed in the final optimality check of a basis."""
 
 
+def _project_out(frame: NDArray, vectors: NDArray) -> NDArray:
+    """``v − Q Qᵀ v`` for orthonormal columns ``frame (B, m, r)`` and ``vectors (B, m)``."""
+    if frame.shape[2] == 0:
+        return vectors.copy()
+    return vectors - np.einsum("kij,kj->ki", frame, np.einsum("kij,ki->kj", frame, vectors))
+
+
+def _crash(
+    A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.bool_]]:
+    """Ray shooting from ``y = 0`` to a dual vertex: (basis, slacks ``c − Aᵀy``, usable)."""
+    count, m, n = A.shape
+    rows = np.arange(count)
+    slack = c.copy()
+    blocked = np.zeros((count, n))  # +inf on tight constraints, for the ratio test
+    basis = np.zeros((count, m), dtype=np.intp)
+    frame = np.zeros((count, m, m))
+    usable = np.ones(count, dtype=bool)
+    scale = 1.0 + np.max(np.abs(A), axis=(1, 2))
+    for step in range(m):
+        direction = _project_out(frame[:, :, :step], b)
+        rate = np.einsum("kij,ki->kj", A, direction)  # a_j · d
+        # The largest rate / slack blocks first; tight constraints (blocked = inf) never do,
+        # nor do rates at round-off level (normals in the span of the tight ones).
+        floor = PIVOT_TOL * scale[:, None] * np.linalg.norm(direction, axis=1, keepdims=True)
+        pressure = np.where(rate > floor, rate / (np.maximum(slack, 1e-300) + blocked), -np.inf)
+        entering = np.argmax(pressure, axis=1)
+        top = pressure[rows, entering]
+        usable &= np.isfinite(top) & (top > 0.0)
+        length = np.where(usable, 1.0 / np.where(usable, top, 1.0), 0.0)
+        slack -= length[:, None] * rate
+        blocked[rows, entering] = np.inf
+        basis[:, step] = entering
+        normal = _project_out(frame[:, :, :step], A[rows, :, entering])
+        length = np.linalg.norm(normal, axis=1, keepdims=True)
+        usable &= length[:, 0] > 0.0
+        frame[:, :, step] = normal / np.where(length > 0.0, length, 1.0)
+    slack = np.where(np.isinf(blocked), 0.0, np.maximum(slack, 0.0))
+    return basis, slack, usable
+
+
 def solve_by_simplex(
     A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
 ) -> BatchLPSolution:
-    """Solve ``min cᵀx s.t. A x = b, x ≥ 0`` for ``A (N, m, n)``, ``b (N, m)``, ``c (N, n)``.
+    """Solve ``min cᵀx s.t. A x = b, x ≥ 0`` for ``A (N, m, n)``, ``b (N, m)``, ``c (N, n) > 0``.
 
     Returns a :class:`BatchLPSolution` whose ``y`` are the equality multipliers of the final
     basis and ``z = c − Aᵀy`` its reduced costs; ``converged`` marks the problems whose basis
     passed the final optimality check.
+
+    Raises
+    ------
+    ValueError
+        If some cost is not positive (the crash needs ``y = 0`` strictly dual feasible).
+
     """
-    count, m, n = A.shape
-    sign = np.where(b < 0.0, -1.0, 1.0)
-    columns = np.concatenate([A, sign[:, :, None] * np.eye(m)], axis=2)  # artificials last
-    phase_two_costs = np.concatenate([c, np.zeros((count, m))], axis=1)
-    basis = np.tile(np.arange(n, n + m), (count, 1))
+    if not np.all(c > 0.0):
+        raise ValueError("c: the dual simplex crash needs positive costs")
+    count, m, _ = A.shape
+    basis, slack, usable = _crash(A, b, c)
+    basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
+    good = usable & (np.abs(np.linalg.det(basic)) > 0.0)
+    inverse = np.linalg.inv(np.where(good[:, None, None], basic, np.eye(m)))
+    values = np.einsum("kij,kj->ki", inverse, b)
     finished = np.zeros(count, dtype=bool)
+    final_basis = basis.copy()
     # Working state of the problems still pivoting, compacted as problems finish.
-    index = np.arange(count)
-    cols, inverse, values = columns, sign[:, :, None] * np.eye(m), np.abs(b)
-    costs = np.concatenate([np.zeros((count, n)), np.ones((count, m))], axis=1)
-    phase_two = np.zeros(count, dtype=bool)
-    work_basis = basis.copy()
-    done = np.zeros(count, dtype=bool)
+    index = np.flatnonzero(good)
+    cols, inverse, values, slack, basis = (
+        A[index],
+        inverse[index],
+        values[index],
+        slack[index],
+        basis[index],
+    )
+    tight = np.zeros(slack.shape, dtype=bool)
+    np.put_along_axis(tight, basis, True, axis=1)
+    done = np.zeros(index.size, dtype=bool)
     pivots = 0
-    for pivots in range(1, MAX_PIVOTS + 1):  # noqa: B007 - reported after the loop
-        duals = np.einsum("kij,ki->kj", inverse, np.take_along_axis(costs, work_basis, axis=1))
-        reduced = costs - np.einsum("kij,ki->kj", cols, duals)
-        reduced[:, n:] = np.where(phase_two[:, None], np.inf, reduced[:, n:])
-        entering = np.argmin(reduced, axis=1)
-        optimal = np.take_along_axis(reduced, entering[:, None], axis=1)[:, 0] >= -PIVOT_TOL
-        # Phase 1 done: infeasible if an artificial stays positive, else on to phase 2.
-        switching = optimal & ~phase_two
-        stop = optimal & phase_two & ~done
-        if np.any(switching):
-            artificial = np.sum(np.where(work_basis >= n, values, 0.0), axis=1)
-            limit = FEASIBILITY_TOL * (1.0 + np.abs(values).max(axis=1))
-            infeasible = switching & (artificial > limit)
-            costs[switching] = phase_two_costs[index[switching]]
-            phase_two |= switching & ~infeasible
-            stop |= infeasible & ~done
-        pivoting = ~optimal & ~done
-        if np.any(pivoting):
-            _pivot(cols, inverse, values, work_basis, entering, pivoting, phase_two, n)
-        done |= stop
-        if np.all(done):
+    for pivots in range(MAX_PIVOTS + 1):
+        local = np.arange(index.size)
+        leaving = np.argmin(values, axis=1)
+        lowest = values[local, leaving]
+        optimal = (lowest >= -FEASIBILITY_TOL * (1.0 + np.abs(values).max(axis=1))) & ~done
+        if np.any(optimal):
+            final_basis[index[optimal]] = basis[optimal]
+            finished[index[optimal]] = True
+        done |= optimal
+        if np.all(done) or pivots == MAX_PIVOTS:
             break
-        if np.count_nonzero(done) > 0.25 * done.size:  # compact the working set
-            basis[index[done]] = work_basis[done]
-            finished[index[done]] = True
+        if np.count_nonzero(done) > 0.25 * done.size:
             keep = ~done
             index, cols, inverse, values = index[keep], cols[keep], inverse[keep], values[keep]
-            costs, phase_two, work_basis = costs[keep], phase_two[keep], work_basis[keep]
-            done = done[keep]
-    basis[index] = work_basis
-    finished[index[done]] = True
-    return _checked(A, b, c, columns, basis, finished, pivots)
+            slack, basis, tight, done = slack[keep], basis[keep], tight[keep], done[keep]
+            leaving, lowest = leaving[keep], lowest[keep]
+            local = np.arange(index.size)
+        _dual_pivot(cols, inverse, values, slack, basis, tight, leaving, lowest, ~done)
+    return _checked(A, b, c, final_basis, finished, pivots)
 
 
-def _pivot(
+def _dual_pivot(
     cols: NDArray[np.float64],
     inverse: NDArray[np.float64],
     values: NDArray[np.float64],
+    slack: NDArray[np.float64],
     basis: NDArray[np.intp],
-    entering: NDArray[np.intp],
+    tight: NDArray[np.bool_],
+    leaving: NDArray[np.intp],
+    lowest: NDArray[np.float64],
     pivoting: NDArray[np.bool_],
-    phase_two: NDArray[np.bool_],
-    n: int,
 ) -> None:
-    """One simplex pivot, in place, for the problems marked ``pivoting``.
+    """One dual simplex pivot, in place, for the problems marked ``pivoting``.
 
-    Computed for the whole working set at once (masked), which is cheaper than gathering the
-    pivoting problems. A problem with no positive pivot entry (an unbounded direction) is
-    left unchanged; it then stalls and fails the final check.
+    Row ``r = leaving`` (with ``x_{B_r} < 0``) leaves; ``α_j = (B⁻¹)_r a_j`` and the entering
+    column minimises ``z_j / −α_j`` over ``α_j < 0``. A problem with no such column (primal
+    infeasible) is left unchanged, stalls and fails the final check.
     """
-    count = cols.shape[0]
-    local = np.arange(count)
-    entering_column = cols[local, :, entering]
-    direction = np.einsum("kij,kj->ki", inverse, entering_column)  # B⁻¹ a_e
-    scale = 1.0 + np.max(np.abs(direction), axis=1, keepdims=True)
-    significant = np.abs(direction) > PIVOT_TOL * scale
+    local = np.arange(cols.shape[0])
+    row = inverse[local, leaving, :]
+    alpha = np.einsum("ki,kij->kj", row, cols)
+    scale = 1.0 + np.max(np.abs(alpha), axis=1, keepdims=True)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratios = np.where(significant & (direction > 0.0), values / direction, np.inf)
-    # An artificial still basic (at zero) in phase 2 leaves at the first chance.
-    stuck = (basis >= n) & phase_two[:, None] & significant
-    ratios = np.where(stuck, 0.0, ratios)
-    leave = np.argmin(ratios, axis=1)
-    theta = ratios[local, leave]
-    move = pivoting & np.isfinite(theta)
+        ratios = np.where((alpha < -PIVOT_TOL * scale) & ~tight, slack / -alpha, np.inf)
+    entering = np.argmin(ratios, axis=1)
+    theta = ratios[local, entering]
+    column = np.einsum("kij,kj->ki", inverse, cols[local, :, entering])  # B⁻¹ a_q
+    pivot = column[local, leaving]  # equals α_q < 0 where the ratio test found a column
+    move = pivoting & np.isfinite(theta) & (pivot != 0.0)
     theta = np.where(move, theta, 0.0)
-    pivot = np.where(move, direction[local, leave], 1.0)
-    values -= theta[:, None] * direction
-    values[local, leave] = np.where(move, theta, values[local, leave])
-    pivot_row = inverse[local, leave, :] / pivot[:, None]
-    inverse -= (direction * move[:, None])[:, :, None] * pivot_row[:, None, :]
-    inverse[local, leave, :] = np.where(move[:, None], pivot_row, inverse[local, leave, :])
-    basis[local, leave] = np.where(move, entering, basis[local, leave])
+    slack += theta[:, None] * alpha
+    pivot = np.where(move, pivot, 1.0)
+    step = np.where(move, lowest / pivot, 0.0)
+    values -= step[:, None] * column
+    values[local, leaving] = np.where(move, step, values[local, leaving])
+    pivot_row = inverse[local, leaving, :] / pivot[:, None]
+    inverse -= (column * move[:, None])[:, :, None] * pivot_row[:, None, :]
+    inverse[local, leaving, :] = np.where(move[:, None], pivot_row, inverse[local, leaving, :])
+    old = basis[local, leaving]
+    moved = local[move]
+    tight[moved, old[move]] = False
+    tight[moved, entering[move]] = True
+    slack[moved, entering[move]] = 0.0
+    basis[local, leaving] = np.where(move, entering, old)
+
+
+def _solve_flagged(
+    matrices: NDArray[np.float64], rhs: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """Batched ``matrices⁻¹ rhs``, flagging singular matrices instead of raising.
+
+    NumPy's batched solve raises if any matrix is singular; the batch is then bisected, so a
+    few singular matrices cost a few extra batched calls, not one call per matrix.
+    """
+    try:
+        solved = np.linalg.solve(matrices, rhs[..., None])[..., 0]
+        return solved, np.all(np.isfinite(solved), axis=-1)
+    except np.linalg.LinAlgError:
+        if matrices.shape[0] == 1:
+            return np.zeros(rhs.shape), np.zeros(1, dtype=bool)
+    half = matrices.shape[0] // 2
+    first, good_first = _solve_flagged(matrices[:half], rhs[:half])
+    second, good_second = _solve_flagged(matrices[half:], rhs[half:])
+    return np.concatenate([first, second]), np.concatenate([good_first, good_second])
 
 
 def _basis_solutions(
     basic: NDArray[np.float64], b: NDArray[np.float64], costs: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
     """``x_B = B⁻¹ b`` and ``y = B⁻ᵀ c_B`` by LU solves; flags singular bases."""
-    stacked = np.concatenate([basic, np.swapaxes(basic, -1, -2)], axis=0)
-    rhs = np.concatenate([b, costs], axis=0)[..., None]
-    try:
-        solved = np.linalg.solve(stacked, rhs)[..., 0]
-        good = np.ones(stacked.shape[0], dtype=bool)
-    except np.linalg.LinAlgError:
-        solved = np.zeros(rhs.shape[:-1])
-        good = np.zeros(stacked.shape[0], dtype=bool)
-        for k in range(stacked.shape[0]):
-            try:
-                solved[k] = np.linalg.solve(stacked[k], rhs[k])[:, 0]
-                good[k] = True
-            except np.linalg.LinAlgError:
-                continue
-    good &= np.all(np.isfinite(solved), axis=1)
-    half = basic.shape[0]
-    return solved[:half], solved[half:], good[:half] & good[half:]
+    x_basic, good_primal = _solve_flagged(basic, b)
+    duals, good_dual = _solve_flagged(np.swapaxes(basic, -1, -2), costs)
+    return x_basic, duals, good_primal & good_dual
 
 
 def _checked(
     A: NDArray[np.float64],
     b: NDArray[np.float64],
     c: NDArray[np.float64],
-    columns: NDArray[np.float64],
     basis: NDArray[np.intp],
     finished: NDArray[np.bool_],
     pivots: int,
 ) -> BatchLPSolution:
     """Recompute ``x_B`` and ``y`` of each final basis by fresh solves and check optimality.
 
-    Optimal means: artificials at zero, ``x_B ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``, each up
-    to :data:`FEASIBILITY_TOL` relative to the data.
+    Optimal means ``x_B ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``, each up to
+    :data:`FEASIBILITY_TOL` relative to the data.
     """
     count, m, n = A.shape
-    basic = np.take_along_axis(columns, np.repeat(basis[:, None, :], m, axis=1), axis=2)
-    basis_costs = np.take_along_axis(np.concatenate([c, np.zeros((count, m))], 1), basis, 1)
-    x_basic, duals, invertible = _basis_solutions(basic, b, basis_costs)
+    basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
+    # Unfinished problems may hold a singular basis; solve the identity for them instead.
+    basic = np.where(finished[:, None, None], basic, np.eye(m))
+    x_basic, duals, invertible = _basis_solutions(basic, b, np.take_along_axis(c, basis, axis=1))
     reduced = c - np.einsum("kij,ki->kj", A, duals)
     tolerance = FEASIBILITY_TOL * (1.0 + np.abs(b).max(axis=1) + np.abs(c).max(axis=1))
-    full = np.zeros((count, n + m))
-    np.put_along_axis(full, basis, x_basic, axis=1)
-    primal = np.all(full >= -tolerance[:, None], axis=1)
-    primal &= np.all(np.abs(full[:, n:]) <= tolerance[:, None], axis=1)
+    x = np.zeros((count, n))
+    np.put_along_axis(x, basis, x_basic, axis=1)
+    primal = np.all(x >= -tolerance[:, None], axis=1)
     dual = np.all(reduced >= -tolerance[:, None], axis=1)
-    x = np.maximum(full[:, :n], 0.0)
+    x = np.maximum(x, 0.0)
     return BatchLPSolution(
         converged=finished & invertible & primal & dual,
         x=x,

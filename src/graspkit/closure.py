@@ -230,7 +230,8 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         d_star = (1.0 - solution.objective) / n
         # Closure needs rank W = p too (the LP alone accepts two antipodal hard fingers).
         closure = solution.converged & (d_star > MARGIN_TOL) & clearly_full_row_rank(wrenches)
-        direction = -solution.y / np.linalg.norm(solution.y, axis=-1, keepdims=True)
+        length = np.linalg.norm(solution.y, axis=-1, keepdims=True)
+        direction = -solution.y / np.where(length > 0.0, length, 1.0)
         separated = solution.converged & (d_star < -MARGIN_TOL)
         # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in _decide).
         band = solution.converged & ~closure & ~separated & (d_star <= MARGIN_TOL)

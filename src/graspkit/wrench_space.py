@@ -21,7 +21,7 @@ from scipy.spatial import ConvexHull, QhullError
 THREADS = min(4, os.cpu_count() or 1)
 """Threads computing hulls of a batch (qhull releases the GIL)."""
 
-FAST_OPTIONS = "Q0"
+FAST_OPTIONS = "Q0 Q3 Q5"
 """qhull options tried first: no pre-merging, several times faster on grasp wrench sets. When
 qhull reports a precision problem with them, the default options (merged facets) are used."""
 
