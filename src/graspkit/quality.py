@@ -67,7 +67,7 @@ def _scaled_wrenches(grasp: Grasp, edges: int, scales: NDArray[np.float64]) -> N
     return wrenches
 
 
-def _point_sets(grasp: Grasp, norm: str, edges: int, wrenches: NDArray, flat: bool):
+def _point_sets(grasp: Grasp, norm: str, edges: int, wrenches: NDArray):
     """A function from a flat batch index to the wrench-space points of that grasp."""
     stacked = wrenches.reshape(-1, *wrenches.shape[-2:])
     if norm == "L1":
@@ -81,12 +81,18 @@ def _shape(values: NDArray, batch: tuple[int, ...]) -> float | NDArray:
 
 
 def _hulls(
-    grasp: Grasp, norm: str, edges: int, wrenches: NDArray, only: NDArray[np.bool_] | None
+    grasp: Grasp,
+    norm: str,
+    edges: int,
+    wrenches: NDArray,
+    only: NDArray[np.bool_] | None,
+    volume: bool = False,
 ) -> list[Facets | None]:
     """Hull facets per flat batch index (``None`` where skipped or degenerate)."""
     count = int(np.prod(grasp.batch_shape, dtype=int))
     wanted = np.arange(count) if only is None else np.flatnonzero(only.reshape(-1))
-    facets = map_hulls(_point_sets(grasp, norm, edges, wrenches, True), list(wanted))
+    point_sets = _point_sets(grasp, norm, edges, wrenches)
+    facets = map_hulls(point_sets, list(wanted), volume)
     out: list[Facets | None] = [None] * count
     for index, facet in zip(wanted, facets, strict=True):
         out[index] = facet
@@ -168,7 +174,7 @@ def volume(
     edges = check_positive_int(edges, "edges", 3)
     batch = grasp.batch_shape
     scales = _torque_scales(grasp, torque_scale)
-    hulls = _hulls(grasp, norm, edges, _scaled_wrenches(grasp, edges, scales), None)
+    hulls = _hulls(grasp, norm, edges, _scaled_wrenches(grasp, edges, scales), None, volume=True)
     values = np.array([0.0 if f is None else f.volume for f in hulls])
     value = _shape(values, batch)
     if not return_details:

@@ -35,10 +35,36 @@ class Facets:
     volume: float
 
 
-def hull_facets(points: NDArray[np.float64]) -> Facets | None:
-    """Facets of ``conv(points)`` for points ``(count, p)``; ``None`` if not full-dimensional."""
+def _equations_only(points: NDArray[np.float64], options: str) -> NDArray[np.float64] | None:
+    """Facet equations by SciPy's qhull wrapper, skipping the volume ConvexHull always computes.
+
+    Uses SciPy's internal ``_Qhull`` (stable since SciPy 0.12); returns ``None`` where that
+    interface is missing or different, so the caller falls back to :class:`ConvexHull`.
+    """
+    try:
+        from scipy.spatial import _qhull
+
+        qhull = _qhull._Qhull(b"i", points, options.encode(), required_options=b"Qt")
+    except (ImportError, AttributeError, TypeError):
+        return None
+    try:
+        qhull.triangulate()
+        return np.asarray(qhull.get_simplex_facet_array()[2])
+    finally:
+        qhull.close()
+
+
+def hull_facets(points: NDArray[np.float64], volume: bool = True) -> Facets | None:
+    """Facets of ``conv(points)`` for points ``(count, p)``; ``None`` if not full-dimensional.
+
+    With ``volume=False`` the volume is not computed (reported as NaN), which is faster.
+    """
+    points = np.ascontiguousarray(points, dtype=float)
     for options in (FAST_OPTIONS, None):
         try:
+            equations = None if volume or options is None else _equations_only(points, options)
+            if equations is not None:
+                return Facets(equations[:, :-1], equations[:, -1], float("nan"))
             hull = ConvexHull(points, qhull_options=options)
         except QhullError:
             continue
@@ -62,10 +88,21 @@ def linf_points(wrenches: NDArray[np.float64], groups: Sequence[int]) -> NDArray
 
 
 def map_hulls(
-    point_sets: Callable[[int], NDArray[np.float64]], indices: Sequence[int]
+    point_sets: Callable[[int], NDArray[np.float64]], indices: Sequence[int], volume: bool = True
 ) -> list[Facets | None]:
-    """``hull_facets(point_sets(i))`` for each index, in threads."""
-    if len(indices) <= 1:
-        return [hull_facets(point_sets(i)) for i in indices]
+    """``hull_facets(point_sets(i), volume)`` for each index, in :data:`THREADS` threads.
+
+    Each thread takes an interleaved share of the indices (one task per thread, not per hull).
+    """
+
+    def share(start: int) -> list[Facets | None]:
+        return [hull_facets(point_sets(i), volume) for i in indices[start::THREADS]]
+
+    if len(indices) <= 1 or THREADS == 1:
+        return share(0) if THREADS == 1 else [hull_facets(point_sets(i), volume) for i in indices]
     with ThreadPoolExecutor(THREADS) as pool:
-        return list(pool.map(lambda i: hull_facets(point_sets(i)), indices))
+        shares = list(pool.map(share, range(THREADS)))
+    out: list[Facets | None] = [None] * len(indices)
+    for start, results in enumerate(shares):
+        out[start::THREADS] = results
+    return out
