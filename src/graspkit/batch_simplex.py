@@ -51,30 +51,31 @@ def _crash(
     count, m, n = A.shape
     rows = np.arange(count)
     slack = c.copy()
-    blocked = np.zeros((count, n))  # +inf on tight constraints, for the ratio test
+    tight = np.zeros((count, n), dtype=bool)
     basis = np.zeros((count, m), dtype=np.intp)
     frame = np.zeros((count, m, m))
     usable = np.ones(count, dtype=bool)
-    scale = 1.0 + np.max(np.abs(A), axis=(1, 2))
+    scale = 1.0 + float(np.max(np.abs(A), initial=0.0))
     for step in range(m):
         direction = _project_out(frame[:, :, :step], b)
         rate = np.einsum("kij,ki->kj", A, direction)  # a_j · d
-        # The largest rate / slack blocks first; tight constraints (blocked = inf) never do,
-        # nor do rates at round-off level (normals in the span of the tight ones).
-        floor = PIVOT_TOL * scale[:, None] * np.linalg.norm(direction, axis=1, keepdims=True)
-        pressure = np.where(rate > floor, rate / (np.maximum(slack, 1e-300) + blocked), -np.inf)
+        # The largest rate / slack blocks first; tight constraints never do, nor do rates at
+        # round-off level (normals in the span of the tight ones).
+        floor = PIVOT_TOL * scale * np.linalg.norm(direction, axis=1, keepdims=True)
+        moving = (rate > floor) & ~tight
+        pressure = np.where(moving, rate / np.maximum(slack, 1e-300), -np.inf)
         entering = np.argmax(pressure, axis=1)
         top = pressure[rows, entering]
         usable &= np.isfinite(top) & (top > 0.0)
         length = np.where(usable, 1.0 / np.where(usable, top, 1.0), 0.0)
         slack -= length[:, None] * rate
-        blocked[rows, entering] = np.inf
+        tight[rows, entering] = True
         basis[:, step] = entering
         normal = _project_out(frame[:, :, :step], A[rows, :, entering])
         length = np.linalg.norm(normal, axis=1, keepdims=True)
         usable &= length[:, 0] > 0.0
         frame[:, :, step] = normal / np.where(length > 0.0, length, 1.0)
-    slack = np.where(np.isinf(blocked), 0.0, np.maximum(slack, 0.0))
+    slack = np.where(tight, 0.0, np.maximum(slack, 0.0))
     return basis, slack, usable
 
 
@@ -98,8 +99,9 @@ def solve_by_simplex(
     count, m, _ = A.shape
     basis, slack, usable = _crash(A, b, c)
     basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
-    good = usable & (np.abs(np.linalg.det(basic)) > 0.0)
-    inverse = np.linalg.inv(np.where(good[:, None, None], basic, np.eye(m)))
+    basic = np.where(usable[:, None, None], basic, np.eye(m))
+    inverse, invertible = _solve_flagged(basic, np.broadcast_to(np.eye(m), basic.shape))
+    good = usable & invertible
     values = np.einsum("kij,kj->ki", inverse, b)
     finished = np.zeros(count, dtype=bool)
     final_basis = basis.copy()
@@ -185,14 +187,16 @@ def _dual_pivot(
 def _solve_flagged(
     matrices: NDArray[np.float64], rhs: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Batched ``matrices⁻¹ rhs``, flagging singular matrices instead of raising.
+    """Batched ``matrices⁻¹ rhs`` for ``rhs (B, m)`` or ``(B, m, k)``, flagging singular ones.
 
     NumPy's batched solve raises if any matrix is singular; the batch is then bisected, so a
     few singular matrices cost a few extra batched calls, not one call per matrix.
     """
+    vector = rhs.ndim == 2
     try:
-        solved = np.linalg.solve(matrices, rhs[..., None])[..., 0]
-        return solved, np.all(np.isfinite(solved), axis=-1)
+        solved = np.linalg.solve(matrices, rhs[..., None] if vector else rhs)
+        solved = solved[..., 0] if vector else solved
+        return solved, np.all(np.isfinite(solved.reshape(len(solved), -1)), axis=-1)
     except np.linalg.LinAlgError:
         if matrices.shape[0] == 1:
             return np.zeros(rhs.shape), np.zeros(1, dtype=bool)
