@@ -266,6 +266,10 @@ def solve_standard_lps(
     )
 
 
+IPM_MIN_BATCH = 64
+"""Fewer problems than this left by the simplex are not worth the batched IPM's overhead."""
+
+
 def clearly_full_row_rank(A: NDArray[np.float64]) -> NDArray[np.bool_]:
     """Whether each ``A (N, m, n)`` has full row rank by a wide margin.
 
@@ -295,14 +299,14 @@ def solve_small_lps(
 
     The dual simplex (:func:`graspkit.batch_simplex.solve_by_simplex`) returns exact vertex
     solutions and settles almost every problem in a handful of cheap steps; the problems whose
-    final basis fails its check go to :func:`solve_standard_lps`. ``converged`` is False only
-    where both failed.
+    final basis fails its check go to :func:`solve_standard_lps` when there are at least
+    :data:`IPM_MIN_BATCH` of them. ``converged`` is False where no solver settled a problem.
     """
     from graspkit.batch_simplex import solve_by_simplex
 
     first = solve_by_simplex(A, b, c)
     missing = np.flatnonzero(~first.converged)
-    if missing.size == 0:
+    if missing.size < IPM_MIN_BATCH:  # a handful is cheaper for the caller's conic solver
         return first
     second = solve_standard_lps(A[missing], b[missing], c[missing])
     x, y, z = first.x.copy(), first.y.copy(), first.z.copy()

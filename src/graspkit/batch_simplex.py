@@ -16,8 +16,8 @@ All problems step together, each step a few vector operations over the batch; fi
 problems drop out of the working set. On random grasp problems the crash vertex is nearly
 optimal (about two dual pivots on average). A problem whose final basis does not pass an
 independent optimality check — ``x_B = A_B⁻¹ b ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``
-recomputed by fresh solves — is reported as not converged, for a more robust solver to take;
-nothing is guessed.
+with residuals recomputed from the original data — is reported as not converged, for a more
+robust solver to take; nothing is guessed.
 """
 
 from __future__ import annotations
@@ -104,7 +104,11 @@ def solve_by_simplex(
     good = usable & invertible
     values = np.einsum("kij,kj->ki", inverse, b)
     finished = np.zeros(count, dtype=bool)
-    final_basis = basis.copy()
+    final_basis, final_values, final_duals = (
+        basis.copy(),
+        np.zeros((count, m)),
+        np.zeros((count, m)),
+    )
     # Working state of the problems still pivoting, compacted as problems finish.
     index = np.flatnonzero(good)
     cols, inverse, values, slack, basis = (
@@ -124,8 +128,11 @@ def solve_by_simplex(
         lowest = values[local, leaving]
         optimal = (lowest >= -FEASIBILITY_TOL * (1.0 + np.abs(values).max(axis=1))) & ~done
         if np.any(optimal):
-            final_basis[index[optimal]] = basis[optimal]
-            finished[index[optimal]] = True
+            ids = index[optimal]
+            final_basis[ids], final_values[ids] = basis[optimal], values[optimal]
+            basis_costs = np.take_along_axis(c[ids], basis[optimal], axis=1)
+            final_duals[ids] = np.einsum("kij,ki->kj", inverse[optimal], basis_costs)
+            finished[ids] = True
         done |= optimal
         if np.all(done) or pivots == MAX_PIVOTS:
             break
@@ -136,7 +143,7 @@ def solve_by_simplex(
             leaving, lowest = leaving[keep], lowest[keep]
             local = np.arange(index.size)
         _dual_pivot(cols, inverse, values, slack, basis, tight, leaving, lowest, ~done)
-    return _checked(A, b, c, final_basis, finished, pivots)
+    return _checked(A, b, c, final_basis, final_values, final_duals, finished, pivots)
 
 
 def _dual_pivot(
@@ -206,42 +213,35 @@ def _solve_flagged(
     return np.concatenate([first, second]), np.concatenate([good_first, good_second])
 
 
-def _basis_solutions(
-    basic: NDArray[np.float64], b: NDArray[np.float64], costs: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
-    """``x_B = B⁻¹ b`` and ``y = B⁻ᵀ c_B`` by LU solves; flags singular bases."""
-    x_basic, good_primal = _solve_flagged(basic, b)
-    duals, good_dual = _solve_flagged(np.swapaxes(basic, -1, -2), costs)
-    return x_basic, duals, good_primal & good_dual
-
-
 def _checked(
     A: NDArray[np.float64],
     b: NDArray[np.float64],
     c: NDArray[np.float64],
     basis: NDArray[np.intp],
+    values: NDArray[np.float64],
+    duals: NDArray[np.float64],
     finished: NDArray[np.bool_],
     pivots: int,
 ) -> BatchLPSolution:
-    """Recompute ``x_B`` and ``y`` of each final basis by fresh solves and check optimality.
+    """Check each final basis from the original data: feasible, optimal and accurate.
 
-    Optimal means ``x_B ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``, each up to
-    :data:`FEASIBILITY_TOL` relative to the data.
+    Optimal means, each up to :data:`FEASIBILITY_TOL` relative to the data: ``x_B ≥ 0`` with
+    residual ``A_B x_B − b ≈ 0``, reduced costs ``c − Aᵀy ≥ 0``, and ``≈ 0`` on the basis
+    (``A_Bᵀ y = c_B``). The residuals catch any drift of the rank-one updated inverse.
     """
     count, m, n = A.shape
     basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
-    # Unfinished problems may hold a singular basis; solve the identity for them instead.
-    basic = np.where(finished[:, None, None], basic, np.eye(m))
-    x_basic, duals, invertible = _basis_solutions(basic, b, np.take_along_axis(c, basis, axis=1))
+    residual = np.einsum("kij,kj->ki", basic, values) - b
     reduced = c - np.einsum("kij,ki->kj", A, duals)
     tolerance = FEASIBILITY_TOL * (1.0 + np.abs(b).max(axis=1) + np.abs(c).max(axis=1))
-    x = np.zeros((count, n))
-    np.put_along_axis(x, basis, x_basic, axis=1)
-    primal = np.all(x >= -tolerance[:, None], axis=1)
+    primal = np.all(values >= -tolerance[:, None], axis=1)
+    primal &= np.all(np.abs(residual) <= tolerance[:, None], axis=1)
     dual = np.all(reduced >= -tolerance[:, None], axis=1)
-    x = np.maximum(x, 0.0)
+    dual &= np.all(np.abs(np.take_along_axis(reduced, basis, axis=1)) <= tolerance[:, None], 1)
+    x = np.zeros((count, n))
+    np.put_along_axis(x, basis, np.maximum(values, 0.0), axis=1)
     return BatchLPSolution(
-        converged=finished & invertible & primal & dual,
+        converged=finished & primal & dual,
         x=x,
         y=duals,
         z=reduced,
