@@ -56,8 +56,8 @@ def _crash(
     frame = np.zeros((count, m, m))
     usable = np.ones(count, dtype=bool)
     scale = 1.0 + float(np.max(np.abs(A), initial=0.0))
+    direction = b.copy()  # b projected off the tight normals, updated one normal at a time
     for step in range(m):
-        direction = _project_out(frame[:, :, :step], b)
         rate = np.einsum("kij,ki->kj", A, direction)  # a_j · d
         # The largest rate / slack blocks first; tight constraints never do, nor do rates at
         # round-off level (normals in the span of the tight ones).
@@ -74,7 +74,9 @@ def _crash(
         normal = _project_out(frame[:, :, :step], A[rows, :, entering])
         length = np.linalg.norm(normal, axis=1, keepdims=True)
         usable &= length[:, 0] > 0.0
-        frame[:, :, step] = normal / np.where(length > 0.0, length, 1.0)
+        unit = normal / np.where(length > 0.0, length, 1.0)
+        frame[:, :, step] = unit
+        direction -= np.sum(unit * direction, axis=1, keepdims=True) * unit
     slack = np.where(tight, 0.0, np.maximum(slack, 0.0))
     return basis, slack, usable
 
