@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import os
 
 import numpy as np
@@ -67,3 +68,32 @@ def sphere_grasps(draw: st.DrawFn, min_contacts: int = 2, max_contacts: int = 5)
     points = sphere_points(rng, (count,))
     normals = -points + 0.3 * rng.normal(size=points.shape)
     return gk.Grasp.from_normals(points, normals, models)
+
+
+def equator(count: int, radius: float = 1.0) -> np.ndarray:
+    """``count`` points evenly spaced on the equator of a sphere of ``radius``."""
+    angles = 2 * np.pi * np.arange(count) / count
+    return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], -1)
+
+
+def rigidly_moved(grasp: gk.Grasp, rng: np.random.Generator) -> tuple[gk.Grasp, np.ndarray]:
+    """The grasp under a random rigid motion (positions, frames and centre together).
+
+    Returns the moved grasp and the rotation, which also maps wrenches about the moved centre.
+    """
+    rotation, shift = random_rotation(rng), rng.normal(size=3)
+    moved = gk.Grasp(
+        grasp.positions @ rotation.T + shift,
+        rotation @ grasp.rotations,
+        grasp.models,
+        center=shift,
+    )
+    return moved, rotation
+
+
+def with_friction_scaled(grasp: gk.Grasp, factor: float) -> gk.Grasp:
+    """The same grasp with every friction coefficient μ multiplied by ``factor``."""
+    models = [
+        dataclasses.replace(m, mu=m.mu * factor) if hasattr(m, "mu") else m for m in grasp.models
+    ]
+    return gk.Grasp(grasp.positions, grasp.rotations, models, grasp.center)

@@ -13,7 +13,14 @@ from scipy.spatial import ConvexHull, QhullError
 
 import graspkit as gk
 
-from .conftest import random_rotation, random_sphere_grasps, sphere_grasps, sphere_points
+from .conftest import (
+    equator,
+    random_sphere_grasps,
+    rigidly_moved,
+    sphere_grasps,
+    sphere_points,
+    with_friction_scaled,
+)
 
 CUBE_SEVEN = np.array(
     [
@@ -34,11 +41,6 @@ def cube_normals(points: np.ndarray) -> np.ndarray:
     axis = np.argmax(np.abs(points), axis=-1)
     normals[np.arange(len(points)), axis] = -np.sign(points[np.arange(len(points)), axis])
     return normals
-
-
-def equator(count: int, radius: float = 1.0) -> np.ndarray:
-    angles = 2 * np.pi * np.arange(count) / count
-    return radius * np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], -1)
 
 
 def origin_strictly_inside_hull(points: np.ndarray) -> bool:
@@ -187,28 +189,13 @@ def test_every_certificate_verifies(grasp: gk.Grasp, cone: str) -> None:
 
 @given(sphere_grasps(), st.integers(0, 2**32 - 1))
 def test_answers_are_invariant_under_a_rigid_motion(grasp: gk.Grasp, seed: int) -> None:
-    rng = np.random.default_rng(seed)
-    rotation = random_rotation(rng)
-    shift = rng.normal(size=3)
-    moved = gk.Grasp(
-        grasp.positions @ rotation.T + shift,
-        rotation @ grasp.rotations,
-        grasp.models,
-        center=shift,
-    )
+    moved, _ = rigidly_moved(grasp, np.random.default_rng(seed))
     before, after = gk.force_closure(grasp), gk.force_closure(moved)
     assume(abs(before.margin) > 1e-5)
     assert before.status == after.status
     assert before.rank == after.rank
     assert after.margin == pytest.approx(before.margin, rel=1e-5, abs=1e-7)
     assert after.verify()
-
-
-def _with_mu(grasp: gk.Grasp, factor: float) -> gk.Grasp:
-    models = [
-        dataclasses.replace(m, mu=m.mu * factor) if hasattr(m, "mu") else m for m in grasp.models
-    ]
-    return gk.Grasp(grasp.positions, grasp.rotations, models, grasp.center)
 
 
 @given(sphere_grasps(min_contacts=3), st.sampled_from([4, 8, 64]))
@@ -230,7 +217,7 @@ def test_exact_and_linearised_agree_at_64_edges_away_from_the_boundary(
     """
     assume(not any(isinstance(m, gk.EllipticSoftFinger) for m in grasp.models))
     linear = gk.force_closure(grasp, cone="linear", edges=64)
-    inner = gk.force_closure(_with_mu(grasp, np.cos(np.pi / 64)))
+    inner = gk.force_closure(with_friction_scaled(grasp, np.cos(np.pi / 64)))
     outer = gk.force_closure(grasp)
     assume(gk.ClosureStatus.INCONCLUSIVE not in (linear.status, inner.status, outer.status))
     if inner.is_closure:

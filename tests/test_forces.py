@@ -12,14 +12,9 @@ from scipy.optimize import linprog, nnls
 
 import graspkit as gk
 
-from .conftest import random_rotation, random_sphere_grasps, sphere_grasps
+from .conftest import equator, random_sphere_grasps, rigidly_moved, sphere_grasps
 
 OBJECTIVES = ["min_normal_sum", "min_max_normal", "max_margin", "min_norm"]
-
-
-def equator(count: int) -> np.ndarray:
-    angles = 2 * np.pi * np.arange(count) / count
-    return np.stack([np.cos(angles), np.sin(angles), np.zeros(count)], -1)
 
 
 def closure_grasps(model: gk.ContactModel, count: int = 4) -> list[gk.Grasp]:
@@ -425,13 +420,7 @@ def test_every_force_answer_verifies(
 def test_force_answers_are_invariant_under_a_rigid_motion(grasp: gk.Grasp, seed: int) -> None:
     """Moving the grasp by g moves the wrench by Ad_{g⁻¹}ᵀ; forces in contact frames stay."""
     rng = np.random.default_rng(seed)
-    rotation, shift = random_rotation(rng), rng.normal(size=3)
-    moved = gk.Grasp(
-        grasp.positions @ rotation.T + shift,
-        rotation @ grasp.rotations,
-        grasp.models,
-        center=shift,
-    )
+    moved, rotation = rigidly_moved(grasp, rng)
     wrench = rng.normal(size=6)
     moved_wrench = np.r_[rotation @ wrench[:3], rotation @ wrench[3:]]  # centre moves along
     before = gk.contact_forces(grasp, wrench, objective="min_norm")

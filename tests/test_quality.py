@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 from hypothesis import assume, given
@@ -12,7 +10,7 @@ from scipy.optimize import linprog
 
 import graspkit as gk
 
-from .conftest import random_rotation, random_sphere_grasps, sphere_grasps
+from .conftest import random_sphere_grasps, rigidly_moved, sphere_grasps, with_friction_scaled
 
 q = gk.quality
 
@@ -85,22 +83,8 @@ def test_support_function_bounds_epsilon_and_the_facet_attains_it() -> None:
 
 @given(sphere_grasps(min_contacts=3), st.integers(0, 2**32 - 1))
 def test_epsilon_is_invariant_under_a_rigid_motion(grasp: gk.Grasp, seed: int) -> None:
-    rng = np.random.default_rng(seed)
-    rotation, shift = random_rotation(rng), rng.normal(size=3)
-    moved = gk.Grasp(
-        grasp.positions @ rotation.T + shift,
-        rotation @ grasp.rotations,
-        grasp.models,
-        center=shift,
-    )
+    moved, _ = rigidly_moved(grasp, np.random.default_rng(seed))
     assert q.epsilon(moved) == pytest.approx(q.epsilon(grasp), rel=1e-9, abs=1e-12)
-
-
-def _with_mu(grasp: gk.Grasp, factor: float) -> gk.Grasp:
-    models = [
-        dataclasses.replace(m, mu=m.mu * factor) if hasattr(m, "mu") else m for m in grasp.models
-    ]
-    return gk.Grasp(grasp.positions, grasp.rotations, models, grasp.center)
 
 
 @given(sphere_grasps(min_contacts=3), st.floats(1.0, 3.0))
@@ -109,7 +93,9 @@ def test_epsilon_never_decreases_with_friction_or_doubled_edges(
 ) -> None:
     base = q.epsilon(grasp, edges=4, torque_scale=1.0)
     assert q.epsilon(grasp, edges=8, torque_scale=1.0) >= base - 1e-12
-    assert q.epsilon(_with_mu(grasp, factor), edges=4, torque_scale=1.0) >= base - 1e-12
+    assert (
+        q.epsilon(with_friction_scaled(grasp, factor), edges=4, torque_scale=1.0) >= base - 1e-12
+    )
 
 
 @given(sphere_grasps())
