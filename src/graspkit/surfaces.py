@@ -5,8 +5,8 @@ geometric parameters follow CONVENTIONS.md, "Surfaces", in the form that also ho
 non-orthogonal charts:
 
 .. math::
-    x = \frac{c_u}{\|c_u\|},\quad z = \frac{c_u \times c_v}{\|c_u \times c_v\|},\quad y = z \times x,
-    \qquad M = [x\ y]^T [c_u\ c_v],\quad K = [x\ y]^T [z_u\ z_v] M^{-1},\quad
+    x = \frac{c_u}{\|c_u\|},\quad z = \frac{c_u \times c_v}{\|c_u \times c_v\|},\quad
+    y = z \times x, \qquad M = [x\ y]^T [c_u\ c_v],\quad K = [x\ y]^T [z_u\ z_v] M^{-1},\quad
     T = y^T [x_u\ x_v] M^{-1}.
 
 For an orthogonal chart ``M = diag(‖c_u‖, ‖c_v‖)``. The primitives give closed forms; other
