@@ -1,0 +1,319 @@
+r"""Montana's equations of contact: how contacts move when a finger rolls or slides (19.2.5–6).
+
+The contact between a finger surface and an object surface is ``η = (α_f, α_o, ψ)``: chart
+coordinates on each and the contact angle. With ``(v, ω)`` the body velocity of the finger
+relative to the object in the finger's contact frame (CONVENTIONS.md, "Montana's contact
+equations"), ``R_ψ = [[cos ψ, −sin ψ], [−sin ψ, −cos ψ]]``, ``K̃_o = R_ψ K_o R_ψ`` and
+``H = (K_f + K̃_o)⁻¹``:
+
+.. math::
+    \dot\alpha_f = M_f^{-1} H \left(\begin{bmatrix}-\omega_y\\ \omega_x\end{bmatrix}
+        - \tilde K_o \begin{bmatrix}v_x\\ v_y\end{bmatrix}\right),\quad
+    \dot\alpha_o = M_o^{-1} R_\psi H \left(\begin{bmatrix}-\omega_y\\ \omega_x\end{bmatrix}
+        + K_f \begin{bmatrix}v_x\\ v_y\end{bmatrix}\right),\quad
+    \dot\psi = \omega_z + T_f M_f \dot\alpha_f + T_o M_o \dot\alpha_o,
+
+with ``v_z = 0``. :func:`integrate` integrates η together with the object's pose relative to
+the finger, ``ġ_fo = −V̂ g_fo`` with ``V = Ad_{g_{f c_f}} (v, ω)``, so that the contact
+conditions can be checked along the way (:meth:`Trajectory.residuals`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import solve_ivp
+
+from graspkit.errors import InputError
+from graspkit.spatial import hat
+from graspkit.surfaces import ChartError, Surface
+from graspkit.validation import check_finite_array
+
+RIGID_TOL = 1e-12
+"""Largest |v_z| accepted: rigid bodies in contact neither separate nor interpenetrate."""
+
+SINGULAR_CURVATURE_TOL = 1e-12
+"""Relative curvatures ``K_f + K̃_o`` with ``|det| ≤`` this (relative) are singular."""
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """A contact ``(α_f, α_o, ψ)`` (or its rate, as returned by :func:`contact_rates`)."""
+
+    alpha_f: NDArray[np.float64]
+    alpha_o: NDArray[np.float64]
+    psi: float
+
+    def __post_init__(self) -> None:
+        for name in ("alpha_f", "alpha_o"):
+            value = check_finite_array(getattr(self, name), name, 1)
+            if value.shape != (2,):
+                raise InputError(f"{name} must have 2 components (u, v), got shape {value.shape}")
+            object.__setattr__(self, name, value)
+        psi = check_finite_array(self.psi, "psi")
+        if psi.shape != ():
+            raise InputError(f"psi must be a number, got shape {psi.shape}")
+        object.__setattr__(self, "psi", float(psi))
+
+    def as_vector(self) -> NDArray[np.float64]:
+        """``η = (u_f, v_f, u_o, v_o, ψ)``."""
+        return np.concatenate([self.alpha_f, self.alpha_o, [self.psi]])
+
+    @classmethod
+    def from_vector(cls, eta: ArrayLike) -> ContactState:
+        """The state of ``η = (u_f, v_f, u_o, v_o, ψ)``."""
+        values = check_finite_array(eta, "eta", 1)
+        if values.shape != (5,):
+            raise InputError(f"eta must have 5 components, got shape {values.shape}")
+        return cls(values[:2], values[2:4], float(values[4]))
+
+
+def psi_matrix(psi: float) -> NDArray[np.float64]:
+    """``R_ψ = [[cos ψ, −sin ψ], [−sin ψ, −cos ψ]]``."""
+    c, s = np.cos(psi), np.sin(psi)
+    return np.array([[c, -s], [-s, -c]])
+
+
+def contact_rotation(psi: float) -> NDArray[np.float64]:
+    """``R_{c_o c_f}``: the finger's contact frame in the object's (CONVENTIONS.md)."""
+    c, s = np.cos(psi), np.sin(psi)
+    return np.array([[c, -s, 0.0], [-s, -c, 0.0], [0.0, 0.0, -1.0]])
+
+
+def _twist_parts(v: ArrayLike, omega: ArrayLike) -> tuple[NDArray, NDArray]:
+    linear = check_finite_array(v, "v", 1)
+    angular = check_finite_array(omega, "omega", 1)
+    if linear.shape != (3,) or angular.shape != (3,):
+        raise InputError(
+            f"v and omega must have 3 components, got {linear.shape}, {angular.shape}"
+        )
+    if abs(linear[2]) > RIGID_TOL:
+        raise InputError(f"v: v_z must be 0 for rigid bodies in contact, got v_z = {linear[2]:g}")
+    return linear, angular
+
+
+def contact_rates(
+    finger: Surface, obj: Surface, st: ContactState, v: ArrayLike, omega: ArrayLike
+) -> ContactState:
+    """``η̇`` of Montana's equations for the relative twist ``(v, ω)`` (module docstring).
+
+    Returns the rates as a :class:`ContactState` ``(α̇_f, α̇_o, ψ̇)``.
+
+    Raises
+    ------
+    InputError
+        If ``v_z ≠ 0``, or the relative curvature ``K_f + K̃_o`` is singular.
+    ChartError
+        If a contact point is outside its chart.
+
+    """
+    linear, angular = _twist_parts(v, omega)
+    m_f, k_f, t_f = finger.geometry(st.alpha_f)
+    m_o, k_o, t_o = obj.geometry(st.alpha_o)
+    rotation = psi_matrix(st.psi)
+    k_o_turned = rotation @ k_o @ rotation
+    relative = k_f + k_o_turned
+    scale = max(1.0, float(np.max(np.abs(relative))))
+    if abs(np.linalg.det(relative)) <= SINGULAR_CURVATURE_TOL * scale**2:
+        raise InputError(
+            "finger, obj: the relative curvature K_f + K̃_o is singular at this contact "
+            f"(eigenvalues {np.linalg.eigvals(relative).round(9)})"
+        )
+    spin = np.array([-angular[1], angular[0]])
+    slide = linear[:2]
+    h = np.linalg.inv(relative)
+    alpha_f = np.linalg.solve(m_f, h @ (spin - k_o_turned @ slide))
+    alpha_o = np.linalg.solve(m_o, rotation @ h @ (spin + k_f @ slide))
+    psi = angular[2] + t_f @ (m_f @ alpha_f) + t_o @ (m_o @ alpha_o)
+    return ContactState(alpha_f, alpha_o, float(psi))
+
+
+def rolling_fields(
+    finger: Surface, obj: Surface, st: ContactState
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(g₁, g₂)`` of pure rolling, ``η̇ = g₁ ω_x + g₂ ω_y`` (``v = 0``, ``ω_z = 0``)."""
+    zero = np.zeros(3)
+    first = contact_rates(finger, obj, st, zero, [1.0, 0.0, 0.0]).as_vector()
+    second = contact_rates(finger, obj, st, zero, [0.0, 1.0, 0.0]).as_vector()
+    return first, second
+
+
+def _pose(rotation: NDArray, position: NDArray) -> NDArray:
+    out = np.eye(4)
+    out[:3, :3], out[:3, 3] = rotation, position
+    return out
+
+
+def initial_pose(finger: Surface, obj: Surface, st: ContactState) -> NDArray[np.float64]:
+    """``g_fo``: the object's pose relative to the finger that realises the contact ``st``.
+
+    From ``g_{o c_o} = g_{of} g_{f c_f} g_{c_f c_o}``: ``g_{of} = g_{o c_o} g_{c_o c_f} g_{f c_f}⁻¹``.
+    """
+    object_contact = _pose(obj.frame(st.alpha_o), obj.point(st.alpha_o))
+    finger_contact = _pose(finger.frame(st.alpha_f), finger.point(st.alpha_f))
+    between = _pose(contact_rotation(st.psi), np.zeros(3))
+    return np.linalg.inv(object_contact @ between @ np.linalg.inv(finger_contact))
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """An integrated contact motion.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+    states : ndarray, shape (N, 5)
+        ``η = (u_f, v_f, u_o, v_o, ψ)``; periodic coordinates wrapped into ``[−π, π)``, ψ not.
+    object_poses : ndarray, shape (N, 4, 4)
+        ``g_fo``: the object frame in the finger frame.
+
+    """
+
+    t: NDArray[np.float64]
+    states: NDArray[np.float64]
+    object_poses: NDArray[np.float64]
+    finger: Surface
+    obj: Surface
+
+    def residuals(self) -> dict[str, float]:
+        """Largest violations of the contact conditions along the trajectory.
+
+        ``points``: distance between the two contact points; ``normals``: ``‖R_of z_f + z_o‖``;
+        ``angle``: ``max |R_{c_o}ᵀ R_of R_{c_f} − R_{c_o c_f}(ψ)|``.
+        """
+        worst = {"points": 0.0, "normals": 0.0, "angle": 0.0}
+        for eta, pose in zip(self.states, self.object_poses, strict=True):
+            st = ContactState.from_vector(eta)
+            finger_in_object = np.linalg.inv(pose)
+            rotation = finger_in_object[:3, :3]
+            point = rotation @ self.finger.point(st.alpha_f) + finger_in_object[:3, 3]
+            frame_f, frame_o = self.finger.frame(st.alpha_f), self.obj.frame(st.alpha_o)
+            worst["points"] = max(
+                worst["points"], float(np.linalg.norm(point - self.obj.point(st.alpha_o)))
+            )
+            worst["normals"] = max(
+                worst["normals"], float(np.linalg.norm(rotation @ frame_f[:, 2] + frame_o[:, 2]))
+            )
+            angle = frame_o.T @ rotation @ frame_f - contact_rotation(st.psi)
+            worst["angle"] = max(worst["angle"], float(np.max(np.abs(angle))))
+        return worst
+
+
+def _wrapped(states: NDArray, finger: Surface, obj: Surface) -> NDArray:
+    out = states.copy()
+    for column, wraps in enumerate((*finger.periodic, *obj.periodic)):
+        if wraps:
+            out[:, column] = (out[:, column] + np.pi) % (2 * np.pi) - np.pi
+    return out
+
+
+def _chart_events(surface: Surface, columns: slice, label: str) -> list[Callable]:
+    """Terminal events at the chart's non-periodic bounds and singularity, for solve_ivp."""
+    events = []
+    for axis, ((low, high), wraps) in enumerate(
+        zip(surface.domain, surface.periodic, strict=True)
+    ):
+        if wraps:
+            continue
+        for bound, sign in ((low, 1.0), (high, -1.0)):
+            if np.isfinite(bound):
+                index = columns.start + axis
+
+                def event(t, y, index=index, bound=bound, sign=sign):
+                    return sign * (y[index] - bound)
+
+                event.terminal, event.label = True, f"{label} chart bound {bound:.6g}"
+                events.append(event)
+
+    def singular(t, y):
+        return float(surface.chart_margin(y[columns]))
+
+    singular.terminal, singular.label = True, f"{label} chart singularity"
+    events.append(singular)
+    return events
+
+
+def integrate(
+    finger: Surface,
+    obj: Surface,
+    st0: ContactState,
+    inputs: Callable[[float], tuple[ArrayLike, ArrayLike]],
+    t_span: tuple[float, float],
+    pose0: ArrayLike | None = None,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    t_eval: ArrayLike | None = None,
+) -> Trajectory:
+    """Integrate Montana's equations with the object pose, for inputs ``t ↦ (v, ω)``.
+
+    Parameters
+    ----------
+    finger, obj : Surface
+        The finger's and the object's surfaces.
+    st0 : ContactState
+        The initial contact.
+    inputs : callable
+        ``inputs(t) -> (v, omega)``, the finger's body velocity relative to the object in its
+        contact frame (``v_z = 0``).
+    t_span : (t0, t1)
+    pose0 : (4, 4) array, optional
+        Initial ``g_fo``; by default the pose realising ``st0`` (:func:`initial_pose`).
+    rtol, atol : float
+        Tolerances of the integrator (SciPy's DOP853).
+    t_eval : array, optional
+        Times at which to report the trajectory (default: the integrator's steps).
+
+    Raises
+    ------
+    ChartError
+        When a contact point leaves a chart's domain or reaches a chart singularity, naming the
+        time.
+
+    """
+    finger.check_chart(st0.alpha_f, "st0.alpha_f")
+    obj.check_chart(st0.alpha_o, "st0.alpha_o")
+    start = (
+        initial_pose(finger, obj, st0) if pose0 is None else check_finite_array(pose0, "pose0", 2)
+    )
+
+    def rates(t: float, y: NDArray) -> NDArray:
+        st = ContactState.from_vector(y[:5])
+        v, omega = inputs(t)
+        eta_dot = contact_rates(finger, obj, st, v, omega).as_vector()
+        contact_frame = finger.frame(st.alpha_f)
+        contact_point = finger.point(st.alpha_f)
+        linear, angular = _twist_parts(v, omega)
+        omega_f = contact_frame @ angular
+        v_f = contact_frame @ linear + np.cross(contact_point, omega_f)
+        rotation, position = y[5:14].reshape(3, 3), y[14:17]
+        spin = hat(omega_f)
+        return np.concatenate([eta_dot, (-spin @ rotation).ravel(), -spin @ position - v_f])
+
+    y0 = np.concatenate([st0.as_vector(), start[:3, :3].ravel(), start[:3, 3]])
+    events = _chart_events(finger, slice(0, 2), "finger") + _chart_events(
+        obj, slice(2, 4), "object"
+    )
+    solution = solve_ivp(
+        rates, t_span, y0, method="DOP853", rtol=rtol, atol=atol, events=events, t_eval=t_eval
+    )
+    for event, times in zip(events, solution.t_events, strict=True):
+        if len(times):
+            raise ChartError(
+                f"the contact reaches the {event.label} at t = {times[0]:.6g}; "
+                "use another chart or a shorter motion"
+            )
+    if not solution.success:
+        raise InputError(f"integration failed: {solution.message}")
+    poses = np.tile(np.eye(4), (solution.t.size, 1, 1))
+    poses[:, :3, :3] = solution.y[5:14].T.reshape(-1, 3, 3)
+    poses[:, :3, 3] = solution.y[14:17].T
+    return Trajectory(
+        t=solution.t,
+        states=_wrapped(solution.y[:5].T, finger, obj),
+        object_poses=poses,
+        finger=finger,
+        obj=obj,
+    )
