@@ -150,7 +150,8 @@ def _pose(rotation: NDArray, position: NDArray) -> NDArray:
 def initial_pose(finger: Surface, obj: Surface, st: ContactState) -> NDArray[np.float64]:
     """``g_fo``: the object's pose relative to the finger that realises the contact ``st``.
 
-    From ``g_{o c_o} = g_{of} g_{f c_f} g_{c_f c_o}``: ``g_{of} = g_{o c_o} g_{c_o c_f} g_{f c_f}⁻¹``.
+    From ``g_{o c_o} = g_{of} g_{f c_f} g_{c_f c_o}``:
+    ``g_{of} = g_{o c_o} g_{c_o c_f} g_{f c_f}⁻¹``.
     """
     object_contact = _pose(obj.frame(st.alpha_o), obj.point(st.alpha_o))
     finger_contact = _pose(finger.frame(st.alpha_f), finger.point(st.alpha_f))
@@ -259,6 +260,7 @@ def integrate(
         ``inputs(t) -> (v, omega)``, the finger's body velocity relative to the object in its
         contact frame (``v_z = 0``).
     t_span : (t0, t1)
+        Start and end times.
     pose0 : (4, 4) array, optional
         Initial ``g_fo``; by default the pose realising ``st0`` (:func:`initial_pose`).
     rtol, atol : float
