@@ -96,7 +96,12 @@ def _twist_parts(v: ArrayLike, omega: ArrayLike) -> tuple[NDArray, NDArray]:
 
 
 def contact_rates(
-    finger: Surface, obj: Surface, st: ContactState, v: ArrayLike, omega: ArrayLike
+    finger: Surface,
+    obj: Surface,
+    st: ContactState,
+    v: ArrayLike,
+    omega: ArrayLike,
+    check: bool = True,
 ) -> ContactState:
     """``η̇`` of Montana's equations for the relative twist ``(v, ω)`` (module docstring).
 
@@ -107,12 +112,13 @@ def contact_rates(
     InputError
         If ``v_z ≠ 0``, or the relative curvature ``K_f + K̃_o`` is singular.
     ChartError
-        If a contact point is outside its chart.
+        If a contact point is outside its chart (unless ``check=False``, used by
+        :func:`integrate`, which watches the charts with events).
 
     """
     linear, angular = _twist_parts(v, omega)
-    m_f, k_f, t_f = finger.geometry(st.alpha_f)
-    m_o, k_o, t_o = obj.geometry(st.alpha_o)
+    m_f, k_f, t_f = finger.geometry(st.alpha_f, check)
+    m_o, k_o, t_o = obj.geometry(st.alpha_o, check)
     rotation = psi_matrix(st.psi)
     k_o_turned = rotation @ k_o @ rotation
     relative = k_f + k_o_turned
@@ -284,9 +290,9 @@ def integrate(
     def rates(t: float, y: NDArray) -> NDArray:
         st = ContactState.from_vector(y[:5])
         v, omega = inputs(t)
-        eta_dot = contact_rates(finger, obj, st, v, omega).as_vector()
-        contact_frame = finger.frame(st.alpha_f)
-        contact_point = finger.point(st.alpha_f)
+        eta_dot = contact_rates(finger, obj, st, v, omega, check=False).as_vector()
+        contact_frame = finger.frame(st.alpha_f, check=False)
+        contact_point = finger.point(st.alpha_f, check=False)
         linear, angular = _twist_parts(v, omega)
         omega_f = contact_frame @ angular
         v_f = contact_frame @ linear + np.cross(contact_point, omega_f)

@@ -28,8 +28,9 @@ from graspkit.errors import InputError
 from graspkit.validation import check_finite_array, check_positive
 
 SINGULAR_TOL = 1e-6
-"""Charts count as singular where ``‖c_u × c_v‖`` falls below this fraction of ``‖c_u‖‖c_v‖``
-(for a sphere: within about 1e-6 rad of a pole)."""
+"""Charts count as singular where the area element ``‖c_u × c_v‖`` falls below this fraction
+of ``L²``, L the surface's :attr:`Surface.length_scale` (for a sphere: within about 1e-6 rad
+of a pole)."""
 
 
 class ChartError(InputError):
@@ -64,6 +65,8 @@ class Surface(ABC):
 
     #: Which of (u, v) are angles that wrap into [−π, π).
     periodic: tuple[bool, bool] = (False, False)
+    #: A length of the surface (its radius, say) that sets what counts as a singular chart.
+    length_scale: float = 1.0
 
     @property
     @abstractmethod
@@ -102,28 +105,34 @@ class Surface(ABC):
         return coords
 
     def chart_margin(self, uv: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Positive inside the usable chart, crossing 0 at a singularity: ``|c_u×c_v|`` ratio."""
+        """``‖c_u × c_v‖ / L² − SINGULAR_TOL``: positive in the chart, 0 at a singularity."""
         _, c_u, c_v, *_ = self._derivatives(uv[..., 0], uv[..., 1])
         area = np.linalg.norm(_cross(c_u, c_v), axis=-1)
-        return area / (np.linalg.norm(c_u, axis=-1) * np.linalg.norm(c_v, axis=-1)) - SINGULAR_TOL
+        return area / self.length_scale**2 - SINGULAR_TOL
 
-    def point(self, uv: ArrayLike) -> NDArray[np.float64]:
-        """``c(u, v)``, ``(..., 3)``."""
-        coords = self.check_chart(uv)
+    def _coords(self, uv: ArrayLike, check: bool) -> NDArray[np.float64]:
+        return self.check_chart(uv) if check else np.asarray(uv, dtype=float)
+
+    def point(self, uv: ArrayLike, check: bool = True) -> NDArray[np.float64]:
+        """``c(u, v)``, ``(..., 3)``.
+
+        ``check=False`` skips :meth:`check_chart` (for integrators probing past a chart's
+        edge, which watch :meth:`chart_margin` themselves).
+        """
+        coords = self._coords(uv, check)
         return self._derivatives(coords[..., 0], coords[..., 1])[0]
 
-    def frame(self, uv: ArrayLike) -> NDArray[np.float64]:
+    def frame(self, uv: ArrayLike, check: bool = True) -> NDArray[np.float64]:
         """Gauss frame ``[x y z]`` (columns), ``(..., 3, 3)``, z the outward normal."""
-        coords = self.check_chart(uv)
+        coords = self._coords(uv, check)
         _, c_u, c_v, *_ = self._derivatives(coords[..., 0], coords[..., 1])
         x, _ = _unit(c_u)
         z, _ = _unit(_cross(c_u, c_v))
         return np.stack([x, _cross(z, x), z], axis=-1)
 
-    def geometry(self, uv: ArrayLike) -> tuple[NDArray, NDArray, NDArray]:
+    def geometry(self, uv: ArrayLike, check: bool = True) -> tuple[NDArray, NDArray, NDArray]:
         """``(M, K, T)`` with shapes ``(..., 2, 2)``, ``(..., 2, 2)``, ``(..., 2)``."""
-        coords = self.check_chart(uv)
-        return self._geometry(coords)
+        return self._geometry(self._coords(uv, check))
 
     def _geometry(self, coords: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
         """The general (non-orthogonal) formulas of the module docstring."""
@@ -187,6 +196,7 @@ class Sphere(Surface):
 
     def __init__(self, radius: float) -> None:
         self.radius = check_positive(radius, "radius")
+        self.length_scale = self.radius
 
     @property
     def domain(self) -> Domain:
@@ -228,6 +238,7 @@ class Cylinder(Surface):
 
     def __init__(self, radius: float) -> None:
         self.radius = check_positive(radius, "radius")
+        self.length_scale = self.radius
 
     @property
     def domain(self) -> Domain:
@@ -273,6 +284,7 @@ class Torus(Surface):
         self.r = check_positive(r, "r")
         if self.r >= self.R:
             raise InputError(f"r must be smaller than R for a ring torus, got R={R}, r={r}")
+        self.length_scale = self.r
 
     @property
     def domain(self) -> Domain:
@@ -322,6 +334,7 @@ class Ellipsoid(Surface):
         self.a = check_positive(a, "a")
         self.b = check_positive(b, "b")
         self.c = check_positive(c, "c")
+        self.length_scale = min(self.a, self.b, self.c)
 
     @property
     def domain(self) -> Domain:
@@ -357,6 +370,7 @@ class Parametric(Surface):
     symbols : (u, v) sympy symbols
     domain : ((u_min, u_max), (v_min, v_max))
     periodic : which coordinates wrap into [−π, π) (default: neither)
+    length_scale : a length of the surface, for detecting singular charts (default 1)
 
     Needs the ``symbolic`` extra (sympy).
 
@@ -368,6 +382,7 @@ class Parametric(Surface):
         symbols: Sequence,
         domain: Domain,
         periodic: tuple[bool, bool] = (False, False),
+        length_scale: float = 1.0,
     ) -> None:
         try:
             import sympy
@@ -390,6 +405,7 @@ class Parametric(Surface):
         self._functions = [sympy.lambdify((u, v), list(d), "numpy") for d in derivatives]
         self._domain = (tuple(map(float, domain[0])), tuple(map(float, domain[1])))
         self.periodic = tuple(bool(p) for p in periodic)
+        self.length_scale = check_positive(length_scale, "length_scale")
 
     @property
     def domain(self) -> Domain:
