@@ -39,6 +39,15 @@ def _parser() -> argparse.ArgumentParser:
     rank.add_argument("--edges", type=int, help="cone edges (default: each spec's)")
     rank.add_argument("--top", type=int, help="print only the best N")
     rank.add_argument("--json", action="store_true", help="print a JSON list")
+    roll = commands.add_parser(
+        "roll",
+        help="integrate a rolling/sliding motion of a finger surface on an object surface",
+        description="Integrate Montana's contact equations for the piecewise-constant inputs of "
+        "a roll spec, with the object pose, and report or write the trajectory.",
+    )
+    roll.add_argument("spec", help="path to a roll spec (.yaml, .yml, .json)")
+    roll.add_argument("--out", help="write the trajectory to this .csv or .json file")
+    roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
     return parser
 
 
@@ -77,6 +86,29 @@ def _analyze(args: argparse.Namespace) -> int:
         print(json.dumps(json_report(grasp, closure, forces, spec.name, quality), indent=2))
     else:
         print(text_report(grasp, closure, forces, spec.name, quality))
+    return 0
+
+
+def _roll(args: argparse.Namespace) -> int:
+    from graspkit.io.roll_spec import build_surface, initial_state, load_roll_spec
+    from graspkit.io.trajectory import trajectory_json, trajectory_summary, write_trajectory
+    from graspkit.rolling import integrate_piecewise
+
+    spec = load_roll_spec(args.spec)
+    segments = [(segment.duration, segment.v, segment.omega) for segment in spec.inputs]
+    trajectory = integrate_piecewise(
+        build_surface(spec.finger),
+        build_surface(spec.object),
+        initial_state(spec),
+        segments,
+        samples=spec.samples,
+    )
+    if args.out:
+        write_trajectory(trajectory, args.out, spec.name)
+    if args.json:
+        print(json.dumps(trajectory_json(trajectory, spec.name)))
+    else:
+        print(trajectory_summary(trajectory, spec.name))
     return 0
 
 
@@ -143,7 +175,7 @@ def _rank(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 success, 2 bad input)."""
     args = _parser().parse_args(argv)
-    command = {"analyze": _analyze, "rank": _rank}[args.command]
+    command = {"analyze": _analyze, "rank": _rank, "roll": _roll}[args.command]
     try:
         return command(args)
     except InputError as exc:

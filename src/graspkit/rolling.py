@@ -325,3 +325,59 @@ def integrate(
         finger=finger,
         obj=obj,
     )
+
+
+def integrate_piecewise(
+    finger: Surface,
+    obj: Surface,
+    st0: ContactState,
+    segments: list[tuple[float, ArrayLike, ArrayLike]],
+    samples: int = 101,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+) -> Trajectory:
+    """Integrate constant twists ``(duration, v, omega)`` one after another.
+
+    Each segment is integrated on its own (no step straddles a jump of the inputs), from the
+    state and object pose where the previous one ended. The result holds about ``samples``
+    evenly spaced times plus every segment's end.
+    """
+    if not segments:
+        raise InputError("segments: give at least one (duration, v, omega)")
+    durations = [float(d) for d, _, _ in segments]
+    if any(not np.isfinite(d) or d <= 0 for d in durations):
+        raise InputError(f"segments: durations must be positive, got {durations}")
+    ends = np.cumsum(durations)
+    grid = np.linspace(0.0, ends[-1], max(2, int(samples)))
+    state, pose, start = st0, None, 0.0
+    pieces = []
+    for (_, v, omega), end in zip(segments, ends, strict=True):
+        times = np.union1d(grid[(grid >= start) & (grid <= end)], [start, end])
+        piece = integrate(
+            finger,
+            obj,
+            state,
+            lambda t, v=v, omega=omega: (v, omega),
+            (start, end),
+            pose0=pose,
+            rtol=rtol,
+            atol=atol,
+            t_eval=times,
+        )
+        pieces.append(piece if not pieces else _drop_first(piece))
+        state = ContactState.from_vector(piece.states[-1])  # wrapped: the charts are periodic
+        pose, start = piece.object_poses[-1], end
+    return Trajectory(
+        t=np.concatenate([p.t for p in pieces]),
+        states=np.concatenate([p.states for p in pieces]),
+        object_poses=np.concatenate([p.object_poses for p in pieces]),
+        finger=finger,
+        obj=obj,
+    )
+
+
+def _drop_first(piece: Trajectory) -> Trajectory:
+    """The piece without its first sample (the previous piece's last)."""
+    return Trajectory(
+        piece.t[1:], piece.states[1:], piece.object_poses[1:], piece.finger, piece.obj
+    )

@@ -180,6 +180,18 @@ def _location(error: dict) -> str:
     return text or "spec"
 
 
+def validate_spec(model: type[BaseModel], data: object, source: str):
+    """Validate ``data`` as ``model``; a failure becomes a one-line :class:`SpecError`."""
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        message = first["msg"].removeprefix("Value error, ")
+        more = len(exc.errors()) - 1
+        extra = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
+        raise SpecError(f"{source}: {_location(first)}: {message}{extra}") from exc
+
+
 def parse_spec(data: object, source: str = "spec") -> GraspSpec:
     """Validate already-parsed data (a mapping) as a :class:`GraspSpec`.
 
@@ -189,14 +201,7 @@ def parse_spec(data: object, source: str = "spec") -> GraspSpec:
         One line: the source, the first invalid field and what is wrong with it.
 
     """
-    try:
-        return GraspSpec.model_validate(data)
-    except ValidationError as exc:
-        first = exc.errors()[0]
-        message = first["msg"].removeprefix("Value error, ")
-        more = len(exc.errors()) - 1
-        extra = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
-        raise SpecError(f"{source}: {_location(first)}: {message}{extra}") from exc
+    return validate_spec(GraspSpec, data, source)
 
 
 class GraspSetSpec(BaseModel):
@@ -207,7 +212,7 @@ class GraspSetSpec(BaseModel):
     grasps: list[GraspSpec] = Field(min_length=1)
 
 
-def _read(path: str | Path) -> tuple[Path, dict]:
+def read_mapping(path: str | Path) -> tuple[Path, dict]:
     """Read and parse a YAML or JSON file into a mapping."""
     file = Path(path)
     try:
@@ -234,15 +239,10 @@ def load_specs(path: str | Path) -> list[GraspSpec]:
         As :func:`load_spec`, naming the grasp's index in a many-grasp file.
 
     """
-    file, data = _read(path)
+    file, data = read_mapping(path)
     if "grasps" not in data:
         return [parse_spec(data, str(file))]
-    try:
-        return GraspSetSpec.model_validate(data).grasps
-    except ValidationError as exc:
-        first = exc.errors()[0]
-        message = first["msg"].removeprefix("Value error, ")
-        raise SpecError(f"{file}: {_location(first)}: {message}") from exc
+    return validate_spec(GraspSetSpec, data, str(file)).grasps
 
 
 def load_spec(path: str | Path) -> GraspSpec:
@@ -254,7 +254,7 @@ def load_spec(path: str | Path) -> GraspSpec:
         If the file is missing, unreadable, not YAML/JSON, holds many grasps, or is invalid.
 
     """
-    file, data = _read(path)
+    file, data = read_mapping(path)
     if "grasps" in data:
         raise SpecError(f"{file}: holds many grasps; analyze takes one (use `graspkit rank`)")
     return parse_spec(data, str(file))
