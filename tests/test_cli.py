@@ -16,7 +16,12 @@ from graspkit.io.spec import build_grasp, load_spec, load_specs
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 MANY = EXAMPLES / "sphere_grasps.json"
-SPECS = [p for p in sorted(EXAMPLES.glob("*.yaml")) + sorted(EXAMPLES.glob("*.json")) if p != MANY]
+ROLL = EXAMPLES / "ball_square_loop.yaml"
+SPECS = [
+    p
+    for p in sorted(EXAMPLES.glob("*.yaml")) + sorted(EXAMPLES.glob("*.json"))
+    if p not in (MANY, ROLL)
+]
 
 EXPECTED_CLOSURE = {
     "three_fingers_sphere.yaml": True,
@@ -199,3 +204,57 @@ def test_rank_table_and_progress_bar(
 def test_analyze_refuses_a_many_grasp_file(capsys: pytest.CaptureFixture) -> None:
     assert main(["analyze", str(MANY)]) == 2
     assert "graspkit rank" in capsys.readouterr().err
+
+
+def test_roll_example_closes_the_square_and_turns_the_ball(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    """Closed forms of the example: the table contact returns, ψ stays 0, Δv_f = T − T/cos T,
+    and the ball's net rotation is the product of the four legs' rotations (Rodrigues)."""
+    from scipy.spatial.transform import Rotation
+
+    out = tmp_path / "loop.json"
+    assert main(["roll", str(ROLL), "--out", str(out)]) == 0
+    summary = capsys.readouterr().out
+    data = json.loads(out.read_text())
+    states = np.array(data["states"])
+    leg = 0.6
+    np.testing.assert_allclose(states[-1, 2:4], 0.0, atol=1e-10)  # back to the start on the table
+    np.testing.assert_allclose(states[:, 4], 0.0, atol=1e-9)  # the spin keeps ψ = 0
+    assert states[-1, 1] == pytest.approx(leg - leg / np.cos(leg), rel=1e-8)
+    assert max(data["residuals"].values()) < 1e-8
+    # With ψ = 0 the finger contact frame is diag(1, −1, −1) in the table's: constant axes.
+    legs = [(1, 0, 0), (0, -1, 0), (-1, 0, -np.tan(leg)), (0, 1, 0)]
+    net = Rotation.identity()
+    for omega in legs:
+        net = Rotation.from_rotvec(leg * np.array(omega, float)) * net
+    poses = np.array(data["object_poses"])
+    turn = poses[-1, :3, :3] @ poses[0, :3, :3].T
+    angle = np.degrees(np.arccos((np.trace(turn) - 1) / 2))
+    assert angle == pytest.approx(np.degrees(net.magnitude()), rel=1e-8)
+    assert f"finger turned by {angle:.6g} deg" in summary
+
+
+def test_roll_writes_csv_and_rejects_bad_specs(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    out = tmp_path / "loop.csv"
+    assert main(["roll", str(ROLL), "--out", str(out)]) == 0
+    rows = out.read_text().splitlines()
+    assert rows[0].startswith("t,u_f,v_f,u_o,v_o,psi,g_fo_00")
+    assert len(rows) == 1 + 122
+    capsys.readouterr()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(ROLL.read_text().replace("radius: 0.03", "radius: -0.03"))
+    assert main(["roll", str(bad)]) == 2
+    assert "finger.sphere.radius" in capsys.readouterr().err
+    pole = tmp_path / "pole.yaml"
+    pole.write_text(
+        ROLL.read_text().replace(
+            "{duration: 0.6, omega: [0.0, 1.0, 0.0]}", "{duration: 3.0, omega: [0.0, 1.0, 0.0]}"
+        )
+    )
+    assert main(["roll", str(pole)]) == 2
+    err = capsys.readouterr().err
+    assert "chart singularity at t =" in err and len(err.strip().splitlines()) == 1
+    assert main(["roll", str(ROLL), "--out", str(tmp_path / "x.txt")]) == 2

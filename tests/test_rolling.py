@@ -5,30 +5,30 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graspkit import rolling as R
-from graspkit import surfaces as S
+from graspkit import rolling as rl
+from graspkit import surfaces as sf
 
 PAIRS = {
-    "sphere on plane": (S.Sphere(0.5), S.Plane(), R.ContactState([0.1, 0.2], [0.0, 0.0], 0.3)),
+    "sphere on plane": (sf.Sphere(0.5), sf.Plane(), rl.ContactState([0.1, 0.2], [0.0, 0.0], 0.3)),
     "sphere on sphere": (
-        S.Sphere(0.4),
-        S.Sphere(0.9),
-        R.ContactState([0.2, -0.4], [-0.1, 0.5], 1.1),
+        sf.Sphere(0.4),
+        sf.Sphere(0.9),
+        rl.ContactState([0.2, -0.4], [-0.1, 0.5], 1.1),
     ),
     "torus on ellipsoid": (
-        S.Torus(1.0, 0.3),
-        S.Ellipsoid(1.0, 0.6, 0.8),
-        R.ContactState([0.1, 0.2], [0.2, 0.4], 0.3),
+        sf.Torus(1.0, 0.3),
+        sf.Ellipsoid(1.0, 0.6, 0.8),
+        rl.ContactState([0.1, 0.2], [0.2, 0.4], 0.3),
     ),
     "ellipsoid on plane": (
-        S.Ellipsoid(0.5, 0.3, 0.4),
-        S.Plane(),
-        R.ContactState([0.3, -0.2], [1.0, -2.0], -0.7),
+        sf.Ellipsoid(0.5, 0.3, 0.4),
+        sf.Plane(),
+        rl.ContactState([0.3, -0.2], [1.0, -2.0], -0.7),
     ),
     "torus on torus": (
-        S.Torus(1.0, 0.4),
-        S.Torus(0.8, 0.3),
-        R.ContactState([0.5, 0.1], [-0.3, 0.2], 2.0),
+        sf.Torus(1.0, 0.4),
+        sf.Torus(0.8, 0.3),
+        rl.ContactState([0.5, 0.1], [-0.3, 0.2], 2.0),
     ),
 }
 
@@ -45,7 +45,7 @@ def test_contact_and_pose_stay_consistent(pair: str, motion: str) -> None:
     """The contact points coincide, normals stay antiparallel, ψ matches the frames."""
     finger, obj, st0 = PAIRS[pair]
     times = np.linspace(0.0, 1.0, 41)
-    trajectory = R.integrate(
+    trajectory = rl.integrate(
         finger, obj, st0, MOTIONS[motion], (0.0, 1.0), rtol=1e-10, t_eval=times
     )
     np.testing.assert_allclose(trajectory.t, times)
@@ -57,20 +57,20 @@ def test_contact_and_pose_stay_consistent(pair: str, motion: str) -> None:
 def test_a_misplaced_contact_angle_breaks_consistency() -> None:
     """Control: integrating with R_ψ transposed (a typo) must violate the checks."""
     finger, obj, st0 = PAIRS["torus on ellipsoid"]
-    original = R.psi_matrix
+    original = rl.psi_matrix
     try:
-        R.psi_matrix = lambda psi: original(psi).T @ np.diag([1.0, -1.0])
-        bad = R.integrate(finger, obj, st0, MOTIONS["rolling"], (0.0, 1.0))
+        rl.psi_matrix = lambda psi: original(psi).T @ np.diag([1.0, -1.0])
+        bad = rl.integrate(finger, obj, st0, MOTIONS["rolling"], (0.0, 1.0))
     finally:
-        R.psi_matrix = original
+        rl.psi_matrix = original
     assert max(bad.residuals().values()) > 1e-4
 
 
 def test_ball_rolled_through_theta_moves_its_contact_by_rho_theta() -> None:
     rho, rate, duration = 0.3, 0.7, 2.0
-    finger, obj = S.Sphere(rho), S.Plane()
-    st0 = R.ContactState([0.0, 0.0], [0.0, 0.0], 0.0)
-    trajectory = R.integrate(
+    finger, obj = sf.Sphere(rho), sf.Plane()
+    st0 = rl.ContactState([0.0, 0.0], [0.0, 0.0], 0.0)
+    trajectory = rl.integrate(
         finger, obj, st0, lambda t: ([0, 0, 0], [rate, 0.0, 0.0]), (0.0, duration)
     )
     travelled = np.linalg.norm(trajectory.states[-1, 2:4] - trajectory.states[0, 2:4])
@@ -79,10 +79,10 @@ def test_ball_rolled_through_theta_moves_its_contact_by_rho_theta() -> None:
 
 def test_rolling_around_a_latitude_turns_psi_by_minus_two_pi_sin_u0() -> None:
     rho, u0 = 0.5, 0.6
-    finger, obj = S.Sphere(rho), S.Plane()
-    st0 = R.ContactState([u0, 0.0], [0.0, 0.0], 0.0)
+    finger, obj = sf.Sphere(rho), sf.Plane()
+    st0 = rl.ContactState([u0, 0.0], [0.0, 0.0], 0.0)
     # ω_x = cos u0 makes v̇_f = 1 with u_f fixed: one loop in 2π.
-    trajectory = R.integrate(
+    trajectory = rl.integrate(
         finger, obj, st0, lambda t: ([0, 0, 0], [np.cos(u0), 0.0, 0.0]), (0.0, 2 * np.pi)
     )
     np.testing.assert_allclose(trajectory.states[:, 0], u0, atol=1e-9)
@@ -93,25 +93,25 @@ def test_rolling_around_a_latitude_turns_psi_by_minus_two_pi_sin_u0() -> None:
 
 def test_rolling_fields_are_the_rates_of_unit_rolling() -> None:
     finger, obj, st = PAIRS["torus on ellipsoid"]
-    first, second = R.rolling_fields(finger, obj, st)
-    combined = R.contact_rates(finger, obj, st, [0, 0, 0], [0.3, -0.8, 0.0]).as_vector()
+    first, second = rl.rolling_fields(finger, obj, st)
+    combined = rl.contact_rates(finger, obj, st, [0, 0, 0], [0.3, -0.8, 0.0]).as_vector()
     np.testing.assert_allclose(combined, 0.3 * first - 0.8 * second, atol=1e-13)
 
 
 def test_rigidity_and_singular_curvature_are_rejected() -> None:
     finger, obj, st = PAIRS["sphere on plane"]
     with pytest.raises(ValueError, match="v_z"):
-        R.contact_rates(finger, obj, st, [0, 0, 0.1], [0, 0, 0])
-    flat = R.ContactState([0.0, 0.0], [0.0, 0.0], 0.0)
+        rl.contact_rates(finger, obj, st, [0, 0, 0.1], [0, 0, 0])
+    flat = rl.ContactState([0.0, 0.0], [0.0, 0.0], 0.0)
     with pytest.raises(ValueError, match="relative curvature"):
-        R.contact_rates(S.Plane(), S.Plane(), flat, [0, 0, 0], [1.0, 0, 0])
+        rl.contact_rates(sf.Plane(), sf.Plane(), flat, [0, 0, 0], [1.0, 0, 0])
     with pytest.raises(ValueError, match="alpha_f"):
-        R.ContactState([0.0], [0.0, 0.0], 0.0)
+        rl.ContactState([0.0], [0.0, 0.0], 0.0)
 
 
 def test_reaching_a_pole_stops_with_an_error_naming_the_time() -> None:
-    finger, obj = S.Sphere(0.5), S.Plane()
-    st0 = R.ContactState([1.2, 0.0], [0.0, 0.0], 0.0)
+    finger, obj = sf.Sphere(0.5), sf.Plane()
+    st0 = rl.ContactState([1.2, 0.0], [0.0, 0.0], 0.0)
     # α̇_f = (−ω_y, ...): ω_y = −1 drives u_f up to the pole at π/2 in about 0.37 s.
-    with pytest.raises(S.ChartError, match=r"finger chart .* at t = 0\.3"):
-        R.integrate(finger, obj, st0, lambda t: ([0, 0, 0], [0.0, -1.0, 0.0]), (0.0, 1.0))
+    with pytest.raises(sf.ChartError, match=r"finger chart .* at t = 0\.3"):
+        rl.integrate(finger, obj, st0, lambda t: ([0, 0, 0], [0.0, -1.0, 0.0]), (0.0, 1.0))

@@ -6,18 +6,18 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from graspkit import surfaces as S
+from graspkit import surfaces as sf
 
 PRIMITIVES = [
-    S.Sphere(0.7),
-    S.Plane(),
-    S.Cylinder(0.4),
-    S.Torus(1.0, 0.35),
-    S.Ellipsoid(1.0, 0.6, 0.8),
+    sf.Sphere(0.7),
+    sf.Plane(),
+    sf.Cylinder(0.4),
+    sf.Torus(1.0, 0.35),
+    sf.Ellipsoid(1.0, 0.6, 0.8),
 ]
 
 
-def random_chart_points(surface: S.Surface, rng: np.random.Generator, count: int) -> np.ndarray:
+def random_chart_points(surface: sf.Surface, rng: np.random.Generator, count: int) -> np.ndarray:
     """Chart points well inside the domain (away from poles and far bounds)."""
     points = []
     for (low, high), wraps in zip(surface.domain, surface.periodic, strict=True):
@@ -27,7 +27,7 @@ def random_chart_points(surface: S.Surface, rng: np.random.Generator, count: int
     return np.stack(points, -1)
 
 
-def geometry_by_finite_differences(surface: S.Surface, uv: np.ndarray, h: float = 1e-5):
+def geometry_by_finite_differences(surface: sf.Surface, uv: np.ndarray, h: float = 1e-5):
     """(M, K, T) by the definitions, with derivatives by central differences of point/frame."""
 
     def d(function, axis):
@@ -48,7 +48,7 @@ def geometry_by_finite_differences(surface: S.Surface, uv: np.ndarray, h: float 
 
 
 @pytest.mark.parametrize("surface", PRIMITIVES, ids=lambda s: type(s).__name__)
-def test_geometry_matches_finite_differences(surface: S.Surface) -> None:
+def test_geometry_matches_finite_differences(surface: sf.Surface) -> None:
     rng = np.random.default_rng(0)
     for uv in random_chart_points(surface, rng, 10):
         expected = geometry_by_finite_differences(surface, uv)
@@ -57,20 +57,20 @@ def test_geometry_matches_finite_differences(surface: S.Surface) -> None:
 
 
 @pytest.mark.parametrize("surface", PRIMITIVES, ids=lambda s: type(s).__name__)
-def test_closed_forms_match_the_general_formulas(surface: S.Surface) -> None:
+def test_closed_forms_match_the_general_formulas(surface: sf.Surface) -> None:
     uv = random_chart_points(surface, np.random.default_rng(1), 20)
-    for got, want in zip(surface.geometry(uv), S.Surface._geometry(surface, uv), strict=True):
+    for got, want in zip(surface.geometry(uv), sf.Surface._geometry(surface, uv), strict=True):
         np.testing.assert_allclose(got, want, atol=1e-12)
 
 
 def test_sphere_torsion_is_minus_tan_u_over_rho() -> None:
-    _, curvature, torsion = S.Sphere(0.7).geometry([0.4, -1.1])
+    _, curvature, torsion = sf.Sphere(0.7).geometry([0.4, -1.1])
     np.testing.assert_allclose(torsion, [0.0, -np.tan(0.4) / 0.7], atol=1e-15)
     np.testing.assert_allclose(curvature, np.eye(2) / 0.7)
 
 
 @pytest.mark.parametrize("surface", PRIMITIVES, ids=lambda s: type(s).__name__)
-def test_gauss_frames_are_right_handed_with_outward_normals(surface: S.Surface) -> None:
+def test_gauss_frames_are_right_handed_with_outward_normals(surface: sf.Surface) -> None:
     uv = random_chart_points(surface, np.random.default_rng(2), 20)
     frames = surface.frame(uv)
     np.testing.assert_allclose(np.linalg.det(frames), 1.0, atol=1e-12)
@@ -78,14 +78,14 @@ def test_gauss_frames_are_right_handed_with_outward_normals(surface: S.Surface) 
         frames.swapaxes(-1, -2) @ frames, np.broadcast_to(np.eye(3), frames.shape), atol=1e-12
     )
     points, normals = surface.point(uv), frames[..., 2]
-    if isinstance(surface, S.Plane):
+    if isinstance(surface, sf.Plane):
         np.testing.assert_allclose(normals, np.broadcast_to([0, 0, 1.0], normals.shape))
-    elif isinstance(surface, S.Torus):
+    elif isinstance(surface, sf.Torus):
         ring = points.copy()
         ring[:, 2] = 0
         ring *= surface.R / np.linalg.norm(ring, axis=1, keepdims=True)
         assert np.all(np.sum((points - ring) * normals, axis=1) > 0)
-    elif isinstance(surface, S.Cylinder):
+    elif isinstance(surface, sf.Cylinder):
         axis_free = points.copy()
         axis_free[:, 2] = 0
         assert np.all(np.sum(axis_free * normals, axis=1) > 0)
@@ -93,8 +93,8 @@ def test_gauss_frames_are_right_handed_with_outward_normals(surface: S.Surface) 
         assert np.all(np.sum(points * normals, axis=1) > 0)
 
 
-@pytest.mark.parametrize("surface", [S.Sphere(0.7), S.Ellipsoid(1.0, 0.6, 0.8)])
-def test_curvature_is_positive_definite_on_convex_bodies(surface: S.Surface) -> None:
+@pytest.mark.parametrize("surface", [sf.Sphere(0.7), sf.Ellipsoid(1.0, 0.6, 0.8)])
+def test_curvature_is_positive_definite_on_convex_bodies(surface: sf.Surface) -> None:
     uv = random_chart_points(surface, np.random.default_rng(3), 20)
     curvature = surface.geometry(uv)[1]
     symmetric = 0.5 * (curvature + curvature.swapaxes(-1, -2))
@@ -103,7 +103,7 @@ def test_curvature_is_positive_definite_on_convex_bodies(surface: S.Surface) -> 
 
 
 def test_ellipsoid_chart_is_not_orthogonal_and_m_upper_triangular() -> None:
-    metric = S.Ellipsoid(1.0, 0.6, 0.8).geometry([0.3, 0.8])[0]
+    metric = sf.Ellipsoid(1.0, 0.6, 0.8).geometry([0.3, 0.8])[0]
     assert abs(metric[0, 1]) > 1e-3 and abs(metric[1, 0]) < 1e-15
 
 
@@ -112,31 +112,31 @@ def test_parametric_surfaces_match_the_closed_forms() -> None:
     rho, R, r = 0.7, 1.0, 0.35
     cases = [
         (
-            S.Parametric(
+            sf.Parametric(
                 [rho * sp.cos(u) * sp.cos(v), -rho * sp.cos(u) * sp.sin(v), rho * sp.sin(u)],
                 (u, v),
-                S.Sphere(rho).domain,
+                sf.Sphere(rho).domain,
                 (False, True),
             ),
-            S.Sphere(rho),
+            sf.Sphere(rho),
         ),
         (
-            S.Parametric(
+            sf.Parametric(
                 [(R + r * sp.cos(v)) * sp.cos(u), (R + r * sp.cos(v)) * sp.sin(u), r * sp.sin(v)],
                 (u, v),
-                S.Torus(R, r).domain,
+                sf.Torus(R, r).domain,
                 (True, True),
             ),
-            S.Torus(R, r),
+            sf.Torus(R, r),
         ),
         (
-            S.Parametric(
+            sf.Parametric(
                 [0.4 * sp.cos(u), 0.4 * sp.sin(u), v],
                 (u, v),
-                S.Cylinder(0.4).domain,
+                sf.Cylinder(0.4).domain,
                 (True, False),
             ),
-            S.Cylinder(0.4),
+            sf.Cylinder(0.4),
         ),
     ]
     rng = np.random.default_rng(4)
@@ -149,7 +149,7 @@ def test_parametric_surfaces_match_the_closed_forms() -> None:
 
 
 @pytest.mark.parametrize("surface", [s for s in PRIMITIVES], ids=lambda s: type(s).__name__)
-def test_inverse_recovers_chart_coordinates(surface: S.Surface) -> None:
+def test_inverse_recovers_chart_coordinates(surface: sf.Surface) -> None:
     uv = random_chart_points(surface, np.random.default_rng(5), 20)
     np.testing.assert_allclose(
         surface.inverse(surface.point(uv)), surface.check_chart(uv), atol=1e-12
@@ -157,17 +157,17 @@ def test_inverse_recovers_chart_coordinates(surface: S.Surface) -> None:
 
 
 def test_periodic_coordinates_wrap_and_bounds_raise() -> None:
-    sphere = S.Sphere(1.0)
+    sphere = sf.Sphere(1.0)
     np.testing.assert_allclose(
         sphere.point([0.2, 0.5 + 2 * np.pi]), sphere.point([0.2, 0.5]), atol=1e-12
     )
-    with pytest.raises(S.ChartError, match="outside"):
+    with pytest.raises(sf.ChartError, match="outside"):
         sphere.point([1.7, 0.0])
-    with pytest.raises(S.ChartError, match="singular"):
+    with pytest.raises(sf.ChartError, match="singular"):
         sphere.frame([np.pi / 2 - 1e-9, 0.0])
     with pytest.raises(ValueError, match="uv"):
         sphere.point([0.1, 0.2, 0.3])
     with pytest.raises(ValueError, match="radius"):
-        S.Sphere(-1.0)
+        sf.Sphere(-1.0)
     with pytest.raises(ValueError, match="r must be smaller"):
-        S.Torus(1.0, 2.0)
+        sf.Torus(1.0, 2.0)

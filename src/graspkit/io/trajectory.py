@@ -66,16 +66,19 @@ def trajectory_summary(trajectory: Trajectory, name: str | None) -> str:
     residuals = trajectory.residuals()
 
     def vector(values: np.ndarray) -> str:
-        return "(" + ", ".join(f"{v:.6g}" for v in np.asarray(values) + 0.0) + ")"
+        clean = np.where(np.abs(values) < 1e-12, 0.0, values) + 0.0  # integration noise
+        return "(" + ", ".join(f"{v:.6g}" for v in clean) + ")"
 
     lines = [
         f"Rolling {name!r}:" if name else "Rolling:",
         f"  duration {trajectory.t[-1] - trajectory.t[0]:.6g} s, {trajectory.t.size} samples",
-        f"  start: alpha_f {vector(start[:2])}, alpha_o {vector(start[2:4])}, psi {start[4]:.6g}",
-        f"  end:   alpha_f {vector(end[:2])}, alpha_o {vector(end[2:4])}, psi {end[4]:.6g}",
+        f"  start: alpha_f {vector(start[:2])}, alpha_o {vector(start[2:4])}, "
+        f"psi {vector(start[4:])[1:-1]}",
+        f"  end:   alpha_f {vector(end[:2])}, alpha_o {vector(end[2:4])}, "
+        f"psi {vector(end[4:])[1:-1]}",
         f"  contact path length: {finger_path.sum():.6g} m on the finger, "
         f"{object_path.sum():.6g} m on the object",
-        f"  contact point on the object moved by {moved:.6g} m",
+        f"  contact point on the object moved by {vector([moved])[1:-1]} m",
         f"  finger turned by {angle:.6g} deg relative to the object",
         "  contact residuals (points m, normals, angle): "
         f"{residuals['points']:.2g}, {residuals['normals']:.2g}, {residuals['angle']:.2g}",
