@@ -52,3 +52,49 @@ def wrench_transform(
     )
     out[..., 2, 2] = 1.0
     return out
+
+
+def adjoint(transforms: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``Ad_g = [[R, p̂R], [0, R]]`` of ``(..., 4, 4)`` transforms, ``(..., 6, 6)``."""
+    rotation, position = transforms[..., :3, :3], transforms[..., :3, 3]
+    out = np.zeros((*transforms.shape[:-2], 6, 6))
+    out[..., :3, :3] = rotation
+    out[..., 3:, 3:] = rotation
+    out[..., :3, 3:] = hat(position) @ rotation
+    return out
+
+
+def inverse_transform(transforms: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``g⁻¹ = [[Rᵀ, −Rᵀp], [0, 1]]`` of ``(..., 4, 4)`` transforms."""
+    rotation, position = transforms[..., :3, :3], transforms[..., :3, 3]
+    out = np.zeros_like(transforms)
+    out[..., :3, :3] = np.swapaxes(rotation, -1, -2)
+    out[..., :3, 3] = -(np.swapaxes(rotation, -1, -2) @ position[..., None])[..., 0]
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def twist_exp(twists: NDArray[np.float64], angles: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``exp(ξ̂ θ)`` for twists ``(..., 6)`` = (v, ω) and angles ``(...)``, ``(..., 4, 4)``.
+
+    Revolute twists (‖ω‖ = 1): ``R = e^{ω̂θ}`` (Rodrigues) and
+    ``p = (I − R)(ω × v) + ω ωᵀ v θ``; prismatic twists (ω = 0): ``R = I``, ``p = v θ``
+    (MLS Prop. 2.9).
+    """
+    v, omega = twists[..., :3], twists[..., 3:]
+    theta = np.asarray(angles, dtype=float)[..., None]
+    norm = np.linalg.norm(omega, axis=-1, keepdims=True)
+    revolute = norm > 1e-12
+    axis = np.where(revolute, omega / np.where(revolute, norm, 1.0), 0.0)
+    skew = hat(axis)
+    sin, cos = np.sin(theta)[..., None], np.cos(theta)[..., None]
+    rotation = np.eye(3) + sin * skew + (1.0 - cos) * (skew @ skew)
+    rotation = np.where(revolute[..., None], rotation, np.eye(3))
+    turned = ((np.eye(3) - rotation) @ np.cross(axis, v)[..., None])[..., 0]
+    along = axis * np.sum(axis * v, axis=-1, keepdims=True) * theta
+    position = np.where(revolute, turned + along, v * theta)
+    out = np.zeros((*rotation.shape[:-2], 4, 4))
+    out[..., :3, :3] = rotation
+    out[..., :3, 3] = position
+    out[..., 3, 3] = 1.0
+    return out

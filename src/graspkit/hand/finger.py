@@ -1,0 +1,100 @@
+r"""A finger: a serial chain by the product of exponentials (CONVENTIONS.md, "Hand kinematics").
+
+.. math:: g(\theta) = e^{\hat\xi_1\theta_1} \cdots e^{\hat\xi_n\theta_n}\, g(0), \qquad
+          J^s = [\xi_1,\ \mathrm{Ad}_{e^{\hat\xi_1\theta_1}} \xi_2,\ \dots], \qquad
+          J^b = \mathrm{Ad}_{g(\theta)^{-1}} J^s
+
+Twists are ``(v, ω)`` in palm coordinates at θ = 0: revolute ``ξ = (−ω × q, ω)`` with ‖ω‖ = 1,
+prismatic ``ξ = (v, 0)`` with ‖v‖ = 1. Angles ``theta`` are ``(..., n)``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from graspkit.errors import InputError
+from graspkit.spatial import adjoint, inverse_transform, twist_exp
+from graspkit.validation import check_finite_array, check_rotations
+
+
+class Finger:
+    """A serial chain from the palm to a fingertip frame.
+
+    Parameters
+    ----------
+    twists : array_like, shape (n, 6)
+        Joint twists ``(v, ω)`` in palm coordinates at θ = 0 (unit ω, or ω = 0 and unit v).
+    home : array_like, shape (4, 4)
+        The fingertip frame in palm coordinates at θ = 0.
+    joint_limits : array_like, shape (n, 2), optional
+        Lower and upper joint limits (rad or m); unlimited when omitted.
+    name : str, optional
+
+    """
+
+    def __init__(
+        self,
+        twists: ArrayLike,
+        home: ArrayLike,
+        joint_limits: ArrayLike | None = None,
+        name: str | None = None,
+    ) -> None:
+        xi = check_finite_array(twists, "twists", 2)
+        if xi.ndim != 2 or xi.shape[1] != 6 or xi.shape[0] < 1:
+            raise InputError(f"twists must have shape (n, 6) with n >= 1, got {xi.shape}")
+        angular = np.linalg.norm(xi[:, 3:], axis=1)
+        linear = np.linalg.norm(xi[:, :3], axis=1)
+        unit = np.where(angular > 1e-12, angular, linear)
+        if np.any(np.abs(unit - 1.0) > 1e-9):
+            raise InputError(
+                "twists: each needs a unit ω (revolute) or ω = 0 and unit v (prismatic)"
+            )
+        pose = check_finite_array(home, "home", 2)
+        if pose.shape != (4, 4) or np.any(np.abs(pose[3] - [0, 0, 0, 1]) > 1e-12):
+            raise InputError(f"home must be a (4, 4) homogeneous transform, got {pose.shape}")
+        check_rotations(pose[:3, :3], "home", 3)
+        limits = None
+        if joint_limits is not None:
+            limits = check_finite_array(joint_limits, "joint_limits", 2)
+            if limits.shape != (xi.shape[0], 2) or np.any(limits[:, 0] > limits[:, 1]):
+                raise InputError(f"joint_limits must be (n, 2) with lower <= upper, got {limits}")
+        self.twists, self.home, self.joint_limits, self.name = xi, pose, limits, name
+
+    @property
+    def num_joints(self) -> int:
+        """The number n of joints."""
+        return self.twists.shape[0]
+
+    def _angles(self, theta: ArrayLike) -> NDArray[np.float64]:
+        angles = check_finite_array(theta, "theta", 1)
+        if angles.shape[-1] != self.num_joints:
+            raise InputError(f"theta must have {self.num_joints} angles, got shape {angles.shape}")
+        return angles
+
+    def _prefixes(self, angles: NDArray) -> NDArray:
+        """``e^{ξ̂₁θ₁}⋯e^{ξ̂ⱼθⱼ}`` for j = 0..n, ``(..., n + 1, 4, 4)``."""
+        exps = twist_exp(self.twists, angles)  # (..., n, 4, 4)
+        out = np.empty((*angles.shape[:-1], self.num_joints + 1, 4, 4))
+        out[..., 0, :, :] = np.eye(4)
+        for j in range(self.num_joints):
+            out[..., j + 1, :, :] = out[..., j, :, :] @ exps[..., j, :, :]
+        return out
+
+    def forward(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """The fingertip frame in palm coordinates, ``(..., 4, 4)``."""
+        return self._prefixes(self._angles(theta))[..., -1, :, :] @ self.home
+
+    def spatial_jacobian(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """``J^s(θ)``, ``(..., 6, n)``: column j is ``Ad_{e^{ξ̂₁θ₁}⋯e^{ξ̂_{j−1}θ_{j−1}}} ξ_j``."""
+        prefixes = self._prefixes(self._angles(theta))[..., :-1, :, :]
+        columns = (adjoint(prefixes) @ self.twists[..., None])[..., 0]  # (..., n, 6)
+        return np.swapaxes(columns, -1, -2)
+
+    def body_jacobian(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """``J^b(θ) = Ad_{g(θ)⁻¹} J^s(θ)``, ``(..., 6, n)``."""
+        angles = self._angles(theta)
+        return adjoint(inverse_transform(self.forward(angles))) @ self.spatial_jacobian(angles)
+
+    def __repr__(self) -> str:
+        return f"Finger({self.name or 'unnamed'}, {self.num_joints} joints)"

@@ -1,0 +1,183 @@
+"""A hand: fingers on a palm placed in the world, and fingertip inverse kinematics."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from graspkit.errors import InputError
+from graspkit.hand.finger import Finger
+from graspkit.spatial import adjoint, hat
+from graspkit.validation import check_finite_array, check_unit_vectors
+
+IK_TOL = 1e-10
+"""Residual (m, or sin of the normal error) at which inverse kinematics stops."""
+
+REACH_TOL = 1e-8
+"""Residual above which a target is reported unreachable."""
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """Inverse kinematics: all joint angles, and per finger the residual and whether it reached.
+
+    ``residuals[i]`` is the norm of the position error (plus the normal error when normals were
+    given) of finger i at the returned ``theta``; ``reached = residuals <= REACH_TOL``.
+    """
+
+    theta: NDArray[np.float64]
+    residuals: NDArray[np.float64]
+    reached: NDArray[np.bool_]
+
+
+class Hand:
+    """Fingers attached to a palm whose pose in the world is ``base``.
+
+    Finger twists are in palm coordinates, so a fingertip in the world is
+    ``base @ finger.forward(θ_i)``; ``theta`` holds all joints, finger after finger.
+    """
+
+    def __init__(self, fingers: Sequence[Finger], base: ArrayLike | None = None) -> None:
+        self.fingers = tuple(fingers)
+        if not self.fingers or not all(isinstance(f, Finger) for f in self.fingers):
+            raise InputError("fingers must be a non-empty sequence of Finger")
+        pose = np.eye(4) if base is None else check_finite_array(base, "base", 2)
+        if pose.shape != (4, 4):
+            raise InputError(f"base must be a (4, 4) transform, got {pose.shape}")
+        self.base = pose
+        self.offsets = (0, *np.cumsum([f.num_joints for f in self.fingers]).tolist())
+
+    @property
+    def num_joints(self) -> int:
+        """All joints of all fingers."""
+        return self.offsets[-1]
+
+    def split(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
+        """``theta`` (n_joints,) as one array per finger."""
+        angles = check_finite_array(theta, "theta", 1)
+        if angles.shape != (self.num_joints,):
+            raise InputError(f"theta must have {self.num_joints} angles, got shape {angles.shape}")
+        return [angles[a:b] for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)]
+
+    def fingertip_poses(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """World poses of the fingertip frames, ``(k, 4, 4)``."""
+        return np.stack(
+            [
+                self.base @ f.forward(t)
+                for f, t in zip(self.fingers, self.split(theta), strict=True)
+            ]
+        )
+
+    def spatial_jacobians(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
+        """World spatial Jacobian of each finger, ``Ad_base J^s``, each ``(6, n_i)``."""
+        lift = adjoint(self.base)
+        return [
+            lift @ f.spatial_jacobian(t)
+            for f, t in zip(self.fingers, self.split(theta), strict=True)
+        ]
+
+    def inverse_kinematics(
+        self,
+        targets: ArrayLike,
+        normals: ArrayLike | None = None,
+        theta0: ArrayLike | None = None,
+        restarts: int = 8,
+        seed: int = 0,
+    ) -> IKResult:
+        """Joint angles placing each fingertip at ``targets`` (world, ``(k, 3)``).
+
+        With ``normals`` (``(k, 3)``) the fingertip's z axis is also aligned with them.
+        Damped least squares within the joint limits, from ``theta0`` (default: mid-range or
+        0) and, where that does not reach, from ``restarts`` seeded random configurations.
+        """
+        points = check_finite_array(targets, "targets", 2)
+        if points.shape != (len(self.fingers), 3):
+            raise InputError(
+                f"targets must have shape ({len(self.fingers)}, 3), got {points.shape}"
+            )
+        axes = None if normals is None else check_unit_vectors(normals, "normals")
+        if axes is not None and axes.shape != points.shape:
+            raise InputError(f"normals must have shape {points.shape}, got {axes.shape}")
+        start = (
+            self._default_start() if theta0 is None else check_finite_array(theta0, "theta0", 1)
+        )
+        starts = self.split(start)
+        rng = np.random.default_rng(seed)
+        solution, residuals = [], []
+        for i, finger in enumerate(self.fingers):
+            goal_axis = None if axes is None else axes[i]
+            best, best_error = None, np.inf
+            for attempt in range(restarts + 1):
+                guess = starts[i] if attempt == 0 else self._random_angles(finger, rng)
+                theta, error = self._solve_finger(finger, points[i], goal_axis, guess)
+                if error < best_error:
+                    best, best_error = theta, error
+                if best_error <= REACH_TOL:
+                    break
+            solution.append(best)
+            residuals.append(best_error)
+        errors = np.array(residuals)
+        return IKResult(np.concatenate(solution), errors, errors <= REACH_TOL)
+
+    def _default_start(self) -> NDArray[np.float64]:
+        parts = []
+        for finger in self.fingers:
+            if finger.joint_limits is None:
+                parts.append(np.zeros(finger.num_joints))
+            else:
+                parts.append(finger.joint_limits.mean(axis=1))
+        return np.concatenate(parts)
+
+    @staticmethod
+    def _random_angles(finger: Finger, rng: np.random.Generator) -> NDArray[np.float64]:
+        if finger.joint_limits is None:
+            return rng.uniform(-np.pi, np.pi, finger.num_joints)
+        return rng.uniform(finger.joint_limits[:, 0], finger.joint_limits[:, 1])
+
+    def _solve_finger(
+        self, finger: Finger, target: NDArray, axis: NDArray | None, theta: NDArray
+    ) -> tuple[NDArray, float]:
+        """Damped least squares with step halving and clipping to the joint limits."""
+        lift = adjoint(self.base)
+        lower, upper = (
+            (np.full(finger.num_joints, -np.inf), np.full(finger.num_joints, np.inf))
+            if finger.joint_limits is None
+            else (finger.joint_limits[:, 0], finger.joint_limits[:, 1])
+        )
+
+        def residual(angles: NDArray) -> tuple[NDArray, NDArray]:
+            pose = self.base @ finger.forward(angles)
+            jacobian = lift @ finger.spatial_jacobian(angles)
+            point, z = pose[:3, 3], pose[:3, 2]
+            # ṗ = v_s + ω_s × p, ż = ω_s × z for the spatial twist (v_s, ω_s).
+            rows = [jacobian[:3] - hat(point) @ jacobian[3:]]
+            errors = [target - point]
+            if axis is not None:
+                rows.append(-hat(z) @ jacobian[3:])
+                errors.append(axis - z)
+            return np.concatenate(errors), np.vstack(rows)
+
+        theta = np.clip(theta, lower, upper)
+        error, jacobian = residual(theta)
+        damping = 1e-6
+        for _ in range(200):
+            norm = np.linalg.norm(error)
+            if norm <= IK_TOL:
+                break
+            gram = jacobian.T @ jacobian
+            step = np.linalg.solve(gram + damping * np.eye(len(theta)), jacobian.T @ error)
+            for _ in range(30):
+                trial = np.clip(theta + step, lower, upper)
+                trial_error, trial_jacobian = residual(trial)
+                if np.linalg.norm(trial_error) < norm:
+                    theta, error, jacobian = trial, trial_error, trial_jacobian
+                    damping = max(damping / 3.0, 1e-12)
+                    break
+                step *= 0.5
+                damping *= 4.0
+            else:
+                break
+        return theta, float(np.linalg.norm(error))

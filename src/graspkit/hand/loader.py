@@ -1,0 +1,119 @@
+"""Hands from URDF or MJCF files, through MuJoCo's parser (no hand-written XML parsing).
+
+The model's single body under the world is the palm; every chain from the palm to a leaf body
+is a finger, with its hinge (revolute) and slide (prismatic) joints. Twists are read at
+``qpos = 0`` from MuJoCo's joint axes and anchors and expressed in palm coordinates; the
+fingertip frame is a site whose name contains ``tip`` on the leaf body, or the leaf body's
+frame. Joint limits come from the file.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from graspkit.errors import InputError
+from graspkit.hand.finger import Finger
+from graspkit.hand.hand import Hand
+from graspkit.spatial import inverse_transform
+
+HINGE, SLIDE = 3, 2  # mujoco.mjtJoint values
+
+
+def _pose(position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3], out[:3, 3] = np.asarray(rotation).reshape(3, 3), position
+    return out
+
+
+def load(path: str | Path) -> Hand:
+    """Load a hand from a ``.urdf`` or ``.xml`` (MJCF) file.
+
+    Raises
+    ------
+    InputError
+        If the file cannot be read or parsed, has no single palm body, or uses joints other
+        than hinges and slides.
+
+    """
+    try:
+        import mujoco
+    except ImportError as exc:  # pragma: no cover - mujoco is a core dependency
+        raise ImportError("loading hands needs mujoco: pip install mujoco") from exc
+    file = Path(path)
+    if not file.is_file():
+        raise InputError(f"{file}: no such model file")
+    try:
+        model = mujoco.MjModel.from_xml_path(str(file))
+    except ValueError as exc:
+        raise InputError(f"{file}: cannot load model: {str(exc).splitlines()[0]}") from exc
+    data = mujoco.MjData(model)
+    data.qpos[:] = 0.0
+    mujoco.mj_kinematics(model, data)
+    roots = [b for b in range(1, model.nbody) if model.body_parentid[b] == 0]
+    if len(roots) != 1:
+        raise InputError(
+            f"{file}: needs exactly one body under the world (the palm), got {len(roots)}"
+        )
+    palm = roots[0]
+    palm_pose = _pose(data.xpos[palm], data.xmat[palm])
+    to_palm = inverse_transform(palm_pose)
+    children = {
+        b: [c for c in range(model.nbody) if model.body_parentid[c] == b and c != b]
+        for b in range(model.nbody)
+    }
+    fingers = []
+    for leaf in (b for b in range(model.nbody) if not children[b] and b != palm):
+        chain, body = [], leaf
+        while body != palm:
+            if body == 0:
+                break
+            chain.append(body)
+            body = model.body_parentid[body]
+        if body != palm:
+            continue
+        chain.reverse()
+        twists, limits, limited = [], [], False
+        for link in chain:
+            for joint in range(
+                model.body_jntadr[link], model.body_jntadr[link] + model.body_jntnum[link]
+            ):
+                kind = model.jnt_type[joint]
+                axis = to_palm[:3, :3] @ data.xaxis[joint]
+                if kind == HINGE:
+                    anchor = to_palm[:3, :3] @ data.xanchor[joint] + to_palm[:3, 3]
+                    twists.append(np.r_[-np.cross(axis, anchor), axis])
+                elif kind == SLIDE:
+                    twists.append(np.r_[axis, 0.0, 0.0, 0.0])
+                else:
+                    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+                    raise InputError(f"{file}: joint {name!r} is neither a hinge nor a slide")
+                limited |= bool(model.jnt_limited[joint])
+                limits.append(
+                    model.jnt_range[joint] if model.jnt_limited[joint] else [-np.inf, np.inf]
+                )
+        if not twists:
+            continue
+        tip = _pose(data.xpos[leaf], data.xmat[leaf])
+        for site in range(model.nsite):
+            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, site) or ""
+            if model.site_bodyid[site] == leaf and "tip" in name:
+                tip = _pose(data.site_xpos[site], data.site_xmat[site])
+                break
+        limit_array = np.array(limits, dtype=float)
+        if limited and not np.all(np.isfinite(limit_array)):
+            limit_array = np.where(
+                np.isfinite(limit_array), limit_array, np.sign(limit_array) * 1e3
+            )
+        fingers.append(
+            Finger(
+                np.array(twists),
+                to_palm @ tip,
+                joint_limits=limit_array if limited else None,
+                name=mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, leaf),
+            )
+        )
+    if not fingers:
+        raise InputError(f"{file}: no finger (no chain of joints from the palm to a leaf body)")
+    return Hand(fingers, base=palm_pose)
