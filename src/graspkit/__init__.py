@@ -10,6 +10,7 @@ from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, Har
 from graspkit.errors import GraspkitError, InputError
 from graspkit.forces import ForceResult, ForceStatus, contact_forces, internal_forces
 from graspkit.grasp import Grasp
+from graspkit.handgrasp import HandGrasp, HoldResult
 
 __all__ = [
     "ClosureResult",
@@ -21,7 +22,9 @@ __all__ = [
     "Frictionless",
     "Grasp",
     "GraspkitError",
+    "HandGrasp",
     "HardFinger",
+    "HoldResult",
     "InputError",
     "SoftFinger",
     "contact_forces",

@@ -339,3 +339,27 @@ def summary(
         if task_wrenches is None
         else task_epsilon(grasp, task_wrenches, edges, scale),
     )
+
+
+def _object_map_values(hand_grasp) -> NDArray[np.float64]:
+    return np.linalg.svd(hand_grasp.object_map(), compute_uv=False)
+
+
+def singularity_distance(hand_grasp) -> float:
+    """``σ_min(H_O)``, ``H_O = (G Gᵀ)⁻¹ G J_h``: distance of the hand from a singular pose.
+
+    The SynGrasp hand-configuration index (Roa & Suárez's group of indices that depend on the
+    hand).
+    """
+    return float(_object_map_values(hand_grasp)[-1])
+
+
+def manipulability_volume(hand_grasp) -> float:
+    """``sqrt(det(H_O H_Oᵀ))``: volume of the object-velocity ellipsoid for unit joint speeds."""
+    return float(np.prod(_object_map_values(hand_grasp)))
+
+
+def transformation_uniformity(hand_grasp) -> float:
+    """``σ_max(H_O) / σ_min(H_O)`` (inf at a singular configuration)."""
+    values = _object_map_values(hand_grasp)
+    return float(values[0] / values[-1]) if values[-1] > 0 else float("inf")

@@ -1,0 +1,169 @@
+r"""The grasp of a hand: Ω = (G, FC, J_h) (seed 19.3, CONVENTIONS.md "Hand kinematics").
+
+.. math:: J_h = \mathrm{blockdiag}_i\left(B_i^T \mathrm{Ad}^{-1}_{g_{s c_i}}
+          J^s_i(\theta_i)\right), \qquad J_h \dot\theta = G^T V^b_{o}, \qquad \tau = J_h^T x
+
+with ``g_{s c_i}`` the world pose of contact i as a frame fixed to finger i, and G the grasp map
+of the contacts seen from the object frame. The hand moves the object as wanted where
+``range(Gᵀ) ⊆ range(J_h)`` (manipulable).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import block_diag, null_space
+
+from graspkit.contact import ContactModel
+from graspkit.errors import InputError
+from graspkit.forces import ForceResult, contact_forces, internal_forces
+from graspkit.grasp import Grasp
+from graspkit.hand.hand import Hand
+from graspkit.spatial import adjoint, inverse_transform
+from graspkit.tolerances import RANK_RTOL
+from graspkit.validation import check_finite_array
+
+
+@dataclass(frozen=True)
+class HoldResult:
+    """Contact forces resisting an external wrench and the joint torques that apply them.
+
+    ``torques`` is ``J_hᵀ x`` (None where no forces exist); ``forces`` the full
+    :class:`ForceResult`, with its certificate when infeasible.
+    """
+
+    forces: ForceResult
+    torques: NDArray[np.float64] | None
+
+    @property
+    def feasible(self) -> bool:
+        """Whether the grasp can resist the wrench within the friction cones."""
+        return bool(self.forces.feasible)
+
+
+class HandGrasp:
+    """A hand at joint angles ``theta`` touching an object at ``object_pose``.
+
+    Parameters
+    ----------
+    hand : Hand
+    theta : array_like, shape (n_joints,)
+        All joints, finger after finger.
+    contacts : sequence of (4, 4) arrays
+        Per finger, the contact frame in fingertip coordinates ``g_{f_i c_i}`` (z into the
+        object).
+    object_pose : array_like, shape (4, 4)
+        The object frame in the world.
+    models : ContactModel or sequence of ContactModel
+
+    """
+
+    def __init__(
+        self,
+        hand: Hand,
+        theta: ArrayLike,
+        contacts: Sequence[ArrayLike],
+        object_pose: ArrayLike,
+        models: ContactModel | Sequence[ContactModel],
+    ) -> None:
+        self.hand = hand
+        self.theta = np.concatenate(hand.split(theta))
+        if len(contacts) != len(hand.fingers):
+            raise InputError(f"contacts must hold one frame per finger ({len(hand.fingers)})")
+        self.contacts = [
+            check_finite_array(c, f"contacts[{i}]", 2) for i, c in enumerate(contacts)
+        ]
+        pose = check_finite_array(object_pose, "object_pose", 2)
+        if pose.shape != (4, 4):
+            raise InputError(f"object_pose must be a (4, 4) transform, got {pose.shape}")
+        self.object_pose = pose
+        tips = hand.fingertip_poses(self.theta)
+        self.contact_poses = np.stack(
+            [tip @ c for tip, c in zip(tips, self.contacts, strict=True)]
+        )
+        in_object = inverse_transform(pose) @ self.contact_poses
+        self.grasp = Grasp(in_object[:, :3, 3], in_object[:, :3, :3], models)
+
+    @property
+    def J_h(self) -> NDArray[np.float64]:
+        """The hand Jacobian ``(Σ m_i, n_joints)`` (module docstring)."""
+        blocks = []
+        jacobians = self.hand.spatial_jacobians(self.theta)
+        for model, pose, jacobian in zip(
+            self.grasp.models, self.contact_poses, jacobians, strict=True
+        ):
+            body = adjoint(inverse_transform(pose)) @ jacobian  # Ad⁻¹_{g_{s c}} J^s
+            blocks.append(body[list(model.columns(False)), :])
+        return block_diag(*blocks)
+
+    def is_manipulable(self, tol: float = RANK_RTOL) -> bool:
+        """``range(Gᵀ) ⊆ range(J_h)``: ``rank [J_h, Gᵀ] = rank J_h`` (relative ``tol``)."""
+        jacobian = self.J_h
+        both = np.hstack([jacobian, self.grasp.G.T])
+        return _rank(both, tol) == _rank(jacobian, tol)
+
+    def finger_velocities(self, object_twist: ArrayLike) -> NDArray[np.float64]:
+        """Least-norm ``θ̇`` with ``J_h θ̇ = Gᵀ V`` for the object body twist ``V``.
+
+        Raises
+        ------
+        InputError
+            If the twist cannot be achieved (``Gᵀ V`` outside ``range(J_h)``).
+
+        """
+        twist = check_finite_array(object_twist, "object_twist", 1)
+        if twist.shape != (6,):
+            raise InputError(f"object_twist must have 6 components (v, ω), got {twist.shape}")
+        target = self.grasp.G.T @ twist
+        jacobian = self.J_h
+        rates, *_ = np.linalg.lstsq(jacobian, target, rcond=None)
+        residual = np.linalg.norm(jacobian @ rates - target)
+        if residual > 1e-9 * max(1.0, np.linalg.norm(target)):
+            raise InputError(
+                f"object_twist: the hand cannot move the object this way (residual {residual:.3g})"
+            )
+        return rates
+
+    def joint_torques(self, forces: ArrayLike) -> NDArray[np.float64]:
+        """``τ = J_hᵀ x`` for contact forces ``x`` (Σ m_i,)."""
+        values = check_finite_array(forces, "forces", 1)
+        jacobian = self.J_h
+        if values.shape != (jacobian.shape[0],):
+            raise InputError(
+                f"forces must have {jacobian.shape[0]} components, got {values.shape}"
+            )
+        return jacobian.T @ values
+
+    def hold(
+        self, external_wrench: ArrayLike, objective: str | None = "min_max_normal", **kwargs
+    ) -> HoldResult:
+        """Contact forces in the cones resisting ``external_wrench``, and the joint torques.
+
+        Solves ``G x = −w_e`` (:func:`contact_forces`, keyword arguments passed on); infeasible
+        problems return ``torques=None`` and the force result's certificate.
+        """
+        wrench = check_finite_array(external_wrench, "external_wrench", 1)
+        result = contact_forces(self.grasp, -wrench, objective=objective, **kwargs)
+        torques = self.joint_torques(result.forces) if result.feasible else None
+        return HoldResult(result, torques)
+
+    def internal_forces(self) -> NDArray[np.float64]:
+        """An orthonormal basis of ``ker G`` (internal forces; those in FC squeeze safely)."""
+        return internal_forces(self.grasp)
+
+    def internal_motions(self) -> NDArray[np.float64]:
+        """An orthonormal basis of ``ker J_h``: finger motions that leave the contacts still."""
+        return null_space(self.J_h, rcond=RANK_RTOL)
+
+    def object_map(self) -> NDArray[np.float64]:
+        """``H_O = (G Gᵀ)⁻¹ G J_h``: joint velocities to the object twist (6, n_joints)."""
+        grasp_map = self.grasp.G
+        return np.linalg.solve(grasp_map @ grasp_map.T, grasp_map @ self.J_h)
+
+
+def _rank(matrix: NDArray[np.float64], tol: float) -> int:
+    values = np.linalg.svd(matrix, compute_uv=False)
+    return int(np.sum(values > tol * values[0])) if values.size and values[0] > 0 else 0
