@@ -77,21 +77,23 @@ def inverse_transform(transforms: NDArray[np.float64]) -> NDArray[np.float64]:
 def twist_exp(twists: NDArray[np.float64], angles: NDArray[np.float64]) -> NDArray[np.float64]:
     """``exp(ξ̂ θ)`` for twists ``(..., 6)`` = (v, ω) and angles ``(...)``, ``(..., 4, 4)``.
 
-    Revolute twists (‖ω‖ = 1): ``R = e^{ω̂θ}`` (Rodrigues) and
-    ``p = (I − R)(ω × v) + ω ωᵀ v θ``; prismatic twists (ω = 0): ``R = I``, ``p = v θ``
-    (MLS Prop. 2.9).
+    With ``ω ≠ 0``: ``φ = ‖ω‖θ``, unit axis ``a = ω/‖ω‖``, ``u = v/‖ω‖``;
+    ``R = e^{âφ}`` (Rodrigues) and ``p = (I − R)(a × u) + a aᵀ u φ``. With ``ω = 0``:
+    ``R = I``, ``p = v θ`` (MLS Prop. 2.9).
     """
     v, omega = twists[..., :3], twists[..., 3:]
     theta = np.asarray(angles, dtype=float)[..., None]
     norm = np.linalg.norm(omega, axis=-1, keepdims=True)
     revolute = norm > 1e-12
-    axis = np.where(revolute, omega / np.where(revolute, norm, 1.0), 0.0)
+    safe = np.where(revolute, norm, 1.0)
+    axis, linear = np.where(revolute, omega / safe, 0.0), v / safe
+    phi = norm * theta
     skew = hat(axis)
-    sin, cos = np.sin(theta)[..., None], np.cos(theta)[..., None]
+    sin, cos = np.sin(phi)[..., None], np.cos(phi)[..., None]
     rotation = np.eye(3) + sin * skew + (1.0 - cos) * (skew @ skew)
     rotation = np.where(revolute[..., None], rotation, np.eye(3))
-    turned = ((np.eye(3) - rotation) @ np.cross(axis, v)[..., None])[..., 0]
-    along = axis * np.sum(axis * v, axis=-1, keepdims=True) * theta
+    turned = ((np.eye(3) - rotation) @ np.cross(axis, linear)[..., None])[..., 0]
+    along = axis * np.sum(axis * linear, axis=-1, keepdims=True) * phi
     position = np.where(revolute, turned + along, v * theta)
     out = np.zeros((*rotation.shape[:-2], 4, 4))
     out[..., :3, :3] = rotation

@@ -30,6 +30,8 @@ class Finger:
     joint_limits : array_like, shape (n, 2), optional
         Lower and upper joint limits (rad or m); unlimited when omitted.
     name : str, optional
+    joint_names : sequence of str, optional
+        Names of the joints (from a model file), in chain order.
 
     """
 
@@ -39,6 +41,7 @@ class Finger:
         home: ArrayLike,
         joint_limits: ArrayLike | None = None,
         name: str | None = None,
+        joint_names: list[str] | None = None,
     ) -> None:
         xi = check_finite_array(twists, "twists", 2)
         if xi.ndim != 2 or xi.shape[1] != 6 or xi.shape[0] < 1:
@@ -59,7 +62,10 @@ class Finger:
             limits = check_finite_array(joint_limits, "joint_limits", 2)
             if limits.shape != (xi.shape[0], 2) or np.any(limits[:, 0] > limits[:, 1]):
                 raise InputError(f"joint_limits must be (n, 2) with lower <= upper, got {limits}")
+        if joint_names is not None and len(joint_names) != xi.shape[0]:
+            raise InputError(f"joint_names must name {xi.shape[0]} joints, got {len(joint_names)}")
         self.twists, self.home, self.joint_limits, self.name = xi, pose, limits, name
+        self.joint_names = None if joint_names is None else list(joint_names)
 
     @property
     def num_joints(self) -> int:

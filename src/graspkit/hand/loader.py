@@ -74,12 +74,13 @@ def load(path: str | Path) -> Hand:
         if body != palm:
             continue
         chain.reverse()
-        twists, limits, limited = [], [], False
+        twists, limits, limited, joint_names = [], [], False, []
         for link in chain:
             for joint in range(
                 model.body_jntadr[link], model.body_jntadr[link] + model.body_jntnum[link]
             ):
                 kind = model.jnt_type[joint]
+                joint_names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint))
                 axis = to_palm[:3, :3] @ data.xaxis[joint]
                 if kind == HINGE:
                     anchor = to_palm[:3, :3] @ data.xanchor[joint] + to_palm[:3, 3]
@@ -112,6 +113,7 @@ def load(path: str | Path) -> Hand:
                 to_palm @ tip,
                 joint_limits=limit_array if limited else None,
                 name=mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, leaf),
+                joint_names=joint_names,
             )
         )
     if not fingers:
