@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 import graspkit as gk
 from graspkit import hand
-from graspkit.grasp import frames_from_normals
 from graspkit.spatial import inverse_transform
 
 
@@ -128,20 +129,7 @@ def test_jacobians_match_finite_differences_of_forward() -> None:
 
 
 def sphere_grasp(h: hand.Hand, theta: np.ndarray, models) -> gk.HandGrasp:
-    """Contacts at the fingertips with normals towards the tips' centroid (the object frame)."""
-    tips = h.fingertip_poses(theta)
-    centre = tips[:, :3, 3].mean(axis=0)
-    contacts = []
-    for tip in tips:
-        inward = centre - tip[:3, 3]
-        frame = np.eye(4)
-        frame[:3, :3] = (
-            tip[:3, :3].T @ frames_from_normals((inward / np.linalg.norm(inward))[None])[0]
-        )
-        contacts.append(frame)
-    pose = np.eye(4)
-    pose[:3, 3] = centre
-    return gk.HandGrasp(h, theta, contacts, pose, models)
+    return gk.HandGrasp.at_fingertips(h, theta, models)
 
 
 THREE = hand.models.load("three_finger")
@@ -260,3 +248,63 @@ def test_bad_input() -> None:
         THREE.fingers[0].forward([0.1, 0.2])
     with pytest.raises(ValueError, match="no such model"):
         hand.load("/nonexistent.urdf")
+
+
+URDF = """<robot name="two_link">
+  <link name="palm"/>
+  <link name="l1">{inertial}</link>
+  <link name="l2">{inertial}</link>
+  <joint name="a" type="revolute">
+    <parent link="palm"/><child link="l1"/>
+    <origin xyz="0 0.01 0.02" rpy="0.1 0.2 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>
+  <joint name="b" type="prismatic">
+    <parent link="l1"/><child link="l2"/>
+    <origin xyz="0.05 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="0.03" effort="1" velocity="1"/>
+  </joint>
+</robot>
+""".format(
+    inertial='<inertial><mass value="0.1"/>'
+    '<inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>'
+)
+
+
+def test_urdf_loads_through_mujoco_and_matches_pinocchio(tmp_path) -> None:
+    path = tmp_path / "two_link.urdf"
+    path.write_text(URDF)
+    h = hand.load(path)
+    assert len(h.fingers) == 1 and h.fingers[0].num_joints == 2
+    np.testing.assert_allclose(h.fingers[0].joint_limits, [[-1, 1], [0, 0.03]])
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    frame = model.getFrameId("l2")
+    for theta in ([0.3, 0.01], [-0.8, 0.025]):
+        pin.forwardKinematics(model, data, np.array(theta))
+        pin.updateFramePlacements(model, data)
+        np.testing.assert_allclose(
+            h.base @ h.fingers[0].forward(theta), data.oMf[frame].homogeneous, atol=1e-9
+        )
+
+
+def test_hand_command(capsys: pytest.CaptureFixture) -> None:
+    from graspkit.cli import main
+
+    assert main(["hand", "--list"]) == 0
+    assert capsys.readouterr().out.split() == hand.models.names()
+    theta = ",".join(str(t) for t in THETA)
+    assert (
+        main(["hand", "three_finger", "--theta", theta, "--wrench", "0,0,-1,0,0,0", "--json"]) == 0
+    )
+    report = json.loads(capsys.readouterr().out)
+    hg = gk.HandGrasp.at_fingertips(THREE, THETA, gk.HardFinger(0.5))
+    assert report["manipulable"] is True and report["J_h_rank"] == 9
+    assert report["singularity_distance"] == pytest.approx(gk.quality.singularity_distance(hg))
+    np.testing.assert_allclose(
+        report["hold"]["torques"], hg.J_h.T @ np.array(report["hold"]["forces"])
+    )
+    assert main(["hand", "planar_two_finger"]) == 0
+    assert "manipulable: no" in capsys.readouterr().out
+    assert main(["hand", "three_finger", "--theta", "1,2"]) == 2
+    assert "theta" in capsys.readouterr().err

@@ -39,6 +39,21 @@ def _parser() -> argparse.ArgumentParser:
     rank.add_argument("--edges", type=int, help="cone edges (default: each spec's)")
     rank.add_argument("--top", type=int, help="print only the best N")
     rank.add_argument("--json", action="store_true", help="print a JSON list")
+    hand = commands.add_parser(
+        "hand",
+        help="hand Jacobian, manipulability, contact forces and joint torques of a hand posture",
+        description="Put a hand (a shipped model name or a URDF/MJCF file) at joint angles, with "
+        "contacts at the fingertips facing their centroid, and report J_h's rank, "
+        "manipulability, the hand indices and, for a wrench, forces and joint torques.",
+    )
+    hand.add_argument("model", nargs="?", help="shipped model name or .urdf/.xml file")
+    hand.add_argument("--list", action="store_true", help="list the shipped models")
+    hand.add_argument("--theta", help="joint angles, comma separated (default: mid-range)")
+    hand.add_argument("--contact", choices=("hard", "soft", "frictionless"), default="hard")
+    hand.add_argument("--mu", type=float, default=0.5, help="friction coefficient")
+    hand.add_argument("--gamma", type=float, default=0.005, help="torsional friction (m)")
+    hand.add_argument("--wrench", help="external wrench fx,fy,fz,tx,ty,tz to resist (N, N m)")
+    hand.add_argument("--json", action="store_true", help="print one JSON object")
     roll = commands.add_parser(
         "roll",
         help="integrate a rolling/sliding motion of a finger surface on an object surface",
@@ -112,6 +127,52 @@ def _roll(args: argparse.Namespace) -> int:
     return 0
 
 
+def _numbers(text: str, name: str) -> list[float]:
+    try:
+        return [float(part) for part in text.split(",") if part.strip()]
+    except ValueError as exc:
+        raise InputError(f"{name}: expected comma-separated numbers, got {text!r}") from exc
+
+
+def _hand(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from graspkit import hand as hands
+    from graspkit.contact import Frictionless, HardFinger, SoftFinger
+    from graspkit.handgrasp import HandGrasp
+    from graspkit.io.report import hand_report
+
+    if args.list:
+        print("\n".join(hands.models.names()))
+        return 0
+    if not args.model:
+        raise InputError("model: give a shipped model name (see --list) or a model file")
+    loaded = (
+        hands.models.load(args.model)
+        if args.model in hands.models.names()
+        else hands.load(args.model)
+    )
+    if args.theta is None:
+        theta = np.concatenate(
+            [
+                np.zeros(f.num_joints) if f.joint_limits is None else f.joint_limits.mean(axis=1)
+                for f in loaded.fingers
+            ]
+        )
+    else:
+        theta = np.array(_numbers(args.theta, "--theta"))
+    model = {
+        "hard": lambda: HardFinger(args.mu),
+        "soft": lambda: SoftFinger(args.mu, args.gamma),
+        "frictionless": Frictionless,
+    }[args.contact]()
+    grasp = HandGrasp.at_fingertips(loaded, theta, model)
+    held = None if args.wrench is None else grasp.hold(_numbers(args.wrench, "--wrench"))
+    report = hand_report(args.model, grasp, held)
+    print(json.dumps(report, indent=2) if args.json else report["text"])
+    return 0
+
+
 RANK_CHUNK = 64
 """Grasps per batched call of ``graspkit rank`` (the progress bar advances per chunk)."""
 
@@ -175,7 +236,7 @@ def _rank(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 success, 2 bad input)."""
     args = _parser().parse_args(argv)
-    command = {"analyze": _analyze, "rank": _rank, "roll": _roll}[args.command]
+    command = {"analyze": _analyze, "rank": _rank, "roll": _roll, "hand": _hand}[args.command]
     try:
         return command(args)
     except InputError as exc:

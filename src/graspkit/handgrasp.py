@@ -20,7 +20,7 @@ from scipy.linalg import block_diag, null_space
 from graspkit.contact import ContactModel
 from graspkit.errors import InputError
 from graspkit.forces import ForceResult, contact_forces, internal_forces
-from graspkit.grasp import Grasp
+from graspkit.grasp import Grasp, frames_from_normals
 from graspkit.hand.hand import Hand
 from graspkit.spatial import adjoint, inverse_transform
 from graspkit.tolerances import RANK_RTOL
@@ -86,6 +86,30 @@ class HandGrasp:
         )
         in_object = inverse_transform(pose) @ self.contact_poses
         self.grasp = Grasp(in_object[:, :3, 3], in_object[:, :3, :3], models)
+
+    @classmethod
+    def at_fingertips(
+        cls, hand: Hand, theta: ArrayLike, models: ContactModel | Sequence[ContactModel]
+    ) -> HandGrasp:
+        """Contacts at the fingertips, normals towards their centroid, the object frame there.
+
+        A quick way to ask "what can this hand do at this posture?"; each contact frame is
+        :func:`frames_from_normals` of the direction from the fingertip to the centroid.
+        """
+        tips = hand.fingertip_poses(theta)
+        centre = tips[:, :3, 3].mean(axis=0)
+        contacts = []
+        for tip in tips:
+            inward = centre - tip[:3, 3]
+            length = np.linalg.norm(inward)
+            if length == 0.0:
+                raise InputError("theta: fingertips at their centroid leave no contact normal")
+            frame = np.eye(4)
+            frame[:3, :3] = tip[:3, :3].T @ frames_from_normals((inward / length)[None])[0]
+            contacts.append(frame)
+        pose = np.eye(4)
+        pose[:3, 3] = centre
+        return cls(hand, theta, contacts, pose, models)
 
     @property
     def J_h(self) -> NDArray[np.float64]:
@@ -159,9 +183,12 @@ class HandGrasp:
         return null_space(self.J_h, rcond=RANK_RTOL)
 
     def object_map(self) -> NDArray[np.float64]:
-        """``H_O = (G Gᵀ)⁻¹ G J_h``: joint velocities to the object twist (6, n_joints)."""
-        grasp_map = self.grasp.G
-        return np.linalg.solve(grasp_map @ grasp_map.T, grasp_map @ self.J_h)
+        """``H_O = (G Gᵀ)⁻¹ G J_h``: joint velocities to the object twist (6, n_joints).
+
+        Computed as ``(Gᵀ)⁺ J_h``, which is the same where G has full row rank and stays
+        defined (with a zero singular value) where it does not.
+        """
+        return np.linalg.pinv(self.grasp.G.T, rcond=RANK_RTOL) @ self.J_h
 
 
 def _rank(matrix: NDArray[np.float64], tol: float) -> int:

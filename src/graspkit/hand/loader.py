@@ -56,7 +56,8 @@ def load(path: str | Path) -> Hand:
         raise InputError(
             f"{file}: needs exactly one body under the world (the palm), got {len(roots)}"
         )
-    palm = roots[0]
+    # URDF import fuses a fixed root link into the world: then the world is the palm.
+    palm = roots[0] if model.body_jntnum[roots[0]] == 0 else 0
     palm_pose = _pose(data.xpos[palm], data.xmat[palm])
     to_palm = inverse_transform(palm_pose)
     children = {

@@ -227,3 +227,60 @@ def ranking_table(rows: list[dict[str, Any]]) -> str:
             f"{row['source']}"
         )
     return "\n".join(lines)
+
+
+def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
+    """A hand posture's J_h rank, manipulability, indices and, if held, forces and torques.
+
+    Returns a JSON-ready dictionary whose ``text`` entry is the readable report.
+    """
+    from graspkit import quality
+
+    jacobian = hand_grasp.J_h
+    rank = int(np.linalg.matrix_rank(jacobian))
+    manipulable = bool(hand_grasp.is_manipulable())
+    indices = {
+        "singularity_distance": quality.singularity_distance(hand_grasp),
+        "manipulability_volume": quality.manipulability_volume(hand_grasp),
+        "transformation_uniformity": quality.transformation_uniformity(hand_grasp),
+    }
+    report: dict[str, Any] = {
+        "model": name,
+        "theta": _array(hand_grasp.theta),
+        "J_h_shape": list(jacobian.shape),
+        "J_h_rank": rank,
+        "manipulable": manipulable,
+        "internal_motions": int(hand_grasp.internal_motions().shape[1]),
+        **{key: _number(value) for key, value in indices.items()},
+        "hold": None,
+    }
+    fingers, joints = len(hand_grasp.hand.fingers), hand_grasp.hand.num_joints
+    lines = [
+        f"Hand {name!r}: {fingers} fingers, {joints} joints, "
+        f"contacts {hand_grasp.grasp.models[0].describe()} at the fingertips",
+        f"  theta {_vector(hand_grasp.theta)}",
+        f"  J_h {jacobian.shape[0]} x {jacobian.shape[1]}, rank {rank}; "
+        f"manipulable: {'yes' if manipulable else 'no'}; "
+        f"internal finger motions: {report['internal_motions']}",
+        f"  singularity distance sigma_min(H_O): {indices['singularity_distance']:.6g}",
+        f"  manipulability volume sqrt(det H_O H_O^T): {indices['manipulability_volume']:.6g}",
+        "  transformation uniformity sigma_max/sigma_min: "
+        f"{indices['transformation_uniformity']:.6g}",
+    ]
+    if held is not None:
+        report["hold"] = {
+            "feasible": held.feasible,
+            "forces": _array(held.forces.forces),
+            "torques": _array(held.torques),
+            "certificate": _array(held.forces.certificate),
+        }
+        if held.feasible:
+            lines.append(f"  contact forces {_vector(held.forces.forces)}")
+            lines.append(f"  joint torques (N m) {_vector(held.torques)}")
+        else:
+            lines.append(
+                "  the contacts cannot resist this wrench; proof: v = "
+                f"{_vector(held.forces.certificate, 3)}"
+            )
+    report["text"] = "\n".join(lines)
+    return report
