@@ -17,10 +17,11 @@ from graspkit.io.spec import build_grasp, load_spec, load_specs
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 MANY = EXAMPLES / "sphere_grasps.json"
 ROLL = EXAMPLES / "ball_square_loop.yaml"
+HAND_OBJECT = EXAMPLES / "three_finger_ball.yaml"
 SPECS = [
     p
     for p in sorted(EXAMPLES.glob("*.yaml")) + sorted(EXAMPLES.glob("*.json"))
-    if p not in (MANY, ROLL)
+    if p not in (MANY, ROLL, HAND_OBJECT)
 ]
 
 EXPECTED_CLOSURE = {

@@ -308,3 +308,18 @@ def test_hand_command(capsys: pytest.CaptureFixture) -> None:
     assert "manipulable: no" in capsys.readouterr().out
     assert main(["hand", "three_finger", "--theta", "1,2"]) == 2
     assert "theta" in capsys.readouterr().err
+
+
+def test_hand_command_with_an_object_spec(capsys: pytest.CaptureFixture) -> None:
+    from pathlib import Path
+
+    from graspkit.cli import main
+
+    spec = Path(__file__).resolve().parent.parent / "examples" / "three_finger_ball.yaml"
+    theta = ",".join(str(t) for t in THETA)
+    assert main(["hand", "three_finger", "--theta", theta, "--object", str(spec), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["hold"]["feasible"] is True
+    hg = gk.HandGrasp.at_fingertips(THREE, THETA, gk.HardFinger(0.6))
+    held = hg.hold([0, 0, -2.0, 0, 0, 0])
+    np.testing.assert_allclose(report["hold"]["torques"], held.torques, atol=1e-6)

@@ -53,6 +53,9 @@ def _parser() -> argparse.ArgumentParser:
     hand.add_argument("--mu", type=float, default=0.5, help="friction coefficient")
     hand.add_argument("--gamma", type=float, default=0.005, help="torsional friction (m)")
     hand.add_argument("--wrench", help="external wrench fx,fy,fz,tx,ty,tz to resist (N, N m)")
+    hand.add_argument(
+        "--object", help="object spec: pose, contact frames per fingertip, model, wrench"
+    )
     hand.add_argument("--json", action="store_true", help="print one JSON object")
     roll = commands.add_parser(
         "roll",
@@ -166,8 +169,16 @@ def _hand(args: argparse.Namespace) -> int:
         "soft": lambda: SoftFinger(args.mu, args.gamma),
         "frictionless": Frictionless,
     }[args.contact]()
-    grasp = HandGrasp.at_fingertips(loaded, theta, model)
-    held = None if args.wrench is None else grasp.hold(_numbers(args.wrench, "--wrench"))
+    wrench = None if args.wrench is None else _numbers(args.wrench, "--wrench")
+    if args.object:
+        from graspkit.io.hand_spec import load_hand_object
+
+        spec = load_hand_object(args.object)
+        grasp = HandGrasp(loaded, theta, spec.contacts, spec.pose, spec.contact_model())
+        wrench = spec.external_wrench if wrench is None else wrench
+    else:
+        grasp = HandGrasp.at_fingertips(loaded, theta, model)
+    held = None if wrench is None else grasp.hold(wrench)
     report = hand_report(args.model, grasp, held)
     print(json.dumps(report, indent=2) if args.json else report["text"])
     return 0

@@ -257,7 +257,7 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
     fingers, joints = len(hand_grasp.hand.fingers), hand_grasp.hand.num_joints
     lines = [
         f"Hand {name!r}: {fingers} fingers, {joints} joints, "
-        f"contacts {hand_grasp.grasp.models[0].describe()} at the fingertips",
+        f"contacts: {hand_grasp.grasp.models[0].describe()}",
         f"  theta {_vector(hand_grasp.theta)}",
         f"  J_h {jacobian.shape[0]} x {jacobian.shape[1]}, rank {rank}; "
         f"manipulable: {'yes' if manipulable else 'no'}; "
