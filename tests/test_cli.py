@@ -259,3 +259,15 @@ def test_roll_writes_csv_and_rejects_bad_specs(
     err = capsys.readouterr().err
     assert "chart singularity at t =" in err and len(err.strip().splitlines()) == 1
     assert main(["roll", str(ROLL), "--out", str(tmp_path / "x.txt")]) == 2
+
+
+def test_readme_python_examples_run() -> None:
+    """Every ```python block of the README runs, in order, in one namespace."""
+    import re
+
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
+    assert len(blocks) >= 3
+    namespace: dict = {}
+    for block in blocks:
+        exec(block, namespace)  # noqa: S102 - the README's own examples
