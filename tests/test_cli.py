@@ -270,4 +270,4 @@ def test_readme_python_examples_run() -> None:
     assert len(blocks) >= 3
     namespace: dict = {}
     for block in blocks:
-        exec(block, namespace)  # noqa: S102 - the README's own examples
+        exec(block, namespace)
