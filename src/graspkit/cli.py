@@ -57,6 +57,32 @@ def _parser() -> argparse.ArgumentParser:
         "--object", help="object spec: pose, contact frames per fingertip, model, wrench"
     )
     hand.add_argument("--json", action="store_true", help="print one JSON object")
+    sample = commands.add_parser(
+        "sample",
+        help="sample grasps on a mesh and score them (Parquet)",
+        description="Sample k-finger grasps on a mesh (antipodal pairs for 2 fingers, random "
+        "surface contacts otherwise) and write one row per grasp with its contacts and metrics.",
+    )
+    sample.add_argument("mesh", help="mesh file (STL, OBJ, PLY)")
+    sample.add_argument("--fingers", type=int, default=3)
+    sample.add_argument("--mu", type=float, default=0.5)
+    sample.add_argument("-n", type=int, default=1000, help="number of grasps")
+    sample.add_argument("--seed", type=int, default=0)
+    sample.add_argument("--min-spacing", type=float, default=0.0, help="metres between contacts")
+    sample.add_argument("--out", required=True, help="output .parquet file")
+    search = commands.add_parser(
+        "search",
+        help="search a mesh for high-epsilon grasps and print them ranked",
+        description="Stochastic hill climbing on the surface for the best k-finger grasps.",
+    )
+    search.add_argument("mesh", help="mesh file (STL, OBJ, PLY)")
+    search.add_argument("--fingers", type=int, default=3)
+    search.add_argument("--mu", type=float, default=0.5)
+    search.add_argument("--budget", type=int, default=3000, help="metric evaluations")
+    search.add_argument("--top", type=int, default=10)
+    search.add_argument("--seed", type=int, default=0)
+    search.add_argument("--min-spacing", type=float, default=0.0, help="metres between contacts")
+    search.add_argument("--json", action="store_true")
     roll = commands.add_parser(
         "roll",
         help="integrate a rolling/sliding motion of a finger surface on an object surface",
@@ -127,6 +153,80 @@ def _roll(args: argparse.Namespace) -> int:
         print(json.dumps(trajectory_json(trajectory, spec.name)))
     else:
         print(trajectory_summary(trajectory, spec.name))
+    return 0
+
+
+SAMPLE_CHUNK = 200
+"""Grasps scored per batched call of ``graspkit sample`` (the progress bar's step)."""
+
+
+def _sample(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from graspkit import quality, synthesis
+    from graspkit.contact import HardFinger
+    from graspkit.grasp import Grasp
+    from graspkit.io.grasp_table import write_grasp_table
+    from graspkit.io.progress import progress
+    from graspkit.objects import load
+    from graspkit.validation import check_positive_int
+
+    count = check_positive_int(args.n, "-n")
+    fingers = check_positive_int(args.fingers, "--fingers", 2)
+    obj = load(args.mesh)
+    model = HardFinger(args.mu)
+    if fingers == 2:
+        pairs = synthesis.antipodal(obj, count, args.mu, seed=args.seed)
+        points, normals = pairs.positions, pairs.normals
+    else:
+        rng = np.random.default_rng(args.seed)
+        points, normals = synthesis.random_grasps(obj, fingers, count, rng, args.min_spacing)
+    scale = obj.max_radius
+    rows: dict[str, list] = {"epsilon": [], "volume": [], "min_singular": [], "isotropy": []}
+    chunks = [
+        slice(s, min(s + SAMPLE_CHUNK, len(points))) for s in range(0, len(points), SAMPLE_CHUNK)
+    ]
+    for chunk in progress(chunks, [c.stop - c.start for c in chunks], "scoring"):
+        grasp = Grasp.from_normals(points[chunk], normals[chunk], model, obj.center_of_mass)
+        rows["epsilon"].append(np.atleast_1d(quality.epsilon(grasp, torque_scale=scale)))
+        rows["volume"].append(np.atleast_1d(quality.volume(grasp, torque_scale=scale)))
+        rows["min_singular"].append(np.atleast_1d(quality.min_singular(grasp, scale)))
+        rows["isotropy"].append(np.atleast_1d(quality.isotropy(grasp, scale)))
+    metrics = {key: np.concatenate(values) for key, values in rows.items()}
+    write_grasp_table(args.out, points, normals, metrics, mu=args.mu, torque_scale=scale)
+    best = int(np.argmax(metrics["epsilon"]))
+    print(
+        f"{len(points)} grasps on {args.mesh} ({fingers} fingers, mu {args.mu:g}, torque scale "
+        f"{scale:.4g} m): {np.mean(metrics['epsilon'] > 0):.1%} force closure, best epsilon "
+        f"{metrics['epsilon'][best]:.4g}; wrote {args.out}"
+    )
+    return 0
+
+
+def _search(args: argparse.Namespace) -> int:
+    from graspkit import synthesis
+    from graspkit.contact import HardFinger
+    from graspkit.io.report import search_table
+    from graspkit.objects import load
+
+    obj = load(args.mesh)
+    result = synthesis.search(
+        obj,
+        fingers=args.fingers,
+        model=HardFinger(args.mu),
+        budget=args.budget,
+        seed=args.seed,
+        min_spacing=args.min_spacing,
+        top=args.top,
+    )
+    rows = [
+        {"epsilon": float(score), "contacts": result.grasps.positions[i].tolist()}
+        for i, score in enumerate(result.scores)
+    ]
+    if args.json:
+        print(json.dumps({"torque_scale": result.torque_scale, "grasps": rows}, indent=2))
+    else:
+        print(search_table(args.mesh, result))
     return 0
 
 
@@ -247,7 +347,14 @@ def _rank(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 success, 2 bad input)."""
     args = _parser().parse_args(argv)
-    command = {"analyze": _analyze, "rank": _rank, "roll": _roll, "hand": _hand}[args.command]
+    command = {
+        "analyze": _analyze,
+        "rank": _rank,
+        "roll": _roll,
+        "hand": _hand,
+        "sample": _sample,
+        "search": _search,
+    }[args.command]
     try:
         return command(args)
     except InputError as exc:

@@ -284,3 +284,18 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
             )
     report["text"] = "\n".join(lines)
     return report
+
+
+def search_table(source: str, result: Any) -> str:
+    """The best grasps of a search, ranked: ε and the contact points (mm)."""
+    lines = [
+        f"Best {len(result.scores)} grasps on {source} after {result.evaluations} evaluations "
+        f"(torque scale {result.torque_scale:.4g} m):",
+        f"{'rank':>4}  {'epsilon':>10}  contacts (mm)",
+    ]
+    for place, (score, points) in enumerate(
+        zip(result.scores, result.grasps.positions, strict=True)
+    ):
+        contacts = "  ".join(_vector(1000 * p, 3) for p in points)
+        lines.append(f"{place + 1:>4}  {score:>10.5g}  {contacts}")
+    return "\n".join(lines)
