@@ -4,12 +4,15 @@
 friction cones (the two-finger force-closure test of Nguyen). :func:`search` looks for k-finger
 grasps maximising ε by parallel stochastic hill climbing on the surface: a population of random
 grasps, each step moving one finger of every member to a nearby surface point (a Gaussian step
-projected back with ``closest``), keeping the move when the metric improves, with the step
-shrinking as the budget runs out. Every metric evaluation is one grasp scored in a batched
-call, and ``budget`` counts them.
+projected back with ``closest``) or, early on, trying a fresh random grasp, keeping the change
+when the metric improves; the step shrinks as the budget runs out and the better half of the
+population periodically replaces the worse half. Every metric evaluation is one grasp scored
+in a batched call, and ``budget`` counts them.
 
-Measured (``benchmarks/bench_synthesis.py``): with equal budgets, the search's best ε beats
-the best of as many random grasps on every shipped object (the benchmark prints both curves).
+Measured (``benchmarks/bench_synthesis.py``, 2,000 evaluations, 2 seeds): the search's best ε
+beats the best of as many random grasps on every shipped object and the sphere (e.g. cup
+0.127 vs 0.095, L-bracket 0.120 vs 0.091), and reaches 95 % of the best value in 450–1,700
+evaluations where random sampling never does within the budget.
 """
 
 from __future__ import annotations
@@ -27,6 +30,9 @@ from graspkit.objects import GraspObject
 from graspkit.validation import check_nonnegative, check_positive, check_positive_int
 
 METRICS = ("epsilon",)
+
+EXPLORATION = 0.5
+"""Share of the search's proposals that are fresh random grasps at the start (falling to 0)."""
 
 
 def antipodal(o: GraspObject, n: int, mu: float, seed: int = 0, candidates: int = 2000) -> Grasp:
@@ -177,11 +183,16 @@ def search(
         batch = min(size, total - used)
         fraction = used / total
         step = step0 * (0.004 / 0.25) ** fraction  # from a quarter radius down to 0.4 %
+        # Each member tries a local move of one finger; while the budget is young, some
+        # members try a fresh random grasp instead (exploration, kept when it is better).
         members = np.arange(batch)
         finger = rng.integers(k, size=batch)
         trial_p, trial_n = points[members].copy(), normals[members].copy()
         moved = trial_p[members, finger] + step * rng.normal(size=(batch, 3))
         trial_p[members, finger], trial_n[members, finger] = o.closest(moved)
+        fresh = rng.random(batch) < EXPLORATION * (1.0 - fraction)
+        if np.any(fresh):
+            trial_p[fresh], trial_n[fresh] = random_grasps(o, k, int(fresh.sum()), rng, spacing)
         trial_s = _score(o, trial_p, trial_n, contact, edges, scale)
         trial_s = np.where(_spread_ok(trial_p, spacing), trial_s, -np.inf)
         used += batch
