@@ -261,13 +261,15 @@ def test_roll_writes_csv_and_rejects_bad_specs(
     assert main(["roll", str(ROLL), "--out", str(tmp_path / "x.txt")]) == 2
 
 
-def test_readme_python_examples_run() -> None:
+def test_readme_python_examples_run(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Every ```python block of the README runs, in order, in one namespace."""
     import re
 
     readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
     blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
     assert len(blocks) >= 3
+    (tmp_path / "examples").symlink_to(EXAMPLES)  # the examples open files by relative path
+    monkeypatch.chdir(tmp_path)  # and write theirs here
     namespace: dict = {}
     for block in blocks:
         exec(block, namespace)

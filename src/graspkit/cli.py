@@ -25,6 +25,7 @@ def _parser() -> argparse.ArgumentParser:
         "find contact forces that apply it.",
     )
     analyze.add_argument("spec", help="path to a .yaml, .yml or .json spec")
+    analyze.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
     analyze.add_argument("--json", action="store_true", help="print one JSON object")
     analyze.add_argument("--cone", choices=("exact", "linear"), help="override the spec's cone")
     analyze.add_argument("--edges", type=int, help="override the spec's number of cone edges")
@@ -56,6 +57,7 @@ def _parser() -> argparse.ArgumentParser:
     hand.add_argument(
         "--object", help="object spec: pose, contact frames per fingertip, model, wrench"
     )
+    hand.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
     hand.add_argument("--json", action="store_true", help="print one JSON object")
     sample = commands.add_parser(
         "sample",
@@ -82,6 +84,7 @@ def _parser() -> argparse.ArgumentParser:
     search.add_argument("--top", type=int, default=10)
     search.add_argument("--seed", type=int, default=0)
     search.add_argument("--min-spacing", type=float, default=0.0, help="metres between contacts")
+    search.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
     search.add_argument("--json", action="store_true")
     roll = commands.add_parser(
         "roll",
@@ -91,6 +94,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     roll.add_argument("spec", help="path to a roll spec (.yaml, .yml, .json)")
     roll.add_argument("--out", help="write the trajectory to this .csv or .json file")
+    roll.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
     return parser
 
@@ -126,11 +130,21 @@ def _analyze(args: argparse.Namespace) -> int:
         task_wrenches=spec.task_wrenches,
         cone=cone,
     )
+    if args.plot:
+        shown = forces.forces if forces is not None and forces.feasible else None
+        _plot(args.plot, "grasp", grasp, forces=shown)
     if args.json:
         print(json.dumps(json_report(grasp, closure, forces, spec.name, quality), indent=2))
     else:
         print(text_report(grasp, closure, forces, spec.name, quality))
     return 0
+
+
+def _plot(path: str, kind: str, *args, **kwargs) -> None:
+    """Draw figure ``kind`` of :mod:`graspkit.viz` and save it to ``path``."""
+    from graspkit import viz
+
+    viz.save(getattr(viz, kind)(*args, **kwargs), path)
 
 
 def _roll(args: argparse.Namespace) -> int:
@@ -149,6 +163,8 @@ def _roll(args: argparse.Namespace) -> int:
     )
     if args.out:
         write_trajectory(trajectory, args.out, spec.name)
+    if args.plot:
+        _plot(args.plot, "rolling", trajectory)
     if args.json:
         print(json.dumps(trajectory_json(trajectory, spec.name)))
     else:
@@ -223,6 +239,8 @@ def _search(args: argparse.Namespace) -> int:
         {"epsilon": float(score), "contacts": result.grasps.positions[i].tolist()}
         for i, score in enumerate(result.scores)
     ]
+    if args.plot:
+        _plot(args.plot, "grasp", result.grasps[0], obj)
     if args.json:
         print(json.dumps({"torque_scale": result.torque_scale, "grasps": rows}, indent=2))
     else:
@@ -280,6 +298,8 @@ def _hand(args: argparse.Namespace) -> int:
         grasp = HandGrasp.at_fingertips(loaded, theta, model)
     held = None if wrench is None else grasp.hold(wrench)
     report = hand_report(args.model, grasp, held)
+    if args.plot:
+        _plot(args.plot, "hand", grasp)
     print(json.dumps(report, indent=2) if args.json else report["text"])
     return 0
 
@@ -357,7 +377,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     }[args.command]
     try:
         return command(args)
-    except InputError as exc:
+    except (InputError, ImportError) as exc:
         message = " ".join(str(exc).split())
         print(f"graspkit: error: {message}", file=sys.stderr)
         return 2

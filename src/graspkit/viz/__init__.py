@@ -1,0 +1,21 @@
+"""Pictures of grasps, wrench spaces, hands and rolling motions (the ``viz`` extra).
+
+Figures render to PNG, SVG or PDF through matplotlib and to one self-contained, offline HTML
+file through plotly: ``viz.save(fig, "out.png")`` or ``viz.save(fig, "out.html")``.
+"""
+
+from graspkit.viz.figures import grasp, hand, rolling, wrench_space
+from graspkit.viz.render import save, to_matplotlib, to_plotly
+from graspkit.viz.scene import OKABE_ITO, Figure
+
+__all__ = [
+    "OKABE_ITO",
+    "Figure",
+    "grasp",
+    "hand",
+    "rolling",
+    "save",
+    "to_matplotlib",
+    "to_plotly",
+    "wrench_space",
+]

@@ -1,0 +1,220 @@
+"""The figures: a grasp with its cones and forces, its wrench space, a hand, a rolling motion."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.errors import InputError
+from graspkit.grasp import Grasp
+from graspkit.viz.scene import OKABE_ITO as C
+from graspkit.viz.scene import Figure, Mesh, Panel, Points, Polyline, Segments
+
+
+def _single(grasp: Grasp) -> Grasp:
+    if grasp.batch_shape:
+        raise InputError("g: pictures show one grasp; index the batch")
+    return grasp
+
+
+def _object_mesh(obj) -> Mesh | None:
+    """A triangle mesh of a graspkit object (primitives tessellated by trimesh)."""
+    if obj is None:
+        return None
+    import trimesh
+
+    from graspkit import objects
+
+    if isinstance(obj, objects.Sphere):
+        mesh = trimesh.creation.icosphere(3, obj.r)
+    elif isinstance(obj, objects.Box):
+        mesh = trimesh.creation.box(2 * obj.half)
+    elif isinstance(obj, objects.Cylinder):
+        mesh = trimesh.creation.cylinder(obj.r, obj.h, sections=48)
+    elif isinstance(obj, objects.MeshObject):
+        mesh = obj.mesh
+    else:
+        raise InputError(f"obj: cannot draw {type(obj).__name__}")
+    return Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), C["grey"], "object", 0.25)
+
+
+def _spatial(grasp: Grasp) -> tuple[NDArray, NDArray]:
+    """Positions ``(k, 3)`` and frames ``(k, 3, 3)``; a planar grasp is placed in z = 0."""
+    if not grasp.planar:
+        return grasp.positions, grasp.rotations
+    positions = np.column_stack([grasp.positions, np.zeros(grasp.num_contacts)])
+    frames = np.zeros((grasp.num_contacts, 3, 3))
+    frames[:, :2, :2] = grasp.rotations
+    frames[:, 2, 2] = 1.0
+    return positions, frames
+
+
+def _length(grasp: Grasp) -> float:
+    spread = np.ptp(grasp.positions, axis=0).max() if grasp.num_contacts > 1 else 0.0
+    return 0.3 * float(spread or 0.05)
+
+
+def grasp(g: Grasp, obj=None, forces: NDArray | None = None, edges: int = 8) -> Figure:
+    """Contacts, friction-cone edges (opening outwards, where the finger is) and force arrows.
+
+    ``forces`` are contact forces in the contact frames (as :func:`contact_forces` returns
+    them); arrows show the forces' directions (into the object), lengths ∝ magnitude.
+    """
+    g = _single(g)
+    positions, frames = _spatial(g)
+    items = [item for item in [_object_mesh(obj)] if item is not None]
+    length = _length(g)
+    items.append(Points(positions, C["vermillion"], "contacts", 50))
+    starts, ends, tails, heads = [], [], [], []
+    flat = None if forces is None else np.asarray(forces, dtype=float)
+    scale = 1.0 if flat is None else length / max(1e-12, float(np.max(np.abs(flat))))
+    force_columns = (0, 1) if g.planar else (0, 1, 2)
+    for model, start, stop, position, frame in zip(
+        g.models, g.offsets[:-1], g.offsets[1:], positions, frames, strict=True
+    ):
+        columns = model.columns(g.planar)
+        generators = model.generators(edges, g.planar)
+        local = np.zeros((3, generators.shape[1]))
+        for row, column in enumerate(columns):
+            if column in force_columns:
+                local[column] = generators[row]
+        for edge in (frame @ local).T:
+            starts.append(position)
+            ends.append(position - length * edge / np.linalg.norm(edge))
+        if flat is not None:
+            force = np.zeros(3)
+            for value, column in zip(flat[start:stop], columns, strict=True):
+                if column in force_columns:
+                    force[column] = value
+            tails.append(position - scale * (frame @ force))
+            heads.append(position)
+    items.append(Segments(np.array(starts), np.array(ends), C["blue"], "friction cone edges"))
+    if flat is not None:
+        items.append(
+            Segments(
+                np.array(tails),
+                np.array(heads),
+                C["green"],
+                "contact forces",
+                arrows=True,
+                width=2.5,
+            )
+        )
+    return Figure("Grasp", [Panel(f"{g.num_contacts} contacts", items)])
+
+
+def wrench_space(g: Grasp, fix: str = "torque", norm: str = "L1", edges: int = 8) -> Figure:
+    """The grasp wrench space cut at zero torque (force space) or zero force (torque space).
+
+    The slice of the L1 wrench space (torques over the torque scale λ) is computed from the
+    6-D hull's facets; the ε ball (radius ε) is drawn inside it.
+    """
+    from scipy.spatial import ConvexHull, HalfspaceIntersection
+
+    from graspkit import quality
+    from graspkit.wrench_space import hull_facets
+
+    g = _single(g)
+    if fix not in ("torque", "force"):
+        raise InputError(f"fix must be 'torque' or 'force', got {fix!r}")
+    if norm != "L1":
+        raise InputError("norm: only the L1 wrench space is drawn")
+    details = quality.epsilon(g, "L1", edges, return_details=True)
+    wrenches = g.primitive_wrenches(edges, float(details.torque_scale))
+    facets = hull_facets(wrenches.T, volume=False)
+    keep = slice(0, 3) if fix == "torque" else slice(3, 6)
+    label = (
+        ("f_x (N)", "f_y (N)", "f_z (N)")
+        if fix == "torque"
+        else ("τ_x / λ (N)", "τ_y / λ (N)", "τ_z / λ (N)")
+    )
+    items = []
+    if facets is not None and details.value > 0:
+        halfspaces = np.column_stack([facets.normals[:, keep], facets.offsets])
+        corners = HalfspaceIntersection(halfspaces, np.zeros(3)).intersections
+        hull = ConvexHull(corners)
+        items.append(Mesh(corners, hull.simplices, C["sky"], "wrench space slice", 0.35))
+        ball = _sphere_mesh(details.value)
+        items.append(
+            Mesh(ball[0], ball[1], C["orange"], f"epsilon ball (ε = {details.value:.3g})", 0.6)
+        )
+    else:
+        items.append(
+            Points(wrenches[keep].T, C["sky"], "primitive wrenches (not force closure)", 10)
+        )
+    items.append(Points(np.zeros((1, 3)), C["vermillion"], "origin", 30))
+    title = "zero torque" if fix == "torque" else "zero force"
+    return Figure("Grasp wrench space", [Panel(f"slice at {title}", items, label)])
+
+
+def _sphere_mesh(radius: float) -> tuple[NDArray, NDArray]:
+    import trimesh
+
+    mesh = trimesh.creation.icosphere(2, radius)
+    return np.asarray(mesh.vertices), np.asarray(mesh.faces)
+
+
+def hand(hg) -> Figure:
+    """Hand links (joint axes' points through the fingertips) at θ, the contacts and the object."""
+    from graspkit.spatial import twist_exp
+
+    items = []
+    base = hg.hand.base
+    for index, (finger, theta) in enumerate(
+        zip(hg.hand.fingers, hg.hand.split(hg.theta), strict=True)
+    ):
+        points = [base[:3, 3]]
+        prefix = np.eye(4)
+        for twist, angle in zip(finger.twists, theta, strict=True):
+            v, w = twist[:3], twist[3:]
+            on_axis = np.cross(w, v) if np.linalg.norm(w) > 0 else np.zeros(3)
+            points.append((base @ prefix @ np.r_[on_axis, 1.0])[:3])
+            prefix = prefix @ twist_exp(twist, angle)
+        points.append((base @ finger.forward(theta))[:3, 3])
+        colour = list(C.values())[index % 6]
+        items.append(Polyline(np.array(points), colour, finger.name or f"finger {index}"))
+    items.append(Points(hg.contact_poses[:, :3, 3], C["vermillion"], "contacts", 50))
+    items.append(Points(hg.object_pose[None, :3, 3], C["grey"], "object frame", 30))
+    return Figure("Hand", [Panel(f"{hg.hand.num_joints} joints", items)])
+
+
+def _surface_patch(surface, uv: NDArray, margin: float = 0.3) -> Mesh:
+    """A gridded patch of a surface around the chart points ``uv``."""
+    low, high = uv.min(axis=0) - margin, uv.max(axis=0) + margin
+    for axis, ((a, b), wraps) in enumerate(zip(surface.domain, surface.periodic, strict=True)):
+        if not wraps:
+            low[axis], high[axis] = max(low[axis], a + 1e-3), min(high[axis], b - 1e-3)
+    u, v = np.meshgrid(np.linspace(low[0], high[0], 30), np.linspace(low[1], high[1], 30))
+    grid = surface.point(np.stack([u, v], -1), check=False).reshape(-1, 3)
+    faces = []
+    for i in range(29):
+        for j in range(29):
+            a = i * 30 + j
+            faces += [[a, a + 1, a + 31], [a, a + 31, a + 30]]
+    return Mesh(grid, np.array(faces), C["grey"], type(surface).__name__.lower(), 0.3)
+
+
+def rolling(traj) -> Figure:
+    """The contact paths on the finger's surface and on the object's, each in its own frame."""
+    finger_uv, object_uv = traj.states[:, :2], traj.states[:, 2:4]
+    finger_path = traj.finger.point(finger_uv, check=False)
+    object_path = traj.obj.point(object_uv, check=False)
+    panels = [
+        Panel(
+            "on the finger",
+            [
+                _surface_patch(traj.finger, finger_uv),
+                Polyline(finger_path, C["blue"], "contact path"),
+                Points(finger_path[:1], C["green"], "start", 40),
+            ],
+        ),
+        Panel(
+            "on the object",
+            [
+                _surface_patch(traj.obj, object_uv),
+                Polyline(object_path, C["vermillion"], "contact path"),
+                Points(object_path[:1], C["green"], "start", 40),
+            ],
+        ),
+    ]
+    return Figure("Rolling contact", panels)

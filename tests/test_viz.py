@@ -1,0 +1,105 @@
+"""Pictures: PNG decoded and checked, HTML self-contained, CLI --plot."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from matplotlib import image
+from mpl_toolkits.mplot3d import proj3d
+
+import graspkit as gk
+from graspkit import hand, objects, viz
+from graspkit import rolling as rl
+from graspkit import surfaces as sf
+from graspkit.cli import main
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def three_fingers() -> gk.Grasp:
+    angles = 2 * np.pi * np.arange(3) / 3
+    points = 0.05 * np.stack([np.cos(angles), np.sin(angles), np.zeros(3)], -1)
+    return gk.Grasp.from_normals(points, -points, gk.HardFinger(0.5))
+
+
+def test_png_has_the_right_size_is_not_blank_and_shows_the_contacts(tmp_path: Path) -> None:
+    grasp = three_fingers()
+    forces = gk.contact_forces(grasp, [0, 0, 1.0, 0, 0, 0], objective="min_max_normal").forces
+    figure = viz.grasp(grasp, objects.Sphere(0.05), forces)
+    path = viz.save(figure, tmp_path / "grasp.png")
+    pixels = image.imread(path)
+    assert pixels.shape[:2] == (500, 600)  # 6 x 5 inches at 100 dpi
+    assert pixels[..., :3].std() > 0.05
+    # Each contact marker is drawn where the 3-D axes project it.
+    fig = viz.to_matplotlib(figure)
+    fig.canvas.draw()
+    rendered = np.asarray(fig.canvas.buffer_rgba())[..., :3] / 255.0
+    ax = fig.axes[0]
+    target = np.array(matplotlib.colors.to_rgb(viz.OKABE_ITO["vermillion"]))
+    for point in grasp.positions:
+        x, y, _ = proj3d.proj_transform(*point, ax.get_proj())
+        px, py = ax.transData.transform((x, y))
+        row, col = round(rendered.shape[0] - py), round(px)
+        window = rendered[row - 4 : row + 5, col - 4 : col + 5].reshape(-1, 3)
+        assert np.min(np.linalg.norm(window - target, axis=1)) < 0.15
+
+
+@pytest.mark.parametrize("suffix", [".svg", ".pdf"])
+def test_vector_formats(tmp_path: Path, suffix: str) -> None:
+    path = viz.save(viz.wrench_space(three_fingers()), tmp_path / f"ws{suffix}")
+    assert path.stat().st_size > 1000
+
+
+def test_html_is_one_offline_file(tmp_path: Path) -> None:
+    path = viz.save(viz.grasp(three_fingers(), objects.Sphere(0.05)), tmp_path / "grasp.html")
+    text = path.read_text(encoding="utf-8")
+    assert "Plotly.newPlot" in text and len(text) > 1_000_000  # plotly.js is embedded
+    assert not re.search(r"<script[^>]+src=[\"']https?://", text)  # no CDN
+
+
+def test_every_figure_renders(tmp_path: Path) -> None:
+    three = hand.models.load("three_finger")
+    theta = np.array([0.1, 0.6, 0.8, -0.2, 0.5, 0.9, 0.0, 0.7, 0.6])
+    hg = gk.HandGrasp.at_fingertips(three, theta, gk.HardFinger(0.5))
+    trajectory = rl.integrate(
+        sf.Sphere(0.03),
+        sf.Plane(),
+        rl.ContactState([0, 0], [0, 0], 0),
+        lambda t: ([0, 0, 0], [1.0, 0.5, 0]),
+        (0, 1.0),
+        t_eval=np.linspace(0, 1, 30),
+    )
+    figures = {
+        "hand": viz.hand(hg),
+        "rolling": viz.rolling(trajectory),
+        "force": viz.wrench_space(three_fingers(), fix="force"),
+        "planar": viz.grasp(
+            gk.Grasp.from_normals([[1.0, 0], [-1.0, 0]], [[-1.0, 0], [1.0, 0]], gk.HardFinger(0.3))
+        ),
+    }
+    for name, figure in figures.items():
+        pixels = image.imread(viz.save(figure, tmp_path / f"{name}.png"))
+        assert pixels[..., :3].std() > 0.05, name
+
+
+def test_cli_plots(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    outputs = {
+        "analyze": ["analyze", str(EXAMPLES / "three_fingers_sphere.yaml")],
+        "roll": ["roll", str(EXAMPLES / "ball_square_loop.yaml")],
+        "hand": ["hand", "three_finger"],
+        "search": ["search", str(EXAMPLES / "objects" / "cup.stl"), "--budget", "200"],
+    }
+    for name, command in outputs.items():
+        target = tmp_path / f"{name}.png"
+        assert main([*command, "--plot", str(target)]) == 0, name
+        assert image.imread(target)[..., :3].std() > 0.05
+    capsys.readouterr()
+    assert main(["hand", "three_finger", "--plot", str(tmp_path / "x.gif")]) == 2
+    assert ".png" in capsys.readouterr().err
