@@ -20,6 +20,8 @@ from graspkit import rolling as rl
 from graspkit import surfaces as sf
 from graspkit.cli import main
 
+from . import browser
+
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
@@ -103,3 +105,17 @@ def test_cli_plots(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     capsys.readouterr()
     assert main(["hand", "three_finger", "--plot", str(tmp_path / "x.gif")]) == 2
     assert ".png" in capsys.readouterr().err
+
+
+@pytest.mark.skipif(
+    browser.chromium() is None, reason="needs Debian's chromium (.ci/run installs it)"
+)
+def test_html_renders_in_chromium_offline_without_errors(tmp_path: Path) -> None:
+    import io
+
+    path = viz.save(viz.grasp(three_fingers(), objects.Sphere(0.05)), tmp_path / "grasp.html")
+    report = browser.open_page(path)
+    assert report.errors == []
+    assert [url for url in report.requests if not url.startswith("file://")] == []
+    pixels = image.imread(io.BytesIO(report.screenshot), format="png")
+    assert pixels.shape[0] > 300 and pixels[..., :3].std() > 0.02
