@@ -119,3 +119,14 @@ def test_html_renders_in_chromium_offline_without_errors(tmp_path: Path) -> None
     assert [url for url in report.requests if not url.startswith("file://")] == []
     pixels = image.imread(io.BytesIO(report.screenshot), format="png")
     assert pixels.shape[0] > 300 and pixels[..., :3].std() > 0.02
+
+
+def test_plot_without_the_viz_extra_says_which_extra(tmp_path: Path, capsys, monkeypatch) -> None:
+    import sys
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # as if not installed
+    target = tmp_path / "x.png"
+    assert main(["hand", "three_finger", "--plot", str(target)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "graspkit[viz]" in err and len(err.splitlines()) == 1
+    assert not target.exists()
