@@ -1,0 +1,5 @@
+"""``python -m graspkit.cli``."""
+
+from graspkit.cli import run
+
+run()
