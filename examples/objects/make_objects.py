@@ -45,8 +45,9 @@ def cone() -> trimesh.Trimesh:
 
 def torus() -> trimesh.Trimesh:
     """A torus of radii 4 cm and 1.2 cm."""
-    return trimesh.creation.torus(major_radius=0.04, minor_radius=0.012, major_sections=48,
-                                  minor_sections=24)
+    return trimesh.creation.torus(
+        major_radius=0.04, minor_radius=0.012, major_sections=48, minor_sections=24
+    )
 
 
 def main() -> None:
