@@ -10,7 +10,7 @@ import pytest
 
 import graspkit as gk
 from graspkit import hand
-from graspkit.spatial import inverse_transform
+from graspkit.geometry.spatial import inverse_transform
 
 
 def pinocchio_model(path) -> tuple[pin.Model, pin.Data]:

@@ -1,7 +1,13 @@
 """Exceptions raised by graspkit.
 
-Every error caused by the caller's input is an :class:`InputError`, which is a ``ValueError``
-so that ``except ValueError`` keeps working; its message names the offending argument.
+Three kinds, so that a caller (and the CLI) can tell whose fault a failure is:
+
+- :class:`InputError` (a ``ValueError``): the caller's input is invalid; the message names the
+  argument, or the file and the field.
+- :class:`SolverError` (a ``RuntimeError``): a numerical backend (conic solver, integrator)
+  failed in a way graspkit cannot turn into an honest INCONCLUSIVE answer.
+- :class:`MissingExtraError` (an ``ImportError``): an optional feature needs an extra that is not
+  installed; the message names the extra (``pip install "graspkit[viz]"``).
 """
 
 
@@ -15,3 +21,19 @@ class InputError(GraspkitError, ValueError):
 
 class SpecError(InputError):
     """A spec file is unreadable or invalid; the message names the file and the field."""
+
+
+class SolverError(GraspkitError, RuntimeError):
+    """A solver or integrator failed; the message names it and what it reported."""
+
+
+class MissingExtraError(GraspkitError, ImportError):
+    """An optional dependency is missing; the message names the extra that provides it."""
+
+    def __init__(self, extra: str, package: str, feature: str) -> None:
+        super().__init__(
+            f"{feature} needs {package}: install the '{extra}' extra "
+            f'(pip install "graspkit[{extra}]")'
+        )
+        self.extra = extra
+        self.package = package

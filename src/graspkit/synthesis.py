@@ -22,11 +22,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit import quality
-from graspkit.contact import ContactModel, HardFinger
 from graspkit.errors import InputError
-from graspkit.grasp import Grasp
-from graspkit.objects import GraspObject
+from graspkit.geometry.objects import GraspObject
+from graspkit.statics import quality
+from graspkit.statics.contact import ContactModel, HardFinger
+from graspkit.statics.grasp import Grasp
 from graspkit.validation import check_nonnegative, check_positive, check_positive_int
 
 METRICS = ("epsilon",)

@@ -1,21 +1,73 @@
-"""Every numerical tolerance graspkit uses, named and documented in one place.
+"""Every numerical tolerance graspkit uses, named and documented once.
 
 All tolerances are for float64 arithmetic. Quantities they compare are made dimensionless first:
 contact forces are normalised (Σ normal forces = 1 in the closure programs), directions are unit
-vectors, and residuals are divided by the scale of the matrix they come from.
+vectors, and residuals are divided by the scale of the matrix they come from. A name ending in
+``_RTOL`` is relative (multiplied by a scale stated in its description), ``_ATOL`` absolute.
+
+Iteration limits and step rules of the solvers are algorithm parameters, not tolerances, and live
+beside their algorithm.
 """
 
+# --- input validation -----------------------------------------------------------------------
+
 ORTHONORMAL_ATOL = 1e-6
-"""Largest entry of ``|RᵀR − I|`` accepted for a contact frame (rotations typed by hand or read
-from files carry about six digits)."""
+"""Largest entry of ``|RᵀR − I|`` accepted for a rotation (rotations typed by hand or read from
+files carry about six digits)."""
+
+TRANSFORM_ROW_ATOL = 1e-9
+"""Largest deviation of a 4×4 pose's last row from ``(0, 0, 0, 1)``."""
+
+ZERO_VECTOR_RTOL = 1e-12
+"""A vector shorter than this fraction of the largest entry of its array (at least 1) is zero
+and has no direction."""
+
+UNIT_TWIST_ATOL = 1e-9
+"""Largest ``|‖ω‖ − 1|`` (revolute) or ``|‖v‖ − 1|`` (prismatic) of a finger joint's twist."""
+
+ZERO_AXIS_ATOL = 1e-12
+"""A twist whose ``‖ω‖`` is at most this is a prismatic joint (a pure translation)."""
+
+# --- linear algebra ---------------------------------------------------------------------------
 
 RANK_RTOL = 1e-9
-"""A singular value counts towards the rank when it exceeds ``RANK_RTOL · σ_max``."""
+"""A singular value counts towards the rank when it exceeds ``RANK_RTOL · σ_max``; below, it is
+reported as exactly 0 (:func:`graspkit._linalg.singular_values`)."""
+
+CLEAR_RANK_PIVOT_RTOL = 1e-12
+"""Squared Cholesky pivots of ``A Aᵀ`` above this fraction of their diagonal entry show full row
+rank by a wide margin (roughly σ_min/σ_max > 1e-6); below, an SVD has to decide."""
+
+LEAST_SQUARES_RTOL = 1e-9
+"""A least-squares solution solves its system when the residual is at most this fraction of the
+right-hand side's norm (at least 1 where stated)."""
+
+# --- solvers ----------------------------------------------------------------------------------
 
 SOLVER_TOL = 1e-10
 """Feasibility and duality-gap tolerance handed to the conic solver (Clarabel). Its
 infeasibility-detection tolerances stay at Clarabel's defaults (1e-8): tighter ones make it stall
 on infeasible closure programs instead of returning a certificate."""
+
+IPM_CONVERGENCE_TOL = 1e-9
+"""Relative primal and dual residuals and duality gap at which the batched interior-point method
+counts a problem as solved."""
+
+IPM_START_SHIFT = 1e-8
+"""Least amount by which Mehrotra's starting point is pushed into the positive orthant."""
+
+CHOLESKY_PIVOT_ATOL = 1e-30
+"""Pivots of the interior-point normal equations at or below this are a breakdown of the
+factorisation (the problem leaves the batch, unsolved)."""
+
+SIMPLEX_PIVOT_RTOL = 1e-10
+"""Ray rates and pivot entries of the batched simplex below this (relative to the data) count as
+zero."""
+
+SIMPLEX_FEASIBILITY_RTOL = 1e-9
+"""Relative slack allowed in the final optimality check of a simplex basis."""
+
+# --- statics: decisions and certificates ------------------------------------------------------
 
 MARGIN_TOL = 1e-7
 """Force closure needs a margin ``d* > MARGIN_TOL`` (normal forces summing to 1). Margins with
@@ -26,3 +78,53 @@ and as inconclusive otherwise."""
 VERIFY_TOL = 1e-7
 """Slack allowed when re-checking a certificate: relative residual of ``G x = w``, the amount by
 which a force may leave its cone, and by which a dual vector may leave the dual cone."""
+
+UNIT_DIRECTION_ATOL = 1e-6
+"""Largest ``|‖v‖ − 1|`` of a separating wrench accepted as a unit vector by the re-check."""
+
+OBJECTIVE_RTOL = 1e-6
+"""Relative slack between a force result's reported objective value and the value recomputed
+from its forces."""
+
+# --- quality ----------------------------------------------------------------------------------
+
+FACET_REACH_ATOL = 1e-12
+"""A task direction whose component along a facet normal of the wrench space is at most this
+never reaches that facet (task ε)."""
+
+# --- kinematics -------------------------------------------------------------------------------
+
+IK_TOL = 1e-10
+"""Residual (m, or sin of the normal error) at which inverse kinematics stops."""
+
+REACH_TOL = 1e-8
+"""Residual above which an inverse-kinematics target is reported unreachable."""
+
+IK_DAMPING = 1e-6
+"""Initial Levenberg–Marquardt damping of inverse kinematics (per unit of ``JᵀJ``)."""
+
+IK_DAMPING_MIN = 1e-12
+"""Least damping inverse kinematics lowers to after successful steps."""
+
+CHART_SINGULAR_RTOL = 1e-6
+"""Charts count as singular where the area element ``‖c_u × c_v‖`` falls below this fraction
+of ``L²``, L the surface's ``length_scale`` (for a sphere: within about 1e-6 rad of a pole)."""
+
+RIGID_TOL = 1e-12
+"""Largest ``|v_z|`` accepted in rolling: rigid bodies in contact neither separate nor
+interpenetrate."""
+
+SINGULAR_CURVATURE_RTOL = 1e-12
+"""Relative curvatures ``K_f + K̃_o`` with ``|det| ≤`` this times ``L⁻²`` are singular."""
+
+INTEGRATION_RTOL = 1e-10
+"""Default relative tolerance of the rolling integrator (SciPy's ``solve_ivp``)."""
+
+INTEGRATION_ATOL = 1e-12
+"""Default absolute tolerance of the rolling integrator."""
+
+# --- reports ----------------------------------------------------------------------------------
+
+DISPLAY_NOISE_RTOL = 1e-8
+"""Entries of a reported vector below this fraction of its largest entry (at least 1) are
+solver noise and shown as 0."""

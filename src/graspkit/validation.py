@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
-from graspkit.tolerances import ORTHONORMAL_ATOL
+from graspkit.tolerances import ORTHONORMAL_ATOL, ZERO_VECTOR_RTOL
 
 
 def check_finite_array(value: ArrayLike, name: str, min_ndim: int = 0) -> NDArray[np.float64]:
@@ -107,8 +107,8 @@ def check_unit_vectors(value: ArrayLike, name: str) -> NDArray[np.float64]:
     array = check_finite_array(value, name, min_ndim=1)
     norms = np.linalg.norm(array, axis=-1, keepdims=True)
     scale = max(float(np.max(np.abs(array), initial=0.0)), 1.0)
-    if np.any(norms <= 1e-12 * scale):
-        index = np.argwhere(norms[..., 0] <= 1e-12 * scale)[0]
+    if np.any(norms <= ZERO_VECTOR_RTOL * scale):
+        index = np.argwhere(norms[..., 0] <= ZERO_VECTOR_RTOL * scale)[0]
         raise InputError(f"{name} has a zero vector at index {tuple(int(i) for i in index)}")
     return array / norms
 

@@ -13,7 +13,7 @@ def roll(args: argparse.Namespace) -> int:
     """``graspkit roll SPEC``: integrate a roll spec, report it, write or plot it."""
     from graspkit.io.roll_spec import build_surface, initial_state, load_roll_spec
     from graspkit.io.trajectory import trajectory_json, trajectory_summary, write_trajectory
-    from graspkit.rolling import integrate_piecewise
+    from graspkit.kinematics.rolling import integrate_piecewise
 
     spec = load_roll_spec(args.spec)
     segments = [(segment.duration, segment.v, segment.omega) for segment in spec.inputs]
@@ -39,10 +39,10 @@ def hand(args: argparse.Namespace) -> int:
     """``graspkit hand MODEL``: a hand posture's J_h, manipulability, forces, torques."""
     import numpy as np
 
-    from graspkit import hand as hands
-    from graspkit.contact import Frictionless, HardFinger, SoftFinger
-    from graspkit.handgrasp import HandGrasp
     from graspkit.io.report import hand_report
+    from graspkit.kinematics import hand as hands
+    from graspkit.kinematics.handgrasp import HandGrasp
+    from graspkit.statics.contact import Frictionless, HardFinger, SoftFinger
 
     if args.list:
         print("\n".join(hands.models.names()))

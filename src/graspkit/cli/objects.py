@@ -15,12 +15,13 @@ def sample(args: argparse.Namespace) -> int:
     """``graspkit sample MESH``: sample and score grasps, write a Parquet table."""
     import numpy as np
 
-    from graspkit import quality, synthesis
-    from graspkit.contact import HardFinger
-    from graspkit.grasp import Grasp
+    from graspkit import synthesis
+    from graspkit.geometry.objects import load
     from graspkit.io.grasp_table import write_grasp_table
     from graspkit.io.progress import progress
-    from graspkit.objects import load
+    from graspkit.statics import quality
+    from graspkit.statics.contact import HardFinger
+    from graspkit.statics.grasp import Grasp
     from graspkit.validation import check_positive_int
 
     count = check_positive_int(args.n, "-n")
@@ -58,9 +59,9 @@ def sample(args: argparse.Namespace) -> int:
 def search(args: argparse.Namespace) -> int:
     """``graspkit search MESH``: search for the best grasps and print them ranked."""
     from graspkit import synthesis
-    from graspkit.contact import HardFinger
+    from graspkit.geometry.objects import load
     from graspkit.io.report import search_table
-    from graspkit.objects import load
+    from graspkit.statics.contact import HardFinger
 
     obj = load(args.mesh)
     result = synthesis.search(

@@ -10,11 +10,11 @@ from graspkit.cli.common import plot
 
 def analyze(args: argparse.Namespace) -> int:
     """``graspkit analyze SPEC``: closure, forces and quality of one grasp."""
-    from graspkit.closure import force_closure
-    from graspkit.forces import contact_forces
     from graspkit.io.report import json_report, text_report
     from graspkit.io.spec import build_grasp, load_spec
-    from graspkit.quality import summary
+    from graspkit.statics.closure import force_closure
+    from graspkit.statics.forces import contact_forces
+    from graspkit.statics.quality import summary
 
     spec = load_spec(args.spec)
     grasp = build_grasp(spec)
@@ -58,11 +58,11 @@ def rank(args: argparse.Namespace) -> int:
     """``graspkit rank SPECS...``: every grasp ranked by ε, in batches."""
     import numpy as np
 
-    from graspkit.grasp import Grasp
     from graspkit.io.progress import progress
     from graspkit.io.report import ranking_table
     from graspkit.io.spec import build_grasp, load_specs
-    from graspkit.quality import epsilon
+    from graspkit.statics.grasp import Grasp
+    from graspkit.statics.quality import epsilon
     from graspkit.validation import check_positive_int
 
     if args.top is not None:

@@ -19,8 +19,14 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.io.spec import read_mapping, validate_spec
+from graspkit.statics.contact import (
+    ContactModel,
+    EllipticSoftFinger,
+    Frictionless,
+    HardFinger,
+    SoftFinger,
+)
 
 Matrix4 = list[list[float]]
 

@@ -8,10 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from graspkit.closure import ClosureResult, ClosureStatus
-from graspkit.forces import ForceResult, ForceStatus
-from graspkit.grasp import Grasp
-from graspkit.quality import QualitySummary
+from graspkit.statics.closure import ClosureResult, ClosureStatus
+from graspkit.statics.forces import ForceResult, ForceStatus
+from graspkit.statics.grasp import Grasp
+from graspkit.statics.quality import QualitySummary
+from graspkit.tolerances import DISPLAY_NOISE_RTOL
 
 
 def _vector(values: np.ndarray | None, digits: int = 4) -> str:
@@ -19,7 +20,7 @@ def _vector(values: np.ndarray | None, digits: int = 4) -> str:
     if values is None:
         return "-"
     array = np.asarray(values, dtype=float)
-    noise = 1e-8 * max(1.0, float(np.max(np.abs(array), initial=0.0)))
+    noise = DISPLAY_NOISE_RTOL * max(1.0, float(np.max(np.abs(array), initial=0.0)))
     array = np.where(np.abs(array) < noise, 0.0, array) + 0.0
     return "(" + ", ".join(f"{v:.{digits}g}" for v in array) + ")"
 
@@ -234,7 +235,7 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
 
     Returns a JSON-ready dictionary whose ``text`` entry is the readable report.
     """
-    from graspkit import quality
+    from graspkit.statics import quality
 
     jacobian = hand_grasp.J_h
     rank = int(np.linalg.matrix_rank(jacobian))

@@ -18,9 +18,9 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from graspkit.geometry.surfaces import Cylinder, Ellipsoid, Plane, Sphere, Surface, Torus
 from graspkit.io.spec import read_mapping, validate_spec
-from graspkit.rolling import ContactState
-from graspkit.surfaces import Cylinder, Ellipsoid, Plane, Sphere, Surface, Torus
+from graspkit.kinematics.rolling import ContactState
 
 _STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 Positive = Annotated[float, Field(gt=0.0)]

@@ -32,9 +32,15 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from graspkit.contact import ContactModel, EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.errors import InputError, SpecError
-from graspkit.grasp import Grasp
+from graspkit.statics.contact import (
+    ContactModel,
+    EllipticSoftFinger,
+    Frictionless,
+    HardFinger,
+    SoftFinger,
+)
+from graspkit.statics.grasp import Grasp
 
 ModelName = Literal["frictionless", "hard", "soft", "elliptic"]
 Objective = Literal["none", "min_normal_sum", "min_max_normal", "max_margin", "min_norm"]

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from graspkit.errors import InputError
-from graspkit.rolling import Trajectory
+from graspkit.kinematics.rolling import Trajectory
 
 COLUMNS = ["t", "u_f", "v_f", "u_o", "v_o", "psi"] + [
     f"g_fo_{row}{col}" for row in range(3) for col in range(4)

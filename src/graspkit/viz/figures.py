@@ -6,7 +6,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
-from graspkit.grasp import Grasp
+from graspkit.statics.grasp import Grasp
 from graspkit.viz.scene import OKABE_ITO as C
 from graspkit.viz.scene import Figure, Mesh, Panel, Points, Polyline, Segments
 
@@ -23,7 +23,7 @@ def _object_mesh(obj) -> Mesh | None:
         return None
     import trimesh
 
-    from graspkit import objects
+    from graspkit.geometry import objects
 
     if isinstance(obj, objects.Sphere):
         mesh = trimesh.creation.icosphere(3, obj.r)
@@ -111,8 +111,8 @@ def wrench_space(g: Grasp, fix: str = "torque", norm: str = "L1", edges: int = 8
     """
     from scipy.spatial import ConvexHull, HalfspaceIntersection
 
-    from graspkit import quality
-    from graspkit.wrench_space import hull_facets
+    from graspkit.statics import quality
+    from graspkit.statics.wrench_space import hull_facets
 
     g = _single(g)
     if fix not in ("torque", "force"):
@@ -156,7 +156,7 @@ def _sphere_mesh(radius: float) -> tuple[NDArray, NDArray]:
 
 def hand(hg) -> Figure:
     """Hand links (joint axes' points through the fingertips) at θ, the contacts and the object."""
-    from graspkit.spatial import twist_exp
+    from graspkit.geometry.spatial import twist_exp
 
     items = []
     base = hg.hand.base

@@ -25,16 +25,11 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.batch_lp import BatchLPSolution
+from graspkit._solvers.solution import BatchLPSolution
+from graspkit.tolerances import SIMPLEX_FEASIBILITY_RTOL, SIMPLEX_PIVOT_RTOL
 
 MAX_PIVOTS = 60
 """Dual simplex pivots after which problems still running are reported as not converged."""
-
-PIVOT_TOL = 1e-10
-"""Ray rates and pivot entries below this (relative to the data) count as zero."""
-
-FEASIBILITY_TOL = 1e-9
-"""Relative slack allowed in the final optimality check of a basis."""
 
 
 def _project_out(frame: NDArray, vectors: NDArray) -> NDArray:
@@ -61,9 +56,9 @@ def _crash(
         rate = np.einsum("kij,ki->kj", A, direction)  # a_j · d
         # The largest rate / slack blocks first; tight constraints never do, nor do rates at
         # round-off level (normals in the span of the tight ones).
-        floor = PIVOT_TOL * scale * np.linalg.norm(direction, axis=1, keepdims=True)
+        floor = SIMPLEX_PIVOT_RTOL * scale * np.linalg.norm(direction, axis=1, keepdims=True)
         moving = (rate > floor) & ~tight
-        pressure = np.where(moving, rate / np.maximum(slack, 1e-300), -np.inf)
+        pressure = np.where(moving, rate / np.maximum(slack, np.finfo(float).tiny), -np.inf)
         entering = np.argmax(pressure, axis=1)
         top = pressure[rows, entering]
         usable &= np.isfinite(top) & (top > 0.0)
@@ -128,7 +123,9 @@ def solve_by_simplex(
         local = np.arange(index.size)
         leaving = np.argmin(values, axis=1)
         lowest = values[local, leaving]
-        optimal = (lowest >= -FEASIBILITY_TOL * (1.0 + np.abs(values).max(axis=1))) & ~done
+        optimal = (
+            lowest >= -SIMPLEX_FEASIBILITY_RTOL * (1.0 + np.abs(values).max(axis=1))
+        ) & ~done
         if np.any(optimal):
             ids = index[optimal]
             final_basis[ids], final_values[ids] = basis[optimal], values[optimal]
@@ -170,7 +167,7 @@ def _dual_pivot(
     alpha = np.einsum("ki,kij->kj", row, cols)
     scale = 1.0 + np.max(np.abs(alpha), axis=1, keepdims=True)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratios = np.where((alpha < -PIVOT_TOL * scale) & ~tight, slack / -alpha, np.inf)
+        ratios = np.where((alpha < -SIMPLEX_PIVOT_RTOL * scale) & ~tight, slack / -alpha, np.inf)
     entering = np.argmin(ratios, axis=1)
     theta = ratios[local, entering]
     column = np.einsum("kij,kj->ki", inverse, cols[local, :, entering])  # B⁻¹ a_q
@@ -227,15 +224,15 @@ def _checked(
 ) -> BatchLPSolution:
     """Check each final basis from the original data: feasible, optimal and accurate.
 
-    Optimal means, each up to :data:`FEASIBILITY_TOL` relative to the data: ``x_B ≥ 0`` with
-    residual ``A_B x_B − b ≈ 0``, reduced costs ``c − Aᵀy ≥ 0``, and ``≈ 0`` on the basis
-    (``A_Bᵀ y = c_B``). The residuals catch any drift of the rank-one updated inverse.
+    Optimal means, each up to ``SIMPLEX_FEASIBILITY_RTOL`` relative to the data:
+    ``x_B ≥ 0`` with residual ``A_B x_B − b ≈ 0``, reduced costs ``c − Aᵀy ≥ 0``, and ``≈ 0``
+    on the basis (``A_Bᵀ y = c_B``). The residuals catch any drift of the rank-one updated inverse.
     """
     count, m, n = A.shape
     basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
     residual = np.einsum("kij,kj->ki", basic, values) - b
     reduced = c - np.einsum("kij,ki->kj", A, duals)
-    tolerance = FEASIBILITY_TOL * (1.0 + np.abs(b).max(axis=1) + np.abs(c).max(axis=1))
+    tolerance = SIMPLEX_FEASIBILITY_RTOL * (1.0 + np.abs(b).max(axis=1) + np.abs(c).max(axis=1))
     primal = np.all(values >= -tolerance[:, None], axis=1)
     primal &= np.all(np.abs(residual) <= tolerance[:, None], axis=1)
     dual = np.all(reduced >= -tolerance[:, None], axis=1)

@@ -19,9 +19,9 @@ from itertools import pairwise
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.conic import ConicProgram
-from graspkit.contact import ConeRows
-from graspkit.grasp import Grasp
+from graspkit._solvers.conic import ConicProgram
+from graspkit.statics.contact import ConeRows
+from graspkit.statics.grasp import Grasp
 from graspkit.validation import check_choice, check_positive_int
 
 CONES = ("exact", "linear")

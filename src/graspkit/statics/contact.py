@@ -326,3 +326,51 @@ class EllipticSoftFinger(_TorsionalContact):
     def describe(self) -> str:
         """Name for reports."""
         return f"elliptic soft finger (mu = {self.mu:g}, gamma = {self.gamma:g} m)"
+
+
+MODEL_NAMES = ("frictionless", "hard", "soft", "elliptic")
+"""The names of the contact models, as spec files and the command line spell them."""
+
+DEFAULT_MU = 0.5
+"""Friction coefficient used where a command or spec lets the user leave ``mu`` out."""
+
+DEFAULT_GAMMA = 0.005
+"""Torsional friction coefficient (m) used where a command or spec lets ``gamma`` be left out."""
+
+
+def contact_model(
+    name: str, mu: float | None = None, gamma: float | None = None, where: str = "model"
+) -> ContactModel:
+    """The contact model called ``name`` (one of :data:`MODEL_NAMES`) with its coefficients.
+
+    The one registry from names to models: every spec reader and command-line option uses it.
+
+    Parameters
+    ----------
+    name : str
+        ``"frictionless"``, ``"hard"`` (:class:`HardFinger`), ``"soft"`` (:class:`SoftFinger`)
+        or ``"elliptic"`` (:class:`EllipticSoftFinger`).
+    mu, gamma : float, optional
+        Friction and torsional friction coefficients; required by the models that have them.
+    where : str
+        How to name the field in error messages (e.g. ``"contacts[2]"``).
+
+    Raises
+    ------
+    InputError
+        If ``name`` is unknown, or a coefficient the model needs is missing or invalid.
+
+    """
+    if name not in MODEL_NAMES:
+        raise InputError(
+            f"{where}: unknown contact model {name!r}; one of {', '.join(MODEL_NAMES)}"
+        )
+    if name == "frictionless":
+        return Frictionless()
+    if mu is None:
+        raise InputError(f"{where}.mu: a {name} contact needs a friction coefficient `mu`")
+    if name == "hard":
+        return HardFinger(mu)
+    if gamma is None:
+        raise InputError(f"{where}.gamma: a {name} contact needs a torsional coefficient `gamma`")
+    return SoftFinger(mu, gamma) if name == "soft" else EllipticSoftFinger(mu, gamma)

@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from graspkit.batch_lp import clearly_full_row_rank, solve_small_lps, solve_standard_lps
-from graspkit.batch_simplex import solve_by_simplex
+from graspkit._linalg import clearly_full_row_rank
+from graspkit._solvers.dispatch import solve_small_lps
+from graspkit._solvers.interior_point import solve_standard_lps
+from graspkit._solvers.simplex import solve_by_simplex
 
 
 def random_problems(count: int, m: int, n: int, seed: int) -> tuple[np.ndarray, ...]:

@@ -25,12 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
+from graspkit.tolerances import CHART_SINGULAR_RTOL
 from graspkit.validation import check_finite_array, check_positive
-
-SINGULAR_TOL = 1e-6
-"""Charts count as singular where the area element ``‖c_u × c_v‖`` falls below this fraction
-of ``L²``, L the surface's :attr:`Surface.length_scale` (for a sphere: within about 1e-6 rad
-of a pole)."""
 
 
 class ChartError(InputError):
@@ -105,10 +101,10 @@ class Surface(ABC):
         return coords
 
     def chart_margin(self, uv: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``‖c_u × c_v‖ / L² − SINGULAR_TOL``: positive in the chart, 0 at a singularity."""
+        """``‖c_u × c_v‖ / L² − CHART_SINGULAR_RTOL``: positive in the chart, 0 where singular."""
         _, c_u, c_v, *_ = self._derivatives(uv[..., 0], uv[..., 1])
         area = np.linalg.norm(_cross(c_u, c_v), axis=-1)
-        return area / self.length_scale**2 - SINGULAR_TOL
+        return area / self.length_scale**2 - CHART_SINGULAR_RTOL
 
     def _coords(self, uv: ArrayLike, check: bool) -> NDArray[np.float64]:
         return self.check_chart(uv) if check else np.asarray(uv, dtype=float)

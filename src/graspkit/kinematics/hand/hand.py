@@ -9,15 +9,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
-from graspkit.hand.finger import Finger
-from graspkit.spatial import adjoint, hat
+from graspkit.geometry.spatial import adjoint, hat
+from graspkit.kinematics.hand.finger import Finger
+from graspkit.tolerances import IK_DAMPING, IK_DAMPING_MIN, IK_TOL, REACH_TOL
 from graspkit.validation import check_finite_array, check_unit_vectors
-
-IK_TOL = 1e-10
-"""Residual (m, or sin of the normal error) at which inverse kinematics stops."""
-
-REACH_TOL = 1e-8
-"""Residual above which a target is reported unreachable."""
 
 
 @dataclass(frozen=True)
@@ -162,7 +157,7 @@ class Hand:
 
         theta = np.clip(theta, lower, upper)
         error, jacobian = residual(theta)
-        damping = 1e-6
+        damping = IK_DAMPING
         for _ in range(200):
             norm = np.linalg.norm(error)
             if norm <= IK_TOL:
@@ -174,7 +169,7 @@ class Hand:
                 trial_error, trial_jacobian = residual(trial)
                 if np.linalg.norm(trial_error) < norm:
                     theta, error, jacobian = trial, trial_error, trial_jacobian
-                    damping = max(damping / 3.0, 1e-12)
+                    damping = max(damping / 3.0, IK_DAMPING_MIN)
                     break
                 step *= 0.5
                 damping *= 4.0

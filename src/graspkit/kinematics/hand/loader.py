@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 
 from graspkit.errors import InputError
-from graspkit.hand.finger import Finger
-from graspkit.hand.hand import Hand
-from graspkit.spatial import inverse_transform
+from graspkit.geometry.spatial import inverse_transform
+from graspkit.kinematics.hand.finger import Finger
+from graspkit.kinematics.hand.hand import Hand
 
 HINGE, SLIDE = 3, 2  # mujoco.mjtJoint values
 

@@ -19,22 +19,22 @@ from enum import Enum
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.batch_lp import clearly_full_row_rank, solve_small_lps
-from graspkit.certificates import (
+from graspkit._linalg import clearly_full_row_rank, numerical_rank
+from graspkit._solvers.conic import ConicProgram, SolveStatus
+from graspkit._solvers.dispatch import solve_small_lps
+from graspkit.statics._certificates import (
     internal_force_holds,
-    numerical_rank,
     separating_wrench_holds,
 )
-from graspkit.conic import ConicProgram, SolveStatus
-from graspkit.formulation import (
+from graspkit.statics._formulation import (
     ConeLayout,
     cone_layout,
     normalised_grasp_map,
     torque_factors,
 )
-from graspkit.grasp import Grasp
-from graspkit.results import as_batch, none_if_absent
-from graspkit.tolerances import MARGIN_TOL
+from graspkit.statics._results import as_batch, none_if_absent
+from graspkit.statics.grasp import Grasp
+from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
 
 BATCH_CHUNK = 8192
 """Grasps per chunk of the batched LP: bounds its memory (about 0.5 MB per 100 grasps)."""
@@ -332,7 +332,7 @@ def _kernel_normalisation_obstruction(
     """
     solution, *_ = np.linalg.lstsq(matrix.T, normal_sum, rcond=None)
     residual = np.linalg.norm(matrix.T @ solution - normal_sum)
-    if residual > 1e-9 * np.linalg.norm(normal_sum):
+    if residual > LEAST_SQUARES_RTOL * np.linalg.norm(normal_sum):
         return None
     return solution / np.linalg.norm(solution)
 

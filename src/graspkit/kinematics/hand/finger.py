@@ -14,7 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
-from graspkit.spatial import adjoint, inverse_transform, twist_exp
+from graspkit.geometry.spatial import adjoint, inverse_transform, twist_exp
+from graspkit.tolerances import UNIT_TWIST_ATOL, ZERO_AXIS_ATOL
 from graspkit.validation import check_finite_array, check_rotations
 
 
@@ -48,8 +49,8 @@ class Finger:
             raise InputError(f"twists must have shape (n, 6) with n >= 1, got {xi.shape}")
         angular = np.linalg.norm(xi[:, 3:], axis=1)
         linear = np.linalg.norm(xi[:, :3], axis=1)
-        unit = np.where(angular > 1e-12, angular, linear)
-        if np.any(np.abs(unit - 1.0) > 1e-9):
+        unit = np.where(angular > ZERO_AXIS_ATOL, angular, linear)
+        if np.any(np.abs(unit - 1.0) > UNIT_TWIST_ATOL):
             raise InputError(
                 "twists: each needs a unit ω (revolute) or ω = 0 and unit v (prismatic)"
             )

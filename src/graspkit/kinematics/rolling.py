@@ -28,15 +28,15 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
 from graspkit.errors import InputError
-from graspkit.spatial import hat
-from graspkit.surfaces import ChartError, Surface
+from graspkit.geometry.spatial import hat
+from graspkit.geometry.surfaces import ChartError, Surface
+from graspkit.tolerances import (
+    INTEGRATION_ATOL,
+    INTEGRATION_RTOL,
+    RIGID_TOL,
+    SINGULAR_CURVATURE_RTOL,
+)
 from graspkit.validation import check_finite_array
-
-RIGID_TOL = 1e-12
-"""Largest |v_z| accepted: rigid bodies in contact neither separate nor interpenetrate."""
-
-SINGULAR_CURVATURE_TOL = 1e-12
-"""Relative curvatures ``K_f + K̃_o`` with ``|det| ≤`` this (relative) are singular."""
 
 
 @dataclass(frozen=True)
@@ -123,7 +123,7 @@ def contact_rates(
     k_o_turned = rotation @ k_o @ rotation
     relative = k_f + k_o_turned
     scale = max(1.0, float(np.max(np.abs(relative))))
-    if abs(np.linalg.det(relative)) <= SINGULAR_CURVATURE_TOL * scale**2:
+    if abs(np.linalg.det(relative)) <= SINGULAR_CURVATURE_RTOL * scale**2:
         raise InputError(
             "finger, obj: the relative curvature K_f + K̃_o is singular at this contact "
             f"(eigenvalues {np.linalg.eigvals(relative).round(9)})"
@@ -250,8 +250,8 @@ def integrate(
     inputs: Callable[[float], tuple[ArrayLike, ArrayLike]],
     t_span: tuple[float, float],
     pose0: ArrayLike | None = None,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
+    rtol: float = INTEGRATION_RTOL,
+    atol: float = INTEGRATION_ATOL,
     t_eval: ArrayLike | None = None,
 ) -> Trajectory:
     """Integrate Montana's equations with the object pose, for inputs ``t ↦ (v, ω)``.
@@ -333,8 +333,8 @@ def integrate_piecewise(
     st0: ContactState,
     segments: list[tuple[float, ArrayLike, ArrayLike]],
     samples: int = 101,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
+    rtol: float = INTEGRATION_RTOL,
+    atol: float = INTEGRATION_ATOL,
 ) -> Trajectory:
     """Integrate constant twists ``(duration, v, omega)`` one after another.
 

@@ -15,49 +15,22 @@ guessed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import NDArray
 
-CONVERGENCE_TOL = 1e-9
-"""Relative primal and dual residuals and duality gap at which a problem counts as solved."""
+from graspkit._solvers.solution import BatchLPSolution
+from graspkit.tolerances import (
+    CHOLESKY_PIVOT_ATOL,
+    CLEAR_RANK_PIVOT_RTOL,
+    IPM_CONVERGENCE_TOL,
+    IPM_START_SHIFT,
+)
 
 MAX_ITERATIONS = 40
 """Iterations after which unfinished problems are reported as not converged."""
 
-RANK_PIVOT_RTOL = 1e-12
-"""Cholesky pivots of ``A Aᵀ`` below this fraction of their diagonal entry mark ``A`` as too
-close to rank-deficient for this solver (roughly σ_min/σ_max < 1e-6)."""
-
 STEP_FRACTION = 0.995
 """Fraction of the step to the boundary of the positive orthant that an iterate takes."""
-
-
-@dataclass(frozen=True)
-class BatchLPSolution:
-    """Solutions of a batch of standard-form LPs.
-
-    Attributes
-    ----------
-    converged : ndarray of bool, shape (N,)
-        Where the relative residuals and gap reached :data:`CONVERGENCE_TOL`.
-    x, y, z : ndarray, shapes (N, n), (N, m), (N, n)
-        Primal point, equality multipliers and reduced costs (``Aᵀy + z = c``), meaningful
-        where ``converged``.
-    objective : ndarray, shape (N,)
-        ``cᵀx``.
-    iterations : int
-        Iterations the batch needed.
-
-    """
-
-    converged: NDArray[np.bool_]
-    x: NDArray[np.float64]
-    y: NDArray[np.float64]
-    z: NDArray[np.float64]
-    objective: NDArray[np.float64]
-    iterations: int
 
 
 def _pair_products(A: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -89,7 +62,7 @@ class _NormalSystem:
         pairs: NDArray[np.float64],
         weight: NDArray[np.float64],
         size: int,
-        pivot_rtol: float = 1e-30,
+        pivot_rtol: float = CHOLESKY_PIVOT_ATOL,
     ) -> None:
         # einsum, not matmul: a BLAS call per tiny matrix (and BLAS threads) costs more here.
         flat = np.einsum("bqk,bk->bq", pairs, weight)
@@ -152,15 +125,15 @@ def _starting_point(
 ) -> tuple[NDArray, NDArray, NDArray, NDArray[np.bool_]]:
     """Mehrotra's starting point: least-squares ``x`` and ``(y, z)`` shifted into the interior.
 
-    Problems whose ``A Aᵀ`` has a Cholesky pivot below ``RANK_PIVOT_RTOL`` of its diagonal
+    Problems whose ``A Aᵀ`` has a Cholesky pivot below ``CLEAR_RANK_PIVOT_RTOL`` of its diagonal
     entry are flagged: their ``A`` is (nearly) rank-deficient and they are not solved here.
     """
-    gram = _NormalSystem(pairs, np.ones(c.shape), A.shape[1], RANK_PIVOT_RTOL)
+    gram = _NormalSystem(pairs, np.ones(c.shape), A.shape[1], CLEAR_RANK_PIVOT_RTOL)
     x = _rmatvec(A, gram.solve(b))
     y = gram.solve(_matvec(A, c))
     z = c - _rmatvec(A, y)
-    x = x + np.maximum(-1.5 * np.min(x, axis=-1), 0.0)[:, None] + 1e-8
-    z = z + np.maximum(-1.5 * np.min(z, axis=-1), 0.0)[:, None] + 1e-8
+    x = x + np.maximum(-1.5 * np.min(x, axis=-1), 0.0)[:, None] + IPM_START_SHIFT
+    z = z + np.maximum(-1.5 * np.min(z, axis=-1), 0.0)[:, None] + IPM_START_SHIFT
     product = np.sum(x * z, axis=-1)
     x += (0.5 * product / np.sum(z, axis=-1))[:, None]
     z += (0.5 * product / np.sum(x, axis=-1))[:, None]
@@ -172,7 +145,7 @@ def solve_standard_lps(
 ) -> BatchLPSolution:
     """Solve ``min cᵀx s.t. A x = b, x ≥ 0`` for ``A (N, m, n)``, ``b (N, m)``, ``c (N, n)``.
 
-    ``A`` must have full row rank, clearly (see :data:`RANK_PIVOT_RTOL`), for a problem to be
+    ``A`` must have full row rank, clearly (see :data:`CLEAR_RANK_PIVOT_RTOL`), for a problem to be
     attempted; others come back unconverged. Each problem keeps the iterate of
     smallest KKT error it reached, so a problem whose normal equations become too
     ill-conditioned near the end is judged on its best iterate, not on a diverged one.
@@ -208,7 +181,7 @@ def solve_standard_lps(
             store[index[improved]] = current[improved]
         best_error[index[improved]] = error[improved]
         # A problem stops once converged, or once it has gone far past its best iterate.
-        running &= (error > CONVERGENCE_TOL) & (error < 1e6 * best_error[index])
+        running &= (error > IPM_CONVERGENCE_TOL) & (error < 1e6 * best_error[index])
         if not np.any(running):
             break
         if np.count_nonzero(running) < 0.75 * running.size:
@@ -257,67 +230,10 @@ def solve_standard_lps(
         )
     x, y, z = best
     return BatchLPSolution(
-        converged=best_error <= CONVERGENCE_TOL,
+        converged=best_error <= IPM_CONVERGENCE_TOL,
         x=x,
         y=y,
         z=z,
         objective=np.sum(c * x, axis=-1),
         iterations=iterations,
-    )
-
-
-IPM_MIN_BATCH = 64
-"""Fewer problems than this left by the simplex are not worth the batched IPM's overhead."""
-
-
-def clearly_full_row_rank(A: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Whether each ``A (N, m, n)`` has full row rank by a wide margin.
-
-    True where the Cholesky factor of ``A Aᵀ`` has every squared pivot above
-    :data:`RANK_PIVOT_RTOL` of its diagonal entry (roughly σ_min/σ_max > 1e-6). False means
-    "not clearly": such matrices need an exact rank test (an SVD), not a verdict from here.
-    """
-    gram = A @ np.swapaxes(A, -1, -2)
-    diagonal = np.einsum("kii->ki", gram)
-    try:
-        factor = np.linalg.cholesky(gram)
-    except np.linalg.LinAlgError:
-        factor = np.zeros_like(gram)
-        for k in range(gram.shape[0]):
-            try:
-                factor[k] = np.linalg.cholesky(gram[k])
-            except np.linalg.LinAlgError:
-                continue
-    pivots = np.einsum("kii->ki", factor) ** 2
-    return np.all(pivots > RANK_PIVOT_RTOL * diagonal, axis=-1)
-
-
-def solve_small_lps(
-    A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
-) -> BatchLPSolution:
-    """Solve a batch of small standard-form LPs (``c > 0``): batched simplex, then the IPM.
-
-    The dual simplex (:func:`graspkit.batch_simplex.solve_by_simplex`) returns exact vertex
-    solutions and settles almost every problem in a handful of cheap steps; the problems whose
-    final basis fails its check go to :func:`solve_standard_lps` when there are at least
-    :data:`IPM_MIN_BATCH` of them. ``converged`` is False where no solver settled a problem.
-    """
-    from graspkit.batch_simplex import solve_by_simplex
-
-    first = solve_by_simplex(A, b, c)
-    missing = np.flatnonzero(~first.converged)
-    if missing.size < IPM_MIN_BATCH:  # a handful is cheaper for the caller's conic solver
-        return first
-    second = solve_standard_lps(A[missing], b[missing], c[missing])
-    x, y, z = first.x.copy(), first.y.copy(), first.z.copy()
-    converged = first.converged.copy()
-    x[missing], y[missing], z[missing] = second.x, second.y, second.z
-    converged[missing] = second.converged
-    return BatchLPSolution(
-        converged=converged,
-        x=x,
-        y=y,
-        z=z,
-        objective=np.sum(c * x, axis=-1),
-        iterations=first.iterations + second.iterations,
     )

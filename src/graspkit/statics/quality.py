@@ -15,18 +15,19 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit.closure import force_closure
 from graspkit.errors import InputError
-from graspkit.forces import ForceStatus, contact_forces
-from graspkit.formulation import torque_factors, torque_normaliser
-from graspkit.grasp import Grasp
+from graspkit.statics._formulation import torque_factors, torque_normaliser
+from graspkit.statics.closure import force_closure
+from graspkit.statics.forces import ForceStatus, contact_forces
+from graspkit.statics.grasp import Grasp
+from graspkit.statics.wrench_space import Facets, l1_points, linf_points, map_hulls
+from graspkit.tolerances import FACET_REACH_ATOL
 from graspkit.validation import (
     check_choice,
     check_finite_array,
     check_positive,
     check_positive_int,
 )
-from graspkit.wrench_space import Facets, l1_points, linf_points, map_hulls
 
 NORMS = ("L1", "Linf")
 
@@ -242,7 +243,7 @@ def task_epsilon(
         scaled = tasks / factors[index]
         reach = scaled @ facets.normals.T  # a_f · t_k
         with np.errstate(divide="ignore"):
-            limits = np.where(reach > 1e-12, -facets.offsets / reach, np.inf)
+            limits = np.where(reach > FACET_REACH_ATOL, -facets.offsets / reach, np.inf)
         values[index] = max(0.0, float(np.min(limits)))
     value = _shape(values, batch)
     if not return_details:

@@ -17,13 +17,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import block_diag, null_space
 
-from graspkit.contact import ContactModel
+from graspkit._linalg import numerical_rank
 from graspkit.errors import InputError
-from graspkit.forces import ForceResult, contact_forces, internal_forces
-from graspkit.grasp import Grasp, frames_from_normals
-from graspkit.hand.hand import Hand
-from graspkit.spatial import adjoint, inverse_transform
-from graspkit.tolerances import RANK_RTOL
+from graspkit.geometry.spatial import adjoint, inverse_transform
+from graspkit.kinematics.hand.hand import Hand
+from graspkit.statics.contact import ContactModel
+from graspkit.statics.forces import ForceResult, contact_forces, internal_forces
+from graspkit.statics.grasp import Grasp, frames_from_normals
+from graspkit.tolerances import LEAST_SQUARES_RTOL, RANK_RTOL
 from graspkit.validation import check_finite_array
 
 
@@ -127,7 +128,7 @@ class HandGrasp:
         """``range(Gᵀ) ⊆ range(J_h)``: ``rank [J_h, Gᵀ] = rank J_h`` (relative ``tol``)."""
         jacobian = self.J_h
         both = np.hstack([jacobian, self.grasp.G.T])
-        return _rank(both, tol) == _rank(jacobian, tol)
+        return int(numerical_rank(both, tol)) == int(numerical_rank(jacobian, tol))
 
     def finger_velocities(self, object_twist: ArrayLike) -> NDArray[np.float64]:
         """Least-norm ``θ̇`` with ``J_h θ̇ = Gᵀ V`` for the object body twist ``V``.
@@ -145,7 +146,7 @@ class HandGrasp:
         jacobian = self.J_h
         rates, *_ = np.linalg.lstsq(jacobian, target, rcond=None)
         residual = np.linalg.norm(jacobian @ rates - target)
-        if residual > 1e-9 * max(1.0, np.linalg.norm(target)):
+        if residual > LEAST_SQUARES_RTOL * max(1.0, np.linalg.norm(target)):
             raise InputError(
                 f"object_twist: the hand cannot move the object this way (residual {residual:.3g})"
             )
@@ -189,8 +190,3 @@ class HandGrasp:
         defined (with a zero singular value) where it does not.
         """
         return np.linalg.pinv(self.grasp.G.T, rcond=RANK_RTOL) @ self.J_h
-
-
-def _rank(matrix: NDArray[np.float64], tol: float) -> int:
-    values = np.linalg.svd(matrix, compute_uv=False)
-    return int(np.sum(values > tol * values[0])) if values.size and values[0] > 0 else 0

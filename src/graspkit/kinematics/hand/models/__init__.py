@@ -24,6 +24,6 @@ def path(name: str) -> Path:
 
 def load(name: str):
     """Load a shipped model by name (see :func:`names`)."""
-    from graspkit.hand.loader import load as load_file
+    from graspkit.kinematics.hand.loader import load as load_file
 
     return load_file(path(name))

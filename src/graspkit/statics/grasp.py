@@ -14,9 +14,9 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit.contact import ContactModel
 from graspkit.errors import InputError
-from graspkit.spatial import wrench_transform
+from graspkit.geometry.spatial import wrench_transform
+from graspkit.statics.contact import ContactModel
 from graspkit.validation import (
     check_finite_array,
     check_positive,

@@ -8,6 +8,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit.tolerances import ZERO_AXIS_ATOL
+
 
 def hat(vectors: NDArray[np.float64]) -> NDArray[np.float64]:
     """Skew-symmetric matrices ``p̂`` with ``p̂ q = p × q``, for ``(..., 3)`` -> ``(..., 3, 3)``."""
@@ -84,7 +86,7 @@ def twist_exp(twists: NDArray[np.float64], angles: NDArray[np.float64]) -> NDArr
     v, omega = twists[..., :3], twists[..., 3:]
     theta = np.asarray(angles, dtype=float)[..., None]
     norm = np.linalg.norm(omega, axis=-1, keepdims=True)
-    revolute = norm > 1e-12
+    revolute = norm > ZERO_AXIS_ATOL
     safe = np.where(revolute, norm, 1.0)
     axis, linear = np.where(revolute, omega / safe, 0.0), v / safe
     phi = norm * theta

@@ -9,16 +9,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.formulation import ConeLayout
-from graspkit.tolerances import RANK_RTOL, VERIFY_TOL
-
-
-def numerical_rank(matrix: NDArray[np.float64]) -> NDArray[np.intp]:
-    """Rank of ``(..., r, c)`` matrices: singular values above ``RANK_RTOL · σ_max``."""
-    if matrix.shape[-1] == 0:
-        return np.zeros(matrix.shape[:-2], dtype=np.intp)
-    values = np.linalg.svd(matrix, compute_uv=False)
-    return np.sum(values > RANK_RTOL * values[..., :1], axis=-1)
+from graspkit._linalg import numerical_rank
+from graspkit.statics._formulation import ConeLayout
+from graspkit.tolerances import UNIT_DIRECTION_ATOL, VERIFY_TOL
 
 
 def matrix_scale(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -56,7 +49,7 @@ def separating_wrench_holds(
     """
     finite = np.all(np.isfinite(direction), axis=-1)
     vector = np.nan_to_num(direction)
-    unit = np.abs(np.linalg.norm(vector, axis=-1) - 1.0) <= 1e-6
+    unit = np.abs(np.linalg.norm(vector, axis=-1) - 1.0) <= UNIT_DIRECTION_ATOL
     covector = (vector[..., None, :] @ grasp_map)[..., 0, :]
     dual = layout.dual_margin(covector) >= -VERIFY_TOL * matrix_scale(grasp_map)
     return finite & unit & dual

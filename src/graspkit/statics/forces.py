@@ -13,12 +13,19 @@ from enum import Enum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit.certificates import forces_hold, infeasibility_holds, numerical_rank
-from graspkit.conic import ConicProgram, ConicSolution, SolveStatus
+from graspkit._linalg import numerical_rank
+from graspkit._solvers.conic import ConicProgram, ConicSolution, SolveStatus
 from graspkit.errors import InputError
-from graspkit.formulation import ConeLayout, cone_layout, normalised_grasp_map, torque_factors
-from graspkit.grasp import Grasp
-from graspkit.results import as_batch, none_if_absent
+from graspkit.statics._certificates import forces_hold, infeasibility_holds
+from graspkit.statics._formulation import (
+    ConeLayout,
+    cone_layout,
+    normalised_grasp_map,
+    torque_factors,
+)
+from graspkit.statics._results import as_batch, none_if_absent
+from graspkit.statics.grasp import Grasp
+from graspkit.tolerances import OBJECTIVE_RTOL
 from graspkit.validation import check_choice, check_finite_array, check_positive
 
 OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
@@ -136,7 +143,7 @@ def _value_matches(
         return np.ones(batch, dtype=bool)
     value = np.asarray(result.value, dtype=float).reshape(batch)
     actual = _objective_value(result.objective, layout, np.nan_to_num(variables))
-    slack = 1e-6 * np.maximum(1.0, np.abs(actual))
+    slack = OBJECTIVE_RTOL * np.maximum(1.0, np.abs(actual))
     if result.objective == "max_margin":
         return actual >= value - slack
     return np.abs(actual - value) <= slack

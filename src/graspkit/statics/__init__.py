@@ -1,0 +1,9 @@
+"""Grasp statics: cones, the grasp map, closure, forces and quality.
+
+Contact models and friction cones (:mod:`.contact`), the grasp and its map G
+(:mod:`.grasp`), force closure (:mod:`.closure`), contact and internal forces (:mod:`.forces`),
+grasp wrench spaces (:mod:`.wrench_space`) and quality indices (:mod:`.quality`).
+
+The private :mod:`._formulation` turns a grasp into solver variables, :mod:`._certificates`
+re-checks every certificate from the grasp alone, :mod:`._results` packs batched fields.
+"""
