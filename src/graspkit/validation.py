@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
-from graspkit.tolerances import ORTHONORMAL_ATOL, ZERO_VECTOR_RTOL
+from graspkit.tolerances import ORTHONORMAL_ATOL, TRANSFORM_ROW_ATOL, ZERO_VECTOR_RTOL
 
 
 def check_finite_array(value: ArrayLike, name: str, min_ndim: int = 0) -> NDArray[np.float64]:
@@ -137,4 +137,31 @@ def check_rotations(value: ArrayLike, name: str, dim: int) -> NDArray[np.float64
         )
     if np.any(np.linalg.det(array) <= 0.0):
         raise InputError(f"{name} must hold right-handed frames (det R = +1), got det R = -1")
+    return array
+
+
+def check_transform(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """Return ``value`` as homogeneous transforms ``(..., 4, 4)``: rotation block in SO(3).
+
+    The rotation block must pass :func:`check_rotations` and the last row must be
+    ``(0, 0, 0, 1)`` within ``TRANSFORM_ROW_ATOL``. Every 4×4 pose argument goes through here.
+
+    Raises
+    ------
+    InputError
+        Naming ``name``, if the shape is not ``(..., 4, 4)``, an entry is not finite, the
+        rotation block is not a proper rotation, or the last row is not ``(0, 0, 0, 1)``.
+
+    """
+    array = check_finite_array(value, name, min_ndim=2)
+    if array.shape[-2:] != (4, 4):
+        raise InputError(f"{name} must be a 4x4 homogeneous transform, got shape {array.shape}")
+    row_error = np.max(np.abs(array[..., 3, :] - [0.0, 0.0, 0.0, 1.0]), axis=-1)
+    if np.any(row_error > TRANSFORM_ROW_ATOL):
+        index = np.unravel_index(int(np.argmax(row_error)), row_error.shape)
+        raise InputError(
+            f"{name} must have last row (0, 0, 0, 1), got {array[index][3].tolist()}"
+            + (f" at index {tuple(int(i) for i in index)}" if index else "")
+        )
+    check_rotations(array[..., :3, :3], f"{name} (rotation block)", 3)
     return array

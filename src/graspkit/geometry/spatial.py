@@ -1,4 +1,4 @@
-"""Spatial algebra on batched arrays: hat maps and the wrench transform of a contact frame.
+"""Spatial algebra on batched arrays: poses, hat maps, adjoints and the wrench transform.
 
 Twists and wrenches are (linear, angular) everywhere (CONVENTIONS.md, "Spatial algebra").
 """
@@ -102,3 +102,32 @@ def twist_exp(twists: NDArray[np.float64], angles: NDArray[np.float64]) -> NDArr
     out[..., :3, 3] = position
     out[..., 3, 3] = 1.0
     return out
+
+
+def pose(rotation: NDArray[np.float64], position: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The homogeneous transform ``[[R, p], [0, 1]]`` of ``(..., 3, 3)`` and ``(..., 3)``.
+
+    The one place that assembles 4×4 poses (``g = (R, p)``, docs/conventions.md §2).
+    """
+    rotation = np.asarray(rotation, dtype=float)
+    position = np.asarray(position, dtype=float)
+    batch = np.broadcast_shapes(rotation.shape[:-2], position.shape[:-1])
+    out = np.zeros((*batch, 4, 4))
+    out[..., :3, :3] = rotation
+    out[..., :3, 3] = position
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def wrap_angle(angles: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Angles wrapped into ``[−π, π)``: ``(a + π) mod 2π − π``."""
+    return (np.asarray(angles, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def rotation_angle(rotations: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The angle (rad, in ``[0, π]``) of rotations ``(..., 3, 3)``: ``arccos((tr R − 1) / 2)``.
+
+    The trace is clipped to ``[−1, 3]`` first, so rounding never gives NaN.
+    """
+    trace = np.trace(np.asarray(rotations, dtype=float), axis1=-2, axis2=-1)
+    return np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))

@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
+from graspkit.geometry.spatial import wrap_angle
 from graspkit.tolerances import CHART_SINGULAR_RTOL
 from graspkit.validation import check_finite_array, check_positive
 
@@ -88,7 +89,7 @@ class Surface(ABC):
         coords = coords.copy()
         for axis, ((low, high), wraps) in enumerate(zip(self.domain, self.periodic, strict=True)):
             if wraps:
-                coords[..., axis] = (coords[..., axis] + np.pi) % (2 * np.pi) - np.pi
+                coords[..., axis] = wrap_angle(coords[..., axis])
             elif np.any((coords[..., axis] <= low) | (coords[..., axis] >= high)):
                 bad = coords[..., axis][(coords[..., axis] <= low) | (coords[..., axis] >= high)]
                 label = "uv"[axis]

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
 from graspkit.errors import InputError
-from graspkit.geometry.spatial import hat
+from graspkit.geometry.spatial import hat, inverse_transform, pose, wrap_angle
 from graspkit.geometry.surfaces import ChartError, Surface
 from graspkit.tolerances import (
     INTEGRATION_ATOL,
@@ -36,7 +36,7 @@ from graspkit.tolerances import (
     RIGID_TOL,
     SINGULAR_CURVATURE_RTOL,
 )
-from graspkit.validation import check_finite_array
+from graspkit.validation import check_finite_array, check_transform
 
 
 @dataclass(frozen=True)
@@ -147,21 +147,15 @@ def rolling_fields(
     return first, second
 
 
-def _pose(rotation: NDArray, position: NDArray) -> NDArray:
-    out = np.eye(4)
-    out[:3, :3], out[:3, 3] = rotation, position
-    return out
-
-
 def initial_pose(finger: Surface, obj: Surface, st: ContactState) -> NDArray[np.float64]:
     """``g_fo``: the object's pose relative to the finger that realises the contact ``st``.
 
     From ``g_{o c_o} = g_{of} g_{f c_f} g_{c_f c_o}``:
     ``g_{of} = g_{o c_o} g_{c_o c_f} g_{f c_f}⁻¹``.
     """
-    object_contact = _pose(obj.frame(st.alpha_o), obj.point(st.alpha_o))
-    finger_contact = _pose(finger.frame(st.alpha_f), finger.point(st.alpha_f))
-    between = _pose(contact_rotation(st.psi), np.zeros(3))
+    object_contact = pose(obj.frame(st.alpha_o), obj.point(st.alpha_o))
+    finger_contact = pose(finger.frame(st.alpha_f), finger.point(st.alpha_f))
+    between = pose(contact_rotation(st.psi), np.zeros(3))
     return np.linalg.inv(object_contact @ between @ np.linalg.inv(finger_contact))
 
 
@@ -192,9 +186,9 @@ class Trajectory:
         ``angle``: ``max |R_{c_o}ᵀ R_of R_{c_f} − R_{c_o c_f}(ψ)|``.
         """
         worst = {"points": 0.0, "normals": 0.0, "angle": 0.0}
-        for eta, pose in zip(self.states, self.object_poses, strict=True):
+        for eta, object_pose in zip(self.states, self.object_poses, strict=True):
             st = ContactState.from_vector(eta)
-            finger_in_object = np.linalg.inv(pose)
+            finger_in_object = inverse_transform(object_pose)
             rotation = finger_in_object[:3, :3]
             point = rotation @ self.finger.point(st.alpha_f) + finger_in_object[:3, 3]
             frame_f, frame_o = self.finger.frame(st.alpha_f), self.obj.frame(st.alpha_o)
@@ -213,7 +207,7 @@ def _wrapped(states: NDArray, finger: Surface, obj: Surface) -> NDArray:
     out = states.copy()
     for column, wraps in enumerate((*finger.periodic, *obj.periodic)):
         if wraps:
-            out[:, column] = (out[:, column] + np.pi) % (2 * np.pi) - np.pi
+            out[:, column] = wrap_angle(out[:, column])
     return out
 
 
@@ -283,9 +277,7 @@ def integrate(
     """
     finger.check_chart(st0.alpha_f, "st0.alpha_f")
     obj.check_chart(st0.alpha_o, "st0.alpha_o")
-    start = (
-        initial_pose(finger, obj, st0) if pose0 is None else check_finite_array(pose0, "pose0", 2)
-    )
+    start = initial_pose(finger, obj, st0) if pose0 is None else check_transform(pose0, "pose0")
 
     def rates(t: float, y: NDArray) -> NDArray:
         st = ContactState.from_vector(y[:5])

@@ -14,17 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from graspkit.errors import InputError
-from graspkit.geometry.spatial import inverse_transform
+from graspkit.geometry.spatial import inverse_transform, pose
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.kinematics.hand.hand import Hand
 
 HINGE, SLIDE = 3, 2  # mujoco.mjtJoint values
-
-
-def _pose(position: np.ndarray, rotation: np.ndarray) -> np.ndarray:
-    out = np.eye(4)
-    out[:3, :3], out[:3, 3] = np.asarray(rotation).reshape(3, 3), position
-    return out
 
 
 def load(path: str | Path) -> Hand:
@@ -58,7 +52,7 @@ def load(path: str | Path) -> Hand:
         )
     # URDF import fuses a fixed root link into the world: then the world is the palm.
     palm = roots[0] if model.body_jntnum[roots[0]] == 0 else 0
-    palm_pose = _pose(data.xpos[palm], data.xmat[palm])
+    palm_pose = pose(data.xmat[palm].reshape(3, 3), data.xpos[palm])
     to_palm = inverse_transform(palm_pose)
     children = {
         b: [c for c in range(model.nbody) if model.body_parentid[c] == b and c != b]
@@ -97,11 +91,11 @@ def load(path: str | Path) -> Hand:
                 )
         if not twists:
             continue
-        tip = _pose(data.xpos[leaf], data.xmat[leaf])
+        tip = pose(data.xmat[leaf].reshape(3, 3), data.xpos[leaf])
         for site in range(model.nsite):
             name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, site) or ""
             if model.site_bodyid[site] == leaf and "tip" in name:
-                tip = _pose(data.site_xpos[site], data.site_xmat[site])
+                tip = pose(data.site_xmat[site].reshape(3, 3), data.site_xpos[site])
                 break
         limit_array = np.array(limits, dtype=float)
         if limited and not np.all(np.isfinite(limit_array)):
