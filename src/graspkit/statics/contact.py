@@ -331,12 +331,6 @@ class EllipticSoftFinger(_TorsionalContact):
 MODEL_NAMES = ("frictionless", "hard", "soft", "elliptic")
 """The names of the contact models, as spec files and the command line spell them."""
 
-DEFAULT_MU = 0.5
-"""Friction coefficient used where a command or spec lets the user leave ``mu`` out."""
-
-DEFAULT_GAMMA = 0.005
-"""Torsional friction coefficient (m) used where a command or spec lets ``gamma`` be left out."""
-
 
 def contact_model(
     name: str, mu: float | None = None, gamma: float | None = None, where: str = "model"

@@ -1,0 +1,27 @@
+"""User-facing defaults shared by the library and the ``graspkit`` command.
+
+The command line shows these in ``--help`` and passes them on, so a command and the function it
+calls never disagree. This module imports nothing, so the parser can read it cheaply.
+"""
+
+MU = 0.5
+"""Friction coefficient where a command or an object spec lets ``mu`` be left out."""
+
+GAMMA = 0.005
+"""Torsional friction coefficient (m) where a command or an object spec lets ``gamma`` be left
+out (a contact disk of radius 1.5 cm at μ = 0.5: γ = 2μa/3)."""
+
+CONTACT_MODEL = "hard"
+"""Contact model name where a command or an object spec lets it be left out."""
+
+EDGES = 8
+"""Edges of a linearised friction cone."""
+
+FINGERS = 3
+"""Contacts per grasp in sampling and search."""
+
+SEARCH_BUDGET = 2000
+"""Metric evaluations of a grasp search (:func:`graspkit.synthesis.search`)."""
+
+SEED = 0
+"""Seed of every random choice (sampling, search); the same seed gives the same result."""
