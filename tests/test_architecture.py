@@ -1,0 +1,223 @@
+"""The package's shape: no import cycles, layers import only downwards, cheap top-level import.
+
+The import graph is read from the source with :mod:`ast` (module-level and function-level
+imports alike), so a lazy import inside a function cannot hide a cycle either.
+"""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import graspkit
+
+PACKAGE = Path(graspkit.__file__).resolve().parent
+
+LAYERS = {
+    "graspkit.errors": 0,
+    "graspkit.tolerances": 0,
+    "graspkit.defaults": 0,
+    "graspkit.validation": 1,
+    "graspkit._linalg": 1,
+    "graspkit.geometry": 2,
+    "graspkit._solvers": 2,
+    "graspkit.statics": 3,
+    "graspkit.kinematics": 4,
+    "graspkit.synthesis": 5,
+    "graspkit.io": 6,
+    "graspkit.viz": 6,
+    "graspkit.cli": 7,
+}
+"""Layer of each top-level part: a module may import only from its own part or a lower layer."""
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def all_modules() -> dict[str, Path]:
+    return {module_name(path): path for path in PACKAGE.rglob("*.py")}
+
+
+def imports_of(name: str, path: Path, modules: dict[str, Path]) -> set[str]:
+    """The graspkit modules that ``name`` imports (a name imported from a package that is a
+    submodule counts as that submodule)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            targets = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
+                base = ".".join([*anchor, base] if base else anchor)
+            submodules = [f"{base}.{a.name}" for a in node.names if f"{base}.{a.name}" in modules]
+            targets = submodules or [base]
+        else:
+            continue
+        found.update(t for t in targets if t in modules and t not in (name, "graspkit"))
+    return found
+
+
+def graph() -> dict[str, set[str]]:
+    modules = all_modules()
+    return {name: imports_of(name, path, modules) for name, path in modules.items()}
+
+
+def part(name: str) -> str:
+    for prefix in sorted(LAYERS, key=len, reverse=True):
+        if name == prefix or name.startswith(prefix + "."):
+            return prefix
+    raise AssertionError(f"{name} belongs to no layer of LAYERS: add it there")
+
+
+def strongly_connected(edges: dict[str, set[str]]) -> list[list[str]]:
+    """Tarjan's algorithm: the components with more than one module (each one a cycle)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles: list[list[str]] = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for target in edges[node]:
+            if target not in index:
+                visit(target)
+                low[node] = min(low[node], low[target])
+            elif target in on_stack:
+                low[node] = min(low[node], index[target])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                member = stack.pop()
+                on_stack.discard(member)
+                component.append(member)
+                if member == node:
+                    break
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    for node in edges:
+        if node not in index:
+            visit(node)
+    return cycles
+
+
+def test_the_graph_is_read_from_the_real_package():
+    edges = graph()
+    assert "graspkit.statics.closure" in edges
+    assert "graspkit._solvers.dispatch" in edges["graspkit.statics.closure"]
+    assert "graspkit.statics.grasp" in edges["graspkit.statics.closure"]
+
+
+def test_cycle_finder_finds_a_cycle():
+    assert strongly_connected({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [
+        ["a", "b", "c"]
+    ]
+    assert strongly_connected({"a": {"b"}, "b": set()}) == []
+
+
+def test_no_import_cycles():
+    edges = graph()
+    edges.pop("graspkit")  # the lazy top level imports by name strings, never statements
+    assert strongly_connected(edges) == []
+
+
+def test_layers_import_only_downwards():
+    edges = graph()
+    edges.pop("graspkit")
+    upward = [
+        f"{source} -> {target}"
+        for source, targets in edges.items()
+        for target in targets
+        if part(source) != part(target) and LAYERS[part(target)] >= LAYERS[part(source)]
+    ]
+    assert upward == []
+
+
+def test_private_modules_are_not_reexported_by_name():
+    public = {**graspkit._NAMES, **graspkit._MODULES}
+    assert not [m for m in public.values() if any(p.startswith("_") for p in m.split("."))]
+
+
+def run_python(code: str) -> str:
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120
+    )
+    return result.stdout.strip()
+
+
+HEAVY = ("clarabel", "scipy", "trimesh", "mujoco", "pydantic", "matplotlib", "plotly")
+
+
+def test_import_graspkit_is_cheap():
+    loaded = run_python(
+        "import sys, graspkit; "
+        f"print(sorted({{m.split('.')[0] for m in sys.modules}} & set({HEAVY!r})))"
+    )
+    assert loaded == "[]"
+
+
+@pytest.mark.parametrize(
+    ("short", "layered"),
+    [
+        ("quality", "graspkit.statics.quality"),
+        ("surfaces", "graspkit.geometry.surfaces"),
+        ("objects", "graspkit.geometry.objects"),
+        ("rolling", "graspkit.kinematics.rolling"),
+        ("hand", "graspkit.kinematics.hand"),
+        ("wrench_space", "graspkit.statics.wrench_space"),
+    ],
+)
+def test_short_module_paths_are_the_layered_modules(short, layered):
+    import importlib
+
+    assert getattr(graspkit, short) is importlib.import_module(layered)
+    assert importlib.import_module(f"graspkit.{short}") is importlib.import_module(layered)
+
+
+def test_readme_names_stay_importable():
+    from graspkit import hand, objects, rolling, surfaces, synthesis, viz  # noqa: F401
+
+    for name in (
+        "Grasp",
+        "force_closure",
+        "contact_forces",
+        "internal_forces",
+        "HandGrasp",
+        "HardFinger",
+        "SoftFinger",
+        "EllipticSoftFinger",
+        "Frictionless",
+        "ClosureStatus",
+        "ForceStatus",
+        "InputError",
+        "SolverError",
+        "MissingExtraError",
+    ):
+        assert getattr(graspkit, name) is not None
+    assert callable(graspkit.quality.epsilon)
+    assert hand.models.names()
+    assert sorted(dir(graspkit)) == sorted(graspkit.__all__)
+
+
+def test_submodule_of_a_short_path_is_not_loaded_twice():
+    same = run_python(
+        "import graspkit.hand.finger as a, graspkit.kinematics.hand.finger as b; "
+        "print(a is b and a.Finger is b.Finger)"
+    )
+    assert same == "True"
+
+
+def test_unknown_attribute_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
+        _ = graspkit.nonexistent
