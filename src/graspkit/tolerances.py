@@ -128,3 +128,11 @@ INTEGRATION_ATOL = 1e-12
 DISPLAY_NOISE_RTOL = 1e-8
 """Entries of a reported vector below this fraction of its largest entry (at least 1) are
 solver noise and shown as 0."""
+
+# --- geometry ---------------------------------------------------------------------------------
+
+SIGNED_VOLUME_RTOL = 1e-9
+"""A closed body of a mesh whose signed volume ``|V|`` is at most this fraction of ``L³``, L the
+diagonal of its bounding box, encloses no measurable volume (a flat, double-sided sheet): the
+sign of V is rounding noise, so its orientation is not judged (float64 rounding makes
+``|V| / L³`` of order 1e-13 per thousand faces; a solid ball has ``V / L³ ≈ 0.1``)."""
