@@ -243,7 +243,7 @@ def test_roll_writes_csv_and_rejects_bad_specs(
     assert main(["roll", str(ROLL), "--out", str(out)]) == 0
     rows = out.read_text().splitlines()
     assert rows[0].startswith("t,u_f,v_f,u_o,v_o,psi,g_fo_00")
-    assert len(rows) == 1 + 122
+    assert len(rows) == 1 + 121  # one row per requested time, none repeated at leg ends
     capsys.readouterr()
     bad = tmp_path / "bad.yaml"
     bad.write_text(ROLL.read_text().replace("radius: 0.03", "radius: -0.03"))

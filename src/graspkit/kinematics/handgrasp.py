@@ -1,4 +1,4 @@
-r"""The grasp of a hand: Ω = (G, FC, J_h) (seed 19.3, CONVENTIONS.md "Hand kinematics").
+r"""The grasp of a hand: Ω = (G, FC, J_h) (docs/conventions.md §11).
 
 .. math:: J_h = \mathrm{blockdiag}_i\left(B_i^T \mathrm{Ad}^{-1}_{g_{s c_i}}
           J^s_i(\theta_i)\right), \qquad J_h \dot\theta = G^T V^b_{o}, \qquad \tau = J_h^T x
@@ -10,6 +10,7 @@ of the contacts seen from the object frame. The hand moves the object as wanted 
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -25,15 +26,28 @@ from graspkit.statics.contact import ContactModel
 from graspkit.statics.forces import ForceResult, contact_forces, internal_forces
 from graspkit.statics.grasp import Grasp, frames_from_normals
 from graspkit.tolerances import LEAST_SQUARES_RTOL, RANK_RTOL
-from graspkit.validation import check_finite_array
+from graspkit.validation import check_finite_array, check_transform
 
 
-@dataclass(frozen=True)
+def _single_transform(value: ArrayLike, name: str) -> NDArray[np.float64]:
+    """One 4×4 pose through :func:`check_transform`, refusing batches."""
+    pose = check_transform(value, name)
+    if pose.shape != (4, 4):
+        raise InputError(f"{name} must be a single 4x4 transform, got shape {pose.shape}")
+    return pose
+
+
+@dataclass(frozen=True, repr=False)
 class HoldResult:
     """Contact forces resisting an external wrench and the joint torques that apply them.
 
-    ``torques`` is ``J_hᵀ x`` (None where no forces exist); ``forces`` the full
-    :class:`ForceResult`, with its certificate when infeasible.
+    Attributes
+    ----------
+    forces : ForceResult
+        The full force result, with its certificate when infeasible.
+    torques : ndarray, shape (n_joints,), or None
+        ``τ = J_hᵀ x`` (docs/conventions.md §11); None where no forces exist.
+
     """
 
     forces: ForceResult
@@ -43,6 +57,16 @@ class HoldResult:
     def feasible(self) -> bool:
         """Whether the grasp can resist the wrench within the friction cones."""
         return bool(self.forces.feasible)
+
+    def __repr__(self) -> str:
+        if not self.feasible:
+            return f"HoldResult({self.forces.status.value}: no forces resist the wrench)"
+        normal = np.max(self.forces.normal_forces)
+        torque = np.max(np.abs(self.torques)) if self.torques.size else 0.0
+        return (
+            f"HoldResult(feasible, largest normal force {normal:.4g} N, "
+            f"largest joint torque {torque:.4g} N m)"
+        )
 
 
 class HandGrasp:
@@ -74,12 +98,8 @@ class HandGrasp:
         self.theta = np.concatenate(hand.split(theta))
         if len(contacts) != len(hand.fingers):
             raise InputError(f"contacts must hold one frame per finger ({len(hand.fingers)})")
-        self.contacts = [
-            check_finite_array(c, f"contacts[{i}]", 2) for i, c in enumerate(contacts)
-        ]
-        pose = check_finite_array(object_pose, "object_pose", 2)
-        if pose.shape != (4, 4):
-            raise InputError(f"object_pose must be a (4, 4) transform, got {pose.shape}")
+        self.contacts = [_single_transform(c, f"contacts[{i}]") for i, c in enumerate(contacts)]
+        pose = _single_transform(object_pose, "object_pose")
         self.object_pose = pose
         tips = hand.fingertip_poses(self.theta)
         self.contact_poses = np.stack(
@@ -111,6 +131,35 @@ class HandGrasp:
         pose = np.eye(4)
         pose[:3, 3] = centre
         return cls(hand, theta, contacts, pose, models)
+
+    def __repr__(self) -> str:
+        kinds = Counter(m.describe() for m in self.grasp.models)
+        models = ", ".join(f"{count} x {kind}" for kind, count in kinds.items())
+        where = ", ".join(f"{v:.4g}" for v in self.object_pose[:3, 3])
+        return (
+            f"HandGrasp({len(self.hand.fingers)} fingers, {self.hand.num_joints} joints, "
+            f"{models}, object at ({where}))"
+        )
+
+    def __str__(self) -> str:
+        rows, cols = self.J_h.shape
+        return (
+            f"{self!r}: J_h {rows} x {cols} of rank {self.jacobian_rank}, "
+            f"{'manipulable' if self.is_manipulable() else 'not manipulable'}"
+        )
+
+    @property
+    def jacobian_rank(self) -> int:
+        """Numerical rank of ``J_h``, counted as :meth:`is_manipulable` counts it.
+
+        Singular values above ``RANK_RTOL · σ_max`` (:func:`graspkit._linalg.numerical_rank`).
+        """
+        return int(numerical_rank(self.J_h, RANK_RTOL))
+
+    @property
+    def internal_motion_count(self) -> int:
+        """Dimension of ``ker J_h``: independent finger motions that leave the contacts still."""
+        return self.hand.num_joints - self.jacobian_rank
 
     @property
     def J_h(self) -> NDArray[np.float64]:

@@ -2,9 +2,8 @@ r"""Montana's equations of contact: how contacts move when a finger rolls or sli
 
 The contact between a finger surface and an object surface is ``η = (α_f, α_o, ψ)``: chart
 coordinates on each and the contact angle. With ``(v, ω)`` the body velocity of the finger
-relative to the object in the finger's contact frame (CONVENTIONS.md, "Montana's contact
-equations"), ``R_ψ = [[cos ψ, −sin ψ], [−sin ψ, −cos ψ]]``, ``K̃_o = R_ψ K_o R_ψ`` and
-``H = (K_f + K̃_o)⁻¹``:
+relative to the object in the finger's contact frame (docs/conventions.md §10),
+``R_ψ = [[cos ψ, −sin ψ], [−sin ψ, −cos ψ]]``, ``K̃_o = R_ψ K_o R_ψ`` and ``H = (K_f + K̃_o)⁻¹``:
 
 .. math::
     \dot\alpha_f = M_f^{-1} H \left(\begin{bmatrix}-\omega_y\\ \omega_x\end{bmatrix}
@@ -28,7 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
 from graspkit.errors import InputError
-from graspkit.geometry.spatial import hat, inverse_transform, pose, wrap_angle
+from graspkit.geometry.spatial import hat, inverse_transform, pose, rotation_angle, wrap_angle
 from graspkit.geometry.surfaces import ChartError, Surface
 from graspkit.tolerances import (
     INTEGRATION_ATOL,
@@ -36,7 +35,7 @@ from graspkit.tolerances import (
     RIGID_TOL,
     SINGULAR_CURVATURE_RTOL,
 )
-from graspkit.validation import check_finite_array, check_transform
+from graspkit.validation import check_finite_array, check_positive_int, check_transform
 
 
 @dataclass(frozen=True)
@@ -78,7 +77,7 @@ def psi_matrix(psi: float) -> NDArray[np.float64]:
 
 
 def contact_rotation(psi: float) -> NDArray[np.float64]:
-    """``R_{c_o c_f}``: the finger's contact frame in the object's (CONVENTIONS.md)."""
+    """``R_{c_o c_f}``: the finger's contact frame in the object's (docs/conventions.md §10)."""
     c, s = np.cos(psi), np.sin(psi)
     return np.array([[c, -s, 0.0], [-s, -c, 0.0], [0.0, 0.0, -1.0]])
 
@@ -159,17 +158,20 @@ def initial_pose(finger: Surface, obj: Surface, st: ContactState) -> NDArray[np.
     return np.linalg.inv(object_contact @ between @ np.linalg.inv(finger_contact))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Trajectory:
-    """An integrated contact motion.
+    """An integrated contact motion (docs/conventions.md §10).
 
     Attributes
     ----------
     t : ndarray, shape (N,)
+        Times (s).
     states : ndarray, shape (N, 5)
         ``η = (u_f, v_f, u_o, v_o, ψ)``; periodic coordinates wrapped into ``[−π, π)``, ψ not.
     object_poses : ndarray, shape (N, 4, 4)
         ``g_fo``: the object frame in the finger frame.
+    finger, obj : Surface
+        The surfaces in contact.
 
     """
 
@@ -178,6 +180,54 @@ class Trajectory:
     object_poses: NDArray[np.float64]
     finger: Surface
     obj: Surface
+
+    def __repr__(self) -> str:
+        return (
+            f"Trajectory({self.t.size} samples, t = {self.t[0]:.6g}..{self.t[-1]:.6g} s, "
+            f"finger {type(self.finger).__name__}, object {type(self.obj).__name__})"
+        )
+
+    def __str__(self) -> str:
+        return (
+            f"{self!r}: contact path {self.finger_path_length():.4g} m on the finger, "
+            f"{self.object_path_length():.4g} m on the object; finger turned by "
+            f"{np.degrees(self.turn_angle()):.4g} deg"
+        )
+
+    @property
+    def duration(self) -> float:
+        """Time from the first sample to the last (s)."""
+        return float(self.t[-1] - self.t[0])
+
+    def finger_points(self) -> NDArray[np.float64]:
+        """The contact point on the finger at each sample, in finger coordinates ``(N, 3)``."""
+        return self.finger.point(self.states[:, :2])
+
+    def object_points(self) -> NDArray[np.float64]:
+        """The contact point on the object at each sample, in object coordinates ``(N, 3)``."""
+        return self.obj.point(self.states[:, 2:4])
+
+    def finger_path_length(self) -> float:
+        """Length (m) of the polyline the contact traces on the finger through the samples."""
+        return float(np.linalg.norm(np.diff(self.finger_points(), axis=0), axis=1).sum())
+
+    def object_path_length(self) -> float:
+        """Length (m) of the polyline the contact traces on the object through the samples."""
+        return float(np.linalg.norm(np.diff(self.object_points(), axis=0), axis=1).sum())
+
+    def object_displacement(self) -> float:
+        """Distance (m) between the first and the last contact point on the object."""
+        points = self.object_points()
+        return float(np.linalg.norm(points[-1] - points[0]))
+
+    def turn_angle(self) -> float:
+        """Angle (rad, in ``[0, π]``) of the finger's net rotation relative to the object.
+
+        The rotation angle of ``R_end R_startᵀ`` with ``R`` the rotation of ``g_fo``
+        (:func:`~graspkit.geometry.spatial.rotation_angle`).
+        """
+        start, end = self.object_poses[0, :3, :3], self.object_poses[-1, :3, :3]
+        return float(rotation_angle(end @ start.T))
 
     def residuals(self) -> dict[str, float]:
         """Largest violations of the contact conditions along the trajectory.
@@ -331,20 +381,52 @@ def integrate_piecewise(
     """Integrate constant twists ``(duration, v, omega)`` one after another.
 
     Each segment is integrated on its own (no step straddles a jump of the inputs), from the
-    state and object pose where the previous one ended. The result holds about ``samples``
-    evenly spaced times plus every segment's end.
+    state and object pose where the previous one ended (docs/conventions.md §10).
+
+    Parameters
+    ----------
+    finger, obj : Surface
+        The finger's and the object's surfaces.
+    st0 : ContactState
+        The contact at time 0.
+    segments : list of (duration, v, omega)
+        Durations (s, positive) and the constant relative twist held during each.
+    samples : int
+        The trajectory holds exactly this many times, ``linspace(0, Σ durations, samples)``:
+        one row per time, none repeated where one segment hands over to the next.
+    rtol, atol : float
+        Tolerances of the integrator.
+
+    Returns
+    -------
+    Trajectory
+        ``samples`` rows at the requested times.
+
+    Raises
+    ------
+    InputError
+        If there are no segments, a duration is not a finite positive number, or ``samples``
+        is not an integer of at least 2.
+    ChartError
+        When a contact point leaves its chart (see :func:`integrate`).
+
     """
     if not segments:
         raise InputError("segments: give at least one (duration, v, omega)")
     durations = [float(d) for d, _, _ in segments]
     if any(not np.isfinite(d) or d <= 0 for d in durations):
         raise InputError(f"segments: durations must be positive, got {durations}")
+    count = check_positive_int(samples, "samples", 2)
     ends = np.cumsum(durations)
-    grid = np.linspace(0.0, ends[-1], max(2, int(samples)))
+    grid = np.linspace(0.0, ends[-1], count)
+    # Every requested time belongs to exactly one segment: (start, end], the first also
+    # holding t = 0 and the last everything left (rounding of the cumulative sums).
+    owner = np.minimum(np.searchsorted(ends, grid, side="left"), len(segments) - 1)
     state, pose, start = st0, None, 0.0
-    pieces = []
-    for (_, v, omega), end in zip(segments, ends, strict=True):
-        times = np.union1d(grid[(grid >= start) & (grid <= end)], [start, end])
+    times_out, states_out, poses_out = [], [], []
+    for index, ((_, v, omega), end) in enumerate(zip(segments, ends, strict=True)):
+        wanted = grid[owner == index]
+        times = np.union1d(np.clip(wanted, start, end), [end])  # the end carries the state on
         piece = integrate(
             finger,
             obj,
@@ -356,20 +438,16 @@ def integrate_piecewise(
             atol=atol,
             t_eval=times,
         )
-        pieces.append(piece if not pieces else _drop_first(piece))
+        keep = np.isin(piece.t, np.clip(wanted, start, end))
+        times_out.append(wanted)
+        states_out.append(piece.states[keep])
+        poses_out.append(piece.object_poses[keep])
         state = ContactState.from_vector(piece.states[-1])  # wrapped: the charts are periodic
         pose, start = piece.object_poses[-1], end
     return Trajectory(
-        t=np.concatenate([p.t for p in pieces]),
-        states=np.concatenate([p.states for p in pieces]),
-        object_poses=np.concatenate([p.object_poses for p in pieces]),
+        t=np.concatenate(times_out),
+        states=np.concatenate(states_out),
+        object_poses=np.concatenate(poses_out),
         finger=finger,
         obj=obj,
-    )
-
-
-def _drop_first(piece: Trajectory) -> Trajectory:
-    """The piece without its first sample (the previous piece's last)."""
-    return Trajectory(
-        piece.t[1:], piece.states[1:], piece.object_poses[1:], piece.finger, piece.obj
     )

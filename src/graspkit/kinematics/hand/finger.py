@@ -1,4 +1,4 @@
-r"""A finger: a serial chain by the product of exponentials (CONVENTIONS.md, "Hand kinematics").
+r"""A finger: a serial chain by the product of exponentials (docs/conventions.md §11).
 
 .. math:: g(\theta) = e^{\hat\xi_1\theta_1} \cdots e^{\hat\xi_n\theta_n}\, g(0), \qquad
           J^s = [\xi_1,\ \mathrm{Ad}_{e^{\hat\xi_1\theta_1}} \xi_2,\ \dots], \qquad
@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import adjoint, inverse_transform, twist_exp
 from graspkit.tolerances import UNIT_TWIST_ATOL, ZERO_AXIS_ATOL
-from graspkit.validation import check_finite_array, check_rotations
+from graspkit.validation import check_finite_array, check_transform
 
 
 class Finger:
@@ -54,10 +54,9 @@ class Finger:
             raise InputError(
                 "twists: each needs a unit ω (revolute) or ω = 0 and unit v (prismatic)"
             )
-        pose = check_finite_array(home, "home", 2)
-        if pose.shape != (4, 4) or np.any(np.abs(pose[3] - [0, 0, 0, 1]) > 1e-12):
-            raise InputError(f"home must be a (4, 4) homogeneous transform, got {pose.shape}")
-        check_rotations(pose[:3, :3], "home", 3)
+        pose = check_transform(home, "home")
+        if pose.shape != (4, 4):
+            raise InputError(f"home must be a single 4x4 transform, got shape {pose.shape}")
         limits = None
         if joint_limits is not None:
             limits = check_finite_array(joint_limits, "joint_limits", 2)
@@ -104,4 +103,5 @@ class Finger:
         return adjoint(inverse_transform(self.forward(angles))) @ self.spatial_jacobian(angles)
 
     def __repr__(self) -> str:
-        return f"Finger({self.name or 'unnamed'}, {self.num_joints} joints)"
+        limits = "unlimited" if self.joint_limits is None else "limited"
+        return f"Finger({self.name or 'unnamed'}, {self.num_joints} joints, {limits})"

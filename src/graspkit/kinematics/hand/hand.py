@@ -1,4 +1,7 @@
-"""A hand: fingers on a palm placed in the world, and fingertip inverse kinematics."""
+"""A hand: fingers on a palm placed in the world, and fingertip inverse kinematics.
+
+Fingertip poses and Jacobians follow docs/conventions.md §11.
+"""
 
 from __future__ import annotations
 
@@ -12,20 +15,41 @@ from graspkit.errors import InputError
 from graspkit.geometry.spatial import adjoint, hat
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.tolerances import IK_DAMPING, IK_DAMPING_MIN, IK_TOL, REACH_TOL
-from graspkit.validation import check_finite_array, check_unit_vectors
+from graspkit.validation import check_finite_array, check_transform, check_unit_vectors
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class IKResult:
     """Inverse kinematics: all joint angles, and per finger the residual and whether it reached.
 
     ``residuals[i]`` is the norm of the position error (plus the normal error when normals were
     given) of finger i at the returned ``theta``; ``reached = residuals <= REACH_TOL``.
+
+    Attributes
+    ----------
+    theta : ndarray, shape (n_joints,)
+        The joint angles found, finger after finger.
+    residuals : ndarray, shape (k,)
+        Per finger, the remaining error.
+    reached : ndarray of bool, shape (k,)
+        Per finger, whether its target was reached.
+
     """
 
     theta: NDArray[np.float64]
     residuals: NDArray[np.float64]
     reached: NDArray[np.bool_]
+
+    @property
+    def success(self) -> bool:
+        """Whether every finger reached its target."""
+        return bool(np.all(self.reached))
+
+    def __repr__(self) -> str:
+        return (
+            f"IKResult({int(np.count_nonzero(self.reached))} of {self.reached.size} fingers "
+            f"reached, worst residual {float(np.max(self.residuals)):.3g})"
+        )
 
 
 class Hand:
@@ -39,15 +63,83 @@ class Hand:
         self.fingers = tuple(fingers)
         if not self.fingers or not all(isinstance(f, Finger) for f in self.fingers):
             raise InputError("fingers must be a non-empty sequence of Finger")
-        pose = np.eye(4) if base is None else check_finite_array(base, "base", 2)
+        pose = np.eye(4) if base is None else check_transform(base, "base")
         if pose.shape != (4, 4):
-            raise InputError(f"base must be a (4, 4) transform, got {pose.shape}")
+            raise InputError(f"base must be a single 4x4 transform, got shape {pose.shape}")
         self.base = pose
         self.offsets = (0, *np.cumsum([f.num_joints for f in self.fingers]).tolist())
 
+    def __repr__(self) -> str:
+        fingers = ", ".join(
+            f"{f.name or f'finger {i}'}: {f.num_joints}" for i, f in enumerate(self.fingers)
+        )
+        where = ", ".join(f"{v:.4g}" for v in self.base[:3, 3])
+        return (
+            f"Hand({len(self.fingers)} fingers, {self.num_joints} joints [{fingers}], "
+            f"palm at ({where}))"
+        )
+
+    @property
+    def joint_limits(self) -> NDArray[np.float64]:
+        """Lower and upper limits of every joint, ``(n_joints, 2)``; ±inf where unlimited."""
+        parts = []
+        for finger in self.fingers:
+            if finger.joint_limits is None:
+                parts.append(np.tile([-np.inf, np.inf], (finger.num_joints, 1)))
+            else:
+                parts.append(finger.joint_limits)
+        return np.concatenate(parts)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """A name per joint: the model file's, else ``finger/j``."""
+        names = []
+        for i, finger in enumerate(self.fingers):
+            label = finger.name or f"finger {i}"
+            own = finger.joint_names or [f"{label}/{j}" for j in range(finger.num_joints)]
+            names.extend(own)
+        return names
+
+    def neutral_theta(self) -> NDArray[np.float64]:
+        """Joint angles in the middle of every joint's range (0 for unlimited joints)."""
+        return self._default_start()
+
+    def check_joint_limits(self, theta: ArrayLike, name: str = "theta") -> NDArray[np.float64]:
+        """Return ``theta`` (n_joints,) if every angle lies within its joint's limits.
+
+        Parameters
+        ----------
+        theta : array_like, shape (n_joints,)
+            All joint angles, finger after finger.
+        name : str
+            How to name the argument in the error message.
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            The angles as an array.
+
+        Raises
+        ------
+        InputError
+            Naming the first joint (index and name) outside its limits, and the limits.
+
+        """
+        angles = np.concatenate(self.split(theta))
+        limits = self.joint_limits
+        outside = np.flatnonzero((angles < limits[:, 0]) | (angles > limits[:, 1]))
+        if outside.size:
+            j = int(outside[0])
+            more = f" (and {outside.size - 1} more)" if outside.size > 1 else ""
+            raise InputError(
+                f"{name}[{j}] = {angles[j]:g} (joint {self.joint_names[j]!r}) is outside its "
+                f"limits [{limits[j, 0]:g}, {limits[j, 1]:g}]{more}"
+            )
+        return angles
+
     @property
     def num_joints(self) -> int:
-        """All joints of all fingers."""
+        """The number of joints of all fingers together."""
         return self.offsets[-1]
 
     def split(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
