@@ -92,6 +92,13 @@ FACET_REACH_ATOL = 1e-12
 """A task direction whose component along a facet normal of the wrench space is at most this
 never reaches that facet (task ε)."""
 
+TORQUE_SCALE_RATIO_LIMIT = 1e6
+"""A torque scale λ more than this factor larger or smaller than the grasp's own size (largest
+centre-to-contact distance) is refused: dividing torques by it would make the torque and force
+parts of the scaled wrenches differ by more than this factor. Together with ``RANK_RTOL = 1e-9``
+that leaves three decimal digits for the grasp's own conditioning before real singular values
+are mistaken for rounding noise."""
+
 # --- kinematics -------------------------------------------------------------------------------
 
 IK_TOL = 1e-10

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit._solvers.conic import ConicProgram
+from graspkit.statics._torque_scale import default_torque_scale, divide_torques
 from graspkit.statics.contact import ConeRows
 from graspkit.statics.grasp import Grasp
 from graspkit.validation import check_choice, check_positive_int
@@ -160,31 +161,24 @@ def _stack_rows(grasp: Grasp) -> ConeRows:
     )
 
 
-def torque_normaliser(grasp: Grasp) -> NDArray[np.float64]:
-    """Per-grasp length that makes torques commensurate with forces, ``(...,)``.
-
-    The largest distance from the torque centre to a contact (1 where that is 0). Closure and
-    feasibility do not depend on it; it only conditions the programs.
-    """
-    distance = np.linalg.norm(grasp.positions - grasp.center[..., None, :], axis=-1)
-    scale = np.max(distance, axis=-1)
-    return np.where(scale > 0.0, scale, 1.0)
-
-
 def normalised_grasp_map(grasp: Grasp) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``(D G, scale)``: G with torque rows divided by :func:`torque_normaliser` per grasp."""
-    scale = torque_normaliser(grasp)
-    grasp_map = grasp.G.copy()
-    grasp_map[..., grasp.torque_rows, :] /= scale[..., None, None]
-    return grasp_map, scale
+    """``(D G, λ₀)``: G with torque rows divided by the default torque scale, per grasp.
 
+    ``D = diag(1, 1/λ₀)`` with λ₀ from :func:`default_torque_scale` (docs/conventions.md §8).
+    Closure and feasibility do not depend on it; it only conditions the programs.
 
-def torque_factors(grasp: Grasp, scale: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``(..., p)`` factors equal to ``scale`` on torque rows and 1 on force rows.
+    Parameters
+    ----------
+    grasp : Grasp
+        A single grasp or a batch.
 
-    A covector ``v`` of the raw wrench space is ``D (v / factors)``-related to the normalised
-    program's: ``v_raw ∝ v_scaled / factors`` and ``v_scaled ∝ v_raw · factors``.
+    Returns
+    -------
+    grasp_map : ndarray, shape (..., p, Σ m_i)
+        The scaled grasp map ``D G``.
+    scale : ndarray, shape ``grasp.batch_shape``
+        λ₀ per grasp.
+
     """
-    factors = np.ones((*np.shape(scale), grasp.wrench_dim))
-    factors[..., grasp.torque_rows] = np.asarray(scale)[..., None]
-    return factors
+    scale = default_torque_scale(grasp)
+    return divide_torques(grasp, grasp.G, scale), scale

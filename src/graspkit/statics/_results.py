@@ -1,6 +1,9 @@
-"""Packing of batched result fields: absent certificates are NaN rows, or ``None`` alone."""
+"""Packing and describing batched result fields: absent certificates are NaN rows, or ``None``."""
 
 from __future__ import annotations
+
+from collections import Counter
+from enum import Enum
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -18,3 +21,36 @@ def none_if_absent(array: NDArray[np.float64], single: bool) -> NDArray[np.float
     if single and np.all(np.isnan(array)):
         return None
     return array
+
+
+def status_counts(status: object) -> str:
+    """``"3 force closure, 1 inconclusive"``: how often each status of a batch occurs.
+
+    Statuses are counted in the order of their enum, so descriptions of batches compare.
+    """
+    flat = np.asarray(status, dtype=object).reshape(-1)
+    counts = Counter(flat.tolist())
+    members: list = []
+    for item in flat:
+        if isinstance(item, Enum):
+            members = list(type(item))
+            break
+    ordered = [m for m in members if m in counts] + [m for m in counts if m not in members]
+    return ", ".join(f"{counts[m]} {getattr(m, 'value', m)}" for m in ordered)
+
+
+def value_range(values: ArrayLike, unit: str = "") -> str:
+    """``"0.1 to 0.3"`` over the finite entries, with how many are NaN or infinite."""
+    array = np.asarray(values, dtype=float).reshape(-1)
+    finite = array[np.isfinite(array)]
+    suffix = f" {unit}" if unit else ""
+    if finite.size == 0:
+        text = "none finite"
+    elif finite.min() == finite.max():
+        text = f"{finite.min():.4g}{suffix}"
+    else:
+        text = f"{finite.min():.4g} to {finite.max():.4g}{suffix}"
+    nan = int(np.count_nonzero(np.isnan(array)))
+    inf = int(np.count_nonzero(np.isinf(array)))
+    extras = [f"{nan} NaN"] * bool(nan) + [f"{inf} infinite"] * bool(inf)
+    return text + (f" ({', '.join(extras)})" if extras else "")

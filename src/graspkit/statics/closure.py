@@ -30,9 +30,9 @@ from graspkit.statics._formulation import (
     ConeLayout,
     cone_layout,
     normalised_grasp_map,
-    torque_factors,
 )
 from graspkit.statics._results import as_batch, none_if_absent
+from graspkit.statics._torque_scale import torque_factors
 from graspkit.statics.grasp import Grasp
 from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
 

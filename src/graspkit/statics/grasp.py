@@ -8,6 +8,7 @@ object. Normals point into the object. Arrays carry optional leading batch axes.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Sequence
 from functools import cached_property
 
@@ -16,10 +17,10 @@ from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import wrench_transform
+from graspkit.statics._torque_scale import divide_torques, torque_scales
 from graspkit.statics.contact import ContactModel
 from graspkit.validation import (
     check_finite_array,
-    check_positive,
     check_rotations,
     check_unit_vectors,
 )
@@ -247,18 +248,55 @@ class Grasp:
         counts = [m.generators(edges, self._planar).shape[1] for m in self._models]
         return np.repeat(np.arange(self.num_contacts), counts)
 
-    def scaled_G(self, torque_scale: float = 1.0) -> NDArray[np.float64]:
-        """``G`` with its torque rows divided by ``torque_scale`` (a length, > 0)."""
-        scale = check_positive(torque_scale, "torque_scale")
-        grasp_map = self.G.copy()
-        grasp_map[..., self.torque_rows, :] /= scale
-        return grasp_map
+    def scaled_G(self, torque_scale: float | None = 1.0) -> NDArray[np.float64]:
+        """``G`` with its torque rows divided by the torque scale λ (docs/conventions.md §8).
 
-    def primitive_wrenches(self, edges: int = 8, torque_scale: float = 1.0) -> NDArray[np.float64]:
-        """Primitive wrenches ``w_ij = G_i s_ij`` with torques divided by ``torque_scale``.
+        Parameters
+        ----------
+        torque_scale : float or None
+            λ, a positive length; ``None`` for the default per grasp, the largest distance
+            from ``center`` to a contact.
 
-        Returns ``(..., p, n_generators)``, columns ordered contact by contact as in
-        :meth:`generator_matrix` (CONVENTIONS.md, "Ferrari–Canny quality").
+        Returns
+        -------
+        ndarray, shape (..., p, Σ m_i)
+            ``diag(1, 1/λ) G``.
+
+        Raises
+        ------
+        InputError
+            If ``torque_scale`` is not a positive number, or so far from the grasp's size that
+            the scaled map would be rounding noise (see
+            :data:`~graspkit.tolerances.TORQUE_SCALE_RATIO_LIMIT`).
+
+        """
+        return divide_torques(self, self.G, torque_scales(self, torque_scale))
+
+    def primitive_wrenches(
+        self, edges: int = 8, torque_scale: float | None = 1.0
+    ) -> NDArray[np.float64]:
+        """Primitive wrenches ``w_ij = G_i s_ij`` with torques divided by λ.
+
+        ``s_ij`` are the generators of contact i's linearised cone at unit normal force
+        (docs/conventions.md §4, §8).
+
+        Parameters
+        ----------
+        edges : int
+            Edges of the linearised cones.
+        torque_scale : float or None
+            λ, as for :meth:`scaled_G`.
+
+        Returns
+        -------
+        ndarray, shape (..., p, n_generators)
+            Columns ordered contact by contact as in :meth:`generator_matrix`.
+
+        Raises
+        ------
+        InputError
+            For invalid ``edges`` or ``torque_scale``.
+
         """
         return self.scaled_G(torque_scale) @ self.generator_matrix(edges)
 
@@ -274,6 +312,12 @@ class Grasp:
         return Grasp(self._positions[index], self._rotations[index], self._models, centers)
 
     def __repr__(self) -> str:
-        kind = "planar " if self._planar else ""
-        batch = f", batch_shape={self.batch_shape}" if self.batch_shape else ""
-        return f"Grasp({kind}{self.num_contacts} contacts{batch})"
+        counts = Counter(model.describe() for model in self._models)
+        models = ", ".join(
+            kind if count == self.num_contacts else f"{count} x {kind}"
+            for kind, count in counts.items()
+        )
+        plural = "contact" if self.num_contacts == 1 else "contacts"
+        dim = "planar" if self._planar else "3-D"
+        batch = f", batch shape {self.batch_shape}" if self.batch_shape else ""
+        return f"Grasp({self.num_contacts} {plural}, {dim}, {models}{batch})"

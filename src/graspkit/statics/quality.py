@@ -1,103 +1,261 @@
-"""Grasp quality indices, batched.
+r"""Grasp quality indices, batched (docs/conventions.md §8).
 
-Ferrari–Canny ε, wrench-space volume, task ε, resistance, and the singular-value indices of the
-grasp map. Every function takes a :class:`Grasp` (single or batched) and returns an array of
-its batch shape (a float for a single grasp). Torques are divided by a torque scale λ before wrench
-spaces are compared: ``torque_scale=None`` takes, per grasp, the largest distance from the
-grasp's centre to a contact (CONVENTIONS.md "Ferrari–Canny quality"); the value used is
+Ferrari–Canny ε, wrench-space volume, task ε, resistance, the singular-value indices of the grasp
+map and the hand-configuration indices of a :class:`~graspkit.kinematics.handgrasp.HandGrasp`.
+Every function takes a :class:`Grasp` (single or batched) and returns an array of its batch shape
+(a float for a single grasp).
+
+Torques are divided by a torque scale λ before wrench spaces are compared: ``torque_scale=None``
+takes, per grasp, the largest distance from the grasp's centre to a contact; the value used is
 reported with ``return_details=True``.
+
+**No value is a guess.** ε rests on whether the origin lies strictly inside the wrench space,
+which is the force-closure question for the same linearised cones (§6): it is decided, with a
+checked certificate, by :func:`~graspkit.statics.closure.force_closure`. Where that answer is
+``NOT_CLOSURE``, ε is exactly 0; where it is ``INCONCLUSIVE``, or where the hull cannot confirm
+a proven closure, ε is NaN and the details say so (``status``), never 0. Singular values below
+the rank tolerance are exactly 0 (:func:`graspkit._linalg.singular_values`), so ratios of them
+are 0 or ``inf``, not rounding noise. Indices whose wrench space is too large to build
+(:data:`LINF_POINT_LIMIT`) raise :class:`InputError` saying so, and :func:`summary` records them
+as not computable in :attr:`QualitySummary.notes`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from graspkit._linalg import numerical_rank, singular_ratio, singular_values
 from graspkit.errors import InputError
-from graspkit.statics._formulation import torque_factors, torque_normaliser
-from graspkit.statics.closure import force_closure
+from graspkit.statics._results import status_counts, value_range
+from graspkit.statics._torque_scale import divide_torques, torque_factors, torque_scales
+from graspkit.statics.closure import ClosureStatus, force_closure
 from graspkit.statics.forces import ForceStatus, contact_forces
 from graspkit.statics.grasp import Grasp
-from graspkit.statics.wrench_space import Facets, l1_points, linf_points, map_hulls
-from graspkit.tolerances import FACET_REACH_ATOL
+from graspkit.statics.wrench_space import (
+    Facets,
+    l1_points,
+    linf_point_count,
+    linf_points,
+    map_hulls,
+)
+from graspkit.tolerances import FACET_REACH_ATOL, LEAST_SQUARES_RTOL
 from graspkit.validation import (
     check_choice,
     check_finite_array,
-    check_positive,
     check_positive_int,
 )
 
 NORMS = ("L1", "Linf")
 
+LINF_POINT_LIMIT = 20_000
+"""Largest number of Minkowski-sum points (``Π_i (n_i + 1)``) for which an L∞ index is built by
+default: 9⁴ = 6561 for four hard fingers with 8 edges. Its hull in 6-D takes about a second;
+the count grows exponentially with the number of contacts."""
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, repr=False)
 class QualityResult:
     """A quality index with what it was computed with; fields have the grasp's batch shape.
 
     Attributes
     ----------
     value : float or ndarray
-        The index.
+        The index; NaN where it could not be decided (see ``status``).
     torque_scale : float or ndarray
         The torque scale λ used (torques divided by it).
     weakest_wrench : ndarray, shape (..., p), or None
         ε only: the outward unit normal of the wrench-space facet closest to the origin, in
         scaled wrench coordinates (force, torque / λ): the direction the grasp resists least.
-        NaN rows where ε = 0.
+        NaN rows where ε is 0 or NaN.
+    status : ClosureStatus or ndarray of ClosureStatus
+        Whether the origin is strictly inside the wrench space: the force-closure answer for the
+        same linearised cones (docs/conventions.md §6). ε rests on it: ε = 0 exactly where it is
+        ``NOT_CLOSURE`` and NaN exactly where it is ``INCONCLUSIVE`` (which includes a hull that
+        cannot confirm a proven closure). Volume and task ε do not rest on it; they are NaN where
+        their hull could not be computed, and the status is ``INCONCLUSIVE`` there too.
+    index : str
+        Which index this is (``"epsilon L1"``, ``"volume Linf"``, ``"task epsilon"``).
 
     """
 
     value: float | NDArray[np.float64]
     torque_scale: float | NDArray[np.float64]
     weakest_wrench: NDArray[np.float64] | None = None
+    status: ClosureStatus | NDArray[np.object_] | None = None
+    index: str = ""
+
+    def __repr__(self) -> str:
+        name = self.index or "quality"
+        if np.ndim(self.value) == 0:
+            status = "" if self.status is None else f", {self.status.value}"
+            return (
+                f"QualityResult({name} = {float(self.value):.6g}{status}, "
+                f"torque scale {float(self.torque_scale):.6g})"
+            )
+        status = "" if self.status is None else f"; {status_counts(self.status)}"
+        return (
+            f"QualityResult({name}, batch shape {np.shape(self.value)}: "
+            f"{value_range(self.value)}{status}; "
+            f"torque scale {value_range(self.torque_scale)})"
+        )
 
 
-def _torque_scales(grasp: Grasp, torque_scale: float | None) -> NDArray[np.float64]:
-    """Per-grasp λ: the given positive number, or the largest centre-to-contact distance."""
-    if torque_scale is None:
-        return torque_normaliser(grasp)
-    return np.full(grasp.batch_shape, check_positive(torque_scale, "torque_scale"))
+# -- shared machinery ------------------------------------------------------------------------
 
 
-def _scaled_wrenches(grasp: Grasp, edges: int, scales: NDArray[np.float64]) -> NDArray:
-    """Primitive wrenches with torques divided by the per-grasp scale, ``(..., p, n)``."""
-    wrenches = grasp.G @ grasp.generator_matrix(edges)
-    wrenches[..., grasp.torque_rows, :] /= scales[..., None, None]
-    return wrenches
+@dataclass
+class _Index:
+    """One index over a flat batch: values, statuses and, where NaN, the reason why."""
+
+    values: NDArray[np.float64]
+    status: NDArray[np.object_]
+    reasons: list[str | None]
+    weakest: NDArray[np.float64] | None = None
+
+    def undecided(self, flat: int, reason: str) -> None:
+        self.values[flat] = np.nan
+        self.status[flat] = ClosureStatus.INCONCLUSIVE
+        self.reasons[flat] = reason
+
+
+@dataclass(frozen=True)
+class _Closure:
+    """The linearised force-closure answers of a flat batch, and why undecided ones are."""
+
+    status: NDArray[np.object_]
+    solver: NDArray[np.object_]
+
+    def reason(self, flat: int) -> str:
+        return (
+            "force closure for the linearised cones is undecided (solver: "
+            f"{self.solver[flat]}), so is whether the origin is inside the wrench space"
+        )
+
+
+def _closure(grasp: Grasp, edges: int) -> _Closure:
+    result = force_closure(grasp, cone="linear", edges=edges)
+    status = np.asarray(result.status, dtype=object).reshape(-1)
+    solver = np.asarray(result.solver_status, dtype=object).reshape(-1)
+    return _Closure(status=status, solver=solver)
+
+
+def _scaled_wrenches(grasp: Grasp, edges: int, scales: NDArray) -> NDArray[np.float64]:
+    """Primitive wrenches with torques divided by the per-grasp λ, flat ``(count, p, n)``."""
+    wrenches = divide_torques(grasp, grasp.G @ grasp.generator_matrix(edges), scales)
+    return wrenches.reshape(-1, *wrenches.shape[-2:])
 
 
 def _point_sets(grasp: Grasp, norm: str, edges: int, wrenches: NDArray):
     """A function from a flat batch index to the wrench-space points of that grasp."""
-    stacked = wrenches.reshape(-1, *wrenches.shape[-2:])
     if norm == "L1":
-        return lambda i: l1_points(stacked[i])
+        return lambda i: l1_points(wrenches[i])
     groups = grasp.generator_contacts(edges)
-    return lambda i: linf_points(stacked[i], groups)
+    return lambda i: linf_points(wrenches[i], groups)
 
 
-def _shape(values: NDArray, batch: tuple[int, ...]) -> float | NDArray:
-    return float(values.reshape(())) if not batch else values.reshape(batch)
+def _shape(values: NDArray, batch: tuple[int, ...]) -> Any:
+    """A flat per-grasp array back to the batch shape; a Python scalar for a single grasp."""
+    values = np.asarray(values)
+    if batch:
+        return values.reshape(*batch, *values.shape[1:])
+    item = values.reshape(-1, *values.shape[1:])[0]
+    return item.item() if isinstance(item, np.generic) else item
 
 
 def _hulls(
-    grasp: Grasp,
-    norm: str,
-    edges: int,
-    wrenches: NDArray,
-    only: NDArray[np.bool_] | None,
-    volume: bool = False,
+    point_sets, count: int, wanted: NDArray[np.bool_] | None, volume: bool = False
 ) -> list[Facets | None]:
-    """Hull facets per flat batch index (``None`` where skipped or degenerate)."""
-    count = int(np.prod(grasp.batch_shape, dtype=int))
-    wanted = np.arange(count) if only is None else np.flatnonzero(only.reshape(-1))
-    point_sets = _point_sets(grasp, norm, edges, wrenches)
-    facets = map_hulls(point_sets, list(wanted), volume)
+    """Hull facets per flat batch index (``None`` where not wanted or not computable)."""
+    indices = list(range(count)) if wanted is None else np.flatnonzero(wanted).tolist()
+    facets = map_hulls(point_sets, indices, volume)
     out: list[Facets | None] = [None] * count
-    for index, facet in zip(wanted, facets, strict=True):
+    for index, facet in zip(indices, facets, strict=True):
         out[index] = facet
     return out
+
+
+def _linf_size_problem(grasp: Grasp, edges: int, limit: int) -> tuple[int, str | None]:
+    """The exact L∞ point count and, where it exceeds ``limit``, a one-line reason."""
+    generators = [m.generators(edges, grasp.planar).shape[1] for m in grasp.models]
+    points = linf_point_count(generators)
+    if points <= limit:
+        return points, None
+    kinds = sorted(set(generators))
+    per = f"{kinds[0]}" if len(kinds) == 1 else f"{kinds[0]} to {kinds[-1]}"
+    return points, (
+        f"the L-infinity wrench space of {grasp.num_contacts} contacts with {per} cone "
+        f"generators each needs {points:,} Minkowski points (product of n_i + 1), over the "
+        f"limit of {limit:,}; use fewer contacts or cone edges, or the L1 index"
+    )
+
+
+def _check_linf_size(grasp: Grasp, edges: int, max_points: int | None) -> None:
+    limit = LINF_POINT_LIMIT
+    if max_points is not None:
+        limit = check_positive_int(max_points, "max_points")
+    _, problem = _linf_size_problem(grasp, edges, limit)
+    if problem is not None:
+        raise InputError(
+            f"norm='Linf': {problem} (norm='L1'), or raise max_points if the time and memory "
+            "are acceptable"
+        )
+
+
+_HULL_FAILED = "qhull could not build the hull of a full-dimensional wrench set"
+
+
+def _full_dimensional(points: NDArray[np.float64]) -> bool:
+    """Whether points ``(count, p)`` span ℝᵖ affinely (by the one numerical rank)."""
+    centred = points - points.mean(axis=0)
+    return int(numerical_rank(centred)) == points.shape[1]
+
+
+# -- ε -----------------------------------------------------------------------------------------
+
+
+def _epsilon_index(
+    grasp: Grasp, norm: str, edges: int, scales: NDArray, closure: _Closure
+) -> _Index:
+    """ε over the flat batch, from the closure answers and the hulls of the closure grasps."""
+    wrenches = _scaled_wrenches(grasp, edges, scales)
+    count = wrenches.shape[0]
+    index = _Index(
+        values=np.zeros(count),
+        status=closure.status.copy(),
+        reasons=[None] * count,
+        weakest=np.full((count, grasp.wrench_dim), np.nan),
+    )
+    proven = closure.status == ClosureStatus.CLOSURE
+    hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), count, proven)
+    for flat in range(count):
+        if closure.status[flat] == ClosureStatus.INCONCLUSIVE:
+            index.undecided(flat, closure.reason(flat))
+        if not proven[flat]:
+            continue
+        facets = hulls[flat]
+        if facets is None:
+            index.undecided(
+                flat,
+                "qhull could not build the wrench space of this force-closure grasp, "
+                "so the distance to its boundary is unknown",
+            )
+            continue
+        closest = int(np.argmax(facets.offsets))
+        distance = -float(facets.offsets[closest])
+        if distance > 0.0:
+            index.values[flat] = distance
+            index.weakest[flat] = facets.normals[closest]
+        else:
+            index.undecided(
+                flat,
+                "the wrench-space hull puts the origin on its boundary although force "
+                "closure was proven: the grasp is numerically borderline",
+            )
+    return index
 
 
 def epsilon(
@@ -106,6 +264,7 @@ def epsilon(
     edges: int = 8,
     torque_scale: float | None = None,
     return_details: bool = False,
+    max_points: int | None = None,
 ) -> float | NDArray[np.float64] | QualityResult:
     r"""Ferrari–Canny ε: distance from the origin to the boundary of the grasp wrench space.
 
@@ -113,10 +272,10 @@ def epsilon(
               h_{L1}(u) = \max_{ij} u \cdot w_{ij}, \quad
               h_{L\infty}(u) = \sum_i \max(0, \max_j u \cdot w_{ij})
 
-    over primitive wrenches ``w_ij`` with torques divided by λ (CONVENTIONS.md,
-    "Ferrari–Canny quality"); the minimum is attained at the closest facet of the hull.
-    Grasps that are not force closure (for the same linearised cones) have ε = 0, as do
-    degenerate ones (coplanar wrenches, rank < p): never a negative number, never a qhull error.
+    over the primitive wrenches ``w_ij`` with torques divided by λ (docs/conventions.md §8);
+    the minimum is attained at the hull facet closest to the origin. Whether the origin is
+    strictly inside is the force-closure question for the same linearised cones (§6), decided
+    with a checked certificate by :func:`~graspkit.statics.closure.force_closure`.
 
     Parameters
     ----------
@@ -126,37 +285,64 @@ def epsilon(
         Σ normal forces ≤ 1 (hull of the primitive wrenches) or each normal force ≤ 1 (their
         Minkowski sum, whose hull has ``Π (n_i + 1)`` points: slow beyond a few contacts).
     edges : int
-        Edges of the linearised friction cones.
+        Edges of the linearised friction cones (at least 3).
     torque_scale : float, optional
         λ; default, per grasp, the largest distance from ``grasp.center`` to a contact.
     return_details : bool
-        Return a :class:`QualityResult` with λ and the weakest wrench direction.
+        Return a :class:`QualityResult` with λ, the weakest wrench direction and the status.
+    max_points : int, optional
+        Largest L∞ point count to build (default :data:`LINF_POINT_LIMIT`).
+
+    Returns
+    -------
+    float, ndarray or QualityResult
+        ε ≥ 0 per grasp: exactly 0 where the grasp is not force closure (including degenerate
+        grasps, rank < p); NaN where that is undecided or the hull cannot confirm it.
+
+    Raises
+    ------
+    InputError
+        For an unknown norm, invalid ``edges`` or ``torque_scale`` (see
+        :func:`~graspkit.statics.grasp.Grasp.scaled_G`), or an L∞ wrench space of more than
+        ``max_points`` points (the message gives the count and what would help).
 
     """
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
+    scales = torque_scales(grasp, torque_scale)
+    if norm == "Linf":
+        _check_linf_size(grasp, edges, max_points)
+    index = _epsilon_index(grasp, norm, edges, scales, _closure(grasp, edges))
     batch = grasp.batch_shape
-    scales = _torque_scales(grasp, torque_scale)
-    wrenches = _scaled_wrenches(grasp, edges, scales)
-    closure = np.asarray(force_closure(grasp, cone="linear", edges=edges).is_closure)
-    hulls = _hulls(grasp, norm, edges, wrenches, closure)
-    values = np.zeros(len(hulls))
-    weakest = np.full((len(hulls), grasp.wrench_dim), np.nan)
-    for index, facets in enumerate(hulls):
-        if facets is None:
-            continue
-        closest = int(np.argmax(facets.offsets))
-        values[index] = max(0.0, -float(facets.offsets[closest]))
-        if values[index] > 0.0:
-            weakest[index] = facets.normals[closest]
-    value = _shape(values, batch)
+    value = _shape(index.values, batch)
     if not return_details:
         return value
     return QualityResult(
         value=value,
-        torque_scale=_shape(scales, batch),
-        weakest_wrench=weakest.reshape(*batch, -1),
+        torque_scale=_shape(scales.reshape(-1), batch),
+        weakest_wrench=index.weakest.reshape(*batch, -1),
+        status=_shape(index.status, batch),
+        index=f"epsilon {norm}",
     )
+
+
+# -- volume ------------------------------------------------------------------------------------
+
+
+def _volume_index(
+    grasp: Grasp, norm: str, edges: int, scales: NDArray, closure: _Closure
+) -> _Index:
+    wrenches = _scaled_wrenches(grasp, edges, scales)
+    count = wrenches.shape[0]
+    point_sets = _point_sets(grasp, norm, edges, wrenches)
+    hulls = _hulls(point_sets, count, None, volume=True)
+    index = _Index(np.zeros(count), closure.status.copy(), [None] * count)
+    for flat, facets in enumerate(hulls):
+        if facets is not None:
+            index.values[flat] = facets.volume
+        elif _full_dimensional(point_sets(flat)):
+            index.undecided(flat, _HULL_FAILED)
+    return index
 
 
 def volume(
@@ -165,50 +351,101 @@ def volume(
     edges: int = 8,
     torque_scale: float | None = None,
     return_details: bool = False,
+    max_points: int | None = None,
 ) -> float | NDArray[np.float64] | QualityResult:
-    """Volume of the grasp wrench space (L1 hull or L∞ Minkowski sum), torques divided by λ.
+    r"""Volume of the grasp wrench space, torques divided by λ (docs/conventions.md §8).
 
-    Degenerate wrench spaces (not full-dimensional) have volume 0. Grasps need not be force
-    closure.
+    .. math:: V_{L1} = \mathrm{vol}\,\mathrm{conv} \textstyle\bigcup_{ij} \{w_{ij}\}, \quad
+              V_{L\infty} = \mathrm{vol} \textstyle\bigoplus_i \mathrm{conv}(\{0\} \cup
+              \{w_{ij}\}_j)
+
+    Grasps need not be force closure. A wrench set that is not full-dimensional (by the one
+    numerical rank) has volume exactly 0.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched grasp.
+    norm : {"L1", "Linf"}
+        Which wrench space (see :func:`epsilon`).
+    edges : int
+        Edges of the linearised friction cones.
+    torque_scale : float, optional
+        λ; default, per grasp, the largest distance from ``grasp.center`` to a contact.
+    return_details : bool
+        Return a :class:`QualityResult` with λ and the status.
+    max_points : int, optional
+        Largest L∞ point count to build (default :data:`LINF_POINT_LIMIT`).
+
+    Returns
+    -------
+    float, ndarray or QualityResult
+        The volume (in units of the scaled wrench coordinates to the power p); NaN where qhull
+        fails on a full-dimensional set.
+
+    Raises
+    ------
+    InputError
+        As :func:`epsilon`.
+
     """
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
+    scales = torque_scales(grasp, torque_scale)
+    if norm == "Linf":
+        _check_linf_size(grasp, edges, max_points)
+    index = _volume_index(grasp, norm, edges, scales, _closure(grasp, edges))
     batch = grasp.batch_shape
-    scales = _torque_scales(grasp, torque_scale)
-    hulls = _hulls(grasp, norm, edges, _scaled_wrenches(grasp, edges, scales), None, volume=True)
-    values = np.array([0.0 if f is None else f.volume for f in hulls])
-    value = _shape(values, batch)
+    value = _shape(index.values, batch)
     if not return_details:
         return value
-    return QualityResult(value=value, torque_scale=_shape(scales, batch))
-
-
-def _singular_values(grasp: Grasp, torque_scale: float) -> NDArray[np.float64]:
-    grasp_map = grasp.scaled_G(torque_scale)
-    return np.linalg.svd(grasp_map, compute_uv=False)
-
-
-def min_singular(grasp: Grasp, torque_scale: float = 1.0) -> float | NDArray[np.float64]:
-    """Smallest singular value ``σ_min(G)`` (G with torques divided by ``torque_scale``)."""
-    values = _singular_values(grasp, torque_scale)
-    return _shape(values[..., -1], grasp.batch_shape)
-
-
-def isotropy(grasp: Grasp, torque_scale: float = 1.0) -> float | NDArray[np.float64]:
-    """``σ_min(G) / σ_max(G)`` in [0, 1]; 1 for a grasp equally strong in every direction."""
-    values = _singular_values(grasp, torque_scale)
-    ratio = np.where(
-        values[..., 0] > 0.0,
-        values[..., -1] / np.where(values[..., 0] > 0, values[..., 0], 1.0),
-        0.0,
+    return QualityResult(
+        value=value,
+        torque_scale=_shape(scales.reshape(-1), batch),
+        status=_shape(index.status, batch),
+        index=f"volume {norm}",
     )
-    return _shape(ratio, grasp.batch_shape)
 
 
-def ellipsoid_volume(grasp: Grasp, torque_scale: float = 1.0) -> float | NDArray[np.float64]:
-    """``sqrt(det(G Gᵀ)) = Π σ_i(G)``: volume (up to a constant) of the force ellipsoid."""
-    values = _singular_values(grasp, torque_scale)
-    return _shape(np.prod(values, axis=-1), grasp.batch_shape)
+# -- task ε ------------------------------------------------------------------------------------
+
+
+def _outside_span(points: NDArray[np.float64], tasks: NDArray[np.float64]) -> bool:
+    """Whether some task wrench has a component outside the linear span of ``points``."""
+    coefficients, *_ = np.linalg.lstsq(points.T, tasks.T, rcond=None)
+    residual = np.linalg.norm(points.T @ coefficients - tasks.T, axis=0)
+    return bool(np.any(residual > LEAST_SQUARES_RTOL * np.linalg.norm(tasks, axis=1)))
+
+
+def _task_index(
+    grasp: Grasp, tasks: NDArray, edges: int, scales: NDArray, closure: _Closure
+) -> _Index:
+    wrenches = _scaled_wrenches(grasp, edges, scales)
+    count = wrenches.shape[0]
+    with_origin = np.concatenate([wrenches, np.zeros((*wrenches.shape[:-1], 1))], axis=-1)
+    point_sets = _point_sets(grasp, "L1", edges, with_origin)
+    hulls = _hulls(point_sets, count, None)
+    factors = torque_factors(grasp, scales).reshape(-1, grasp.wrench_dim)
+    index = _Index(np.zeros(count), closure.status.copy(), [None] * count)
+    for flat, facets in enumerate(hulls):
+        scaled = tasks / factors[flat]
+        if not np.any(scaled):
+            index.values[flat] = np.inf  # s · {0} lies in every wrench space
+        elif facets is not None:
+            reach = scaled @ facets.normals.T  # a_f · t_k
+            with np.errstate(divide="ignore"):
+                limits = np.where(reach > FACET_REACH_ATOL, -facets.offsets / reach, np.inf)
+            index.values[flat] = max(0.0, float(np.min(limits)))
+        elif _full_dimensional(point_sets(flat)):
+            index.undecided(flat, _HULL_FAILED)
+        elif not _outside_span(point_sets(flat), scaled):
+            index.undecided(
+                flat,
+                "the wrench space is flat and the task wrenches lie in its span: task epsilon "
+                "inside a flat wrench space is not computed",
+            )
+        # else: a flat wrench space and a task wrench off its span: s* = 0 exactly.
+    return index
 
 
 def task_epsilon(
@@ -218,83 +455,271 @@ def task_epsilon(
     torque_scale: float | None = None,
     return_details: bool = False,
 ) -> float | NDArray[np.float64] | QualityResult:
-    """Largest s with ``s · conv(task wrenches) ⊆ GWS`` (L1 wrench space with the origin).
+    r"""Largest s with ``s · conv(task wrenches) ⊆ GWS``, the L1 wrench space with the origin.
 
-    The task wrench space ``conv(t_k)`` is given by its points ``(m, p)`` (torques scaled by λ
-    like the grasp's). With the GWS facets ``a_f·x ≤ b_f``, convexity gives
-    ``s* = min_k min_{f: a_f·t_k > 0} b_f / (a_f·t_k)``. A degenerate GWS gives 0; a task of
-    zero wrenches gives ``inf``.
+    With the GWS facets ``a_f · x ≤ b_f`` and the task points ``t_k`` (torques divided by λ like
+    the grasp's), convexity gives (docs/conventions.md §8)
+
+    .. math:: s^* = \min_k \min_{f:\ a_f \cdot t_k > 0} \frac{b_f}{a_f \cdot t_k}.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched grasp.
+    task_wrenches : array_like, shape (m, p)
+        Points of the task wrench space ``conv(t_k)``, in raw units (force, torque).
+    edges : int
+        Edges of the linearised friction cones.
+    torque_scale : float, optional
+        λ; default, per grasp, the largest distance from ``grasp.center`` to a contact.
+    return_details : bool
+        Return a :class:`QualityResult` with λ and the status.
+
+    Returns
+    -------
+    float, ndarray or QualityResult
+        s* ≥ 0; ``inf`` for a task of zero wrenches; 0 where the wrench space is flat and a
+        task wrench leaves its span; NaN where qhull fails on a full-dimensional set (or the
+        task lies inside a flat wrench space's span).
+
+    Raises
+    ------
+    InputError
+        For task wrenches of the wrong shape or not finite, invalid ``edges`` or
+        ``torque_scale``.
+
     """
     edges = check_positive_int(edges, "edges", 3)
     tasks = check_finite_array(task_wrenches, "task_wrenches", min_ndim=2)
     p = grasp.wrench_dim
     if tasks.ndim != 2 or tasks.shape[1] != p:
         raise InputError(f"task_wrenches must have shape (m, {p}), got {tasks.shape}")
+    scales = torque_scales(grasp, torque_scale)
+    index = _task_index(grasp, tasks, edges, scales, _closure(grasp, edges))
     batch = grasp.batch_shape
-    scales = _torque_scales(grasp, torque_scale)
-    wrenches = _scaled_wrenches(grasp, edges, scales)
-    with_origin = np.concatenate([wrenches, np.zeros((*wrenches.shape[:-1], 1))], axis=-1)
-    hulls = _hulls(grasp, "L1", edges, with_origin, None)
-    factors = torque_factors(grasp, scales).reshape(-1, p)
-    values = np.zeros(len(hulls))
-    for index, facets in enumerate(hulls):
-        if facets is None:
-            continue
-        scaled = tasks / factors[index]
-        reach = scaled @ facets.normals.T  # a_f · t_k
-        with np.errstate(divide="ignore"):
-            limits = np.where(reach > FACET_REACH_ATOL, -facets.offsets / reach, np.inf)
-        values[index] = max(0.0, float(np.min(limits)))
-    value = _shape(values, batch)
+    value = _shape(index.values, batch)
     if not return_details:
         return value
-    return QualityResult(value=value, torque_scale=_shape(scales, batch))
+    return QualityResult(
+        value=value,
+        torque_scale=_shape(scales.reshape(-1), batch),
+        status=_shape(index.status, batch),
+        index="task epsilon",
+    )
+
+
+# -- resistance --------------------------------------------------------------------------------
+
+
+def _resistance_values(
+    grasp: Grasp, wrench: ArrayLike, cone: str, edges: int
+) -> tuple[NDArray[np.float64], NDArray[np.object_]]:
+    target = -check_finite_array(wrench, "wrench", min_ndim=1)
+    result = contact_forces(grasp, target, objective="min_normal_sum", cone=cone, edges=edges)
+    status = np.asarray(result.status, dtype=object).reshape(-1)
+    values = np.where(
+        status == ForceStatus.FEASIBLE,
+        np.asarray(result.value, dtype=float).reshape(-1),
+        np.where(status == ForceStatus.INFEASIBLE, np.inf, np.nan),
+    )
+    return values, np.asarray(result.solver_status, dtype=object).reshape(-1)
 
 
 def resistance(
     grasp: Grasp, wrench: ArrayLike, cone: str = "exact", edges: int = 8
 ) -> float | NDArray[np.float64]:
-    """Least total normal force ``Σ x_n`` that resists the external wrench ``wrench``.
+    r"""Least total normal force that resists the external wrench ``wrench``.
 
-    Solves ``G x = −wrench``, ``x ∈ FC``, minimising ``Σ x_{i,n}`` (:func:`contact_forces`);
-    ``inf`` where no forces resist it, NaN where the solver could not decide.
+    .. math:: \min \textstyle\sum_i x_{i,n} \quad \text{s.t.}\quad G x = -w_e,\ x \in FC
+
+    (docs/conventions.md §7, solved by :func:`~graspkit.statics.forces.contact_forces`).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched grasp.
+    wrench : array_like, shape (p,) or (..., p)
+        The external wrench ``w_e`` (force, torque about ``grasp.center``).
+    cone : {"exact", "linear"}
+        Exact or linearised friction cones.
+    edges : int
+        Edges of the linearised cones.
+
+    Returns
+    -------
+    float or ndarray
+        The least ``Σ x_n``; ``inf`` where a certificate proves no admissible forces resist
+        it; NaN where the solver could not decide.
+
+    Raises
+    ------
+    InputError
+        For an invalid wrench, cone or edges, or a load whose forces overflow (see
+        :func:`~graspkit.statics.forces.contact_forces`).
+
     """
-    target = -check_finite_array(wrench, "wrench", min_ndim=1)
-    result = contact_forces(grasp, target, objective="min_normal_sum", cone=cone, edges=edges)
-    status = np.asarray(result.status, dtype=object)
-    values = np.where(
-        status == ForceStatus.FEASIBLE,
-        np.asarray(result.value, dtype=float),
-        np.where(status == ForceStatus.INFEASIBLE, np.inf, np.nan),
-    )
+    values, _ = _resistance_values(grasp, wrench, cone, edges)
     return _shape(values, grasp.batch_shape)
 
 
-LINF_POINT_LIMIT = 20_000
-"""Largest Minkowski-sum point count for which :func:`summary` computes the L∞ indices."""
+# -- singular values of G ----------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+def _grasp_map_values(grasp: Grasp, torque_scale: float | None) -> NDArray[np.float64]:
+    return singular_values(grasp.scaled_G(torque_scale))
+
+
+def min_singular(grasp: Grasp, torque_scale: float | None = 1.0) -> float | NDArray[np.float64]:
+    """Smallest singular value ``σ_min(D G)``, ``D = diag(1, 1/λ)`` (docs/conventions.md §8).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched grasp.
+    torque_scale : float or None
+        λ (default 1, the raw G); ``None`` for the per-grasp default of :func:`epsilon`.
+
+    Returns
+    -------
+    float or ndarray
+        σ_min; exactly 0 where G is rank-deficient (σ ≤ ``RANK_RTOL`` σ_max).
+
+    Raises
+    ------
+    InputError
+        For an invalid ``torque_scale``.
+
+    """
+    values = _grasp_map_values(grasp, torque_scale)
+    return _shape(values[..., -1].reshape(-1), grasp.batch_shape)
+
+
+def isotropy(grasp: Grasp, torque_scale: float | None = 1.0) -> float | NDArray[np.float64]:
+    """``σ_min(D G) / σ_max(D G)`` in [0, 1]; 1 for a grasp equally strong in every direction.
+
+    docs/conventions.md §8.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched grasp.
+    torque_scale : float or None
+        λ, as for :func:`min_singular`.
+
+    Returns
+    -------
+    float or ndarray
+        The ratio; exactly 0 where G is rank-deficient.
+
+    Raises
+    ------
+    InputError
+        For an invalid ``torque_scale``.
+
+    """
+    ratio = singular_ratio(_grasp_map_values(grasp, torque_scale))
+    return _shape(ratio.reshape(-1), grasp.batch_shape)
+
+
+def ellipsoid_volume(
+    grasp: Grasp, torque_scale: float | None = 1.0
+) -> float | NDArray[np.float64]:
+    """``√det(D G (D G)ᵀ) = Π σ_i(D G)``: volume (up to a constant) of the force ellipsoid.
+
+    docs/conventions.md §8.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched grasp.
+    torque_scale : float or None
+        λ, as for :func:`min_singular`.
+
+    Returns
+    -------
+    float or ndarray
+        The product; exactly 0 where G is rank-deficient.
+
+    Raises
+    ------
+    InputError
+        For an invalid ``torque_scale``.
+
+    """
+    values = _grasp_map_values(grasp, torque_scale)
+    return _shape(np.prod(values, axis=-1).reshape(-1), grasp.batch_shape)
+
+
+# -- summary -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, repr=False)
 class QualitySummary:
     """Every quality index of one grasp (see the functions of the same names).
 
-    ``epsilon_linf`` and ``volume_linf`` are ``None`` when the L∞ wrench space would need more
-    than :data:`LINF_POINT_LIMIT` points (``linf_points`` says how many); ``resistance`` and
-    ``task_epsilon`` are ``None`` when no external wrench or task was given.
+    Attributes
+    ----------
+    torque_scale : float
+        λ used by every index.
+    edges : int
+        Edges of the linearised cones.
+    epsilon_l1, epsilon_linf : float
+        ε for both norms; NaN when not computable (see ``notes``).
+    volume_l1, volume_linf : float
+        Wrench-space volumes; NaN when not computable.
+    linf_points : int
+        The exact L∞ point count ``Π (n_i + 1)``.
+    min_singular, isotropy, ellipsoid_volume : float
+        Singular-value indices of G with torques divided by λ.
+    resistance : float or None
+        Least total normal force resisting the external wrench (``inf`` when impossible);
+        ``None`` when none was given.
+    task_epsilon : float or None
+        Task ε; ``None`` when no task was given.
+    status : ClosureStatus or None
+        The force-closure answer for the linearised cones, which ε rests on.
+    notes : dict of str to str
+        For each index that is NaN (not computable): its field name (``"epsilon_linf"``) and a
+        one-line reason, such as an L∞ wrench space over :data:`LINF_POINT_LIMIT` points or
+        an undecided force-closure test.
+
     """
 
     torque_scale: float
     edges: int
     epsilon_l1: float
-    epsilon_linf: float | None
+    epsilon_linf: float
     volume_l1: float
-    volume_linf: float | None
+    volume_linf: float
     linf_points: int
     min_singular: float
     isotropy: float
     ellipsoid_volume: float
     resistance: float | None
     task_epsilon: float | None
+    status: ClosureStatus | None = None
+    notes: dict[str, str] = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        def show(name: str) -> str:
+            value = getattr(self, name)
+            return "not computable" if name in self.notes else f"{value:.4g}"
+
+        status = "" if self.status is None else f"{self.status.value}; "
+        parts = [
+            f"epsilon L1 {show('epsilon_l1')}",
+            f"epsilon Linf {show('epsilon_linf')}",
+            f"isotropy {show('isotropy')}",
+        ]
+        if self.resistance is not None:
+            parts.append(f"resistance {show('resistance')}")
+        if self.task_epsilon is not None:
+            parts.append(f"task epsilon {show('task_epsilon')}")
+        notes = f"; {len(self.notes)} not computable" if self.notes else ""
+        return (
+            f"QualitySummary({status}{', '.join(parts)}; torque scale {self.torque_scale:.4g}, "
+            f"{self.edges} edges{notes})"
+        )
 
 
 def summary(
@@ -307,7 +732,29 @@ def summary(
 ) -> QualitySummary:
     """All quality indices of a single grasp, with the torque scale they used.
 
-    The singular-value indices use G with torques divided by the same torque scale as ε.
+    Indices that cannot be computed are NaN, never an error: their field name and the reason
+    go to :attr:`QualitySummary.notes` (an L∞ wrench space over :data:`LINF_POINT_LIMIT` points
+    is not built at all). The singular-value indices use G with torques divided by the same λ
+    as ε (docs/conventions.md §8).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        A single grasp.
+    edges : int
+        Edges of the linearised friction cones.
+    torque_scale : float, optional
+        λ; default the largest distance from ``grasp.center`` to a contact.
+    external_wrench : array_like, shape (p,), optional
+        A load for :func:`resistance`.
+    task_wrenches : array_like, shape (m, p), optional
+        Task points for :func:`task_epsilon`.
+    cone : {"exact", "linear"}
+        Cones for :func:`resistance`.
+
+    Returns
+    -------
+    QualitySummary
 
     Raises
     ------
@@ -318,49 +765,129 @@ def summary(
     if grasp.batch_shape:
         raise InputError("grasp: summary takes a single grasp; index the batch")
     edges = check_positive_int(edges, "edges", 3)
-    scale = float(_torque_scales(grasp, torque_scale))
-    counts = [m.generators(edges, grasp.planar).shape[1] + 1 for m in grasp.models]
-    points = int(np.prod(counts))
-    small = points <= LINF_POINT_LIMIT
+    scales = torque_scales(grasp, torque_scale)
+    closure = _closure(grasp, edges)
+    notes: dict[str, str] = {}
+
+    def record(name: str, index: _Index) -> float:
+        if index.reasons[0] is not None:
+            notes[name] = index.reasons[0]
+        return float(index.values[0])
+
+    values: dict[str, Any] = {
+        "epsilon_l1": record("epsilon_l1", _epsilon_index(grasp, "L1", edges, scales, closure)),
+        "volume_l1": record("volume_l1", _volume_index(grasp, "L1", edges, scales, closure)),
+    }
+    points, problem = _linf_size_problem(grasp, edges, LINF_POINT_LIMIT)
+    if problem is None:
+        values["epsilon_linf"] = record(
+            "epsilon_linf", _epsilon_index(grasp, "Linf", edges, scales, closure)
+        )
+        values["volume_linf"] = record(
+            "volume_linf", _volume_index(grasp, "Linf", edges, scales, closure)
+        )
+    else:
+        values["epsilon_linf"] = values["volume_linf"] = float("nan")
+        notes["epsilon_linf"] = notes["volume_linf"] = problem
+    scale = float(scales)
+    resisting = None
+    if external_wrench is not None:
+        forces, solver = _resistance_values(grasp, external_wrench, cone, edges)
+        resisting = float(forces[0])
+        if np.isnan(resisting):
+            notes["resistance"] = (
+                f"the force solver stopped short of a verified answer (solver: {solver[0]})"
+            )
+    task = None
+    if task_wrenches is not None:
+        tasks = check_finite_array(task_wrenches, "task_wrenches", min_ndim=2)
+        if tasks.ndim != 2 or tasks.shape[1] != grasp.wrench_dim:
+            raise InputError(
+                f"task_wrenches must have shape (m, {grasp.wrench_dim}), got {tasks.shape}"
+            )
+        task = record("task_epsilon", _task_index(grasp, tasks, edges, scales, closure))
     return QualitySummary(
         torque_scale=scale,
         edges=edges,
-        epsilon_l1=epsilon(grasp, "L1", edges, scale),
-        epsilon_linf=epsilon(grasp, "Linf", edges, scale) if small else None,
-        volume_l1=volume(grasp, "L1", edges, scale),
-        volume_linf=volume(grasp, "Linf", edges, scale) if small else None,
+        epsilon_l1=values["epsilon_l1"],
+        epsilon_linf=values["epsilon_linf"],
+        volume_l1=values["volume_l1"],
+        volume_linf=values["volume_linf"],
         linf_points=points,
         min_singular=min_singular(grasp, scale),
         isotropy=isotropy(grasp, scale),
         ellipsoid_volume=ellipsoid_volume(grasp, scale),
-        resistance=None
-        if external_wrench is None
-        else resistance(grasp, external_wrench, cone=cone, edges=edges),
-        task_epsilon=None
-        if task_wrenches is None
-        else task_epsilon(grasp, task_wrenches, edges, scale),
+        resistance=resisting,
+        task_epsilon=task,
+        status=closure.status[0],
+        notes=notes,
     )
 
 
+# -- hand-configuration indices ----------------------------------------------------------------
+
+
 def _object_map_values(hand_grasp) -> NDArray[np.float64]:
-    return np.linalg.svd(hand_grasp.object_map(), compute_uv=False)
+    return singular_values(hand_grasp.object_map())
 
 
 def singularity_distance(hand_grasp) -> float:
     """``σ_min(H_O)``, ``H_O = (G Gᵀ)⁻¹ G J_h``: distance of the hand from a singular pose.
 
     The SynGrasp hand-configuration index (Roa & Suárez's group of indices that depend on the
-    hand).
+    hand); ``H_O`` maps joint velocities to the object twist (docs/conventions.md §11).
+
+    Parameters
+    ----------
+    hand_grasp : HandGrasp
+        The hand, its posture and its contacts.
+
+    Returns
+    -------
+    float
+        σ_min; exactly 0 at a singular configuration (σ ≤ ``RANK_RTOL`` σ_max).
+
     """
     return float(_object_map_values(hand_grasp)[-1])
 
 
 def manipulability_volume(hand_grasp) -> float:
-    """``sqrt(det(H_O H_Oᵀ))``: volume of the object-velocity ellipsoid for unit joint speeds."""
+    """``√det(H_O H_Oᵀ) = Π σ_i(H_O)``: volume of the object-velocity ellipsoid.
+
+    For unit joint speeds (docs/conventions.md §11).
+
+    Parameters
+    ----------
+    hand_grasp : HandGrasp
+        The hand, its posture and its contacts.
+
+    Returns
+    -------
+    float
+        The product; exactly 0 at a singular configuration.
+
+    """
     return float(np.prod(_object_map_values(hand_grasp)))
 
 
 def transformation_uniformity(hand_grasp) -> float:
-    """``σ_max(H_O) / σ_min(H_O)`` (inf at a singular configuration)."""
+    """``σ_max(H_O) / σ_min(H_O)`` ≥ 1: how unevenly joint speeds move the object.
+
+    docs/conventions.md §11.
+
+    Parameters
+    ----------
+    hand_grasp : HandGrasp
+        The hand, its posture and its contacts.
+
+    Returns
+    -------
+    float
+        The ratio; ``inf`` at a singular configuration (σ_min exactly 0), NaN for a zero map.
+
+    """
     values = _object_map_values(hand_grasp)
-    return float(values[0] / values[-1]) if values[-1] > 0 else float("inf")
+    top, bottom = float(values[0]), float(values[-1])
+    if top == 0.0:
+        return float("nan")
+    return top / bottom if bottom > 0.0 else float("inf")
