@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +10,9 @@ import pytest
 import trimesh
 from scipy import stats
 
+import graspkit as gk
 from graspkit import objects
+from graspkit.errors import InputError
 
 MESHES = Path(__file__).resolve().parent.parent / "examples" / "objects"
 PRIMITIVES = [objects.Sphere(0.05), objects.Box([0.1, 0.06, 0.04]), objects.Cylinder(0.03, 0.1)]
@@ -82,9 +85,13 @@ def test_mesh_objects_agree_with_their_primitive() -> None:
 
 @pytest.mark.parametrize("name", ["cup", "l_bracket", "cone", "torus"])
 def test_shipped_meshes_load_watertight(name: str) -> None:
-    obj = objects.load(MESHES / f"{name}.stl")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing to repair
+        obj = objects.load(MESHES / f"{name}.stl")
     assert obj.watertight and obj.max_radius > 0
     assert "assumed metres" in obj.units or obj.units
+    assert obj.repairs == () and obj.orientation_verified and not obj.fixed_inside_out
+    assert trimesh.load(MESHES / f"{name}.stl", force="mesh").volume > 0  # outward, really
 
 
 def test_bad_mesh_files_give_one_line_errors(tmp_path: Path) -> None:
@@ -104,3 +111,158 @@ def test_bad_mesh_files_give_one_line_errors(tmp_path: Path) -> None:
     assert not hole.watertight
     with pytest.raises(ValueError, match="not watertight"):
         _ = hole.center_of_mass
+
+
+def inside_out_copy(source: Path, target: Path) -> Path:
+    """``source`` with every face's winding reversed (its normals point into the volume)."""
+    mesh = trimesh.load(source, force="mesh")
+    mesh.invert()
+    mesh.export(target)
+    assert trimesh.load(target, force="mesh").volume < 0  # the file really is inside out
+    return target
+
+
+def test_an_inside_out_mesh_is_fixed_and_reported(tmp_path: Path) -> None:
+    path = inside_out_copy(MESHES / "cup.stl", tmp_path / "cup_inside_out.stl")
+    reference = trimesh.load(MESHES / "cup.stl", force="mesh")  # independent: trimesh's own
+    with pytest.warns(objects.MeshRepairWarning, match="cup_inside_out.stl.*inverted"):
+        fixed = objects.load(path)
+    assert fixed.fixed_inside_out and fixed.orientation_verified
+    assert len(fixed.repairs) == 1 and "pointed into the volume" in fixed.repairs[0]
+    assert "repairs=1" in repr(fixed)
+    assert fixed.mesh.volume == pytest.approx(reference.volume, rel=1e-12)
+    np.testing.assert_allclose(fixed.mesh.face_normals, reference.face_normals, atol=1e-12)
+    # Sampled normals point into the solid: a small step along them enters it, against
+    # them leaves it (trimesh's ray-based containment of the original mesh).
+    step = 1e-5  # well below the cup's 4 mm wall
+    with pytest.warns(objects.MeshRepairWarning):
+        smooth = objects.load(path, smooth=True)
+    for obj in (fixed, smooth):
+        points, normals = obj.sample_surface(400, seed=2)
+        assert np.all(reference.contains(points + step * normals))
+        assert not np.any(reference.contains(points - step * normals))
+    # ε is the right object's ε: the fixed mesh's scores match those recomputed with the
+    # original mesh's normals at the same contacts.
+    original = objects.load(MESHES / "cup.stl")
+    found = gk.synthesis.search(fixed, budget=160, seed=1, top=5)
+    points = found.grasps.positions
+    _, true_normals = original.closest(points)
+    centre = original.center_of_mass
+    truth = gk.Grasp.from_normals(points, true_normals, gk.HardFinger(0.5), centre)
+    np.testing.assert_allclose(
+        gk.quality.epsilon(truth, torque_scale=original.max_radius), found.scores, atol=1e-9
+    )
+    assert found.scores[0] > 0.0 and found.torque_scale == pytest.approx(original.max_radius)
+    np.testing.assert_allclose(fixed.center_of_mass, original.center_of_mass, atol=1e-12)
+
+
+def test_an_inside_out_mesh_can_be_refused(tmp_path: Path) -> None:
+    path = inside_out_copy(MESHES / "l_bracket.stl", tmp_path / "bracket.stl")
+    with pytest.raises(InputError, match=r"bracket\.stl: the mesh is inside out"):
+        objects.load(path, inside_out="raise")
+    with pytest.raises(InputError, match="inside_out"):
+        objects.load(path, inside_out="ignore")
+
+
+def test_the_callers_mesh_is_not_modified() -> None:
+    mesh = trimesh.creation.icosphere(2, 0.05)
+    mesh.invert()
+    faces = mesh.faces.copy()
+    with pytest.warns(objects.MeshRepairWarning):
+        obj = objects.from_trimesh(mesh)
+    np.testing.assert_array_equal(mesh.faces, faces)
+    assert obj.mesh is not mesh and obj.mesh.volume > 0
+
+
+def outward_count(mesh: trimesh.Trimesh, centre: np.ndarray) -> int:
+    """Faces of a sphere-like body about ``centre`` whose normal points away from it."""
+    return int(np.sum(np.sum((mesh.triangles_center - centre) * mesh.face_normals, axis=1) > 0))
+
+
+def test_cavities_keep_their_inward_normals_and_inverted_bodies_are_found() -> None:
+    outer, inner = trimesh.creation.icosphere(3, 0.05), trimesh.creation.icosphere(3, 0.03)
+    cavity = inner.copy()
+    cavity.invert()
+    solid_volume = outer.volume - inner.volume  # a hollow ball
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        hollow = objects.from_trimesh(trimesh.util.concatenate([outer, cavity]))
+    assert hollow.repairs == () and hollow.mesh.volume == pytest.approx(solid_volume)
+    # The whole shell inside out: both bodies are inverted back.
+    flipped = trimesh.util.concatenate([outer, cavity])
+    flipped.invert()
+    with pytest.warns(objects.MeshRepairWarning, match="2 of its 2 bodies"):
+        repaired = objects.from_trimesh(flipped)
+    assert repaired.mesh.volume == pytest.approx(solid_volume)
+    # Two separate balls, the second inside out: only it is inverted.
+    second = trimesh.creation.icosphere(3, 0.02)
+    second.apply_translation([0.2, 0.0, 0.0])
+    second.invert()
+    with pytest.warns(objects.MeshRepairWarning, match=r"1 of its 2 bodies.*\(bodies 1\)"):
+        pair = objects.from_trimesh(trimesh.util.concatenate([outer, second]))
+    assert outward_count(pair.mesh, np.zeros(3)) >= len(outer.faces)
+    assert pair.mesh.volume == pytest.approx(outer.volume + 4 / 3 * np.pi * 0.02**3, rel=1e-2)
+    points, normals = pair.sample_surface(300, seed=0)
+    far = points[:, 0] > 0.1
+    assert far.any() and np.all(np.sum((points[far] - [0.2, 0, 0]) * normals[far], axis=1) < 0)
+
+
+def test_inconsistent_winding_of_a_closed_mesh_is_made_consistent() -> None:
+    ball = trimesh.creation.icosphere(2, 0.05)
+    faces = ball.faces.copy()
+    faces[:7] = faces[:7, ::-1]
+    broken = trimesh.Trimesh(ball.vertices, faces, process=False)
+    assert broken.is_watertight and not broken.is_winding_consistent
+    with pytest.warns(objects.MeshRepairWarning, match=r"winding consistent \(7 faces"):
+        obj = objects.from_trimesh(broken)
+    assert obj.orientation_verified and obj.repairs[0].startswith("made the face winding")
+    assert outward_count(obj.mesh, np.zeros(3)) == len(faces)
+    with pytest.raises(InputError, match="consistently wound"):
+        objects.from_trimesh(broken, inside_out="raise")
+
+
+def test_open_meshes_are_not_judged() -> None:
+    sheet = trimesh.creation.icosphere(2, 1.0)
+    sheet.update_faces(np.arange(len(sheet.faces) - 3))
+    sheet.invert()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        obj = objects.from_trimesh(sheet)
+    assert not obj.watertight and not obj.orientation_verified and obj.repairs == ()
+    np.testing.assert_array_equal(obj.mesh.faces, sheet.faces)  # normals as given
+
+
+@pytest.mark.parametrize(
+    "obj", [*PRIMITIVES, objects.load(MESHES / "cone.stl")], ids=lambda o: type(o).__name__
+)
+def test_seeds_must_be_nonnegative_integers(obj: objects.GraspObject) -> None:
+    for bad in (-1, 1.5, True, "3"):
+        with pytest.raises(InputError, match="seed"):
+            obj.sample_surface(10, seed=bad)
+    first, _ = obj.sample_surface(10, seed=np.int64(3))
+    again, _ = obj.sample_surface(10, seed=3)
+    np.testing.assert_array_equal(first, again)
+    with pytest.raises(InputError, match="n must"):
+        obj.sample_surface(0)
+    with pytest.raises(InputError, match="points"):
+        obj.closest([1.0, 2.0])
+
+
+def test_reprs_show_the_parameters() -> None:
+    box = objects.Box([0.08, 0.05, 0.04])
+    assert repr(box) == "Box(extents=(0.08, 0.05, 0.04))"
+    assert repr(objects.Sphere(0.05)) == "Sphere(r=0.05)"
+    assert repr(objects.Cylinder(0.03, 0.1)) == "Cylinder(r=0.03, h=0.1)"
+    names = {"Box": objects.Box, "Sphere": objects.Sphere, "Cylinder": objects.Cylinder}
+    for obj in [box, *PRIMITIVES]:
+        again = eval(repr(obj), names)  # the repr rebuilds the object
+        np.testing.assert_array_equal(again.sample_surface(5)[0], obj.sample_surface(5)[0])
+    reference = trimesh.load(MESHES / "cup.stl", force="mesh")
+    assert repr(objects.load(MESHES / "cup.stl")) == (
+        f"MeshObject('cup.stl', vertices={len(reference.vertices)}, "
+        f"faces={len(reference.faces)}, watertight=True)"
+    )
+    assert "smooth=True" in repr(objects.load(MESHES / "cup.stl", smooth=True))
+    hole = trimesh.creation.icosphere(1, 1.0)
+    hole.update_faces(np.arange(len(hole.faces) - 1))
+    assert repr(objects.from_trimesh(hole)).endswith("faces=79, watertight=False)")

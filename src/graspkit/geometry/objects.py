@@ -353,6 +353,50 @@ def _winding_number(triangles: NDArray[np.float64], point: NDArray[np.float64]) 
     return float(np.sum(2.0 * np.arctan2(numerator, denominator)) / (4.0 * np.pi))
 
 
+def _has_edge(faces: NDArray, start: NDArray, end: NDArray) -> NDArray[np.bool_]:
+    """Whether each face (row of ``faces``) holds the directed edge ``start → end``."""
+    following = np.roll(faces, -1, axis=1)
+    return np.any((faces == start[:, None]) & (following == end[:, None]), axis=1)
+
+
+def _consistent_winding(mesh) -> tuple[NDArray, int]:
+    """Faces of ``mesh`` re-wound so neighbours traverse their shared edge oppositely.
+
+    A breadth-first walk over the face adjacency of each body orients every face like the face
+    it was reached from; of the two consistent windings, the one reversing fewer faces is kept
+    (whether it faces outward is judged afterwards). Returns the faces and how many were
+    reversed.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import breadth_first_order, connected_components
+
+    faces = np.asarray(mesh.faces)
+    pairs = np.asarray(mesh.face_adjacency)
+    start, end = np.asarray(mesh.face_adjacency_edges).T
+    # Neighbours agree when exactly one of them holds start → end.
+    agree = _has_edge(faces[pairs[:, 0]], start, end) != _has_edge(faces[pairs[:, 1]], start, end)
+    weight = np.where(agree, 1, 2)
+    count = len(faces)
+    rows, cols = np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]
+    graph = coo_matrix((np.r_[weight, weight], (rows, cols)), shape=(count, count)).tocsr()
+    flip = np.zeros(count, dtype=bool)
+    _, labels = connected_components(graph, directed=False)
+    for label in np.unique(labels):
+        root = int(np.flatnonzero(labels == label)[0])
+        order, parent = breadth_first_order(graph, root, directed=False)
+        reached = order[1:]
+        disagrees = np.asarray(graph[parent[reached], reached]).ravel() == 2
+        for face, up, differs in zip(
+            reached.tolist(), parent[reached].tolist(), disagrees, strict=True
+        ):
+            flip[face] = flip[up] != differs
+        if 2 * np.sum(flip[order]) > order.size:  # reverse the fewer faces (both agree)
+            flip[order] = ~flip[order]
+    rewound = faces.copy()
+    rewound[flip] = rewound[flip][:, ::-1]
+    return rewound, int(flip.sum())
+
+
 def _orient_outward(mesh, source: str, inside_out: str):
     """The mesh with outward face normals, and the repairs made to it (module docstring).
 
@@ -366,9 +410,10 @@ def _orient_outward(mesh, source: str, inside_out: str):
     if not mesh.is_winding_consistent:
         if inside_out == "raise":
             raise InputError(f"{source}: the mesh's faces are not consistently wound")
+        faces, reversed_count = _consistent_winding(mesh)
         mesh = mesh.copy()
-        trimesh.repair.fix_winding(mesh)
-        repairs.append("made the face winding consistent")
+        mesh.faces = faces
+        repairs.append(f"made the face winding consistent ({reversed_count} faces reversed)")
     faces = np.asarray(mesh.faces)
     triangles = np.asarray(mesh.vertices)[faces]
     bodies = trimesh.graph.connected_components(
