@@ -1,109 +1,301 @@
 """The ``graspkit`` command: a thin front over the library.
 
-Errors in the input (spec fields, files, arguments, a missing extra) print one line and exit
-with status 2. Commands live in :mod:`~graspkit.cli.statics` (analyze, rank),
-:mod:`~graspkit.cli.kinematics` (roll, hand) and :mod:`~graspkit.cli.objects` (sample, search);
-each imports what it needs when it runs.
+Exit status: 0 when the command computed its answer; 1 when it ran but its main answer is not
+computable (NaN or inf, reported as "not computable") or a solver failed; 2 for bad input (an
+argument, a spec file or its field, an output path, a missing extra), which prints one line
+``graspkit: error: ...`` on standard error and never a traceback.
+
+Commands live in :mod:`~graspkit.cli.statics` (analyze, rank), :mod:`~graspkit.cli.kinematics`
+(roll, hand) and :mod:`~graspkit.cli.objects` (sample, search); each imports what it needs when
+it runs, so ``graspkit --help`` loads no solver, mesh or physics library. Defaults come from
+:mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
+
+Progress bars (tqdm, on standard error) show on long runs when standard error is a terminal;
+``GRASPKIT_PROGRESS=1`` forces them on, ``GRASPKIT_PROGRESS=0`` off.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Sequence
 
-from graspkit.errors import InputError
+from graspkit import __version__, defaults
+from graspkit.errors import InputError, MissingExtraError, SolverError
+from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
+from graspkit.statics.contact import MIN_EDGES, MODEL_NAMES
+
+TABLES = ".csv, .json or .parquet"
+PICTURES = ".png, .svg, .pdf or .html"
+
+
+class UsageError(Exception):
+    """A command line argparse refuses; :func:`main` prints it as one line."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (no usage block) and exit status 2."""
+
+    def error(self, message: str):  # type: ignore[override]
+        """Raise :class:`UsageError` instead of printing the usage and exiting."""
+        raise UsageError(f"{message} (see `{self.prog} --help`)")
+
+
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` shows each option's default, except where there is none."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        if action.default in (None, False, argparse.SUPPRESS) or action.required:
+            return action.help or ""
+        return super()._get_help_string(action) or ""
+
+
+def integer(minimum: int, maximum: int | None = None):
+    """An argparse type: an integer in ``[minimum, maximum]``.
+
+    Parameters
+    ----------
+    minimum : int
+        The smallest value accepted.
+    maximum : int, optional
+        The largest value accepted.
+
+    Returns
+    -------
+    callable
+        Converts the option's text, raising ``argparse.ArgumentTypeError`` with the range.
+
+    """
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum or (maximum is not None and value > maximum):
+            bound = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
+            raise argparse.ArgumentTypeError(f"must be an integer {bound}, got {text!r}")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
+def real(minimum: float = -SPEC_LIMIT, maximum: float = SPEC_LIMIT):
+    """An argparse type: a finite number in ``[minimum, maximum]``.
+
+    Parameters
+    ----------
+    minimum, maximum : float
+        The range accepted.
+
+    Returns
+    -------
+    callable
+        Converts the option's text, raising ``argparse.ArgumentTypeError`` with the range.
+
+    """
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value) or not minimum <= value <= maximum:
+            raise argparse.ArgumentTypeError(
+                f"must be a finite number from {minimum:g} to {maximum:g}, got {text!r}"
+            )
+        return value
+
+    convert.__name__ = "number"
+    return convert
+
+
+def _command(commands, name: str, help: str, description: str) -> argparse.ArgumentParser:
+    return commands.add_parser(
+        name, help=help, description=description, formatter_class=_HelpFormatter
+    )
+
+
+def _seed(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--seed",
+        type=integer(0),
+        default=defaults.SEED,
+        help="seed of the random choices (an integer >= 0); the same seed, the same result",
+    )
+
+
+def _spacing(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--min-spacing",
+        type=real(0.0),
+        default=0.0,
+        help="least distance between two contacts of a grasp (m, >= 0)",
+    )
+
+
+def _edges(parser: argparse.ArgumentParser, default: int | None, help: str) -> None:
+    parser.add_argument(
+        "--edges", type=integer(MIN_EDGES, MAX_EDGES), default=default, metavar="N", help=help
+    )
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="graspkit", description="Mechanics of multifingered grasping."
+    parser = _Parser(
+        prog="graspkit",
+        description="Mechanics of multifingered grasping.",
+        epilog="Exit status: 0 done, 1 main answer not computable, 2 bad input. "
+        "GRASPKIT_PROGRESS=1 forces progress bars on (0: off).",
+        formatter_class=_HelpFormatter,
     )
-    commands = parser.add_subparsers(dest="command", required=True)
-    analyze = commands.add_parser(
+    parser.add_argument("--version", action="version", version=f"graspkit {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    analyze = _command(
+        commands,
         "analyze",
-        help="force closure and contact forces of a grasp spec (YAML or JSON)",
-        description="Decide force closure with a certificate and, when the spec gives a wrench, "
-        "find contact forces that apply it.",
+        "force closure, contact forces and quality of a grasp spec (YAML or JSON)",
+        "Decide force closure with a certificate, find contact forces that apply the spec's "
+        "wrench, and compute every quality index.",
     )
     analyze.add_argument("spec", help="path to a .yaml, .yml or .json spec")
-    analyze.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
-    analyze.add_argument("--json", action="store_true", help="print one JSON object")
     analyze.add_argument("--cone", choices=("exact", "linear"), help="override the spec's cone")
-    analyze.add_argument("--edges", type=int, help="override the spec's number of cone edges")
-    rank = commands.add_parser(
+    _edges(analyze, None, "override the spec's number of cone edges")
+    analyze.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
+    analyze.add_argument("--json", action="store_true", help="print one JSON object")
+
+    rank = _command(
+        commands,
         "rank",
-        help="rank grasps by Ferrari-Canny epsilon",
-        description="Compute epsilon for every grasp of the given specs (each a single grasp or "
-        "a `grasps:` list) in batches, and print them best first.",
+        "rank grasps by Ferrari-Canny epsilon",
+        "Compute epsilon for every grasp of the given specs (each a single grasp or a `grasps:` "
+        "list) in batches, and print them best first.",
     )
     rank.add_argument("specs", nargs="+", help="spec files (.yaml, .yml, .json)")
     rank.add_argument("--norm", choices=("L1", "Linf"), default="L1", help="epsilon's norm")
-    rank.add_argument("--edges", type=int, help="cone edges (default: each spec's)")
-    rank.add_argument("--top", type=int, help="print only the best N")
+    _edges(rank, None, "cone edges (default: each spec's)")
+    rank.add_argument("--top", type=integer(1), metavar="N", help="keep only the best N")
+    rank.add_argument("--out", help=f"also write the table: {TABLES}")
     rank.add_argument("--json", action="store_true", help="print a JSON list")
-    hand = commands.add_parser(
+
+    hand = _command(
+        commands,
         "hand",
-        help="hand Jacobian, manipulability, contact forces and joint torques of a hand posture",
-        description="Put a hand (a shipped model name or a URDF/MJCF file) at joint angles, with "
-        "contacts at the fingertips facing their centroid, and report J_h's rank, "
-        "manipulability, the hand indices and, for a wrench, forces and joint torques.",
+        "hand Jacobian, manipulability, contact forces and joint torques of a hand posture",
+        "Put a hand (a shipped model name or a URDF/MJCF file) at joint angles within its "
+        "limits, with contacts at the fingertips facing their centroid (or those of --object), "
+        "and report J_h's rank, manipulability, the hand indices and, for a wrench, forces and "
+        "joint torques.",
     )
     hand.add_argument("model", nargs="?", help="shipped model name or .urdf/.xml file")
     hand.add_argument("--list", action="store_true", help="list the shipped models")
     hand.add_argument("--theta", help="joint angles, comma separated (default: mid-range)")
-    hand.add_argument("--contact", choices=("hard", "soft", "frictionless"), default="hard")
-    hand.add_argument("--mu", type=float, default=0.5, help="friction coefficient")
-    hand.add_argument("--gamma", type=float, default=0.005, help="torsional friction (m)")
+    hand.add_argument(
+        "--contact", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
+    )
+    hand.add_argument(
+        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
+    )
+    hand.add_argument(
+        "--gamma",
+        type=real(0.0),
+        default=defaults.GAMMA,
+        help="torsional friction (m, >= 0; soft and elliptic)",
+    )
     hand.add_argument("--wrench", help="external wrench fx,fy,fz,tx,ty,tz to resist (N, N m)")
     hand.add_argument(
         "--object", help="object spec: pose, contact frames per fingertip, model, wrench"
     )
-    hand.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
+    hand.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     hand.add_argument("--json", action="store_true", help="print one JSON object")
-    sample = commands.add_parser(
+
+    sample = _command(
+        commands,
         "sample",
-        help="sample grasps on a mesh and score them (Parquet)",
-        description="Sample k-finger grasps on a mesh (antipodal pairs for 2 fingers, random "
-        "surface contacts otherwise) and write one row per grasp with its contacts and metrics.",
+        "sample grasps on a mesh, score them and write the table",
+        "Sample k-finger grasps on a mesh (antipodal pairs for 2 fingers, random surface "
+        "contacts otherwise) and write one row per grasp with its contacts and metrics.",
     )
     sample.add_argument("mesh", help="mesh file (STL, OBJ, PLY)")
-    sample.add_argument("--fingers", type=int, default=3)
-    sample.add_argument("--mu", type=float, default=0.5)
-    sample.add_argument("-n", type=int, default=1000, help="number of grasps")
-    sample.add_argument("--seed", type=int, default=0)
-    sample.add_argument("--min-spacing", type=float, default=0.0, help="metres between contacts")
-    sample.add_argument("--out", required=True, help="output .parquet file")
-    search = commands.add_parser(
+    sample.add_argument(
+        "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per grasp"
+    )
+    sample.add_argument(
+        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
+    )
+    sample.add_argument("-n", type=integer(1), default=1000, help="number of grasps")
+    _edges(sample, defaults.EDGES, "cone edges of the metrics")
+    _seed(sample)
+    _spacing(sample)
+    sample.add_argument("--out", required=True, help=f"output table: {TABLES}")
+    sample.add_argument("--json", action="store_true", help="print the summary as JSON")
+
+    search = _command(
+        commands,
         "search",
-        help="search a mesh for high-epsilon grasps and print them ranked",
-        description="Stochastic hill climbing on the surface for the best k-finger grasps.",
+        "search a mesh for high-epsilon grasps and print them ranked",
+        "Stochastic hill climbing on the surface for the best k-finger grasps.",
     )
     search.add_argument("mesh", help="mesh file (STL, OBJ, PLY)")
-    search.add_argument("--fingers", type=int, default=3)
-    search.add_argument("--mu", type=float, default=0.5)
-    search.add_argument("--budget", type=int, default=3000, help="metric evaluations")
-    search.add_argument("--top", type=int, default=10)
-    search.add_argument("--seed", type=int, default=0)
-    search.add_argument("--min-spacing", type=float, default=0.0, help="metres between contacts")
-    search.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
-    search.add_argument("--json", action="store_true")
-    roll = commands.add_parser(
+    search.add_argument(
+        "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per grasp"
+    )
+    search.add_argument(
+        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
+    )
+    search.add_argument(
+        "--budget", type=integer(1), default=defaults.SEARCH_BUDGET, help="metric evaluations"
+    )
+    search.add_argument("--top", type=integer(1), default=10, help="grasps to report")
+    _edges(search, defaults.EDGES, "cone edges of epsilon")
+    _seed(search)
+    _spacing(search)
+    search.add_argument("--out", help=f"also write the ranked grasps: {TABLES}")
+    search.add_argument("--plot", help=f"also draw the best grasp: {PICTURES}")
+    search.add_argument("--json", action="store_true", help="print one JSON object")
+
+    roll = _command(
+        commands,
         "roll",
-        help="integrate a rolling/sliding motion of a finger surface on an object surface",
-        description="Integrate Montana's contact equations for the piecewise-constant inputs of "
-        "a roll spec, with the object pose, and report or write the trajectory.",
+        "integrate a rolling/sliding motion of a finger surface on an object surface",
+        "Integrate Montana's contact equations for the piecewise-constant inputs of a roll "
+        "spec, with the object pose, and report or write the trajectory (one row per time).",
     )
     roll.add_argument("spec", help="path to a roll spec (.yaml, .yml, .json)")
-    roll.add_argument("--out", help="write the trajectory to this .csv or .json file")
-    roll.add_argument("--plot", help="also draw a picture: .png, .svg, .pdf or .html")
+    roll.add_argument("--out", help=f"write the trajectory: {TABLES}")
+    roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
     return parser
 
 
+def _fail(message: str) -> int:
+    """Print ``graspkit: error: message`` as one line on standard error; return 2."""
+    print(f"graspkit: error: {' '.join(message.split())}", file=sys.stderr)
+    return 2
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (0 success, 2 bad input)."""
-    args = _parser().parse_args(argv)
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit status: 0 success, 1 main answer not computable or solver failure, 2 bad
+        input (one line on standard error).
+
+    """
+    try:
+        args = _parser().parse_args(argv)
+    except UsageError as exc:
+        return _fail(str(exc))
+    except SystemExit as exc:  # --help and --version print and stop
+        return exc.code if isinstance(exc.code, int) else 0
     from graspkit.cli import kinematics, objects, statics
 
     command = {
@@ -116,10 +308,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     }[args.command]
     try:
         return command(args)
-    except (InputError, ImportError) as exc:
-        message = " ".join(str(exc).split())
-        print(f"graspkit: error: {message}", file=sys.stderr)
-        return 2
+    except (InputError, MissingExtraError) as exc:
+        return _fail(str(exc))
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _fail(f"{where}{exc.strerror or exc}")
+    except SolverError as exc:
+        _fail(f"solver failed: {exc}")
+        return 1
 
 
 def run() -> None:

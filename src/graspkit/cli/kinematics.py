@@ -5,25 +5,39 @@ from __future__ import annotations
 import argparse
 import json
 
-from graspkit.cli.common import numbers, plot
-from graspkit.errors import InputError
+from graspkit.cli.common import check_plot, numbers, plot, warn_not_computable
+from graspkit.errors import InputError, SpecError
 
 
 def roll(args: argparse.Namespace) -> int:
-    """``graspkit roll SPEC``: integrate a roll spec, report it, write or plot it."""
-    from graspkit.io.roll_spec import build_surface, initial_state, load_roll_spec
+    """``graspkit roll SPEC``: integrate a roll spec, report it, write or plot it.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``spec``, ``out``, ``plot``, ``json``.
+
+    Returns
+    -------
+    int
+        0, or 1 when the contact residuals are not computable.
+
+    """
+    from graspkit.io.format import is_computable
+    from graspkit.io.roll_spec import build_motion, load_roll_spec
+    from graspkit.io.tables import check_output
     from graspkit.io.trajectory import trajectory_json, trajectory_summary, write_trajectory
     from graspkit.kinematics.rolling import integrate_piecewise
 
+    if args.out:
+        check_output(args.out)
+    check_plot(args.plot)
     spec = load_roll_spec(args.spec)
-    segments = [(segment.duration, segment.v, segment.omega) for segment in spec.inputs]
-    trajectory = integrate_piecewise(
-        build_surface(spec.finger),
-        build_surface(spec.object),
-        initial_state(spec),
-        segments,
-        samples=spec.samples,
-    )
+    finger, obj, st0, segments = build_motion(spec)
+    try:
+        trajectory = integrate_piecewise(finger, obj, st0, segments, samples=spec.samples)
+    except InputError as exc:
+        raise SpecError(f"{spec.source}: inputs: {exc}") from exc
     if args.out:
         write_trajectory(trajectory, args.out, spec.name)
     if args.plot:
@@ -32,50 +46,64 @@ def roll(args: argparse.Namespace) -> int:
         print(json.dumps(trajectory_json(trajectory, spec.name)))
     else:
         print(trajectory_summary(trajectory, spec.name))
-    return 0
+    residuals = trajectory.residuals()
+    bad = sum(not is_computable(value) for value in residuals.values())
+    return warn_not_computable(bad, len(residuals), "contact residuals")
 
 
 def hand(args: argparse.Namespace) -> int:
-    """``graspkit hand MODEL``: a hand posture's J_h, manipulability, forces, torques."""
+    """``graspkit hand MODEL``: a hand posture's J_h, manipulability, forces, torques.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``model``, ``list``, ``theta``, ``contact``, ``mu``, ``gamma``, ``wrench``,
+        ``object``, ``plot``, ``json``.
+
+    Returns
+    -------
+    int
+        0.
+
+    Raises
+    ------
+    InputError
+        For joint angles outside the model's limits (naming the joint), a wrench that is not
+        six numbers, or an invalid object spec (naming the file and the field).
+
+    """
     import numpy as np
 
     from graspkit.io.report import hand_report
     from graspkit.kinematics import hand as hands
     from graspkit.kinematics.handgrasp import HandGrasp
-    from graspkit.statics.contact import Frictionless, HardFinger, SoftFinger
+    from graspkit.statics.contact import contact_model
 
     if args.list:
         print("\n".join(hands.models.names()))
         return 0
     if not args.model:
         raise InputError("model: give a shipped model name (see --list) or a model file")
+    check_plot(args.plot)
     loaded = (
         hands.models.load(args.model)
         if args.model in hands.models.names()
         else hands.load(args.model)
     )
     if args.theta is None:
-        theta = np.concatenate(
-            [
-                np.zeros(f.num_joints) if f.joint_limits is None else f.joint_limits.mean(axis=1)
-                for f in loaded.fingers
-            ]
-        )
+        theta = loaded.neutral_theta()
     else:
-        theta = np.array(numbers(args.theta, "--theta"))
-    model = {
-        "hard": lambda: HardFinger(args.mu),
-        "soft": lambda: SoftFinger(args.mu, args.gamma),
-        "frictionless": Frictionless,
-    }[args.contact]()
-    wrench = None if args.wrench is None else numbers(args.wrench, "--wrench")
+        theta = loaded.check_joint_limits(np.array(numbers(args.theta, "--theta")), "--theta")
+    wrench = None if args.wrench is None else numbers(args.wrench, "--wrench", 6)
     if args.object:
         from graspkit.io.hand_spec import load_hand_object
 
         spec = load_hand_object(args.object)
+        spec.check_fingers(len(loaded.fingers))
         grasp = HandGrasp(loaded, theta, spec.contacts, spec.pose, spec.contact_model())
         wrench = spec.external_wrench if wrench is None else wrench
     else:
+        model = contact_model(args.contact, args.mu, args.gamma, where="--contact")
         grasp = HandGrasp.at_fingertips(loaded, theta, model)
     held = None if wrench is None else grasp.hold(wrench)
     report = hand_report(args.model, grasp, held)

@@ -4,83 +4,173 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
-from graspkit.cli.common import plot
+from graspkit.cli.common import batches, check_plot, plot, progress_bar, warn_not_computable
 
-SAMPLE_CHUNK = 200
-"""Grasps scored per batched call of ``graspkit sample`` (the progress bar's step)."""
+SAMPLE_BATCH = 200
+"""Most grasps scored per batched call of ``graspkit sample``."""
+
+
+def _spacing_violations(points: Any, spacing: float) -> int | None:
+    """How many grasps have two contacts closer than ``spacing``, if the library says."""
+    from graspkit import synthesis
+
+    count = getattr(synthesis, "spacing_violations", None)
+    if spacing <= 0.0 or count is None:
+        return 0 if spacing <= 0.0 else None
+    return int(count(points, spacing))
 
 
 def sample(args: argparse.Namespace) -> int:
-    """``graspkit sample MESH``: sample and score grasps, write a Parquet table."""
+    """``graspkit sample MESH``: sample and score grasps, write the table.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``mesh``, ``fingers``, ``mu``, ``n``, ``edges``, ``seed``, ``min_spacing``, ``out``,
+        ``json``.
+
+    Returns
+    -------
+    int
+        0, or 1 when some ε is not computable.
+
+    """
     import numpy as np
 
     from graspkit import synthesis
     from graspkit.geometry.objects import load
-    from graspkit.io.grasp_table import write_grasp_table
-    from graspkit.io.progress import progress
+    from graspkit.io.format import json_number, number
+    from graspkit.io.tables import check_output, grasp_columns, write_table
     from graspkit.statics import quality
-    from graspkit.statics.contact import HardFinger
+    from graspkit.statics.contact import contact_model
     from graspkit.statics.grasp import Grasp
-    from graspkit.validation import check_positive_int
 
-    count = check_positive_int(args.n, "-n")
-    fingers = check_positive_int(args.fingers, "--fingers", 2)
+    check_output(args.out)
     obj = load(args.mesh)
-    model = HardFinger(args.mu)
-    if fingers == 2:
-        pairs = synthesis.antipodal(obj, count, args.mu, seed=args.seed)
+    model = contact_model("hard", args.mu, where="--mu")
+    if args.fingers == 2:
+        pairs = synthesis.antipodal(obj, args.n, args.mu, seed=args.seed)
         points, normals = pairs.positions, pairs.normals
     else:
         rng = np.random.default_rng(args.seed)
-        points, normals = synthesis.random_grasps(obj, fingers, count, rng, args.min_spacing)
+        points, normals = synthesis.random_grasps(obj, args.fingers, args.n, rng, args.min_spacing)
     scale = obj.max_radius
-    rows: dict[str, list] = {"epsilon": [], "volume": [], "min_singular": [], "isotropy": []}
-    chunks = [
-        slice(s, min(s + SAMPLE_CHUNK, len(points))) for s in range(0, len(points), SAMPLE_CHUNK)
-    ]
-    for chunk in progress(chunks, [c.stop - c.start for c in chunks], "scoring"):
-        grasp = Grasp.from_normals(points[chunk], normals[chunk], model, obj.center_of_mass)
-        rows["epsilon"].append(np.atleast_1d(quality.epsilon(grasp, torque_scale=scale)))
-        rows["volume"].append(np.atleast_1d(quality.volume(grasp, torque_scale=scale)))
-        rows["min_singular"].append(np.atleast_1d(quality.min_singular(grasp, scale)))
-        rows["isotropy"].append(np.atleast_1d(quality.isotropy(grasp, scale)))
-    metrics = {key: np.concatenate(values) for key, values in rows.items()}
-    write_grasp_table(args.out, points, normals, metrics, mu=args.mu, torque_scale=scale)
-    best = int(np.argmax(metrics["epsilon"]))
-    print(
-        f"{len(points)} grasps on {args.mesh} ({fingers} fingers, mu {args.mu:g}, torque scale "
-        f"{scale:.4g} m): {np.mean(metrics['epsilon'] > 0):.1%} force closure, best epsilon "
-        f"{metrics['epsilon'][best]:.4g}; wrote {args.out}"
+    parts: dict[str, list] = {"epsilon": [], "volume": [], "min_singular": [], "isotropy": []}
+    with progress_bar(len(points), "scoring") as bar:
+        for batch in batches(range(len(points)), bar, SAMPLE_BATCH):
+            chunk = slice(batch.start, batch.stop)
+            grasp = Grasp.from_normals(points[chunk], normals[chunk], model, obj.center_of_mass)
+            edges = args.edges
+            parts["epsilon"].append(quality.epsilon(grasp, "L1", edges, scale))
+            parts["volume"].append(quality.volume(grasp, "L1", edges, scale))
+            parts["min_singular"].append(quality.min_singular(grasp, scale))
+            parts["isotropy"].append(quality.isotropy(grasp, scale))
+    metrics = {
+        key: np.concatenate([np.atleast_1d(v) for v in values]) for key, values in parts.items()
+    }
+    write_table(
+        args.out,
+        grasp_columns(points, normals, metrics),
+        {"mu": args.mu, "torque_scale": scale, "edges": args.edges, "seed": args.seed},
     )
-    return 0
+    epsilons = metrics["epsilon"]
+    computable = np.isfinite(epsilons)
+    best = float(np.max(epsilons[computable])) if computable.any() else float("nan")
+    violations = _spacing_violations(points, args.min_spacing)
+    closure = float(np.mean(epsilons[computable] > 0)) if computable.any() else float("nan")
+    if args.json:
+        summary = {
+            "mesh": args.mesh,
+            "grasps": len(points),
+            "fingers": args.fingers,
+            "mu": args.mu,
+            "torque_scale": scale,
+            "force_closure_fraction": json_number(closure),
+            "best_epsilon": json_number(best),
+            "not_computable": int(np.count_nonzero(~computable)),
+            "spacing_violations": violations,
+            "out": args.out,
+        }
+        print(json.dumps(summary, indent=2))
+    else:
+        share = number(100 * closure, 4, unit="%") if np.isfinite(closure) else number(closure)
+        print(
+            f"{len(points)} grasps on {args.mesh} ({args.fingers} fingers, mu {args.mu:g}, "
+            f"torque scale {number(scale, 4)} m): {share} force closure, best epsilon "
+            f"{number(best, 4)}; wrote {args.out}"
+        )
+        if violations:
+            print(
+                f"{violations} grasps have contacts closer than --min-spacing {args.min_spacing:g}"
+            )
+    return warn_not_computable(int(np.count_nonzero(~computable)), len(points), "epsilon values")
 
 
 def search(args: argparse.Namespace) -> int:
-    """``graspkit search MESH``: search for the best grasps and print them ranked."""
+    """``graspkit search MESH``: search for the best grasps and print them ranked.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``mesh``, ``fingers``, ``mu``, ``budget``, ``top``, ``edges``, ``seed``,
+        ``min_spacing``, ``out``, ``plot``, ``json``.
+
+    Returns
+    -------
+    int
+        0, or 1 when no grasp's ε is computable.
+
+    """
+    import numpy as np
+
     from graspkit import synthesis
     from graspkit.geometry.objects import load
+    from graspkit.io.format import json_number
     from graspkit.io.report import search_table
-    from graspkit.statics.contact import HardFinger
+    from graspkit.io.tables import check_output, grasp_columns, write_table
+    from graspkit.statics.contact import contact_model
 
+    if args.out:
+        check_output(args.out)
+    check_plot(args.plot)
     obj = load(args.mesh)
     result = synthesis.search(
         obj,
         fingers=args.fingers,
-        model=HardFinger(args.mu),
+        model=contact_model("hard", args.mu, where="--mu"),
         budget=args.budget,
         seed=args.seed,
         min_spacing=args.min_spacing,
+        edges=args.edges,
         top=args.top,
     )
-    rows = [
-        {"epsilon": float(score), "contacts": result.grasps.positions[i].tolist()}
-        for i, score in enumerate(result.scores)
-    ]
+    scores = np.asarray(result.scores, dtype=float)
+    violations = getattr(result, "spacing_violations", None)
+    if args.out:
+        write_table(
+            args.out,
+            grasp_columns(result.grasps.positions, result.grasps.normals, {"epsilon": scores}),
+            {"mu": args.mu, "torque_scale": result.torque_scale, "seed": args.seed},
+        )
     if args.plot:
         plot(args.plot, "grasp", result.grasps[0], obj)
     if args.json:
-        print(json.dumps({"torque_scale": result.torque_scale, "grasps": rows}, indent=2))
+        rows = [
+            {"epsilon": json_number(score), "contacts": result.grasps.positions[i].tolist()}
+            for i, score in enumerate(scores)
+        ]
+        document = {
+            "torque_scale": result.torque_scale,
+            "evaluations": result.evaluations,
+            "spacing_violations": violations,
+            "grasps": rows,
+        }
+        print(json.dumps(document, indent=2))
     else:
         print(search_table(args.mesh, result))
-    return 0
+    missing = int(np.count_nonzero(~np.isfinite(scores)))
+    return warn_not_computable(
+        missing if missing == scores.size else 0, scores.size, "epsilon values"
+    )

@@ -5,17 +5,33 @@ from __future__ import annotations
 import argparse
 import json
 
-from graspkit.cli.common import plot
+from graspkit.cli.common import batches, check_plot, plot, progress_bar, warn_not_computable
+
+RANK_BATCH = 64
+"""Most grasps per batched call of ``graspkit rank``."""
 
 
 def analyze(args: argparse.Namespace) -> int:
-    """``graspkit analyze SPEC``: closure, forces and quality of one grasp."""
+    """``graspkit analyze SPEC``: closure, forces and quality of one grasp.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``spec``, ``cone``, ``edges``, ``plot``, ``json``.
+
+    Returns
+    -------
+    int
+        0, or 1 when the closure question could not be decided.
+
+    """
     from graspkit.io.report import json_report, text_report
     from graspkit.io.spec import build_grasp, load_spec
-    from graspkit.statics.closure import force_closure
+    from graspkit.statics.closure import ClosureStatus, force_closure
     from graspkit.statics.forces import contact_forces
     from graspkit.statics.quality import summary
 
+    check_plot(args.plot)
     spec = load_spec(args.spec)
     grasp = build_grasp(spec)
     cone = args.cone or spec.cone
@@ -47,26 +63,34 @@ def analyze(args: argparse.Namespace) -> int:
         print(json.dumps(json_report(grasp, closure, forces, spec.name, quality), indent=2))
     else:
         print(text_report(grasp, closure, forces, spec.name, quality))
-    return 0
-
-
-RANK_CHUNK = 64
-"""Grasps per batched call of ``graspkit rank`` (the progress bar advances per chunk)."""
+    return 1 if closure.status == ClosureStatus.INCONCLUSIVE else 0
 
 
 def rank(args: argparse.Namespace) -> int:
-    """``graspkit rank SPECS...``: every grasp ranked by ε, in batches."""
+    """``graspkit rank SPECS...``: every grasp ranked by ε, in batches.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``specs``, ``norm``, ``edges``, ``top``, ``out``, ``json``.
+
+    Returns
+    -------
+    int
+        0, or 1 when some ε is not computable (those rows read "not computable", last).
+
+    """
     import numpy as np
 
-    from graspkit.io.progress import progress
+    from graspkit.io.format import is_computable
     from graspkit.io.report import ranking_table
     from graspkit.io.spec import build_grasp, load_specs
+    from graspkit.io.tables import check_output, write_table
     from graspkit.statics.grasp import Grasp
     from graspkit.statics.quality import epsilon
-    from graspkit.validation import check_positive_int
 
-    if args.top is not None:
-        check_positive_int(args.top, "--top")
+    if args.out:
+        check_output(args.out)
     entries = []
     for path in args.specs:
         specs = load_specs(path)
@@ -79,33 +103,35 @@ def rank(args: argparse.Namespace) -> int:
         edges = spec.edges if args.edges is None else args.edges
         key = (grasp.models, grasp.planar, edges, spec.torque_scale)
         groups.setdefault(key, []).append(index)
-    chunks = [
-        (key, members[start : start + RANK_CHUNK])
-        for key, members in groups.items()
-        for start in range(0, len(members), RANK_CHUNK)
-    ]
     rows = []
-    sizes = [len(members) for _, members in chunks]
-    for (models, _, edges, scale), members in progress(chunks, sizes, "ranking"):
-        batch = Grasp(
-            np.stack([entries[i][2].positions for i in members]),
-            np.stack([entries[i][2].rotations for i in members]),
-            models,
-            np.stack([entries[i][2].center for i in members]),
-        )
-        details = epsilon(batch, args.norm, edges, scale, return_details=True)
-        for j, i in enumerate(members):
-            rows.append(
-                {
-                    "source": entries[i][0],
-                    "epsilon": float(details.value[j]),
-                    "is_closure": bool(details.value[j] > 0.0),
-                    "torque_scale": float(details.torque_scale[j]),
-                    "edges": edges,
-                    "norm": args.norm,
-                }
-            )
-    rows.sort(key=lambda row: -row["epsilon"])
+    with progress_bar(len(entries), "ranking") as bar:
+        for (models, _, edges, scale), members in groups.items():
+            for batch in batches(members, bar, RANK_BATCH):
+                grasps = Grasp(
+                    np.stack([entries[i][2].positions for i in batch]),
+                    np.stack([entries[i][2].rotations for i in batch]),
+                    models,
+                    np.stack([entries[i][2].center for i in batch]),
+                )
+                details = epsilon(grasps, args.norm, edges, scale, return_details=True)
+                for j, i in enumerate(batch):
+                    value = float(details.value[j])
+                    rows.append(
+                        {
+                            "source": entries[i][0],
+                            "epsilon": value if is_computable(value) else None,
+                            "is_closure": bool(is_computable(value) and value > 0.0),
+                            "torque_scale": float(details.torque_scale[j]),
+                            "edges": edges,
+                            "norm": args.norm,
+                        }
+                    )
+    rows.sort(key=lambda row: -row["epsilon"] if row["epsilon"] is not None else np.inf)
+    missing = sum(row["epsilon"] is None for row in rows)
     rows = rows[: args.top] if args.top else rows
+    if args.out:
+        columns = {key: [row[key] for row in rows] for key in rows[0]}
+        columns["epsilon"] = [np.nan if v is None else v for v in columns["epsilon"]]
+        write_table(args.out, columns, {"norm": args.norm})
     print(json.dumps(rows, indent=2) if args.json else ranking_table(rows))
-    return 0
+    return warn_not_computable(missing, len(entries), "epsilon values")

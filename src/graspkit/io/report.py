@@ -8,32 +8,23 @@ from typing import Any
 
 import numpy as np
 
+from graspkit.io.format import NOT_COMPUTABLE, json_array, json_number, number, vector
 from graspkit.statics.closure import ClosureResult, ClosureStatus
 from graspkit.statics.forces import ForceResult, ForceStatus
 from graspkit.statics.grasp import Grasp
 from graspkit.statics.quality import QualitySummary
-from graspkit.tolerances import DISPLAY_NOISE_RTOL
 
 
 def _vector(values: np.ndarray | None, digits: int = 4) -> str:
-    """``(a, b, …)`` with solver noise (below 1e-8 of the largest entry) shown as 0."""
-    if values is None:
-        return "-"
-    array = np.asarray(values, dtype=float)
-    noise = DISPLAY_NOISE_RTOL * max(1.0, float(np.max(np.abs(array), initial=0.0)))
-    array = np.where(np.abs(array) < noise, 0.0, array) + 0.0
-    return "(" + ", ".join(f"{v:.{digits}g}" for v in array) + ")"
+    return vector(values, digits)
 
 
 def _number(value: float | None) -> float | None:
-    """A JSON-safe float: non-finite numbers become ``None``."""
-    if value is None or not np.isfinite(value):
-        return None
-    return float(value)
+    return json_number(value)
 
 
 def _array(values: np.ndarray | None) -> list[float] | None:
-    return None if values is None else [float(v) + 0.0 for v in np.asarray(values)]
+    return json_array(values)
 
 
 def _per_contact(grasp: Grasp, flat: np.ndarray) -> list[np.ndarray]:
@@ -46,11 +37,11 @@ def closure_reason(result: ClosureResult) -> str:
     if result.status == ClosureStatus.CLOSURE:
         return (
             f"G has full rank {p} and an internal force lies strictly inside every cone "
-            f"(margin {result.margin:.4g})"
+            f"(margin {number(result.margin, 4)})"
         )
     if result.status == ClosureStatus.INCONCLUSIVE:
         return (
-            f"the solver could not decide (margin {result.margin:.3g}, "
+            f"the solver could not decide (margin {number(result.margin, 3)}, "
             f"solver status {result.solver_status})"
         )
     if result.rank < p:
@@ -60,7 +51,7 @@ def closure_reason(result: ClosureResult) -> str:
         )
     return (
         "no internal force lies strictly inside the cones "
-        f"(margin {result.margin:.4g}); every wrench w the contacts apply has "
+        f"(margin {number(result.margin, 4)}); every wrench w the contacts apply has "
         f"v·w >= 0 for v = {_vector(result.separating_wrench, 3)}"
     )
 
@@ -76,49 +67,110 @@ def _grasp_lines(grasp: Grasp, name: str | None) -> list[str]:
     ]
 
 
-def _optional(value: float | None, missing: str) -> str:
-    return missing if value is None else f"{value:.6g}"
+QUALITY_FIELDS = (
+    ("epsilon_l1", "epsilon L1 (sum of normal forces <= 1)"),
+    ("epsilon_linf", "epsilon Linf (each normal force <= 1)"),
+    ("volume_l1", "wrench space volume L1"),
+    ("volume_linf", "wrench space volume Linf"),
+    ("min_singular", "smallest singular value of G"),
+    ("isotropy", "isotropy sigma_min / sigma_max"),
+    ("ellipsoid_volume", "ellipsoid volume sqrt(det G G^T)"),
+)
+"""The indices of a :class:`QualitySummary` every report shows, with their labels."""
+
+
+def quality_notes(quality: QualitySummary) -> dict[str, str]:
+    """Why each index that is not computable was skipped, by field name.
+
+    The library's ``notes`` (field → reason); an L∞ index the summary left out (``None``) is
+    explained by its Minkowski point count.
+
+    Parameters
+    ----------
+    quality : QualitySummary
+        The quality of one grasp.
+
+    Returns
+    -------
+    dict of str to str
+        Field name to a one-line reason.
+
+    """
+    notes = dict(getattr(quality, "notes", None) or {})
+    for field in ("epsilon_linf", "volume_linf"):
+        if getattr(quality, field) is None and field not in notes:
+            notes[field] = (
+                f"the Linf wrench space needs {quality.linf_points} Minkowski points; "
+                "use fewer --edges or contacts"
+            )
+    return notes
 
 
 def quality_lines(quality: QualitySummary) -> list[str]:
-    """The quality indices as report lines, with the torque scale they used."""
-    skipped = f"skipped ({quality.linf_points} Minkowski points; use fewer --edges)"
+    """The quality indices as report lines, with the torque scale they used.
+
+    Parameters
+    ----------
+    quality : QualitySummary
+        The quality of one grasp.
+
+    Returns
+    -------
+    list of str
+        One line per index; an index that is not computable reads ``not computable: reason``.
+
+    """
+    notes = quality_notes(quality)
     lines = [
-        f"Quality (torque scale {quality.torque_scale:.6g} m, {quality.edges} cone edges):",
-        f"  epsilon L1 (sum of normal forces <= 1):   {quality.epsilon_l1:.6g}",
-        f"  epsilon Linf (each normal force <= 1):    {_optional(quality.epsilon_linf, skipped)}",
-        f"  wrench space volume L1:                   {quality.volume_l1:.6g}",
-        f"  wrench space volume Linf:                 {_optional(quality.volume_linf, skipped)}",
-        f"  smallest singular value of G:             {quality.min_singular:.6g}",
-        f"  isotropy sigma_min / sigma_max:           {quality.isotropy:.6g}",
-        f"  ellipsoid volume sqrt(det G G^T):         {quality.ellipsoid_volume:.6g}",
+        f"Quality (torque scale {number(quality.torque_scale)} m, {quality.edges} cone edges):"
     ]
+    for field, label in QUALITY_FIELDS:
+        value = number(getattr(quality, field), note=notes.get(field))
+        lines.append(f"  {label + ':':<42}{value}")
     if quality.resistance is not None:
-        lines.append(f"  least normal force resisting the load:    {quality.resistance:.6g} N")
+        if np.isposinf(quality.resistance):
+            value = "none: the contacts cannot resist the load"
+        else:
+            value = number(quality.resistance, note=notes.get("resistance"), unit="N")
+        lines.append(f"  {'least normal force resisting the load:':<42}{value}")
     if quality.task_epsilon is not None:
-        lines.append(f"  task epsilon (scale of the task space):   {quality.task_epsilon:.6g}")
+        value = number(quality.task_epsilon, note=notes.get("task_epsilon"))
+        lines.append(f"  {'task epsilon (scale of the task space):':<42}{value}")
     return lines
 
 
 def quality_json(quality: QualitySummary) -> dict[str, Any]:
-    """The quality indices as a JSON-ready dictionary (non-finite values become null)."""
-    return {
-        "torque_scale": quality.torque_scale,
+    """The quality indices as a JSON-ready dictionary (not computable values become null).
+
+    Parameters
+    ----------
+    quality : QualitySummary
+        The quality of one grasp.
+
+    Returns
+    -------
+    dict
+        Every index, ``linf_points``, ``resistance_possible`` and ``notes`` (field → reason
+        for each index that is null).
+
+    """
+    notes = quality_notes(quality)
+    report: dict[str, Any] = {
+        "torque_scale": _number(quality.torque_scale),
         "edges": quality.edges,
-        "epsilon_l1": _number(quality.epsilon_l1),
-        "epsilon_linf": _number(quality.epsilon_linf),
-        "volume_l1": _number(quality.volume_l1),
-        "volume_linf": _number(quality.volume_linf),
+        **{field: _number(getattr(quality, field)) for field, _ in QUALITY_FIELDS},
         "linf_points": quality.linf_points,
-        "min_singular": _number(quality.min_singular),
-        "isotropy": _number(quality.isotropy),
-        "ellipsoid_volume": _number(quality.ellipsoid_volume),
         "resistance": _number(quality.resistance),
         "resistance_possible": None
-        if quality.resistance is None
+        if quality.resistance is None or np.isnan(quality.resistance)
         else bool(np.isfinite(quality.resistance)),
         "task_epsilon": _number(quality.task_epsilon),
+        "notes": notes,
     }
+    status = getattr(quality, "status", None)
+    if isinstance(status, dict):
+        report["status"] = {k: str(getattr(v, "value", v)) for k, v in status.items()}
+    return report
 
 
 def text_report(
@@ -150,7 +202,7 @@ def text_report(
         wrench = _vector(forces.wrench)
         lines.append(f"Contact forces for wrench {wrench} ({objective}, {forces.cone} cones):")
         if forces.status == ForceStatus.FEASIBLE:
-            value = "" if forces.value is None else f", objective value {forces.value:.6g}"
+            value = "" if forces.value is None else f", objective value {number(forces.value)}"
             lines.append(f"  feasible: yes{value}")
             for i, part in enumerate(_per_contact(grasp, forces.forces)):
                 lines.append(f"    contact {i}: x = {_vector(part)}")
@@ -218,14 +270,26 @@ def json_report(
 
 
 def ranking_table(rows: list[dict[str, Any]]) -> str:
-    """A table of grasps sorted by ε, best first: rank, ε, closure, torque scale, source."""
-    header = f"{'rank':>4}  {'epsilon':>10}  {'closure':>7}  {'torque scale':>12}  grasp"
+    """A table of grasps sorted by ε, best first: rank, ε, closure, torque scale, source.
+
+    Parameters
+    ----------
+    rows : list of dict
+        ``source``, ``epsilon``, ``is_closure`` and ``torque_scale`` per grasp.
+
+    Returns
+    -------
+    str
+        The table; an ε that is not computable reads ``not computable``.
+
+    """
+    header = f"{'rank':>4}  {'epsilon':>14}  {'closure':>7}  {'torque scale':>12}  grasp"
     lines = [header, "-" * len(header)]
     for place, row in enumerate(rows, start=1):
         closure = "yes" if row["is_closure"] else "no"
         lines.append(
-            f"{place:>4}  {row['epsilon']:>10.6g}  {closure:>7}  {row['torque_scale']:>12.6g}  "
-            f"{row['source']}"
+            f"{place:>4}  {number(row['epsilon']):>14}  {closure:>7}  "
+            f"{number(row['torque_scale']):>12}  {row['source']}"
         )
     return "\n".join(lines)
 
@@ -233,12 +297,26 @@ def ranking_table(rows: list[dict[str, Any]]) -> str:
 def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
     """A hand posture's J_h rank, manipulability, indices and, if held, forces and torques.
 
-    Returns a JSON-ready dictionary whose ``text`` entry is the readable report.
+    Parameters
+    ----------
+    name : str
+        The hand model's name or file.
+    hand_grasp : HandGrasp
+        The posture and its contacts.
+    held : HoldResult or None
+        Forces and torques resisting a wrench, if one was given.
+
+    Returns
+    -------
+    dict
+        A JSON-ready dictionary (not computable values as null) whose ``text`` entry is the
+        readable report.
+
     """
     from graspkit.statics import quality
 
-    jacobian = hand_grasp.J_h
-    rank = int(np.linalg.matrix_rank(jacobian))
+    rows, cols = hand_grasp.J_h.shape
+    rank = hand_grasp.jacobian_rank
     manipulable = bool(hand_grasp.is_manipulable())
     indices = {
         "singularity_distance": quality.singularity_distance(hand_grasp),
@@ -248,29 +326,31 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
     report: dict[str, Any] = {
         "model": name,
         "theta": _array(hand_grasp.theta),
-        "J_h_shape": list(jacobian.shape),
+        "J_h_shape": [rows, cols],
         "J_h_rank": rank,
         "manipulable": manipulable,
-        "internal_motions": int(hand_grasp.internal_motions().shape[1]),
+        "internal_motions": hand_grasp.internal_motion_count,
         **{key: _number(value) for key, value in indices.items()},
         "hold": None,
     }
     fingers, joints = len(hand_grasp.hand.fingers), hand_grasp.hand.num_joints
+    kinds = Counter(m.describe() for m in hand_grasp.grasp.models)
+    models = ", ".join(f"{count} x {kind}" for kind, count in kinds.items())
     lines = [
-        f"Hand {name!r}: {fingers} fingers, {joints} joints, "
-        f"contacts: {hand_grasp.grasp.models[0].describe()}",
+        f"Hand {name!r}: {fingers} fingers, {joints} joints, contacts: {models}",
         f"  theta {_vector(hand_grasp.theta)}",
-        f"  J_h {jacobian.shape[0]} x {jacobian.shape[1]}, rank {rank}; "
+        f"  J_h {rows} x {cols}, rank {rank}; "
         f"manipulable: {'yes' if manipulable else 'no'}; "
         f"internal finger motions: {report['internal_motions']}",
-        f"  singularity distance sigma_min(H_O): {indices['singularity_distance']:.6g}",
-        f"  manipulability volume sqrt(det H_O H_O^T): {indices['manipulability_volume']:.6g}",
+        f"  singularity distance sigma_min(H_O): {number(indices['singularity_distance'])}",
+        f"  manipulability volume sqrt(det H_O H_O^T): {number(indices['manipulability_volume'])}",
         "  transformation uniformity sigma_max/sigma_min: "
-        f"{indices['transformation_uniformity']:.6g}",
+        f"{number(indices['transformation_uniformity'])}",
     ]
     if held is not None:
         report["hold"] = {
             "feasible": held.feasible,
+            "status": held.forces.status.value,
             "forces": _array(held.forces.forces),
             "torques": _array(held.torques),
             "certificate": _array(held.forces.certificate),
@@ -278,25 +358,47 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
         if held.feasible:
             lines.append(f"  contact forces {_vector(held.forces.forces)}")
             lines.append(f"  joint torques (N m) {_vector(held.torques)}")
-        else:
+        elif held.forces.status == ForceStatus.INFEASIBLE:
             lines.append(
                 "  the contacts cannot resist this wrench; proof: v = "
                 f"{_vector(held.forces.certificate, 3)}"
+            )
+        else:
+            lines.append(
+                f"  contact forces: {NOT_COMPUTABLE}: the solver could not decide "
+                f"(solver status {held.forces.solver_status})"
             )
     report["text"] = "\n".join(lines)
     return report
 
 
 def search_table(source: str, result: Any) -> str:
-    """The best grasps of a search, ranked: ε and the contact points (mm)."""
+    """The best grasps of a search, ranked: ε and the contact points (mm).
+
+    Parameters
+    ----------
+    source : str
+        The mesh file.
+    result : SearchResult
+        What :func:`graspkit.synthesis.search` found.
+
+    Returns
+    -------
+    str
+        A heading and one line per grasp.
+
+    """
     lines = [
         f"Best {len(result.scores)} grasps on {source} after {result.evaluations} evaluations "
-        f"(torque scale {result.torque_scale:.4g} m):",
-        f"{'rank':>4}  {'epsilon':>10}  contacts (mm)",
+        f"(torque scale {number(result.torque_scale, 4)} m):",
+        f"{'rank':>4}  {'epsilon':>14}  contacts (mm)",
     ]
     for place, (score, points) in enumerate(
         zip(result.scores, result.grasps.positions, strict=True)
     ):
         contacts = "  ".join(_vector(1000 * p, 3) for p in points)
-        lines.append(f"{place + 1:>4}  {score:>10.5g}  {contacts}")
+        lines.append(f"{place + 1:>4}  {number(score, 5):>14}  {contacts}")
+    violations = getattr(result, "spacing_violations", None)
+    if violations:
+        lines.append(f"{violations} of these grasps have contacts closer than --min-spacing")
     return "\n".join(lines)

@@ -1,86 +1,147 @@
-"""Rolling trajectories out: CSV or JSON files and a readable summary. No mathematics here."""
+"""Rolling trajectories out: CSV, JSON or Parquet files and a readable summary.
+
+No mathematics here: path lengths and angles come from
+:class:`~graspkit.kinematics.rolling.Trajectory`.
+"""
 
 from __future__ import annotations
 
-import csv
 import json
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from graspkit.errors import InputError
+from graspkit.io.format import json_array, number, vector
+from graspkit.io.tables import check_output, write_table
 from graspkit.kinematics.rolling import Trajectory
 
 COLUMNS = ["t", "u_f", "v_f", "u_o", "v_o", "psi"] + [
     f"g_fo_{row}{col}" for row in range(3) for col in range(4)
 ]
-"""CSV columns: time, contact state, then the first three rows of ``g_fo`` (the object frame in
+"""Table columns: time, contact state, then the first three rows of ``g_fo`` (the object frame in
 the finger frame)."""
 
 
 def trajectory_json(trajectory: Trajectory, name: str | None) -> dict[str, Any]:
-    """The trajectory and its contact residuals as a JSON-ready dictionary."""
+    """The trajectory and its contact residuals as a JSON-ready dictionary.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        An integrated motion.
+    name : str or None
+        The spec's name.
+
+    Returns
+    -------
+    dict
+        ``name``, ``t``, ``states``, ``state_names``, ``object_poses`` and ``residuals``
+        (non-finite numbers as None).
+
+    """
     return {
         "name": name,
-        "t": trajectory.t.tolist(),
-        "states": trajectory.states.tolist(),
+        "t": json_array(trajectory.t),
+        "states": json_array(trajectory.states),
         "state_names": COLUMNS[1:6],
-        "object_poses": trajectory.object_poses.tolist(),
-        "residuals": trajectory.residuals(),
+        "object_poses": json_array(trajectory.object_poses),
+        "residuals": {key: json_array(v) for key, v in trajectory.residuals().items()},
     }
 
 
+def trajectory_columns(trajectory: Trajectory) -> dict[str, np.ndarray]:
+    """The trajectory as table columns (:data:`COLUMNS`), one row per time.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        An integrated motion.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Column name to values.
+
+    """
+    flat = np.column_stack(
+        [
+            trajectory.t,
+            trajectory.states,
+            trajectory.object_poses[:, :3, :].reshape(len(trajectory.t), -1),
+        ]
+    )
+    return {name: flat[:, i] for i, name in enumerate(COLUMNS)}
+
+
 def write_trajectory(trajectory: Trajectory, path: str, name: str | None) -> None:
-    """Write ``.csv`` (one row per time) or ``.json``; other suffixes are an error."""
-    target = Path(path)
-    suffix = target.suffix.lower()
-    if suffix not in (".csv", ".json"):
-        raise InputError(f"--out must end in .csv or .json, got {path!r}")
+    """Write ``.csv`` or ``.parquet`` (one row per time) or ``.json`` (:func:`trajectory_json`).
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        An integrated motion.
+    path : str
+        The output file; its suffix picks the format.
+    name : str or None
+        The spec's name (JSON and Parquet metadata).
+
+    Raises
+    ------
+    InputError
+        For another suffix, a missing directory, or a file that cannot be written.
+    MissingExtraError
+        For Parquet without pyarrow.
+
+    """
+    target = check_output(path)
+    if target.suffix.lower() != ".json":
+        write_table(path, trajectory_columns(trajectory), {"name": name or ""})
+        return
     try:
-        if suffix == ".json":
-            target.write_text(json.dumps(trajectory_json(trajectory, name)), encoding="utf-8")
-            return
-        with target.open("w", newline="", encoding="utf-8") as stream:
-            writer = csv.writer(stream)
-            writer.writerow(COLUMNS)
-            for t, state, pose in zip(
-                trajectory.t, trajectory.states, trajectory.object_poses, strict=True
-            ):
-                writer.writerow([f"{value:.12g}" for value in (t, *state, *pose[:3].ravel())])
+        target.write_text(
+            json.dumps(trajectory_json(trajectory, name), allow_nan=False), encoding="utf-8"
+        )
     except OSError as exc:
         raise InputError(f"--out: cannot write {path!r} ({exc.strerror or exc})") from exc
 
 
 def trajectory_summary(trajectory: Trajectory, name: str | None) -> str:
-    """Start and end of the motion, how far each contact travelled, and the residuals."""
+    """Start and end of the motion, how far each contact travelled, and the residuals.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+        An integrated motion.
+    name : str or None
+        The spec's name.
+
+    Returns
+    -------
+    str
+        A few lines of text; non-finite numbers read ``not computable``.
+
+    """
     start, end = trajectory.states[0], trajectory.states[-1]
-    finger_points = trajectory.finger.point(trajectory.states[:, :2])
-    object_points = trajectory.obj.point(trajectory.states[:, 2:4])
-    finger_path = np.linalg.norm(np.diff(finger_points, axis=0), axis=1)
-    object_path = np.linalg.norm(np.diff(object_points, axis=0), axis=1)
-    moved = np.linalg.norm(object_points[-1] - object_points[0])
-    origin_start, origin_end = trajectory.object_poses[0], trajectory.object_poses[-1]
-    turn = origin_end[:3, :3] @ origin_start[:3, :3].T
-    angle = np.degrees(np.arccos(np.clip((np.trace(turn) - 1.0) / 2.0, -1.0, 1.0)))
     residuals = trajectory.residuals()
 
-    def vector(values: np.ndarray) -> str:
-        clean = np.where(np.abs(values) < 1e-12, 0.0, values) + 0.0  # integration noise
-        return "(" + ", ".join(f"{v:.6g}" for v in clean) + ")"
+    def angles(values: np.ndarray) -> str:
+        return vector(values, 6)
 
+    turned = np.degrees(trajectory.turn_angle())
+    moved = vector([trajectory.object_displacement()], 6)[1:-1]
     lines = [
         f"Rolling {name!r}:" if name else "Rolling:",
-        f"  duration {trajectory.t[-1] - trajectory.t[0]:.6g} s, {trajectory.t.size} samples",
-        f"  start: alpha_f {vector(start[:2])}, alpha_o {vector(start[2:4])}, "
-        f"psi {vector(start[4:])[1:-1]}",
-        f"  end:   alpha_f {vector(end[:2])}, alpha_o {vector(end[2:4])}, "
-        f"psi {vector(end[4:])[1:-1]}",
-        f"  contact path length: {finger_path.sum():.6g} m on the finger, "
-        f"{object_path.sum():.6g} m on the object",
-        f"  contact point on the object moved by {vector([moved])[1:-1]} m",
-        f"  finger turned by {angle:.6g} deg relative to the object",
+        f"  duration {number(trajectory.duration)} s, {trajectory.t.size} samples",
+        f"  start: alpha_f {angles(start[:2])}, alpha_o {angles(start[2:4])}, "
+        f"psi {angles(start[4:])[1:-1]}",
+        f"  end:   alpha_f {angles(end[:2])}, alpha_o {angles(end[2:4])}, "
+        f"psi {angles(end[4:])[1:-1]}",
+        f"  contact path length: {number(trajectory.finger_path_length())} m on the finger, "
+        f"{number(trajectory.object_path_length())} m on the object",
+        f"  contact point on the object moved by {moved} m",
+        f"  finger turned by {number(turned)} deg relative to the object",
         "  contact residuals (points m, normals, angle): "
-        f"{residuals['points']:.2g}, {residuals['normals']:.2g}, {residuals['angle']:.2g}",
+        + ", ".join(number(residuals[key], 2) for key in ("points", "normals", "angle")),
     ]
     return "\n".join(lines)
