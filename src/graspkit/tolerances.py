@@ -86,6 +86,11 @@ OBJECTIVE_RTOL = 1e-6
 """Relative slack between a force result's reported objective value and the value recomputed
 from its forces."""
 
+LOAD_LIMIT = 1e150
+"""Largest entry of a load (a wrench with torques divided by the grasp's size, or a normal-force
+bound) the force programs accept. The programs themselves scale with the load, but checking
+their answers squares forces, and squares beyond about 1e308 overflow float64."""
+
 # --- quality ----------------------------------------------------------------------------------
 
 FACET_REACH_ATOL = 1e-12

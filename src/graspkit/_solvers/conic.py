@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import sparse
 
+from graspkit.errors import SolverError
 from graspkit.tolerances import SOLVER_TOL
 
 
@@ -100,13 +101,29 @@ class ConicProgram:
         settings.tol_feas = SOLVER_TOL
         settings.tol_gap_abs = SOLVER_TOL
         settings.tol_gap_rel = SOLVER_TOL
-        solver = clarabel.DefaultSolver(
-            hessian, np.asarray(linear, float), sparse.csc_matrix(matrix), offset, cones, settings
-        )
-        solution = solver.solve()
+        try:
+            solver = clarabel.DefaultSolver(
+                hessian,
+                np.asarray(linear, float),
+                sparse.csc_matrix(matrix),
+                offset,
+                cones,
+                settings,
+            )
+            solution = solver.solve()
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException as exc:  # Rust panics surface as BaseException subclasses
+            raise SolverError(
+                f"Clarabel failed on a conic program with {self.num_vars} variables and "
+                f"{matrix.shape[0]} constraint rows: {type(exc).__name__}: {exc}"
+            ) from exc
         name = str(solution.status)
         status = _STATUS.get(name, SolveStatus.FAILED)
+        primal = np.asarray(solution.x, dtype=float)
         multipliers = np.asarray(solution.z, dtype=float)
+        if name in ("Solved", "AlmostSolved") and not np.all(np.isfinite(primal)):
+            status = SolveStatus.FAILED  # whatever the status says, a NaN point is no answer
         duals = {}
         start = 0
         for block_name, _, block, _ in self._blocks:
@@ -115,7 +132,7 @@ class ConicProgram:
         return ConicSolution(
             status=status,
             solver_status=name,
-            primal=np.asarray(solution.x, dtype=float),
+            primal=primal,
             duals=duals,
             objective=float(solution.obj_val),
         )

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit._linalg import numerical_rank
+from graspkit._linalg import lapack, numerical_rank
 from graspkit.statics._formulation import ConeLayout
 from graspkit.tolerances import UNIT_DIRECTION_ATOL, VERIFY_TOL
 
@@ -31,7 +31,8 @@ def internal_force_holds(
     free = layout.free
     matrix = (grasp_map @ layout.to_forces)[..., free]
     point = np.nan_to_num(variables[..., free])
-    projected = point - (np.linalg.pinv(matrix) @ (matrix @ point[..., None]))[..., 0]
+    with lapack("the projection onto ker G"):
+        projected = point - (np.linalg.pinv(matrix) @ (matrix @ point[..., None]))[..., 0]
     full = np.zeros(variables.shape)
     full[..., free] = projected
     inside = layout.rows.margin(full) > 0.0

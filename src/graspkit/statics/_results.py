@@ -44,12 +44,13 @@ def value_range(values: ArrayLike, unit: str = "") -> str:
     array = np.asarray(values, dtype=float).reshape(-1)
     finite = array[np.isfinite(array)]
     suffix = f" {unit}" if unit else ""
-    if finite.size == 0:
+    low, high = (f"{finite.min():.4g}", f"{finite.max():.4g}") if finite.size else ("", "")
+    if not finite.size:
         text = "none finite"
-    elif finite.min() == finite.max():
-        text = f"{finite.min():.4g}{suffix}"
+    elif low == high:
+        text = f"{low}{suffix}"
     else:
-        text = f"{finite.min():.4g} to {finite.max():.4g}{suffix}"
+        text = f"{low} to {high}{suffix}"
     nan = int(np.count_nonzero(np.isnan(array)))
     inf = int(np.count_nonzero(np.isinf(array)))
     extras = [f"{nan} NaN"] * bool(nan) + [f"{inf} infinite"] * bool(inf)

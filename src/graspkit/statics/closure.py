@@ -19,7 +19,7 @@ from enum import Enum
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit._linalg import clearly_full_row_rank, numerical_rank
+from graspkit._linalg import clearly_full_row_rank, lapack, numerical_rank
 from graspkit._solvers.conic import ConicProgram, SolveStatus
 from graspkit._solvers.dispatch import solve_small_lps
 from graspkit.statics._certificates import (
@@ -31,7 +31,7 @@ from graspkit.statics._formulation import (
     cone_layout,
     normalised_grasp_map,
 )
-from graspkit.statics._results import as_batch, none_if_absent
+from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
 from graspkit.statics.grasp import Grasp
 from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
@@ -48,7 +48,7 @@ class ClosureStatus(Enum):
     INCONCLUSIVE = "inconclusive"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class ClosureResult:
     """A force-closure answer with its certificate; fields have the grasp's batch shape.
 
@@ -86,6 +86,22 @@ class ClosureResult:
     cone: str
     edges: int
     grasp: Grasp = field(repr=False)
+
+    def __repr__(self) -> str:
+        cones = "exact cones" if self.cone == "exact" else f"linearised cones, {self.edges} edges"
+        p = self.grasp.wrench_dim
+        if np.ndim(self.rank) == 0:
+            return (
+                f"ClosureResult({self.status.value}, rank {self.rank} of {p}, "
+                f"margin {float(self.margin):.4g}, {cones})"
+            )
+        ranks = np.asarray(self.rank)
+        low, high = int(ranks.min(initial=p)), int(ranks.max(initial=0))
+        rank = f"rank {low}" if low == high else f"rank {low} to {high}"
+        return (
+            f"ClosureResult(batch shape {ranks.shape}: {status_counts(self.status)}; "
+            f"{rank} of {p}; margin {value_range(self.margin)}; {cones})"
+        )
 
     @property
     def is_closure(self) -> bool | NDArray[np.bool_]:
@@ -330,7 +346,8 @@ def _kernel_normalisation_obstruction(
     (Fredholm alternative), which makes the closure program infeasible. Since the normal-force
     functional lies in the interior of every dual cone, ``v`` is then a separating wrench.
     """
-    solution, *_ = np.linalg.lstsq(matrix.T, normal_sum, rcond=None)
+    with lapack("the least-squares normalisation of the closure program"):
+        solution, *_ = np.linalg.lstsq(matrix.T, normal_sum, rcond=None)
     residual = np.linalg.norm(matrix.T @ solution - normal_sum)
     if residual > LEAST_SQUARES_RTOL * np.linalg.norm(normal_sum):
         return None
@@ -339,5 +356,6 @@ def _kernel_normalisation_obstruction(
 
 def _left_null_vector(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
     """The unit left singular vector of the smallest singular value (``‖matrixᵀ v‖ = σ_min``)."""
-    left, _, _ = np.linalg.svd(matrix, full_matrices=True)
+    with lapack("a left null vector of the grasp map"):
+        left, _, _ = np.linalg.svd(matrix, full_matrices=True)
     return left[:, -1]

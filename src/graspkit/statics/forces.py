@@ -13,7 +13,7 @@ from enum import Enum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit._linalg import numerical_rank
+from graspkit._linalg import lapack, numerical_rank
 from graspkit._solvers.conic import ConicProgram, ConicSolution, SolveStatus
 from graspkit.errors import InputError
 from graspkit.statics._certificates import forces_hold, infeasibility_holds
@@ -22,10 +22,10 @@ from graspkit.statics._formulation import (
     cone_layout,
     normalised_grasp_map,
 )
-from graspkit.statics._results import as_batch, none_if_absent
+from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import OBJECTIVE_RTOL
+from graspkit.tolerances import LOAD_LIMIT, OBJECTIVE_RTOL
 from graspkit.validation import check_choice, check_finite_array, check_positive
 
 OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
@@ -39,7 +39,7 @@ class ForceStatus(Enum):
     INCONCLUSIVE = "inconclusive"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class ForceResult:
     """Contact forces for a wrench, or a proof that none exist; fields have the batch shape.
 
@@ -80,6 +80,22 @@ class ForceResult:
     max_normal: float
     solver_status: str | NDArray[np.object_]
     grasp: Grasp = field(repr=False)
+
+    def __repr__(self) -> str:
+        cones = "exact cones" if self.cone == "exact" else f"linearised cones, {self.edges} edges"
+        objective = self.objective or "feasibility"
+        if not self.grasp.batch_shape:
+            text = self.status.value
+            if self.status == ForceStatus.FEASIBLE and self.normal_forces is not None:
+                if self.value is not None:
+                    text += f", {objective} = {float(self.value):.6g}"
+                text += f", largest normal force {float(np.max(self.normal_forces)):.6g}"
+            return f"ForceResult({text}, {cones})"
+        values = "" if self.value is None else f"; {objective} {value_range(self.value)}"
+        return (
+            f"ForceResult(batch shape {self.grasp.batch_shape}: {status_counts(self.status)}"
+            f"{values}; {cones})"
+        )
 
     @property
     def feasible(self) -> bool | NDArray[np.bool_]:
@@ -209,6 +225,7 @@ def contact_forces(
     grasp_map, scale = normalised_grasp_map(grasp)
     factors = torque_factors(grasp, scale)
     scaled_target = target / factors
+    _check_load(scaled_target, bound if objective == "max_margin" else None)
 
     n = layout.num_vars
     status = np.empty(batch, dtype=object)
@@ -245,6 +262,22 @@ def contact_forces(
         solver_status=solver.item() if single else solver,
         grasp=grasp,
     )
+
+
+def _check_load(wrench: NDArray[np.float64], bound: float | None) -> None:
+    """Refuse loads whose forces the checks could not square without overflow (LOAD_LIMIT)."""
+    largest = float(np.max(np.abs(wrench), initial=0.0))
+    if not largest <= LOAD_LIMIT:
+        raise InputError(
+            f"wrench: a component of size {largest:.3g} (torques divided by the grasp's size) "
+            f"is beyond {LOAD_LIMIT:.0e}, where checking the contact forces would overflow "
+            "float64; express the load in other units"
+        )
+    if bound is not None and not bound <= LOAD_LIMIT:
+        raise InputError(
+            f"max_normal = {bound:.3g} is beyond {LOAD_LIMIT:.0e}, where checking the contact "
+            "forces would overflow float64; express it in other units"
+        )
 
 
 def _build(
@@ -310,33 +343,54 @@ def _solve_one(
 ) -> tuple:
     """Solve one grasp: (status, solver status, variables, value, certificate v, multipliers u).
 
+    Every program is positively homogeneous in the load: ``(x, d)`` solves it for
+    ``(w, max_normal)`` exactly when ``(x, d) / s`` does for ``(w, max_normal) / s``. The solver
+    therefore sees the load divided by ``s = max(1, ‖w‖∞, max_normal)`` (a 1e12 N load is as easy
+    as a 1 N one), and the answer is scaled back and checked on the caller's load.
+
     An answer is returned only once it checks out (:func:`forces_hold` or
     :func:`infeasibility_holds`). Infeasibility does not depend on the objective, and the
     accuracy of the solver's Farkas certificates does: when the optimising solve ends without a
     valid answer, the ``min_normal_sum`` program and then the plain feasibility program (same
     constraints) are tried for a certificate that checks out. Measured on 15,000 random
     problems, this leaves no inconclusive answer where one program alone left 0.3%.
+
+    Raises
+    ------
+    InputError
+        If the forces for this load, or their objective, overflow float64.
+
     """
     n = layout.num_vars
     k = layout.normal_rows.shape[0]
     nan_vars, nan_v, nan_u = np.full(n, np.nan), np.full(wrench.size, np.nan), np.full(k, np.nan)
     bound = max_normal if objective == "max_margin" else None
-    solution = _solve(layout, grasp_map, wrench, objective, bound)
-    variables = solution.primal[:n]
-    if solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE) and forces_hold(
-        layout, grasp_map, wrench, variables, bound
-    ):
+    load = max(1.0, float(np.max(np.abs(wrench), initial=0.0)), bound or 0.0)
+    small_wrench = wrench / load
+    small_bound = None if bound is None else bound / load
+    solution = _solve(layout, grasp_map, small_wrench, objective, small_bound)
+    with np.errstate(over="ignore", invalid="ignore"):
+        variables = solution.primal[:n] * load
         value = _objective_value(objective, layout, variables)
         if objective == "max_margin":
-            value = solution.primal[n]
+            value = solution.primal[n] * load
+    solved = solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE)
+    if solved and np.all(np.isfinite(solution.primal)) and not np.isfinite(value):
+        raise InputError(
+            f"wrench: a load of size {load:.3g} needs contact forces (or an objective "
+            f"{objective!r}) beyond the range of float64; express the load in other units"
+        )
+    if solved and forces_hold(layout, grasp_map, wrench, variables, bound):
         return ForceStatus.FEASIBLE, solution.solver_status, variables, float(value), nan_v, nan_u
     attempts = [solution]
     for fallback in ("min_normal_sum", None):
         if fallback != objective:
-            attempts.append(_solve(layout, grasp_map, wrench, fallback, bound))
+            attempts.append(_solve(layout, grasp_map, small_wrench, fallback, small_bound))
     for attempt in attempts:
         direction = -attempt.duals["wrench"]
         multipliers = attempt.duals.get("bound", np.zeros(k))
+        # (v, u) proves infeasibility of (w, b) / s, hence of (w, b): the Farkas inequalities
+        # are homogeneous in the load.
         if attempt.status in (SolveStatus.INFEASIBLE, SolveStatus.INACCURATE) and (
             infeasibility_holds(layout, grasp_map, wrench, direction, multipliers, bound)
         ):
@@ -371,5 +425,6 @@ def internal_forces(grasp: Grasp) -> NDArray[np.float64]:
             f"({sorted(set(ranks.tolist()))}), so their kernels differ in dimension; "
             "call internal_forces on each grasp"
         )
-    _, _, right = np.linalg.svd(grasp_map, full_matrices=True)
+    with lapack("the kernel of the grasp map"):
+        _, _, right = np.linalg.svd(grasp_map, full_matrices=True)
     return np.swapaxes(right[..., int(ranks.flat[0]) :, :], -1, -2)

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit._linalg import numerical_rank, singular_ratio, singular_values
+from graspkit._linalg import lapack, numerical_rank, singular_ratio, singular_values
 from graspkit.errors import InputError
 from graspkit.statics._results import status_counts, value_range
 from graspkit.statics._torque_scale import divide_torques, torque_factors, torque_scales
@@ -412,7 +412,8 @@ def volume(
 
 def _outside_span(points: NDArray[np.float64], tasks: NDArray[np.float64]) -> bool:
     """Whether some task wrench has a component outside the linear span of ``points``."""
-    coefficients, *_ = np.linalg.lstsq(points.T, tasks.T, rcond=None)
+    with lapack("the span of a flat wrench space"):
+        coefficients, *_ = np.linalg.lstsq(points.T, tasks.T, rcond=None)
     residual = np.linalg.norm(points.T @ coefficients - tasks.T, axis=0)
     return bool(np.any(residual > LEAST_SQUARES_RTOL * np.linalg.norm(tasks, axis=1)))
 
