@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import graspkit as gk
-from graspkit import objects, synthesis
+from graspkit import defaults, objects, synthesis
+from graspkit.errors import InputError
 
 MESHES = Path(__file__).resolve().parent.parent / "examples" / "objects"
 
@@ -84,8 +88,9 @@ def test_search_is_reproducible_and_respects_spacing() -> None:
         first.grasps.positions[:, :, None] - first.grasps.positions[:, None], axis=-1
     )
     gaps[:, np.arange(3), np.arange(3)] = np.inf
-    assert np.all(gaps.min(axis=(1, 2))[first.scores > -np.inf] >= 0.03)
-    assert np.all(np.diff(first.scores) <= 0)
+    assert np.all(gaps.min(axis=(1, 2)) >= 0.03)
+    assert np.all(np.isfinite(first.scores)) and np.all(np.diff(first.scores) <= 0)
+    assert first.min_spacing == 0.03 and first.evaluations == 300
 
 
 def test_bad_arguments() -> None:
@@ -96,6 +101,10 @@ def test_bad_arguments() -> None:
         synthesis.search(obj, metric="volume")
     with pytest.raises(ValueError, match="mu"):
         synthesis.antipodal(obj, 10, mu=-1.0)
+    with pytest.raises(InputError, match="top"):
+        synthesis.search(obj, top=0)
+    with pytest.raises(InputError, match="model"):
+        synthesis.search(obj, model="hard")
 
 
 def test_sample_command_writes_parquet_with_every_metric(tmp_path, capsys) -> None:
@@ -136,3 +145,120 @@ def test_search_command_prints_a_ranked_table(capsys) -> None:
     assert lines[0].startswith("Best 4 grasps") and len(lines) == 2 + 4
     values = [float(line.split()[1]) for line in lines[2:]]
     assert values == sorted(values, reverse=True)
+
+
+BOX = objects.Box([0.08, 0.05, 0.04])
+
+
+def pairwise_gaps(points: np.ndarray) -> np.ndarray:
+    """Smallest contact distance per grasp, by brute force over the pairs."""
+    k = points.shape[1]
+    return np.array(
+        [
+            min(np.linalg.norm(grasp[i] - grasp[j]) for i in range(k) for j in range(i + 1, k))
+            for grasp in points
+        ]
+    )
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    spacing=st.floats(0.0, 0.045),
+    fingers=st.integers(2, 4),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_every_returned_grasp_meets_the_spacing(spacing: float, fingers: int, seed: int) -> None:
+    points, normals = synthesis.random_grasps(BOX, fingers, 40, seed, spacing)
+    assert points.shape == normals.shape == (40, fingers, 3)
+    assert np.all(pairwise_gaps(points) >= spacing)
+    found = synthesis.search(
+        BOX, fingers=fingers, budget=64, seed=seed, min_spacing=spacing, population=16, top=8
+    )
+    assert 1 <= len(found.scores) <= 8 and np.all(np.isfinite(found.scores))
+    assert np.all(pairwise_gaps(found.grasps.positions) >= spacing)
+    np.testing.assert_allclose(
+        synthesis.min_gaps(found.grasps.positions), pairwise_gaps(found.grasps.positions)
+    )
+    assert found.evaluations == 64 and 0 <= found.rejected <= 64 - 16
+    if spacing == 0.0:
+        assert found.rejected == 0
+    pairs = synthesis.antipodal(BOX, 30, 0.5, seed, candidates=300, min_spacing=spacing)
+    assert np.all(pairwise_gaps(pairs.positions) >= spacing)
+
+
+def test_rejected_proposals_are_not_scored(monkeypatch) -> None:
+    scored = []
+    score = synthesis._score
+
+    def counting(o, points, *args):
+        scored.append(len(points))
+        return score(o, points, *args)
+
+    monkeypatch.setattr(synthesis, "_score", counting)
+    found = synthesis.search(BOX, budget=200, seed=4, min_spacing=0.045, population=20)
+    assert found.rejected > 0  # a tight spacing for this box: some moves break it
+    assert sum(scored) == found.evaluations - found.rejected == 200 - found.rejected
+    assert np.all(pairwise_gaps(found.grasps.positions) >= 0.045)
+
+
+def test_an_impossible_spacing_says_how_many_grasps_violate_it() -> None:
+    diagonal = float(np.linalg.norm([0.08, 0.05, 0.04]))
+    with pytest.raises(InputError, match=r"min_spacing: 7 of 7 random 3-finger grasps.*70,000"):
+        synthesis.random_grasps(BOX, 3, 7, 0, diagonal * 1.01)
+    with pytest.raises(InputError, match=r"min_spacing: 32 of 32"):
+        synthesis.search(BOX, min_spacing=diagonal * 1.01)
+    with pytest.raises(InputError, match="min_spacing"):
+        synthesis.antipodal(BOX, 10, 0.5, min_spacing=diagonal * 1.01)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda **kw: synthesis.search(BOX, budget=40, **kw),
+        lambda **kw: synthesis.random_grasps(BOX, 3, 10, **kw),
+        lambda **kw: synthesis.antipodal(BOX, 10, 0.5, **kw),
+    ],
+    ids=["search", "random_grasps", "antipodal"],
+)
+def test_negative_spacing_and_seeds_are_refused(call) -> None:
+    with pytest.raises(InputError, match="min_spacing"):
+        call(min_spacing=-0.01)
+    seed = "rng" if "random_grasps" in inspect.getsource(call) else "seed"
+    for bad in (-1, 2.5, True):
+        with pytest.raises(InputError, match="seed must be an integer >= 0"):
+            call(**{seed: bad})
+
+
+def test_defaults_are_the_shared_defaults() -> None:
+    search = inspect.signature(synthesis.search).parameters
+    assert search["budget"].default == defaults.SEARCH_BUDGET
+    assert search["fingers"].default == defaults.FINGERS
+    assert search["seed"].default == defaults.SEED
+    assert search["edges"].default == defaults.EDGES
+    antipodal = inspect.signature(synthesis.antipodal).parameters
+    assert antipodal["mu"].default == defaults.MU and antipodal["seed"].default == defaults.SEED
+    sample = inspect.signature(objects.GraspObject.sample_surface).parameters
+    assert sample["seed"].default == defaults.SEED
+    found = synthesis.search(objects.Sphere(0.05))
+    assert found.evaluations == defaults.SEARCH_BUDGET
+    assert found.grasps.positions.shape[1] == defaults.FINGERS
+    assert all(m == gk.HardFinger(defaults.MU) for m in found.grasps.models)
+    again = synthesis.search(objects.Sphere(0.05), seed=defaults.SEED)
+    np.testing.assert_array_equal(found.scores, again.scores)
+
+
+def test_progress_counts_every_evaluated_grasp(capsys) -> None:
+    counts: list[int] = []
+    found = synthesis.search(BOX, budget=150, population=16, progress=counts.append)
+    assert sum(counts) == found.evaluations == 150
+    assert counts[0] == 16 and max(counts) <= 16 and counts[-1] == 150 - 16 * 9
+    assert len(counts) == len(found.history)
+    np.testing.assert_array_equal(np.cumsum(counts), found.history[:, 0])
+    quiet = synthesis.search(BOX, budget=150, population=16)
+    np.testing.assert_array_equal(found.scores, quiet.scores)  # progress changes nothing
+    capsys.readouterr()
+    synthesis.search(BOX, budget=64, progress=True)
+    bar = capsys.readouterr().err
+    assert "/64" in bar and "grasp" in bar  # a tqdm bar counting grasps, erased at the end
+    with pytest.raises(InputError, match="progress"):
+        synthesis.search(BOX, budget=64, progress="yes")
