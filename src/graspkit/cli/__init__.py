@@ -46,7 +46,8 @@ class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """``--help`` shows each option's default, except where there is none."""
 
     def _get_help_string(self, action: argparse.Action) -> str:
-        if action.default in (None, False, argparse.SUPPRESS) or action.required:
+        missing = action.default is None or action.default is False
+        if missing or action.default == argparse.SUPPRESS or action.required:
             return action.help or ""
         return super()._get_help_string(action) or ""
 

@@ -4,22 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
 
 from graspkit.cli.common import batches, check_plot, plot, progress_bar, warn_not_computable
 
 SAMPLE_BATCH = 200
 """Most grasps scored per batched call of ``graspkit sample``."""
-
-
-def _spacing_violations(points: Any, spacing: float) -> int | None:
-    """How many grasps have two contacts closer than ``spacing``, if the library says."""
-    from graspkit import synthesis
-
-    count = getattr(synthesis, "spacing_violations", None)
-    if spacing <= 0.0 or count is None:
-        return 0 if spacing <= 0.0 else None
-    return int(count(points, spacing))
 
 
 def sample(args: argparse.Namespace) -> int:
@@ -51,7 +40,9 @@ def sample(args: argparse.Namespace) -> int:
     obj = load(args.mesh)
     model = contact_model("hard", args.mu, where="--mu")
     if args.fingers == 2:
-        pairs = synthesis.antipodal(obj, args.n, args.mu, seed=args.seed)
+        pairs = synthesis.antipodal(
+            obj, args.n, args.mu, seed=args.seed, min_spacing=args.min_spacing
+        )
         points, normals = pairs.positions, pairs.normals
     else:
         rng = np.random.default_rng(args.seed)
@@ -78,7 +69,6 @@ def sample(args: argparse.Namespace) -> int:
     epsilons = metrics["epsilon"]
     computable = np.isfinite(epsilons)
     best = float(np.max(epsilons[computable])) if computable.any() else float("nan")
-    violations = _spacing_violations(points, args.min_spacing)
     closure = float(np.mean(epsilons[computable] > 0)) if computable.any() else float("nan")
     if args.json:
         summary = {
@@ -90,7 +80,7 @@ def sample(args: argparse.Namespace) -> int:
             "force_closure_fraction": json_number(closure),
             "best_epsilon": json_number(best),
             "not_computable": int(np.count_nonzero(~computable)),
-            "spacing_violations": violations,
+            "min_spacing": args.min_spacing,
             "out": args.out,
         }
         print(json.dumps(summary, indent=2))
@@ -101,10 +91,6 @@ def sample(args: argparse.Namespace) -> int:
             f"torque scale {number(scale, 4)} m): {share} force closure, best epsilon "
             f"{number(best, 4)}; wrote {args.out}"
         )
-        if violations:
-            print(
-                f"{violations} grasps have contacts closer than --min-spacing {args.min_spacing:g}"
-            )
     return warn_not_computable(int(np.count_nonzero(~computable)), len(points), "epsilon values")
 
 
@@ -136,18 +122,20 @@ def search(args: argparse.Namespace) -> int:
         check_output(args.out)
     check_plot(args.plot)
     obj = load(args.mesh)
-    result = synthesis.search(
-        obj,
-        fingers=args.fingers,
-        model=contact_model("hard", args.mu, where="--mu"),
-        budget=args.budget,
-        seed=args.seed,
-        min_spacing=args.min_spacing,
-        edges=args.edges,
-        top=args.top,
-    )
+    with progress_bar(args.budget, "searching") as bar:
+        result = synthesis.search(
+            obj,
+            fingers=args.fingers,
+            model=contact_model("hard", args.mu, where="--mu"),
+            budget=args.budget,
+            seed=args.seed,
+            min_spacing=args.min_spacing,
+            edges=args.edges,
+            top=args.top,
+            progress=bar.update,
+        )
     scores = np.asarray(result.scores, dtype=float)
-    violations = getattr(result, "spacing_violations", None)
+    rejected = int(getattr(result, "rejected", 0))
     if args.out:
         write_table(
             args.out,
@@ -164,7 +152,8 @@ def search(args: argparse.Namespace) -> int:
         document = {
             "torque_scale": result.torque_scale,
             "evaluations": result.evaluations,
-            "spacing_violations": violations,
+            "min_spacing": args.min_spacing,
+            "rejected": rejected,
             "grasps": rows,
         }
         print(json.dumps(document, indent=2))

@@ -150,8 +150,9 @@ def quality_json(quality: QualitySummary) -> dict[str, Any]:
     Returns
     -------
     dict
-        Every index, ``linf_points``, ``resistance_possible`` and ``notes`` (field → reason
-        for each index that is null).
+        Every index, ``linf_points``, ``resistance_possible``, ``status`` (the linearised
+        force-closure answer ε rests on, where the library gives it) and ``notes`` (field →
+        reason for each index that is null).
 
     """
     notes = quality_notes(quality)
@@ -168,8 +169,7 @@ def quality_json(quality: QualitySummary) -> dict[str, Any]:
         "notes": notes,
     }
     status = getattr(quality, "status", None)
-    if isinstance(status, dict):
-        report["status"] = {k: str(getattr(v, "value", v)) for k, v in status.items()}
+    report["status"] = None if status is None else str(getattr(status, "value", status))
     return report
 
 
@@ -345,7 +345,10 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
         f"  singularity distance sigma_min(H_O): {number(indices['singularity_distance'])}",
         f"  manipulability volume sqrt(det H_O H_O^T): {number(indices['manipulability_volume'])}",
         "  transformation uniformity sigma_max/sigma_min: "
-        f"{number(indices['transformation_uniformity'])}",
+        + number(
+            indices["transformation_uniformity"],
+            note="H_O is singular" if indices["singularity_distance"] == 0 else None,
+        ),
     ]
     if held is not None:
         report["hold"] = {
@@ -398,7 +401,11 @@ def search_table(source: str, result: Any) -> str:
     ):
         contacts = "  ".join(_vector(1000 * p, 3) for p in points)
         lines.append(f"{place + 1:>4}  {number(score, 5):>14}  {contacts}")
-    violations = getattr(result, "spacing_violations", None)
-    if violations:
-        lines.append(f"{violations} of these grasps have contacts closer than --min-spacing")
+    rejected = int(getattr(result, "rejected", 0))
+    if rejected:
+        spacing = number(getattr(result, "min_spacing", float("nan")), 4)
+        lines.append(
+            f"every grasp has its contacts at least {spacing} m apart; {rejected} of the "
+            f"{result.evaluations} proposals broke --min-spacing and were discarded"
+        )
     return "\n".join(lines)

@@ -249,9 +249,29 @@ def _message(error: dict) -> str:
         return f"`{ctx.get('discriminator', 'type')}` must be one of {expected}"
     if kind == "union_tag_not_found":
         return f"missing `{str(ctx.get('discriminator', 'type')).strip(chr(39))}`"
+    bounds = {
+        "greater_than_equal": ("ge", ">="),
+        "greater_than": ("gt", ">"),
+        "less_than_equal": ("le", "<="),
+        "less_than": ("lt", "<"),
+    }
+    if kind in bounds:
+        key, relation = bounds[kind]
+        return f"must be {relation} {_shown(ctx.get(key))}, got {_shown(error.get('input'))}"
+    if kind == "literal_error":
+        return f"must be {ctx.get('expected')}, got {_shown(error.get('input'))}"
     if kind in _MESSAGES:
         return _MESSAGES[kind]
-    return str(error.get("msg", "invalid")).removeprefix("Value error, ")
+    message = str(error.get("msg", "invalid")).removeprefix("Value error, ")
+    return message.replace("Input should be", "must be")
+
+
+def _shown(value: object) -> str:
+    """A short form of the offending input for a message."""
+    if isinstance(value, float):
+        return f"{value:g}"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _location(error: dict) -> str:

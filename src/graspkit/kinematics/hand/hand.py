@@ -125,7 +125,7 @@ class Hand:
             Naming the first joint (index and name) outside its limits, and the limits.
 
         """
-        angles = np.concatenate(self.split(theta))
+        angles = np.concatenate(self.split(theta, name))
         limits = self.joint_limits
         outside = np.flatnonzero((angles < limits[:, 0]) | (angles > limits[:, 1]))
         if outside.size:
@@ -142,11 +142,32 @@ class Hand:
         """The number of joints of all fingers together."""
         return self.offsets[-1]
 
-    def split(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
-        """``theta`` (n_joints,) as one array per finger."""
-        angles = check_finite_array(theta, "theta", 1)
+    def split(self, theta: ArrayLike, name: str = "theta") -> list[NDArray[np.float64]]:
+        """``theta`` (n_joints,) as one array per finger.
+
+        Parameters
+        ----------
+        theta : array_like, shape (n_joints,)
+            All joint angles, finger after finger.
+        name : str
+            How to name the argument in error messages.
+
+        Returns
+        -------
+        list of ndarray
+            One array of ``n_i`` angles per finger.
+
+        Raises
+        ------
+        InputError
+            If ``theta`` is not finite or has the wrong length.
+
+        """
+        angles = check_finite_array(theta, name, 1)
         if angles.shape != (self.num_joints,):
-            raise InputError(f"theta must have {self.num_joints} angles, got shape {angles.shape}")
+            raise InputError(
+                f"{name} must have {self.num_joints} angles, got shape {angles.shape}"
+            )
         return [angles[a:b] for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)]
 
     def fingertip_poses(self, theta: ArrayLike) -> NDArray[np.float64]:
