@@ -171,3 +171,36 @@ def test_periodic_coordinates_wrap_and_bounds_raise() -> None:
         sf.Sphere(-1.0)
     with pytest.raises(ValueError, match="r must be smaller"):
         sf.Torus(1.0, 2.0)
+
+
+def test_reprs_show_the_parameters_and_rebuild_the_surface() -> None:
+    expected = [
+        "Sphere(radius=0.7)",
+        "Plane()",
+        "Cylinder(radius=0.4)",
+        "Torus(R=1.0, r=0.35)",
+        "Ellipsoid(a=1.0, b=0.6, c=0.8)",
+    ]
+    assert [repr(s) for s in PRIMITIVES] == expected
+    uv = np.array([[0.3, -0.4], [-0.2, 1.1]])
+    for surface in PRIMITIVES:
+        again = eval(repr(surface), vars(sf))
+        np.testing.assert_array_equal(again.point(uv), surface.point(uv))
+    u, v = sp.symbols("u v")
+    parametric = sf.Parametric(
+        [0.4 * sp.cos(u), 0.4 * sp.sin(u), v], (u, v), sf.Cylinder(0.4).domain, (True, False)
+    )
+    text = repr(parametric)
+    assert text.startswith("Parametric([0.4*cos(u), 0.4*sin(u), v], (u, v), domain=((")
+    assert "periodic=(True, False)" in text and "length_scale=1.0" in text
+
+
+def test_parametric_surfaces_without_sympy_name_the_extra(monkeypatch) -> None:
+    import sys
+
+    from graspkit.errors import MissingExtraError
+
+    monkeypatch.setitem(sys.modules, "sympy", None)  # as if not installed
+    with pytest.raises(MissingExtraError, match=r"graspkit\[symbolic\]") as caught:
+        sf.Parametric(["u", "v", "0"], ("u", "v"), ((-1, 1), (-1, 1)))
+    assert caught.value.extra == "symbolic" and isinstance(caught.value, ImportError)

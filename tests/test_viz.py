@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
+import sys
+import textwrap
 from pathlib import Path
 
 import matplotlib
-
-matplotlib.use("Agg")
-
 import numpy as np
 import pytest
 from matplotlib import image
@@ -19,6 +20,7 @@ from graspkit import hand, objects, viz
 from graspkit import rolling as rl
 from graspkit import surfaces as sf
 from graspkit.cli import main
+from graspkit.errors import MissingExtraError
 
 from . import browser
 
@@ -130,3 +132,83 @@ def test_plot_without_the_viz_extra_says_which_extra(tmp_path: Path, capsys, mon
     err = capsys.readouterr().err.strip()
     assert "graspkit[viz]" in err and len(err.splitlines()) == 1
     assert not target.exists()
+
+
+GLOBAL_STATE = textwrap.dedent(
+    """
+    import sys, tempfile, pathlib
+    import matplotlib
+    raw = dict.__getitem__(matplotlib.rcParams, "backend")  # unresolved: no get_backend() yet
+    import numpy as np
+    import graspkit as gk
+    from graspkit import objects, viz
+    points = 0.05 * np.array([[1.0, 0, 0], [-0.5, 0.8, 0], [-0.5, -0.8, 0]])
+    grasp = gk.Grasp.from_normals(points, -points, gk.HardFinger(0.5))
+    folder = pathlib.Path(tempfile.mkdtemp())
+    for suffix in (".png", ".svg", ".pdf"):
+        viz.save(viz.grasp(grasp, objects.Sphere(0.05)), folder / f"grasp{suffix}")
+        assert (folder / f"grasp{suffix}").stat().st_size > 1000
+    fig = viz.to_matplotlib(viz.wrench_space(grasp))
+    fig.canvas.draw()
+    assert "matplotlib.pyplot" not in sys.modules, "pyplot was imported"
+    assert dict.__getitem__(matplotlib.rcParams, "backend") is raw, "the backend was set"
+    print(matplotlib.get_backend())
+    """
+)
+
+
+@pytest.mark.parametrize("backend", [None, "svg", "pdf"])
+def test_pictures_leave_the_backend_and_pyplot_alone(backend: str | None) -> None:
+    """In a fresh interpreter: no pyplot import, no backend switch, whatever MPLBACKEND says."""
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"}
+    if backend is not None:
+        env["MPLBACKEND"] = backend
+    run = subprocess.run(
+        [sys.executable, "-c", GLOBAL_STATE], env=env, capture_output=True, text=True, timeout=120
+    )
+    assert run.returncode == 0, run.stderr
+    if backend is not None:
+        assert run.stdout.strip() == backend
+
+
+def test_to_matplotlib_gives_a_figure_outside_pyplot() -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = viz.to_matplotlib(viz.grasp(three_fingers()))
+    assert type(fig) is Figure and isinstance(fig.canvas, FigureCanvasAgg)
+    assert fig.canvas.manager is None  # pyplot's figures have a manager; this one is not one
+
+
+@pytest.mark.parametrize(
+    ("package", "suffix"), [("matplotlib", ".png"), ("matplotlib", ".pdf"), ("plotly", ".html")]
+)
+def test_a_missing_package_names_the_viz_extra(tmp_path, monkeypatch, package, suffix) -> None:
+    for name in list(sys.modules):
+        if name == package or name.startswith(package + "."):
+            monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, package, None)  # as if not installed
+    target = tmp_path / f"x{suffix}"
+    with pytest.raises(MissingExtraError, match=r"graspkit\[viz\]") as caught:
+        viz.save(viz.grasp(three_fingers()), target)
+    assert isinstance(caught.value, ImportError)
+    assert caught.value.extra == "viz" and caught.value.package == package
+    assert package in str(caught.value) and not target.exists()
+
+
+def test_zero_forces_draw_without_dividing_by_zero(tmp_path: Path) -> None:
+    grasp = three_fingers()
+    figure = viz.grasp(grasp, forces=np.zeros(9))
+    arrows = next(item for item in figure.panels[0].items if item.label == "contact forces")
+    np.testing.assert_array_equal(arrows.start, arrows.end)  # zero-length arrows at contacts
+    np.testing.assert_array_equal(arrows.end, grasp.positions)
+    # Non-zero forces: the largest arrow is CONE_LENGTH times the contacts' spread.
+    forces = gk.contact_forces(grasp, [0, 0, 1.0, 0, 0, 0], objective="min_max_normal").forces
+    drawn = viz.grasp(grasp, forces=forces).panels[0].items
+    arrows = next(item for item in drawn if item.label == "contact forces")
+    longest = np.max(np.linalg.norm(arrows.end - arrows.start, axis=1))
+    spread = np.ptp(grasp.positions, axis=0).max()
+    peak = np.max(np.abs(forces))
+    lengths = np.linalg.norm(forces.reshape(3, 3), axis=1)
+    assert longest == pytest.approx(viz.figures.CONE_LENGTH * spread * lengths.max() / peak)
+    assert image.imread(viz.save(figure, tmp_path / "zero.png"))[..., :3].std() > 0.05

@@ -1,7 +1,7 @@
 r"""Parametric surfaces and their geometric parameters (M, K, T) (seed 19.2.2–19.2.3).
 
 A surface is a chart ``c(u, v)`` with the outward normal ``c_u × c_v``. Its Gauss frame and
-geometric parameters follow CONVENTIONS.md, "Surfaces", in the form that also holds for
+geometric parameters follow ``docs/conventions.md §9``, in the form that also holds for
 non-orthogonal charts:
 
 .. math::
@@ -24,7 +24,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit.errors import InputError
+from graspkit.errors import InputError, MissingExtraError
 from graspkit.geometry.spatial import wrap_angle
 from graspkit.tolerances import CHART_SINGULAR_RTOL
 from graspkit.validation import check_finite_array, check_positive
@@ -58,7 +58,11 @@ def _stack2(a: NDArray, b: NDArray) -> NDArray:
 
 
 class Surface(ABC):
-    """A parametric surface ``c(u, v)`` with outward normal ``c_u × c_v``."""
+    """A parametric surface ``c(u, v)`` with outward normal ``c_u × c_v`` (§9).
+
+    Subclasses give :attr:`domain` and :meth:`_derivatives`; closed forms of
+    :meth:`_geometry` and :meth:`inverse` where they have them.
+    """
 
     #: Which of (u, v) are angles that wrap into [−π, π).
     periodic: tuple[bool, bool] = (False, False)
@@ -74,8 +78,27 @@ class Surface(ABC):
     def _derivatives(self, u: NDArray, v: NDArray) -> tuple[NDArray, ...]:
         """``(c, c_u, c_v, c_uu, c_uv, c_vv)``, each ``(..., 3)``."""
 
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self._parameters()})"
+
+    def _parameters(self) -> str:
+        """The constructor's arguments, as the repr shows them."""
+        return ""
+
     def check_chart(self, uv: ArrayLike, name: str = "uv") -> NDArray[np.float64]:
         """Return ``uv`` with periodic coordinates wrapped; raise outside the chart.
+
+        Parameters
+        ----------
+        uv : array_like, shape (..., 2)
+            Chart coordinates.
+        name : str
+            The argument's name, for messages.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+            ``uv`` with periodic coordinates wrapped into ``[−π, π)``.
 
         Raises
         ------
@@ -102,7 +125,20 @@ class Surface(ABC):
         return coords
 
     def chart_margin(self, uv: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``‖c_u × c_v‖ / L² − CHART_SINGULAR_RTOL``: positive in the chart, 0 where singular."""
+        """Distance from a chart singularity: ``‖c_u × c_v‖ / L² − CHART_SINGULAR_RTOL``.
+
+        Parameters
+        ----------
+        uv : ndarray, shape (..., 2)
+            Chart coordinates (not checked).
+
+        Returns
+        -------
+        ndarray, shape (...)
+            Positive inside the chart, ``≤ 0`` where it is singular; L is
+            :attr:`length_scale`.
+
+        """
         _, c_u, c_v, *_ = self._derivatives(uv[..., 0], uv[..., 1])
         area = np.linalg.norm(_cross(c_u, c_v), axis=-1)
         return area / self.length_scale**2 - CHART_SINGULAR_RTOL
@@ -111,16 +147,45 @@ class Surface(ABC):
         return self.check_chart(uv) if check else np.asarray(uv, dtype=float)
 
     def point(self, uv: ArrayLike, check: bool = True) -> NDArray[np.float64]:
-        """``c(u, v)``, ``(..., 3)``.
+        """The surface point ``c(u, v)``.
 
-        ``check=False`` skips :meth:`check_chart` (for integrators probing past a chart's
-        edge, which watch :meth:`chart_margin` themselves).
+        Parameters
+        ----------
+        uv : array_like, shape (..., 2)
+            Chart coordinates.
+        check : bool
+            ``False`` skips :meth:`check_chart` (for integrators probing past a chart's edge,
+            which watch :meth:`chart_margin` themselves).
+
+        Returns
+        -------
+        ndarray, shape (..., 3)
+
+        Raises
+        ------
+        ChartError
+            Outside the chart, when ``check``.
+
         """
         coords = self._coords(uv, check)
         return self._derivatives(coords[..., 0], coords[..., 1])[0]
 
     def frame(self, uv: ArrayLike, check: bool = True) -> NDArray[np.float64]:
-        """Gauss frame ``[x y z]`` (columns), ``(..., 3, 3)``, z the outward normal."""
+        """The Gauss frame ``[x y z]`` (columns), z the outward normal (§9).
+
+        Parameters
+        ----------
+        uv : array_like, shape (..., 2)
+            Chart coordinates.
+        check : bool
+            ``False`` skips :meth:`check_chart`.
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+            Right-handed rotations: ``x = c_u/‖c_u‖``, ``z`` the unit normal, ``y = z × x``.
+
+        """
         coords = self._coords(uv, check)
         _, c_u, c_v, *_ = self._derivatives(coords[..., 0], coords[..., 1])
         x, _ = _unit(c_u)
@@ -128,7 +193,25 @@ class Surface(ABC):
         return np.stack([x, _cross(z, x), z], axis=-1)
 
     def geometry(self, uv: ArrayLike, check: bool = True) -> tuple[NDArray, NDArray, NDArray]:
-        """``(M, K, T)`` with shapes ``(..., 2, 2)``, ``(..., 2, 2)``, ``(..., 2)``."""
+        """The geometric parameters (M, K, T) of the surface (§9).
+
+        Parameters
+        ----------
+        uv : array_like, shape (..., 2)
+            Chart coordinates.
+        check : bool
+            ``False`` skips :meth:`check_chart`.
+
+        Returns
+        -------
+        M : ndarray, shape (..., 2, 2)
+            Metric tensor (upper triangular; diagonal for orthogonal charts).
+        K : ndarray, shape (..., 2, 2)
+            Curvature tensor, positive definite on convex bodies.
+        T : ndarray, shape (..., 2)
+            Torsion form.
+
+        """
         return self._geometry(self._coords(uv, check))
 
     def _geometry(self, coords: NDArray[np.float64]) -> tuple[NDArray, NDArray, NDArray]:
@@ -150,7 +233,23 @@ class Surface(ABC):
         return metric, curvature, torsion
 
     def inverse(self, points: ArrayLike) -> NDArray[np.float64]:
-        """Chart coordinates ``(..., 2)`` of points on (or nearest to) the surface."""
+        """Chart coordinates of points on (or near) the surface.
+
+        Parameters
+        ----------
+        points : array_like, shape (..., 3)
+            Points on the surface.
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+
+        Raises
+        ------
+        NotImplementedError
+            For a surface without a closed-form inverse.
+
+        """
         raise NotImplementedError(f"{type(self).__name__} has no closed-form inverse")
 
 
@@ -184,9 +283,15 @@ class Plane(Surface):
 
 
 class Sphere(Surface):
-    """Sphere ``ρ(cos u cos v, −cos u sin v, sin u)``, u latitude, v longitude (CONVENTIONS.md).
+    """Sphere ``ρ(cos u cos v, −cos u sin v, sin u)``, u latitude, v longitude (§9).
 
     ``M = diag(ρ, ρ cos u)``, ``K = I/ρ``, ``T = (0, −tan u / ρ)``; singular at the poles.
+
+    Parameters
+    ----------
+    radius : float
+        ρ, positive.
+
     """
 
     periodic = (False, True)
@@ -194,6 +299,9 @@ class Sphere(Surface):
     def __init__(self, radius: float) -> None:
         self.radius = check_positive(radius, "radius")
         self.length_scale = self.radius
+
+    def _parameters(self) -> str:
+        return f"radius={self.radius!r}"
 
     @property
     def domain(self) -> Domain:
@@ -229,13 +337,23 @@ class Sphere(Surface):
 
 
 class Cylinder(Surface):
-    """Cylinder ``(ρ cos u, ρ sin u, v)``: ``M = diag(ρ, 1)``, ``K = diag(1/ρ, 0)``, ``T = 0``."""
+    """Cylinder ``(ρ cos u, ρ sin u, v)``: ``M = diag(ρ, 1)``, ``K = diag(1/ρ, 0)``, ``T = 0``.
+
+    Parameters
+    ----------
+    radius : float
+        ρ, positive.
+
+    """
 
     periodic = (True, False)
 
     def __init__(self, radius: float) -> None:
         self.radius = check_positive(radius, "radius")
         self.length_scale = self.radius
+
+    def _parameters(self) -> str:
+        return f"radius={self.radius!r}"
 
     @property
     def domain(self) -> Domain:
@@ -272,6 +390,14 @@ class Torus(Surface):
 
     ``M = diag(R + r cos v, r)``, ``K = diag(cos v / (R + r cos v), 1/r)``,
     ``T = (sin v / (R + r cos v), 0)``.
+
+    Parameters
+    ----------
+    R : float
+        Distance from the axis to the tube's centre line, positive.
+    r : float
+        Tube radius, positive and smaller than ``R`` (a ring torus).
+
     """
 
     periodic = (True, True)
@@ -282,6 +408,9 @@ class Torus(Surface):
         if self.r >= self.R:
             raise InputError(f"r must be smaller than R for a ring torus, got R={R}, r={r}")
         self.length_scale = self.r
+
+    def _parameters(self) -> str:
+        return f"R={self.R!r}, r={self.r!r}"
 
     @property
     def domain(self) -> Domain:
@@ -323,6 +452,12 @@ class Ellipsoid(Surface):
     """Ellipsoid ``(a cos u cos v, −b cos u sin v, c sin u)``; not orthogonal when a ≠ b.
 
     Its (M, K, T) come from the general formulas (upper-triangular M); singular at the poles.
+
+    Parameters
+    ----------
+    a, b, c : float
+        Semi-axes along x, y and z, positive.
+
     """
 
     periodic = (False, True)
@@ -332,6 +467,9 @@ class Ellipsoid(Surface):
         self.b = check_positive(b, "b")
         self.c = check_positive(c, "c")
         self.length_scale = min(self.a, self.b, self.c)
+
+    def _parameters(self) -> str:
+        return f"a={self.a!r}, b={self.b!r}, c={self.c!r}"
 
     @property
     def domain(self) -> Domain:
@@ -364,12 +502,22 @@ class Parametric(Surface):
     Parameters
     ----------
     expr_xyz : sequence of three sympy expressions
-    symbols : (u, v) sympy symbols
-    domain : ((u_min, u_max), (v_min, v_max))
-    periodic : which coordinates wrap into [−π, π) (default: neither)
-    length_scale : a length of the surface, for detecting singular charts (default 1)
+        ``x(u, v), y(u, v), z(u, v)``, oriented so that ``c_u × c_v`` points outward (§9).
+    symbols : (sympy.Symbol, sympy.Symbol)
+        The chart coordinates ``(u, v)``.
+    domain : ((float, float), (float, float))
+        ``((u_min, u_max), (v_min, v_max))``.
+    periodic : (bool, bool)
+        Which coordinates wrap into ``[−π, π)`` (default: neither).
+    length_scale : float
+        A length of the surface, for detecting singular charts (default 1).
 
-    Needs the ``symbolic`` extra (sympy).
+    Raises
+    ------
+    MissingExtraError
+        Without sympy (the ``symbolic`` extra).
+    InputError
+        Unless there are three expressions and two symbols.
 
     """
 
@@ -383,13 +531,12 @@ class Parametric(Surface):
     ) -> None:
         try:
             import sympy
-        except ImportError as exc:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "Parametric surfaces need sympy: pip install 'graspkit[symbolic]'"
-            ) from exc
+        except ImportError as exc:
+            raise MissingExtraError("symbolic", "sympy", "Parametric surfaces") from exc
         if len(expr_xyz) != 3 or len(symbols) != 2:
             raise InputError("expr_xyz needs three expressions and symbols two (u, v)")
         u, v = symbols
+        self.expr_xyz, self.symbols = tuple(expr_xyz), (u, v)
         point = sympy.Matrix(list(expr_xyz))
         derivatives = [
             point,
@@ -403,6 +550,14 @@ class Parametric(Surface):
         self._domain = (tuple(map(float, domain[0])), tuple(map(float, domain[1])))
         self.periodic = tuple(bool(p) for p in periodic)
         self.length_scale = check_positive(length_scale, "length_scale")
+
+    def _parameters(self) -> str:
+        xyz = ", ".join(str(e) for e in self.expr_xyz)
+        u, v = self.symbols
+        return (
+            f"[{xyz}], ({u}, {v}), domain={self._domain!r}, periodic={self.periodic!r}, "
+            f"length_scale={self.length_scale!r}"
+        )
 
     @property
     def domain(self) -> Domain:

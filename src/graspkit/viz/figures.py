@@ -1,14 +1,53 @@
-"""The figures: a grasp with its cones and forces, its wrench space, a hand, a rolling motion."""
+"""The figures: a grasp with its cones and forces, its wrench space, a hand, a rolling motion.
+
+Each function returns a :class:`graspkit.viz.Figure` (a scene description); render it with
+:func:`graspkit.viz.save`. The module constants are drawing parameters, not tolerances.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit import defaults
 from graspkit.errors import InputError
 from graspkit.statics.grasp import Grasp
+from graspkit.tolerances import ZERO_AXIS_ATOL
 from graspkit.viz.scene import OKABE_ITO as C
 from graspkit.viz.scene import Figure, Mesh, Panel, Points, Polyline, Segments
+
+CONE_LENGTH = 0.3
+"""Length of drawn friction-cone edges and of the largest force arrow, as a fraction of the
+contacts' largest extent along an axis."""
+
+LONE_CONTACT_SPREAD = 0.05
+"""The extent (m) :data:`CONE_LENGTH` applies to when the contacts do not spread (one contact,
+or all at one point)."""
+
+SPHERE_SUBDIVISIONS = 3
+"""Subdivisions of the icosphere that draws a :class:`graspkit.objects.Sphere`."""
+
+CYLINDER_SECTIONS = 48
+"""Facets around a drawn :class:`graspkit.objects.Cylinder`."""
+
+BALL_SUBDIVISIONS = 2
+"""Subdivisions of the icosphere that draws the ε ball of a wrench space."""
+
+OBJECT_OPACITY = 0.25
+"""Opacity of drawn objects (contacts and cones behind them stay visible)."""
+
+PATCH_MARGIN = 0.3
+"""Chart coordinates (rad or m) a drawn surface patch extends beyond the contact path."""
+
+PATCH_GRID = 30
+"""Grid points along each chart coordinate of a drawn surface patch."""
+
+PATCH_OPACITY = 0.3
+"""Opacity of a drawn surface patch."""
+
+CHART_EDGE_INSET = 1e-3
+"""Chart distance kept from a non-periodic chart bound (a sphere's pole) by a drawn patch,
+where the chart degenerates (``docs/conventions.md §9``)."""
 
 
 def _single(grasp: Grasp) -> Grasp:
@@ -26,16 +65,17 @@ def _object_mesh(obj) -> Mesh | None:
     from graspkit.geometry import objects
 
     if isinstance(obj, objects.Sphere):
-        mesh = trimesh.creation.icosphere(3, obj.r)
+        mesh = trimesh.creation.icosphere(SPHERE_SUBDIVISIONS, obj.r)
     elif isinstance(obj, objects.Box):
         mesh = trimesh.creation.box(2 * obj.half)
     elif isinstance(obj, objects.Cylinder):
-        mesh = trimesh.creation.cylinder(obj.r, obj.h, sections=48)
+        mesh = trimesh.creation.cylinder(obj.r, obj.h, sections=CYLINDER_SECTIONS)
     elif isinstance(obj, objects.MeshObject):
         mesh = obj.mesh
     else:
         raise InputError(f"obj: cannot draw {type(obj).__name__}")
-    return Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), C["grey"], "object", 0.25)
+    vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    return Mesh(vertices, faces, C["grey"], "object", OBJECT_OPACITY)
 
 
 def _spatial(grasp: Grasp) -> tuple[NDArray, NDArray]:
@@ -51,14 +91,39 @@ def _spatial(grasp: Grasp) -> tuple[NDArray, NDArray]:
 
 def _length(grasp: Grasp) -> float:
     spread = np.ptp(grasp.positions, axis=0).max() if grasp.num_contacts > 1 else 0.0
-    return 0.3 * float(spread or 0.05)
+    return CONE_LENGTH * float(spread or LONE_CONTACT_SPREAD)
 
 
-def grasp(g: Grasp, obj=None, forces: NDArray | None = None, edges: int = 8) -> Figure:
-    """Contacts, friction-cone edges (opening outwards, where the finger is) and force arrows.
+def grasp(
+    g: Grasp, obj=None, forces: NDArray | None = None, edges: int = defaults.EDGES
+) -> Figure:
+    """Draw a grasp: contacts, friction-cone edges and contact-force arrows.
 
-    ``forces`` are contact forces in the contact frames (as :func:`contact_forces` returns
-    them); arrows show the forces' directions (into the object), lengths ∝ magnitude.
+    Cone edges open outwards from each contact, on the finger's side; the inward normal is
+    the contact frame's z axis (``docs/conventions.md §3–4``).
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (not a batch), 3-D or planar (drawn in z = 0).
+    obj : GraspObject, optional
+        The object, drawn translucent (a sphere, box, cylinder or mesh).
+    forces : array_like, optional
+        Contact forces in the contact frames, stacked (as
+        :func:`graspkit.contact_forces` returns them); arrows point along the forces (into
+        the object), lengths ∝ magnitude.
+    edges : int
+        Edges drawn per friction cone.
+
+    Returns
+    -------
+    graspkit.viz.Figure
+
+    Raises
+    ------
+    InputError
+        For a batched grasp, or an object that cannot be drawn.
+
     """
     g = _single(g)
     positions, frames = _spatial(g)
@@ -67,7 +132,8 @@ def grasp(g: Grasp, obj=None, forces: NDArray | None = None, edges: int = 8) -> 
     items.append(Points(positions, C["vermillion"], "contacts", 50))
     starts, ends, tails, heads = [], [], [], []
     flat = None if forces is None else np.asarray(forces, dtype=float)
-    scale = 1.0 if flat is None else length / max(1e-12, float(np.max(np.abs(flat))))
+    peak = 0.0 if flat is None else float(np.max(np.abs(flat), initial=0.0))
+    scale = length / peak if peak > 0.0 else 1.0  # all-zero forces draw as points
     force_columns = (0, 1) if g.planar else (0, 1, 2)
     for model, start, stop, position, frame in zip(
         g.models, g.offsets[:-1], g.offsets[1:], positions, frames, strict=True
@@ -103,11 +169,36 @@ def grasp(g: Grasp, obj=None, forces: NDArray | None = None, edges: int = 8) -> 
     return Figure("Grasp", [Panel(f"{g.num_contacts} contacts", items)])
 
 
-def wrench_space(g: Grasp, fix: str = "torque", norm: str = "L1", edges: int = 8) -> Figure:
-    """The grasp wrench space cut at zero torque (force space) or zero force (torque space).
+def wrench_space(
+    g: Grasp, fix: str = "torque", norm: str = "L1", edges: int = defaults.EDGES
+) -> Figure:
+    """Draw a 3-D slice of the grasp wrench space and its ε ball.
 
-    The slice of the L1 wrench space (torques over the torque scale λ) is computed from the
-    6-D hull's facets; the ε ball (radius ε) is drawn inside it.
+    The slice of the L1 wrench space (torques over the torque scale λ, ``docs/conventions.md
+    §8``) at zero torque (the force space) or zero force (the torque space), computed from the
+    6-D hull's facets; the ε ball (radius ε) is drawn inside it. A grasp that is not force
+    closure shows its primitive wrenches instead.
+
+    Parameters
+    ----------
+    g : Grasp
+        One 3-D grasp (not a batch).
+    fix : {"torque", "force"}
+        Which half of the wrench is held at zero.
+    norm : {"L1"}
+        The wrench space drawn.
+    edges : int
+        Edges of the linearised friction cones.
+
+    Returns
+    -------
+    graspkit.viz.Figure
+
+    Raises
+    ------
+    InputError
+        For a batched grasp, or another ``fix`` or ``norm``.
+
     """
     from scipy.spatial import ConvexHull, HalfspaceIntersection
 
@@ -150,12 +241,27 @@ def wrench_space(g: Grasp, fix: str = "torque", norm: str = "L1", edges: int = 8
 def _sphere_mesh(radius: float) -> tuple[NDArray, NDArray]:
     import trimesh
 
-    mesh = trimesh.creation.icosphere(2, radius)
+    mesh = trimesh.creation.icosphere(BALL_SUBDIVISIONS, radius)
     return np.asarray(mesh.vertices), np.asarray(mesh.faces)
 
 
 def hand(hg) -> Figure:
-    """Hand links (joint axes' points through the fingertips) at θ, the contacts and the object."""
+    """Draw a hand at its posture: links, contacts and the object frame.
+
+    Each finger is a polyline from the hand base through a point of each joint axis (the
+    point nearest the origin of the finger's reference configuration, carried by the joints
+    before it) to the fingertip (``docs/conventions.md §11``).
+
+    Parameters
+    ----------
+    hg : HandGrasp
+        The hand, its joint angles θ and its contacts.
+
+    Returns
+    -------
+    graspkit.viz.Figure
+
+    """
     from graspkit.geometry.spatial import twist_exp
 
     items = []
@@ -167,7 +273,8 @@ def hand(hg) -> Figure:
         prefix = np.eye(4)
         for twist, angle in zip(finger.twists, theta, strict=True):
             v, w = twist[:3], twist[3:]
-            on_axis = np.cross(w, v) if np.linalg.norm(w) > 0 else np.zeros(3)
+            revolute = np.linalg.norm(w) > ZERO_AXIS_ATOL
+            on_axis = np.cross(w, v) if revolute else np.zeros(3)
             points.append((base @ prefix @ np.r_[on_axis, 1.0])[:3])
             prefix = prefix @ twist_exp(twist, angle)
         points.append((base @ finger.forward(theta))[:3, 3])
@@ -178,24 +285,42 @@ def hand(hg) -> Figure:
     return Figure("Hand", [Panel(f"{hg.hand.num_joints} joints", items)])
 
 
-def _surface_patch(surface, uv: NDArray, margin: float = 0.3) -> Mesh:
+def _surface_patch(surface, uv: NDArray, margin: float = PATCH_MARGIN) -> Mesh:
     """A gridded patch of a surface around the chart points ``uv``."""
     low, high = uv.min(axis=0) - margin, uv.max(axis=0) + margin
     for axis, ((a, b), wraps) in enumerate(zip(surface.domain, surface.periodic, strict=True)):
         if not wraps:
-            low[axis], high[axis] = max(low[axis], a + 1e-3), min(high[axis], b - 1e-3)
-    u, v = np.meshgrid(np.linspace(low[0], high[0], 30), np.linspace(low[1], high[1], 30))
+            low[axis] = max(low[axis], a + CHART_EDGE_INSET)
+            high[axis] = min(high[axis], b - CHART_EDGE_INSET)
+    n = PATCH_GRID
+    u, v = np.meshgrid(np.linspace(low[0], high[0], n), np.linspace(low[1], high[1], n))
     grid = surface.point(np.stack([u, v], -1), check=False).reshape(-1, 3)
-    faces = []
-    for i in range(29):
-        for j in range(29):
-            a = i * 30 + j
-            faces += [[a, a + 1, a + 31], [a, a + 31, a + 30]]
-    return Mesh(grid, np.array(faces), C["grey"], type(surface).__name__.lower(), 0.3)
+    corner = (np.arange(n - 1)[:, None] * n + np.arange(n - 1)[None, :]).reshape(-1)
+    faces = np.concatenate(
+        [
+            np.stack([corner, corner + 1, corner + n + 1], -1),
+            np.stack([corner, corner + n + 1, corner + n], -1),
+        ]
+    )
+    return Mesh(grid, faces, C["grey"], type(surface).__name__.lower(), PATCH_OPACITY)
 
 
 def rolling(traj) -> Figure:
-    """The contact paths on the finger's surface and on the object's, each in its own frame."""
+    """Draw a rolling motion: the contact paths on the finger's and the object's surfaces.
+
+    Two panels, each surface in its own frame, with a patch of the surface around the path
+    and the path's start marked (``docs/conventions.md §10``).
+
+    Parameters
+    ----------
+    traj : graspkit.rolling.Trajectory
+        A trajectory from :func:`graspkit.rolling.integrate`.
+
+    Returns
+    -------
+    graspkit.viz.Figure
+
+    """
     finger_uv, object_uv = traj.states[:, :2], traj.states[:, 2:4]
     finger_path = traj.finger.point(finger_uv, check=False)
     object_path = traj.obj.point(object_uv, check=False)

@@ -1,35 +1,81 @@
-"""Rendering of :mod:`graspkit.viz.scene` figures: matplotlib files and self-contained HTML."""
+"""Rendering of :mod:`graspkit.viz.scene` figures: matplotlib files and self-contained HTML.
+
+Nothing here changes global state: matplotlib figures are made with its object-oriented API
+(``matplotlib.figure.Figure`` on an Agg canvas), never through ``pyplot`` or
+``matplotlib.use``, so the caller's backend and pyplot's figure list stay as they were.
+"""
 
 from __future__ import annotations
 
+import importlib
 from pathlib import Path
 
 import numpy as np
 
-from graspkit.errors import InputError
+from graspkit.errors import InputError, MissingExtraError
 from graspkit.viz.scene import Figure, Mesh, Points, Polyline, Segments, bounds
 
 STATIC = (".png", ".svg", ".pdf")
+"""File suffixes :func:`save` writes through matplotlib (``.html`` goes through plotly)."""
+
+PANEL_SIZE = (6.0, 5.0)
+"""Size of one panel of a matplotlib figure, in inches (width, height)."""
+
+DPI = 100
+"""Dots per inch of PNG pictures."""
+
+ARROW_HEAD = 0.25
+"""Arrowheads' length as a fraction of their arrow (matplotlib)."""
+
+HTML_MARKER = 5
+"""Marker diameter of points in HTML pictures (plotly pixels)."""
+
+HTML_LINE = 4
+"""Line width of paths and segments in HTML pictures (plotly pixels)."""
 
 
-def _need(module: str):
+def _need(package: str, feature: str) -> None:
+    """Import ``package`` or raise :class:`MissingExtraError` naming the ``viz`` extra."""
     try:
-        return __import__(module)
+        importlib.import_module(package)
     except ImportError as exc:
-        raise ImportError(f"pictures need {module}: pip install 'graspkit[viz]'") from exc
+        raise MissingExtraError("viz", package, feature) from exc
 
 
-def to_matplotlib(figure: Figure, size: tuple[float, float] = (6.0, 5.0), dpi: int = 100):
-    """A matplotlib Figure with one 3-D axes per panel (equal aspect, labelled, legend)."""
-    _need("matplotlib")
-    import matplotlib
+def to_matplotlib(figure: Figure, size: tuple[float, float] = PANEL_SIZE, dpi: int = DPI):
+    """Render a figure with matplotlib: one 3-D axes per panel (equal aspect, labelled, legend).
 
-    matplotlib.use("Agg", force=False)
-    from matplotlib import pyplot as plt
+    The figure is a ``matplotlib.figure.Figure`` on an Agg canvas, not registered with
+    ``pyplot``: save it with ``fig.savefig(...)``; nothing needs closing.
+
+    Parameters
+    ----------
+    figure : graspkit.viz.Figure
+        The scene description.
+    size : (float, float)
+        Width and height of one panel, in inches.
+    dpi : int
+        Dots per inch.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    MissingExtraError
+        Without matplotlib (the ``viz`` extra).
+
+    """
+    _need("matplotlib", "PNG, SVG and PDF pictures")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure as MatplotlibFigure
+    from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the "3d" projection)
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     count = len(figure.panels)
-    fig = plt.figure(figsize=(size[0] * count, size[1]), dpi=dpi)
+    fig = MatplotlibFigure(figsize=(size[0] * count, size[1]), dpi=dpi)
+    FigureCanvasAgg(fig)
     fig.suptitle(figure.title)
     for index, panel in enumerate(figure.panels):
         ax = fig.add_subplot(1, count, index + 1, projection="3d")
@@ -64,7 +110,7 @@ def to_matplotlib(figure: Figure, size: tuple[float, float] = (6.0, 5.0), dpi: i
                     first = False
                 if item.arrows and len(item.start):
                     d = item.end - item.start
-                    ax.quiver(*item.start.T, *d.T, color=item.color, arrow_length_ratio=0.25)
+                    ax.quiver(*item.start.T, *d.T, color=item.color, arrow_length_ratio=ARROW_HEAD)
         low, high = bounds(panel)
         ax.set_xlim(low[0], high[0])
         ax.set_ylim(low[1], high[1])
@@ -79,8 +125,24 @@ def to_matplotlib(figure: Figure, size: tuple[float, float] = (6.0, 5.0), dpi: i
 
 
 def to_plotly(figure: Figure):
-    """A plotly Figure with one 3-D scene per panel."""
-    _need("plotly")
+    """Render a figure with plotly: one 3-D scene per panel (equal aspect, labelled).
+
+    Parameters
+    ----------
+    figure : graspkit.viz.Figure
+        The scene description.
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+
+    Raises
+    ------
+    MissingExtraError
+        Without plotly (the ``viz`` extra).
+
+    """
+    _need("plotly", "HTML pictures")
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
 
@@ -131,7 +193,7 @@ def _plotly_traces(go, item) -> list:
                 y=item.xyz[:, 1],
                 z=item.xyz[:, 2],
                 mode="markers",
-                marker={"color": item.color, "size": 5},
+                marker={"color": item.color, "size": HTML_MARKER},
                 name=item.label,
             )
         ]
@@ -142,7 +204,7 @@ def _plotly_traces(go, item) -> list:
                 y=item.xyz[:, 1],
                 z=item.xyz[:, 2],
                 mode="lines",
-                line={"color": item.color, "width": 4},
+                line={"color": item.color, "width": HTML_LINE},
                 name=item.label,
             )
         ]
@@ -154,7 +216,7 @@ def _plotly_traces(go, item) -> list:
             y=path[:, 1],
             z=path[:, 2],
             mode="lines",
-            line={"color": item.color, "width": 4},
+            line={"color": item.color, "width": HTML_LINE},
             name=item.label,
         )
     ]
@@ -163,24 +225,33 @@ def _plotly_traces(go, item) -> list:
 def save(figure: Figure, path: str | Path) -> Path:
     """Write ``figure`` to ``.png``, ``.svg``, ``.pdf`` (matplotlib) or ``.html`` (plotly).
 
-    HTML embeds plotly.js: one file that works offline, with no CDN link.
+    HTML embeds plotly.js: one file that works offline, with no CDN link. The matplotlib
+    backend in use is left alone (see the module docstring).
+
+    Parameters
+    ----------
+    figure : graspkit.viz.Figure
+        The scene description.
+    path : str or Path
+        The file to write; its suffix picks the format.
+
+    Returns
+    -------
+    Path
+        ``path``.
 
     Raises
     ------
     InputError
         For another file suffix.
-    ImportError
-        Without the ``viz`` extra.
+    MissingExtraError
+        Without the ``viz`` extra (an ``ImportError`` whose message names it).
 
     """
     target = Path(path)
     suffix = target.suffix.lower()
     if suffix in STATIC:
-        fig = to_matplotlib(figure)
-        fig.savefig(target)
-        from matplotlib import pyplot as plt
-
-        plt.close(fig)
+        to_matplotlib(figure).savefig(target)
     elif suffix == ".html":
         to_plotly(figure).write_html(target, include_plotlyjs=True, full_html=True)
     else:

@@ -25,9 +25,29 @@ OKABE_ITO = {
 """The Okabe–Ito colour-blind-safe palette."""
 
 
+BOUNDS_PADDING = 1.05
+"""Half-side of a panel's cube of axes, as a multiple of the half-extent of its items."""
+
+EMPTY_HALF_SIDE = 1.0
+"""Half-side (m) of the cube of axes of a panel whose items have no extent."""
+
+
 @dataclass
 class Points:
-    """Markers at ``xyz (n, 3)``."""
+    """Markers.
+
+    Attributes
+    ----------
+    xyz : ndarray, shape (n, 3)
+        Where (m).
+    color : str
+        A matplotlib/plotly colour (see :data:`OKABE_ITO`).
+    label : str
+        Legend entry.
+    size : float
+        Marker area (matplotlib points²).
+
+    """
 
     xyz: NDArray[np.float64]
     color: str
@@ -37,7 +57,22 @@ class Points:
 
 @dataclass
 class Segments:
-    """Straight segments ``start (n, 3)`` to ``end (n, 3)``; arrowheads when ``arrows``."""
+    """Straight segments from ``start`` to ``end``.
+
+    Attributes
+    ----------
+    start, end : ndarray, shape (n, 3)
+        Ends of the segments (m).
+    color : str
+        Colour.
+    label : str
+        Legend entry.
+    arrows : bool
+        Draw arrowheads at ``end``.
+    width : float
+        Line width (points).
+
+    """
 
     start: NDArray[np.float64]
     end: NDArray[np.float64]
@@ -49,7 +84,20 @@ class Segments:
 
 @dataclass
 class Polyline:
-    """A path through ``xyz (n, 3)``."""
+    """A path.
+
+    Attributes
+    ----------
+    xyz : ndarray, shape (n, 3)
+        The points it passes through, in order (m).
+    color : str
+        Colour.
+    label : str
+        Legend entry.
+    width : float
+        Line width (points).
+
+    """
 
     xyz: NDArray[np.float64]
     color: str
@@ -59,7 +107,22 @@ class Polyline:
 
 @dataclass
 class Mesh:
-    """A triangle mesh ``vertices (v, 3)``, ``faces (f, 3)``."""
+    """A triangle mesh, drawn translucent.
+
+    Attributes
+    ----------
+    vertices : ndarray, shape (v, 3)
+        Vertex positions (m).
+    faces : ndarray, shape (f, 3)
+        Vertex indices of each triangle.
+    color : str
+        Colour.
+    label : str
+        Legend entry.
+    opacity : float
+        From 0 (invisible) to 1 (opaque).
+
+    """
 
     vertices: NDArray[np.float64]
     faces: NDArray[np.int64]
@@ -70,7 +133,19 @@ class Mesh:
 
 @dataclass
 class Panel:
-    """One 3-D view: items, a title and axis labels (with units)."""
+    """One 3-D view.
+
+    Attributes
+    ----------
+    title : str
+        Shown above the view.
+    items : list
+        :class:`Points`, :class:`Segments`, :class:`Polyline` and :class:`Mesh` items, drawn
+        in order (surfaces first, markers last).
+    axes : (str, str, str)
+        Axis labels, with units.
+
+    """
 
     title: str
     items: list = field(default_factory=list)
@@ -79,14 +154,35 @@ class Panel:
 
 @dataclass
 class Figure:
-    """Panels side by side, and a title. Save it with :func:`graspkit.viz.save`."""
+    """Panels side by side, and a title. Save it with :func:`graspkit.viz.save`.
+
+    Attributes
+    ----------
+    title : str
+        The figure's title.
+    panels : list of Panel
+        The views, left to right.
+
+    """
 
     title: str
     panels: list[Panel]
 
 
 def bounds(panel: Panel) -> tuple[NDArray, NDArray]:
-    """Lower and upper corners of a cube holding every item (for equal aspect)."""
+    """Lower and upper corners of a cube holding every item (for equal aspect).
+
+    Parameters
+    ----------
+    panel : Panel
+        The view.
+
+    Returns
+    -------
+    low, high : ndarray, shape (3,)
+        Opposite corners of the cube, padded by :data:`BOUNDS_PADDING`.
+
+    """
     points = []
     for item in panel.items:
         if isinstance(item, Points | Polyline):
@@ -97,5 +193,5 @@ def bounds(panel: Panel) -> tuple[NDArray, NDArray]:
             points.append(item.vertices)
     stacked = np.vstack(points) if points else np.zeros((1, 3))
     centre = 0.5 * (stacked.min(axis=0) + stacked.max(axis=0))
-    half = 0.5 * float(np.max(stacked.max(axis=0) - stacked.min(axis=0))) or 1.0
-    return centre - 1.05 * half, centre + 1.05 * half
+    half = 0.5 * float(np.max(stacked.max(axis=0) - stacked.min(axis=0))) or EMPTY_HALF_SIDE
+    return centre - BOUNDS_PADDING * half, centre + BOUNDS_PADDING * half
