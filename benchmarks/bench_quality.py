@@ -106,9 +106,10 @@ def main() -> None:
         peak_memory_child(args.memory_child)
         return
 
+    threads = gk.wrench_space.hull_threads()
     print(
-        f"cores: {os.cpu_count()} (qhull threads: {gk.wrench_space.THREADS}; the LPs run in one "
-        f"thread); numpy {np.__version__}"
+        f"cores: {os.cpu_count()} (qhull threads: {threads}; the LPs run in one thread); "
+        f"numpy {np.__version__}"
     )
     grasps = random_grasps(args.grasps)
     wrenches = grasps.primitive_wrenches(edges=EDGES, torque_scale=1.0)

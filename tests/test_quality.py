@@ -10,7 +10,13 @@ from scipy.optimize import linprog
 
 import graspkit as gk
 
-from .conftest import random_sphere_grasps, rigidly_moved, sphere_grasps, with_friction_scaled
+from .conftest import (
+    random_rotation,
+    random_sphere_grasps,
+    rigidly_moved,
+    sphere_grasps,
+    with_friction_scaled,
+)
 
 q = gk.quality
 
@@ -225,3 +231,58 @@ def test_bad_arguments_raise_value_error() -> None:
         q.volume(grasp, edges=2)
     with pytest.raises(ValueError, match="task_wrenches"):
         q.task_epsilon(grasp, np.eye(6))
+
+
+def rotated_antipodal(seed: int) -> gk.Grasp:
+    """Two antipodal hard fingers, rigidly moved so that G's zero σ comes out as rounding noise."""
+    rng = np.random.default_rng(seed)
+    rotation = random_rotation(rng)
+    points = np.array([[0.7, 0, 0], [-0.7, 0, 0]]) @ rotation.T + rng.normal(size=3)
+    normals = np.array([[-1.0, 0, 0], [1.0, 0, 0]]) @ rotation.T
+    center = points.mean(axis=0) + 0.1 * rng.normal(size=3)
+    return gk.Grasp.from_normals(points, normals, gk.HardFinger(0.5), center=center)
+
+
+def test_rank_deficient_grasps_report_exact_zeros_not_rounding_noise() -> None:
+    """Rank 5 (nothing resists the moment about the contact line): σ_min is 0, not 1e-17."""
+    noisy = 0
+    for seed in range(5):
+        grasp = rotated_antipodal(seed)
+        raw = np.linalg.svd(grasp.G, compute_uv=False)
+        assert raw[-1] < 1e-12 * raw[0]  # numerically zero...
+        noisy += raw[-1] > 0.0  # ...but rarely exactly zero
+        assert gk.force_closure(grasp).rank == 5
+        assert q.min_singular(grasp) == 0.0
+        assert q.isotropy(grasp) == 0.0
+        assert q.ellipsoid_volume(grasp) == 0.0
+        assert q.min_singular(grasp, torque_scale=None) == 0.0
+        assert q.epsilon(grasp) == 0.0 and q.volume(grasp) == 0.0
+    assert noisy >= 3
+    batch = random_sphere_grasps(seed=9, count=3, contacts=3, model=gk.HardFinger(0.5))
+    assert np.all(q.min_singular(batch) > 0) and np.all(q.isotropy(batch) > 0)
+
+
+class FixedObjectMap:
+    """Stands in for a HandGrasp: the hand indices read only ``object_map()``."""
+
+    def __init__(self, values: list[float], seed: int = 0) -> None:
+        rng = np.random.default_rng(seed)
+        left, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        right, _ = np.linalg.qr(rng.normal(size=(9, 9)))
+        self.matrix = left @ np.diag(values) @ right[:6]
+
+    def object_map(self) -> np.ndarray:
+        return self.matrix
+
+
+def test_hand_indices_at_a_singular_configuration() -> None:
+    regular = FixedObjectMap([3.0, 2.0, 1.0, 1.0, 0.5, 0.25])
+    assert q.singularity_distance(regular) == pytest.approx(0.25, rel=1e-12)
+    assert q.manipulability_volume(regular) == pytest.approx(0.75, rel=1e-12)
+    assert q.transformation_uniformity(regular) == pytest.approx(12.0, rel=1e-12)
+    singular = FixedObjectMap([3.0, 2.0, 1.0, 1.0, 0.5, 1e-17])
+    assert np.linalg.svd(singular.matrix, compute_uv=False)[-1] > 0.0  # noise, not zero
+    assert q.singularity_distance(singular) == 0.0
+    assert q.manipulability_volume(singular) == 0.0
+    assert q.transformation_uniformity(singular) == np.inf
+    assert np.isnan(q.transformation_uniformity(FixedObjectMap([0.0] * 6)))

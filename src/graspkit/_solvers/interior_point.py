@@ -32,6 +32,13 @@ MAX_ITERATIONS = 40
 STEP_FRACTION = 0.995
 """Fraction of the step to the boundary of the positive orthant that an iterate takes."""
 
+DIVERGENCE_FACTOR = 1e6
+"""A problem stops once its KKT error exceeds this multiple of the best error it reached (it is
+diverging; its best iterate is kept)."""
+
+COMPACT_BELOW = 0.75
+"""The working copies are compacted once fewer than this fraction of their problems still run."""
+
 
 def _pair_products(A: NDArray[np.float64]) -> NDArray[np.float64]:
     """Products ``Q[b, q, k] = A[b, i_q, k] A[b, j_q, k]`` over the pairs ``i_q ≤ j_q``.
@@ -181,10 +188,10 @@ def solve_standard_lps(
             store[index[improved]] = current[improved]
         best_error[index[improved]] = error[improved]
         # A problem stops once converged, or once it has gone far past its best iterate.
-        running &= (error > IPM_CONVERGENCE_TOL) & (error < 1e6 * best_error[index])
+        running &= (error > IPM_CONVERGENCE_TOL) & (error < DIVERGENCE_FACTOR * best_error[index])
         if not np.any(running):
             break
-        if np.count_nonzero(running) < 0.75 * running.size:
+        if np.count_nonzero(running) < COMPACT_BELOW * running.size:
             index, Ak, Qk, bk, ck = (
                 index[running],
                 Ak[running],

@@ -31,6 +31,9 @@ from graspkit.tolerances import SIMPLEX_FEASIBILITY_RTOL, SIMPLEX_PIVOT_RTOL
 MAX_PIVOTS = 60
 """Dual simplex pivots after which problems still running are reported as not converged."""
 
+COMPACT_ABOVE = 0.25
+"""The working state is compacted once more than this fraction of its problems has finished."""
+
 
 def _project_out(frame: NDArray, vectors: NDArray) -> NDArray:
     """``v − Q Qᵀ v`` for orthonormal columns ``frame (B, m, r)`` and ``vectors (B, m)``."""
@@ -135,7 +138,7 @@ def solve_by_simplex(
         done |= optimal
         if np.all(done) or pivots == MAX_PIVOTS:
             break
-        if np.count_nonzero(done) > 0.25 * done.size:
+        if np.count_nonzero(done) > COMPACT_ABOVE * done.size:
             keep = ~done
             index, cols, inverse, values = index[keep], cols[keep], inverse[keep], values[keep]
             slack, basis, tight, done = slack[keep], basis[keep], tight[keep], done[keep]

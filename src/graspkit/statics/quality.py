@@ -218,9 +218,17 @@ def _full_dimensional(points: NDArray[np.float64]) -> bool:
 
 
 def _epsilon_index(
-    grasp: Grasp, norm: str, edges: int, scales: NDArray, closure: _Closure
+    grasp: Grasp,
+    norm: str,
+    edges: int,
+    scales: NDArray,
+    closure: _Closure,
+    hulls: list[Facets | None] | None = None,
 ) -> _Index:
-    """ε over the flat batch, from the closure answers and the hulls of the closure grasps."""
+    """ε over the flat batch, from the closure answers and the hulls of the closure grasps.
+
+    ``hulls`` (per flat index, at least for the closure grasps) are computed when not given.
+    """
     wrenches = _scaled_wrenches(grasp, edges, scales)
     count = wrenches.shape[0]
     index = _Index(
@@ -230,7 +238,8 @@ def _epsilon_index(
         weakest=np.full((count, grasp.wrench_dim), np.nan),
     )
     proven = closure.status == ClosureStatus.CLOSURE
-    hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), count, proven)
+    if hulls is None:
+        hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), count, proven)
     for flat in range(count):
         if closure.status[flat] == ClosureStatus.INCONCLUSIVE:
             index.undecided(flat, closure.reason(flat))
@@ -330,12 +339,19 @@ def epsilon(
 
 
 def _volume_index(
-    grasp: Grasp, norm: str, edges: int, scales: NDArray, closure: _Closure
+    grasp: Grasp,
+    norm: str,
+    edges: int,
+    scales: NDArray,
+    closure: _Closure,
+    hulls: list[Facets | None] | None = None,
 ) -> _Index:
+    """Volumes over the flat batch; ``hulls`` (with volumes) are computed when not given."""
     wrenches = _scaled_wrenches(grasp, edges, scales)
     count = wrenches.shape[0]
     point_sets = _point_sets(grasp, norm, edges, wrenches)
-    hulls = _hulls(point_sets, count, None, volume=True)
+    if hulls is None:
+        hulls = _hulls(point_sets, count, None, volume=True)
     index = _Index(np.zeros(count), closure.status.copy(), [None] * count)
     for flat, facets in enumerate(hulls):
         if facets is not None:
@@ -775,21 +791,21 @@ def summary(
             notes[name] = index.reasons[0]
         return float(index.values[0])
 
-    values: dict[str, Any] = {
-        "epsilon_l1": record("epsilon_l1", _epsilon_index(grasp, "L1", edges, scales, closure)),
-        "volume_l1": record("volume_l1", _volume_index(grasp, "L1", edges, scales, closure)),
-    }
+    values: dict[str, Any] = {}
     points, problem = _linf_size_problem(grasp, edges, LINF_POINT_LIMIT)
-    if problem is None:
-        values["epsilon_linf"] = record(
-            "epsilon_linf", _epsilon_index(grasp, "Linf", edges, scales, closure)
-        )
-        values["volume_linf"] = record(
-            "volume_linf", _volume_index(grasp, "Linf", edges, scales, closure)
-        )
-    else:
-        values["epsilon_linf"] = values["volume_linf"] = float("nan")
-        notes["epsilon_linf"] = notes["volume_linf"] = problem
+    for norm, suffix in (("L1", "l1"), ("Linf", "linf")):
+        if norm == "Linf" and problem is not None:
+            values["epsilon_linf"] = values["volume_linf"] = float("nan")
+            notes["epsilon_linf"] = notes["volume_linf"] = problem
+            continue
+        # One hull (qhull computes its volume anyway) serves ε and the volume.
+        wrenches = _scaled_wrenches(grasp, edges, scales)
+        hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), 1, None, volume=True)
+        for name, compute in (("epsilon", _epsilon_index), ("volume", _volume_index)):
+            field_name = f"{name}_{suffix}"
+            values[field_name] = record(
+                field_name, compute(grasp, norm, edges, scales, closure, hulls)
+            )
     scale = float(scales)
     resisting = None
     if external_wrench is not None:

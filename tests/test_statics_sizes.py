@@ -1,0 +1,86 @@
+"""Sizes are counted exactly and too-large L∞ wrench spaces are refused quickly, with reasons."""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+import pytest
+
+import graspkit as gk
+from graspkit.statics.quality import LINF_POINT_LIMIT
+from graspkit.statics.wrench_space import linf_point_count, linf_points
+
+from .conftest import equator, random_sphere_grasps
+
+q = gk.quality
+
+
+def twenty_contacts() -> gk.Grasp:
+    return random_sphere_grasps(seed=1, count=1, contacts=20, model=gk.HardFinger(0.5))[0]
+
+
+def test_the_point_count_is_exact_beyond_int64() -> None:
+    # Brute force on small cases: every choice of one point of each {0} ∪ W_i.
+    for sizes in ([1], [3, 2], [4, 1, 2], [2, 2, 2, 2]):
+        expected = len(list(itertools.product(*[range(n + 1) for n in sizes])))
+        assert linf_point_count(sizes) == expected
+        wrenches = np.random.default_rng(0).normal(size=(3, sum(sizes)))
+        groups = np.repeat(np.arange(len(sizes)), sizes)
+        assert linf_points(wrenches, groups).shape == (expected, 3)
+    count = linf_point_count([8] * 20)
+    assert count == 9**20 == 12_157_665_459_056_928_801
+    assert count > np.iinfo(np.int64).max  # np.prod would have wrapped around
+    assert isinstance(count, int)
+
+
+@pytest.mark.parametrize("index", [q.epsilon, q.volume])
+def test_a_too_large_linf_wrench_space_is_refused_quickly(index) -> None:
+    grasp = twenty_contacts()
+    start = time.perf_counter()
+    with pytest.raises(gk.InputError) as info:
+        index(grasp, norm="Linf")
+    assert time.perf_counter() - start < 2.0
+    message = str(info.value)
+    assert "12,157,665,459,056,928,801" in message  # the count
+    assert f"{LINF_POINT_LIMIT:,}" in message  # the limit
+    assert "fewer contacts or cone edges" in message and "norm='L1'" in message
+    assert "max_points" in message
+
+
+def test_max_points_moves_the_limit_both_ways() -> None:
+    points = equator(3)
+    grasp = gk.Grasp.from_normals(points, -points, gk.HardFinger(0.5))  # 5³ = 125 points
+    with pytest.raises(gk.InputError, match="125 Minkowski points"):
+        q.epsilon(grasp, "Linf", edges=4, max_points=124)
+    assert q.epsilon(grasp, "Linf", edges=4, max_points=125) == q.epsilon(grasp, "Linf", edges=4)
+    with pytest.raises(gk.InputError, match="max_points"):
+        q.volume(grasp, "Linf", edges=4, max_points=0)
+
+
+def test_summary_of_twenty_contacts_returns_quickly_with_notes() -> None:
+    grasp = twenty_contacts()
+    points = equator(3)
+    q.summary(gk.Grasp.from_normals(points, -points, gk.HardFinger(0.5)), edges=4)  # imports
+    start = time.perf_counter()
+    result = q.summary(grasp, external_wrench=[0, 0, -1.0, 0, 0, 0], task_wrenches=np.eye(6))
+    assert time.perf_counter() - start < 2.0
+    assert np.isnan(result.epsilon_linf) and np.isnan(result.volume_linf)
+    assert set(result.notes) == {"epsilon_linf", "volume_linf"}
+    for reason in result.notes.values():
+        assert "12,157,665,459,056,928,801" in reason and "fewer contacts" in reason
+        assert "\n" not in reason
+    assert result.linf_points == 9**20
+    # Everything else is computed and agrees with the single indices.
+    assert result.epsilon_l1 == pytest.approx(q.epsilon(grasp, torque_scale=result.torque_scale))
+    assert result.epsilon_l1 > 0 and result.volume_l1 > 0 and result.isotropy > 0
+    assert np.isfinite(result.resistance) and result.task_epsilon > 0
+
+
+def test_summary_without_problems_has_no_notes() -> None:
+    grasp = random_sphere_grasps(seed=5, count=1, contacts=3, model=gk.HardFinger(0.8))[0]
+    result = q.summary(grasp, edges=4)
+    assert result.notes == {}
+    assert result.linf_points == 5**3
+    assert result.epsilon_linf == q.epsilon(grasp, "Linf", edges=4)
