@@ -5,7 +5,8 @@
 On each shipped object (examples/objects) and a sphere: the best ε so far after each batch for
 ``synthesis.search`` and for random 3-finger grasps (HardFinger(0.5), torque scale = max radius),
 averaged over seeds; prints both curves, and how many evaluations each needs to reach 95 % of the
-best value either found.
+best value either found. Grasps whose force closure is undecided (ε NaN) count as evaluations
+that found nothing, for both methods.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ def random_curve(obj, budget: int, seed: int) -> np.ndarray:
     points, normals = synthesis.random_grasps(obj, 3, budget, rng, 0.0)
     grasp = gk.Grasp.from_normals(points, normals, gk.HardFinger(0.5), obj.center_of_mass)
     scores = np.atleast_1d(gk.quality.epsilon(grasp, torque_scale=obj.max_radius))
-    return np.maximum.accumulate(scores)
+    return np.fmax.accumulate(scores)  # an undecided grasp (ε NaN) does not count
 
 
 def search_curve(obj, budget: int, seed: int) -> np.ndarray:

@@ -133,7 +133,7 @@ def test_sample_command_writes_parquet_with_every_metric(tmp_path, capsys) -> No
     np.testing.assert_allclose(
         table["epsilon"][:20], gk.quality.epsilon(grasp, torque_scale=obj.max_radius)
     )
-    assert main(["sample", str(mesh), "-n", "10", "--out", str(tmp_path / "x.csv")]) == 2
+    assert main(["sample", str(mesh), "-n", "10", "--out", str(tmp_path / "x.xlsx")]) == 2
     assert main(["sample", str(tmp_path / "missing.stl"), "--out", str(out)]) == 2
 
 
@@ -262,3 +262,23 @@ def test_progress_counts_every_evaluated_grasp(capsys) -> None:
     assert "/64" in bar and "grasp" in bar  # a tqdm bar counting grasps, erased at the end
     with pytest.raises(InputError, match="progress"):
         synthesis.search(BOX, budget=64, progress="yes")
+
+
+def test_undecided_scores_are_never_kept_nor_returned(monkeypatch) -> None:
+    produced = []
+    score = synthesis._score
+
+    def sometimes_undecided(o, points, *args):
+        values = score(o, points, *args).copy()
+        values[::3] = np.nan  # as quality.epsilon reports an undecided force closure
+        produced.append(int(np.isnan(values).sum()))
+        return values
+
+    monkeypatch.setattr(synthesis, "_score", sometimes_undecided)
+    found = synthesis.search(BOX, budget=200, seed=2, population=20)
+    assert found.undecided == sum(produced) > 0
+    assert np.all(np.isfinite(found.scores)) and np.all(np.isfinite(found.history))
+    monkeypatch.undo()
+    truth = gk.quality.epsilon(found.grasps, torque_scale=BOX.max_radius)
+    np.testing.assert_allclose(found.scores, truth)
+    assert found.scores[0] > 0

@@ -37,7 +37,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit import defaults
-from graspkit.errors import InputError
+from graspkit.errors import InputError, SolverError
 from graspkit.geometry.objects import GraspObject, check_seed
 from graspkit.statics import quality
 from graspkit.statics.contact import ContactModel, HardFinger
@@ -131,8 +131,15 @@ def _generator(rng: np.random.Generator | int) -> np.random.Generator:
 
 
 def _score(o, points, normals, model, edges, scale) -> NDArray[np.float64]:
+    """ε of each grasp; NaN where force closure is undecided (``docs/conventions.md §6``)."""
     grasp = Grasp.from_normals(points, normals, model, o.center_of_mass)
     return np.asarray(quality.epsilon(grasp, "L1", edges, scale), dtype=float).reshape(-1)
+
+
+def _decided(scores: NDArray[np.float64]) -> tuple[NDArray[np.float64], int]:
+    """Scores with undecided (NaN) ones as −inf, never an improvement; and how many."""
+    unknown = np.isnan(scores)
+    return np.where(unknown, -np.inf, scores), int(unknown.sum())
 
 
 def _draw(
@@ -304,6 +311,9 @@ class SearchResult:
     rejected : int
         Proposals discarded unscored because two of their contacts were closer than
         ``min_spacing``.
+    undecided : int
+        Proposals whose ε is NaN because their force closure is undecided (a margin within
+        tolerance of 0, ``docs/conventions.md §6``); never kept nor returned.
 
     """
 
@@ -314,6 +324,7 @@ class SearchResult:
     evaluations: int = field(default=0)
     min_spacing: float = field(default=0.0)
     rejected: int = field(default=0)
+    undecided: int = field(default=0)
 
 
 def _progress_sink(progress: Progress, total: int) -> tuple[Callable[[int], object], object]:
@@ -389,6 +400,8 @@ def search(
     InputError
         When an argument is invalid (the message names it), or when the initial random
         population cannot meet ``min_spacing`` (the message says how many grasps break it).
+    SolverError
+        If force closure was undecided for every grasp scored (none has a known ε).
 
     """
     check_choice(metric, "metric", METRICS)
@@ -416,7 +429,7 @@ def _climb(o, k, contact, total, size, top, edges, spacing, scale, rng, report) 
     points, normals, ok = _draw(o, k, size, rng, spacing)
     if not np.all(ok):
         raise _spacing_error(int(np.sum(~ok)), size, k, spacing)
-    scores = _score(o, points, normals, contact, edges, scale)
+    scores, undecided = _decided(_score(o, points, normals, contact, edges, scale))
     used, rejected = size, 0
     report(size)
     history = [(used, float(scores.max()))]
@@ -444,6 +457,8 @@ def _climb(o, k, contact, total, size, top, edges, spacing, scale, rng, report) 
             if np.any(valid):
                 trial_s[valid] = _score(o, trial_p[valid], trial_n[valid], contact, edges, scale)
             rejected += int(np.sum(~valid))
+        trial_s, unknown = _decided(trial_s)
+        undecided += unknown
         used += batch
         report(batch)
         better = trial_s > scores[members]
@@ -456,15 +471,21 @@ def _climb(o, k, contact, total, size, top, edges, spacing, scale, rng, report) 
             points[order[-half:]] = points[order[:half]]
             normals[order[-half:]] = normals[order[:half]]
             scores[order[-half:]] = scores[order[:half]]
-        archive_p.append(trial_p[valid])
-        archive_n.append(trial_n[valid])
-        archive_s.append(trial_s[valid])
+        kept = np.isfinite(trial_s)
+        archive_p.append(trial_p[kept])
+        archive_n.append(trial_n[kept])
+        archive_s.append(trial_s[kept])
         history.append((used, float(max(scores.max(), history[-1][1]))))
     all_p = np.concatenate(archive_p)
     all_n = np.concatenate(archive_n)
     all_s = np.concatenate(archive_s)
-    best = np.argsort(-all_s, kind="stable")[:top]
+    finite = np.flatnonzero(np.isfinite(all_s))
+    if finite.size == 0:
+        raise SolverError(
+            f"epsilon: force closure was undecided for all {undecided} grasps scored"
+        )
+    best = finite[np.argsort(-all_s[finite], kind="stable")[:top]]
     grasps = Grasp.from_normals(all_p[best], all_n[best], contact, o.center_of_mass)
     return SearchResult(
-        grasps, all_s[best], np.array(history), float(scale), used, spacing, rejected
+        grasps, all_s[best], np.array(history), float(scale), used, spacing, rejected, undecided
     )
