@@ -20,7 +20,19 @@ COMMANDS = {
 
 
 def generate() -> list[Path]:
-    """Write one PNG per command into docs/figures and return their paths."""
+    """Write one PNG per command of :data:`COMMANDS` into ``docs/figures``.
+
+    Returns
+    -------
+    list of Path
+        The pictures written.
+
+    Raises
+    ------
+    SystemExit
+        If a command fails.
+
+    """
     FIGURES.mkdir(parents=True, exist_ok=True)
     written = []
     for name, command in COMMANDS.items():

@@ -2,6 +2,11 @@
 
 Figures render to PNG, SVG or PDF through matplotlib and to one self-contained, offline HTML
 file through plotly: ``viz.save(fig, "out.png")`` or ``viz.save(fig, "out.html")``.
+
+Importing or using this package changes no global state: matplotlib is used through its
+object-oriented API (never ``pyplot`` or ``matplotlib.use``), so the caller's backend is left
+as it was. Without matplotlib or plotly, rendering raises
+:class:`~graspkit.errors.MissingExtraError` naming the ``viz`` extra.
 """
 
 from graspkit.viz.figures import grasp, hand, rolling, wrench_space
