@@ -83,6 +83,10 @@ MAX_DRAWS_PER_GRASP = 10_000
 """Random grasps drawn per grasp asked for, at most, to meet ``min_spacing`` by rejection: an
 acceptance rate below 1/10,000 is taken for an impossible spacing."""
 
+REJECTION_MARGIN = 1.25
+"""While rejecting, each batch draws this many times the grasps that the acceptance rate seen
+so far predicts are needed (so one batch usually suffices)."""
+
 DRAW_BATCH = 16_384
 """Most random grasps drawn at once while rejecting (bounds memory: about 10 MB at 4
 fingers)."""
@@ -158,7 +162,7 @@ def _draw(
     drawn, accepted, limit = count, int(ok.sum()), count * MAX_DRAWS_PER_GRASP
     while not np.all(ok) and drawn < limit:
         missing = np.flatnonzero(~ok)
-        wanted = int(np.ceil(1.25 * missing.size * drawn / max(accepted, 1)))
+        wanted = int(np.ceil(REJECTION_MARGIN * missing.size * drawn / max(accepted, 1)))
         size = max(1, min(DRAW_BATCH, limit - drawn, wanted))
         fresh_p, fresh_n = o.sample_surface(size * fingers, seed=int(rng.integers(2**31)))
         fresh_p, fresh_n = fresh_p.reshape(size, fingers, 3), fresh_n.reshape(size, fingers, 3)

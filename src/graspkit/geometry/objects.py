@@ -430,8 +430,8 @@ def _orient_outward(mesh, source: str, inside_out: str):
         if not measurable[index]:
             continue
         probe = triangles[body[0], 0]
-        depth = sum(
-            abs(_winding_number(triangles[other], probe)) > 0.5
+        depth = sum(  # winding numbers of closed bodies are integers: 0 outside, ±1 inside
+            abs(round(_winding_number(triangles[other], probe))) == 1
             for j, other in enumerate(bodies)
             if j != index and measurable[j]
         )
