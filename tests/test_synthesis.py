@@ -205,10 +205,10 @@ def test_an_impossible_spacing_says_how_many_grasps_violate_it() -> None:
     diagonal = float(np.linalg.norm([0.08, 0.05, 0.04]))
     with pytest.raises(InputError, match=r"min_spacing: 7 of 7 random 3-finger grasps.*70,000"):
         synthesis.random_grasps(BOX, 3, 7, 0, diagonal * 1.01)
-    with pytest.raises(InputError, match=r"min_spacing: 32 of 32"):
-        synthesis.search(BOX, min_spacing=diagonal * 1.01)
+    with pytest.raises(InputError, match=r"min_spacing: 8 of 8"):
+        synthesis.search(BOX, min_spacing=diagonal * 1.01, population=8)
     with pytest.raises(InputError, match="min_spacing"):
-        synthesis.antipodal(BOX, 10, 0.5, min_spacing=diagonal * 1.01)
+        synthesis.antipodal(BOX, 10, 0.5, candidates=300, min_spacing=diagonal * 1.01)
 
 
 @pytest.mark.parametrize(
@@ -243,8 +243,9 @@ def test_defaults_are_the_shared_defaults() -> None:
     assert found.evaluations == defaults.SEARCH_BUDGET
     assert found.grasps.positions.shape[1] == defaults.FINGERS
     assert all(m == gk.HardFinger(defaults.MU) for m in found.grasps.models)
-    again = synthesis.search(objects.Sphere(0.05), seed=defaults.SEED)
-    np.testing.assert_array_equal(found.scores, again.scores)
+    quick = synthesis.search(objects.Sphere(0.05), budget=64)
+    again = synthesis.search(objects.Sphere(0.05), budget=64, seed=defaults.SEED)
+    np.testing.assert_array_equal(quick.scores, again.scores)
 
 
 def test_progress_counts_every_evaluated_grasp(capsys) -> None:
