@@ -66,9 +66,25 @@ class ConicProgram:
     def add(
         self, name: str, kind: str, matrix: NDArray[np.float64], offset: NDArray[np.float64]
     ) -> None:
-        """Add the block ``matrix @ z + offset ∈ K`` with ``kind`` in {"zero", "nonneg", "soc"}.
+        """Add the block ``matrix @ z + offset ∈ K`` to the program.
 
-        Block names must be unique; the multipliers come back under the same name.
+        Parameters
+        ----------
+        name : str
+            A unique name; the block's multipliers come back under it.
+        kind : {"zero", "nonneg", "soc"}
+            The cone K: ``{0}``, the non-negative orthant, or a second-order cone (first row
+            the bound ``t``).
+        matrix : ndarray, shape (rows, num_vars)
+            The block's matrix; a block of no rows is skipped.
+        offset : ndarray, shape (rows,)
+            Its offset.
+
+        Raises
+        ------
+        ValueError
+            For a duplicate name (a programming error, not a user's).
+
         """
         if matrix.shape[0] == 0:
             return
@@ -79,7 +95,28 @@ class ConicProgram:
     def solve(
         self, linear: NDArray[np.float64], quadratic: NDArray[np.float64] | None = None
     ) -> ConicSolution:
-        """Minimise ``½ zᵀ P z + qᵀ z`` with ``q = linear`` and ``P = quadratic`` (PSD)."""
+        """Minimise ``½ zᵀ P z + qᵀ z`` over the blocks added so far.
+
+        Parameters
+        ----------
+        linear : ndarray, shape (num_vars,)
+            ``q``.
+        quadratic : ndarray, shape (num_vars, num_vars), optional
+            ``P``, positive semidefinite; none for an LP or SOCP.
+
+        Returns
+        -------
+        ConicSolution
+            Status (Clarabel's own status string alongside), point and multipliers. A solver
+            that stops short (iteration limit, numerical trouble) is ``FAILED``, not an error.
+
+        Raises
+        ------
+        SolverError
+            If Clarabel raises (bad data, a Rust panic): the message names Clarabel, the
+            problem size and what it reported.
+
+        """
         matrix = -np.vstack([b[2] for b in self._blocks])
         offset = np.concatenate([b[3] for b in self._blocks])
         cones = []

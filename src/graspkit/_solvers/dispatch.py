@@ -22,6 +22,21 @@ def solve_small_lps(
     solutions and settles almost every problem in a handful of cheap steps; the problems whose
     final basis fails its check go to :func:`solve_standard_lps` when there are at least
     :data:`IPM_MIN_BATCH` of them. ``converged`` is False where no solver settled a problem.
+
+    Parameters
+    ----------
+    A : ndarray, shape (N, m, n)
+        Constraint matrices.
+    b : ndarray, shape (N, m)
+        Right-hand sides.
+    c : ndarray, shape (N, n)
+        Costs, all positive.
+
+    Returns
+    -------
+    BatchLPSolution
+        ``converged`` marks the problems settled; the others must go to a general solver.
+
     """
     first = solve_by_simplex(A, b, c)
     missing = np.flatnonzero(~first.converged)

@@ -152,10 +152,25 @@ def solve_standard_lps(
 ) -> BatchLPSolution:
     """Solve ``min cᵀx s.t. A x = b, x ≥ 0`` for ``A (N, m, n)``, ``b (N, m)``, ``c (N, n)``.
 
-    ``A`` must have full row rank, clearly (see :data:`CLEAR_RANK_PIVOT_RTOL`), for a problem to be
-    attempted; others come back unconverged. Each problem keeps the iterate of
-    smallest KKT error it reached, so a problem whose normal equations become too
-    ill-conditioned near the end is judged on its best iterate, not on a diverged one.
+    ``A`` must have full row rank, clearly (see :data:`CLEAR_RANK_PIVOT_RTOL`), for a problem
+    to be attempted; others come back unconverged. Each problem keeps the iterate of smallest KKT
+    error it reached, so a problem whose normal equations become too ill-conditioned near the
+    end is judged on its best iterate, not on a diverged one.
+
+    Parameters
+    ----------
+    A : ndarray, shape (N, m, n)
+        Constraint matrices.
+    b : ndarray, shape (N, m)
+        Right-hand sides.
+    c : ndarray, shape (N, n)
+        Costs.
+
+    Returns
+    -------
+    BatchLPSolution
+        ``converged`` marks the problems settled; the others must go to a general solver.
+
     """
     count, _, n = A.shape
     pairs = _pair_products(A)

@@ -84,9 +84,20 @@ def solve_by_simplex(
 ) -> BatchLPSolution:
     """Solve ``min cᵀx s.t. A x = b, x ≥ 0`` for ``A (N, m, n)``, ``b (N, m)``, ``c (N, n) > 0``.
 
-    Returns a :class:`BatchLPSolution` whose ``y`` are the equality multipliers of the final
-    basis and ``z = c − Aᵀy`` its reduced costs; ``converged`` marks the problems whose basis
-    passed the final optimality check.
+    Parameters
+    ----------
+    A : ndarray, shape (N, m, n)
+        Constraint matrices.
+    b : ndarray, shape (N, m)
+        Right-hand sides.
+    c : ndarray, shape (N, n)
+        Costs, all positive.
+
+    Returns
+    -------
+    BatchLPSolution
+        ``y`` are the equality multipliers of the final basis and ``z = c − Aᵀy`` its reduced
+        costs; ``converged`` marks the problems whose basis passed the final optimality check.
 
     Raises
     ------

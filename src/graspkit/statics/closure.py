@@ -1,4 +1,4 @@
-r"""Force closure, decided with proof (CONVENTIONS.md, "Force closure").
+r"""Force closure, decided with proof (docs/conventions.md §6).
 
 Force closure ⇔ ``rank G = p`` and some internal force lies strictly inside every cone. With
 exact cones the program is the SOCP
@@ -114,7 +114,14 @@ class ClosureResult:
 
         Closure: the internal force, projected onto ker G, lies strictly inside the cones and
         G has rank p. Not closure: the separating wrench is a unit vector with ``Gᵀv`` in the
-        dual cones. Inconclusive answers carry no certificate and give ``False``.
+        dual cones (docs/conventions.md §6). Inconclusive answers carry no certificate and give
+        ``False``.
+
+        Returns
+        -------
+        bool or ndarray of bool
+            Per grasp, whether the answer is proven.
+
         """
         layout = cone_layout(self.grasp, self.cone, self.edges)
         grasp_map, scale = normalised_grasp_map(self.grasp)
@@ -138,7 +145,17 @@ class ClosureResult:
 
 
 def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureResult:
-    """Decide force closure of ``grasp`` (a single grasp or a batch), with a certificate.
+    r"""Decide force closure of ``grasp`` (a single grasp or a batch), with a certificate.
+
+    Force closure ⇔ ``rank G = p`` and some internal force lies strictly inside every cone
+    (docs/conventions.md §6): with exact cones the SOCP
+
+    .. math:: d^* = \max d \ \text{s.t.}\ G x = 0,\ \textstyle\sum_i x_{i,n} = 1,\
+              \|x_{i,t}\| \le \mu_i x_{i,n} - d,
+
+    with linearised cones the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d``; closure ⇔ rank = p and
+    ``d* > MARGIN_TOL``. An answer is reported only with a certificate that checks out;
+    otherwise it is ``INCONCLUSIVE``.
 
     Parameters
     ----------
@@ -158,6 +175,9 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
     ------
     InputError
         For an unknown ``cone`` or invalid ``edges``.
+    SolverError
+        If the conic solver (Clarabel) or LAPACK fails outright; a solver that merely stops
+        short gives ``INCONCLUSIVE`` instead.
 
     """
     layout = cone_layout(grasp, cone, edges)

@@ -1,7 +1,8 @@
 """Contact models: wrench basis B_i, friction cone FC_i, its generators and its dual cone.
 
-Follows CONVENTIONS.md, "Contacts and the grasp map". The contact force ``x_i`` is expressed in
-the contact frame C_i, whose z axis is the normal pointing into the object. Its components are
+Follows docs/conventions.md §3 (contact frames) and §4 (models and cones). The contact force
+``x_i`` is expressed in the contact frame C_i, whose z axis is the normal pointing into the
+object. Its components are
 
 ============================  ==========  ===================================================
 model                         ``x_i``     cone ``FC_i``
@@ -53,9 +54,20 @@ class ConeRows:
     socs: tuple[tuple[NDArray[np.float64], NDArray[np.float64]], ...] = ()
 
     def margin(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Largest ``d`` for which ``x`` (``(..., size)``) satisfies the shrunk constraints.
+        """Largest ``d`` for which ``x`` satisfies the shrunk constraints (docs/conventions.md §4).
 
         The forced-zero components are not part of this number; see :meth:`forced_residual`.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., size)
+            Force components.
+
+        Returns
+        -------
+        ndarray, shape (...)
+            Positive strictly inside the cone.
+
         """
         candidates = []
         if self.nonneg.size:
@@ -67,7 +79,19 @@ class ConeRows:
         return np.min(np.concatenate(candidates, axis=-1), axis=-1)
 
     def forced_residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Largest absolute value among the components the cone forces to zero."""
+        """Largest absolute value among the components the cone forces to zero.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., size)
+            Force components.
+
+        Returns
+        -------
+        ndarray, shape (...)
+            0 where no component is forced to zero.
+
+        """
         if not self.zero:
             return np.zeros(x.shape[:-1])
         return np.max(np.abs(x[..., list(self.zero)]), axis=-1)
@@ -85,30 +109,118 @@ class ContactModel(ABC):
 
     @abstractmethod
     def columns(self, planar: bool) -> tuple[int, ...]:
-        """Columns of ``Ad_{g_{oc}⁻¹}ᵀ`` kept by ``B_i`` (6 columns in 3-D, 3 in the plane)."""
+        """Columns of ``Ad_{g_{oc}⁻¹}ᵀ`` kept by ``B_i`` (docs/conventions.md §4, §5).
+
+        Parameters
+        ----------
+        planar : bool
+            Whether the grasp is planar (3 wrench columns) or spatial (6).
+
+        Returns
+        -------
+        tuple of int
+            The kept columns, in the order of the force components ``x_i``.
+
+        Raises
+        ------
+        InputError
+            For a model without a planar form, when ``planar`` is true.
+
+        """
 
     @abstractmethod
     def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
-        """Cone generators at unit normal force, ``(m, n_generators)``, on the exact cone."""
+        """Generators of the linearised cone at unit normal force, on the exact cone (§4).
+
+        Parameters
+        ----------
+        edges : int
+            Edges of the linearised cone (at least :data:`MIN_EDGES`; planar cones are exact).
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        ndarray, shape (m_i, n_generators)
+
+        Raises
+        ------
+        InputError
+            For invalid ``edges``, or a planar grasp of a model without a planar form.
+
+        """
 
     @abstractmethod
     def cone_rows(self, planar: bool) -> ConeRows:
-        """The cone, shrunk by a margin, as conic constraints (see :class:`ConeRows`)."""
+        """The cone, shrunk by a margin ``d``, as conic constraints (docs/conventions.md §4).
+
+        Parameters
+        ----------
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        ConeRows
+
+        """
 
     @abstractmethod
     def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
-        """``≥ 0`` exactly when ``y`` (``(..., m)``) lies in the dual cone ``FC_i*``."""
+        """A number that is ``≥ 0`` exactly when ``y`` lies in the dual cone ``FC_i*`` (§4).
+
+        Parameters
+        ----------
+        y : ndarray, shape (..., m_i)
+            Covectors on this contact's force components.
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        ndarray, shape (...)
+
+        """
 
     @abstractmethod
     def describe(self) -> str:
-        """A short human-readable name with coefficients, for reports."""
+        """A short human-readable name with coefficients, for reports.
+
+        Returns
+        -------
+        str
+            Such as ``"hard finger (mu = 0.5)"``.
+
+        """
 
     def size(self, planar: bool) -> int:
-        """The number ``m_i`` of force components the contact transmits."""
+        """The number ``m_i`` of force components the contact transmits.
+
+        Parameters
+        ----------
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        int
+
+        """
         return len(self.columns(planar))
 
     def normal_index(self, planar: bool) -> int:
-        """Index of the normal-force component within ``x_i``."""
+        """Index of the normal-force component within ``x_i`` (docs/conventions.md §3).
+
+        Parameters
+        ----------
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        int
+
+        """
         return self.columns(planar).index(1 if planar else 2)
 
 
@@ -155,7 +267,7 @@ class Frictionless(ContactModel):
 class HardFinger(ContactModel):
     """Point contact with Coulomb friction coefficient ``mu``: ``‖(x₁, x₂)‖ ≤ μ x₃``.
 
-    ``B_i = [I₃; 0]`` (CONVENTIONS.md). In the plane the force is ``(x_t, x_n)``.
+    ``B_i = [I₃; 0]`` (docs/conventions.md §4). In the plane the force is ``(x_t, x_n)``.
     """
 
     mu: float
@@ -232,7 +344,8 @@ def _soft_rows(mu: float, gamma: float, elliptic: bool) -> ConeRows:
 class _TorsionalContact(ContactModel, ABC):
     """A soft contact: friction ``mu`` and torsional friction ``gamma`` (a length, in m).
 
-    ``B_i = [[I₃, 0], [0, e₃]]``: the force and the moment about the normal (CONVENTIONS.md).
+    ``B_i = [[I₃, 0], [0, e₃]]``: the force and the moment about the normal
+    (docs/conventions.md §4).
     """
 
     mu: float
@@ -252,8 +365,8 @@ class _TorsionalContact(ContactModel, ABC):
 class SoftFinger(_TorsionalContact):
     """Soft finger (MLS): friction ``mu`` and torsional friction ``gamma`` (a length).
 
-    ``FC_i``: ``‖(x₁, x₂)‖ ≤ μ x₃`` and ``|x₄| ≤ γ x₃`` (CONVENTIONS.md). For a contact disk of
-    radius a under uniform pressure, γ = (2/3) μ a.
+    ``FC_i``: ``‖(x₁, x₂)‖ ≤ μ x₃`` and ``|x₄| ≤ γ x₃`` (docs/conventions.md §4). For a contact
+    disk of radius a under uniform pressure, γ = (2/3) μ a.
     """
 
     def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
@@ -285,7 +398,7 @@ class SoftFinger(_TorsionalContact):
 
 @dataclass(frozen=True)
 class EllipticSoftFinger(_TorsionalContact):
-    """Soft finger with the elliptic cone ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃`` (CONVENTIONS.md).
+    """Soft finger with the elliptic cone ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃`` (docs/conventions.md §4).
 
     The margin of this model is measured in normal-force units: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d``.
     """
@@ -337,7 +450,8 @@ def contact_model(
 ) -> ContactModel:
     """The contact model called ``name`` (one of :data:`MODEL_NAMES`) with its coefficients.
 
-    The one registry from names to models: every spec reader and command-line option uses it.
+    The one registry from names to models: every spec reader and command-line option uses it
+    (docs/conventions.md §4).
 
     Parameters
     ----------
@@ -348,6 +462,10 @@ def contact_model(
         Friction and torsional friction coefficients; required by the models that have them.
     where : str
         How to name the field in error messages (e.g. ``"contacts[2]"``).
+
+    Returns
+    -------
+    ContactModel
 
     Raises
     ------

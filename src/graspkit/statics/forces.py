@@ -2,7 +2,7 @@
 
 ``contact_forces`` solves ``G x = w`` for ``x ∈ FC``, where ``w`` is the wrench the contacts apply
 to the object (to resist an external wrench ``w_e`` pass ``−w_e``), optionally optimising a
-criterion Φ(x) (seed section 19.1, problems 2 and 3; CONVENTIONS.md "Contacts and the grasp map").
+criterion Φ(x) (docs/conventions.md §7, problems 2 and 3; the grasp map G of §5).
 """
 
 from __future__ import annotations
@@ -108,7 +108,14 @@ class ForceResult:
 
         Feasible: ``G x = w`` to relative precision, ``x`` in the cones (and under
         ``max_normal`` for ``max_margin``), and ``value`` equal to the objective at ``x``.
-        Infeasible: the Farkas inequalities of ``certificate``. Inconclusive: ``False``.
+        Infeasible: the Farkas inequalities of ``certificate`` (docs/conventions.md §7).
+        Inconclusive: ``False``.
+
+        Returns
+        -------
+        bool or ndarray of bool
+            Per grasp, whether the answer is proven.
+
         """
         grasp = self.grasp
         layout = cone_layout(grasp, self.cone, self.edges)
@@ -175,6 +182,11 @@ def contact_forces(
 ) -> ForceResult:
     """Find contact forces ``x ∈ FC`` with ``G x = wrench``, optionally optimal.
 
+    The three problems of grasp statics (docs/conventions.md §7): feasibility, and an optimal
+    distribution for a criterion Φ(x). Infeasible answers come with a Farkas certificate. The
+    programs are solved for the load divided by its size and scaled back, so huge loads are as
+    accurate as small ones.
+
     Parameters
     ----------
     grasp : Grasp
@@ -203,8 +215,12 @@ def contact_forces(
     Raises
     ------
     InputError
-        For an unknown objective or cone, invalid ``edges`` or ``max_normal``, or a wrench that is
-        not finite or does not have p components.
+        For an unknown objective or cone, invalid ``edges`` or ``max_normal``, a wrench that is
+        not finite or does not have p components, or a load beyond
+        :data:`~graspkit.tolerances.LOAD_LIMIT` (whose forces could not be checked in float64).
+    SolverError
+        If the conic solver (Clarabel) fails outright; a solver that merely stops short gives
+        ``INCONCLUSIVE`` instead.
 
     """
     if objective is not None:
@@ -406,15 +422,28 @@ def _solve_one(
 
 
 def internal_forces(grasp: Grasp) -> NDArray[np.float64]:
-    """An orthonormal basis of ``ker G``, ``(..., Σ m_i, d)`` with ``d = Σ m_i − rank G``.
+    """An orthonormal basis of ``ker G``: the internal forces (docs/conventions.md §7).
 
     Internal forces ``x_N`` with ``G x_N = 0`` squeeze the object without moving it; those
-    inside the cones are ``ker G ∩ FC`` (seed section 19.1).
+    inside the cones are ``ker G ∩ FC``. The rank is the one numerical rank of G with torques
+    divided by the grasp's size (:func:`graspkit._linalg.numerical_rank`).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        A grasp, or a batch whose grasp maps all have the same rank.
+
+    Returns
+    -------
+    ndarray, shape (..., Σ m_i, Σ m_i − rank G)
+        Orthonormal columns.
 
     Raises
     ------
     InputError
         If the grasps of a batch have kernels of different dimensions (index the batch).
+    SolverError
+        If LAPACK's SVD does not converge.
 
     """
     grasp_map, _ = normalised_grasp_map(grasp)

@@ -1,6 +1,6 @@
 """The grasp: contact frames and contact models on an object, the grasp map G and its wrenches.
 
-CONVENTIONS.md, "Contacts and the grasp map":
+docs/conventions.md §5:
 ``G_i = Ad_{g_{oc_i}⁻¹}ᵀ B_i = [[R_i, 0], [p̂_i R_i, R_i]] B_i`` and ``G = [G_1 … G_k]``, so
 ``F_o = G x`` is the wrench (force, torque about ``center``) that contact forces ``x`` apply to the
 object. Normals point into the object. Arrays carry optional leading batch axes.
@@ -56,7 +56,18 @@ def frames_from_normals(normals: NDArray[np.float64]) -> NDArray[np.float64]:
     The tangent ``x`` is the world axis least aligned with the normal, projected onto the tangent
     plane and normalised; ``y = z × x``. In the plane the frame is ``[t n]`` with
     ``t = (n_y, −n_x)``. The choice is deterministic; any other choice rotates the tangential
-    forces and leaves ``G x`` unchanged.
+    forces and leaves ``G x`` unchanged (docs/conventions.md §3).
+
+    Parameters
+    ----------
+    normals : ndarray, shape (..., 3) or (..., 2)
+        Unit inward normals.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3) or (..., 2, 2)
+        Rotations whose last column is the normal.
+
     """
     if normals.shape[-1] == 2:
         tangents = np.stack([normals[..., 1], -normals[..., 0]], axis=-1)
@@ -138,10 +149,28 @@ class Grasp:
         models: ContactModel | Sequence[ContactModel],
         center: ArrayLike | None = None,
     ) -> Grasp:
-        """Build a grasp from inward normals ``(..., k, d)``.
+        """Build a grasp from inward normals, tangents chosen by :func:`frames_from_normals`.
 
-        Tangents are chosen by :func:`frames_from_normals`. Normals are normalised; a zero normal
-        raises :class:`InputError`.
+        Parameters
+        ----------
+        positions : array_like, shape (..., k, d)
+            Contact points in the object frame.
+        normals : array_like, shape (..., k, d)
+            Normals pointing into the object (docs/conventions.md §3); normalised here.
+        models : ContactModel or sequence of ContactModel
+            One model for all contacts, or one per contact.
+        center : array_like, shape (..., d), optional
+            Reference point of torques; the origin when omitted.
+
+        Returns
+        -------
+        Grasp
+
+        Raises
+        ------
+        InputError
+            For a zero normal, and everything the constructor refuses.
+
         """
         unit = check_unit_vectors(normals, "normals")
         return cls(positions, frames_from_normals(unit), models, center)
@@ -223,7 +252,7 @@ class Grasp:
 
     @cached_property
     def G(self) -> NDArray[np.float64]:
-        """The grasp map ``G = [G_1 … G_k]``, ``(..., p, Σ m_i)`` (CONVENTIONS.md)."""
+        """The grasp map ``G = [G_1 … G_k]``, ``(..., p, Σ m_i)`` (docs/conventions.md §5)."""
         relative = self._positions - self._center[..., None, :]
         transforms = np.swapaxes(wrench_transform(relative, self._rotations), -1, -2)
         contact = np.repeat(np.arange(self.num_contacts), self.sizes)
@@ -231,9 +260,25 @@ class Grasp:
         return np.swapaxes(transforms[..., contact, column, :], -1, -2)
 
     def generator_matrix(self, edges: int = 8) -> NDArray[np.float64]:
-        """Block-diagonal matrix ``S`` of cone generators at unit normal force, ``(Σ m_i, n)``.
+        """Block-diagonal matrix ``S`` of cone generators at unit normal force.
 
-        ``x = S λ`` with ``λ ≥ 0`` spans the linearised (inscribed) cones.
+        ``x = S λ`` with ``λ ≥ 0`` spans the linearised (inscribed) cones (docs/conventions.md
+        §4).
+
+        Parameters
+        ----------
+        edges : int
+            Edges of the linearised cones.
+
+        Returns
+        -------
+        ndarray, shape (Σ m_i, n_generators)
+
+        Raises
+        ------
+        InputError
+            For invalid ``edges``.
+
         """
         blocks = [m.generators(edges, self._planar) for m in self._models]
         out = np.zeros((sum(b.shape[0] for b in blocks), sum(b.shape[1] for b in blocks)))
@@ -244,7 +289,18 @@ class Grasp:
         return out
 
     def generator_contacts(self, edges: int = 8) -> NDArray[np.intp]:
-        """The contact each column of :meth:`generator_matrix` belongs to, ``(n,)``."""
+        """The contact each column of :meth:`generator_matrix` belongs to.
+
+        Parameters
+        ----------
+        edges : int
+            Edges of the linearised cones.
+
+        Returns
+        -------
+        ndarray of int, shape (n_generators,)
+
+        """
         counts = [m.generators(edges, self._planar).shape[1] for m in self._models]
         return np.repeat(np.arange(self.num_contacts), counts)
 
