@@ -41,6 +41,7 @@ _NAMES = {
     "InputError": "graspkit.errors",
     "SolverError": "graspkit.errors",
     "MissingExtraError": "graspkit.errors",
+    "MeshRepairWarning": "graspkit.errors",
 }
 """Public names and the module that defines each."""
 

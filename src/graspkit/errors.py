@@ -37,3 +37,7 @@ class MissingExtraError(GraspkitError, ImportError):
         )
         self.extra = extra
         self.package = package
+
+
+class MeshRepairWarning(UserWarning):
+    """A mesh was changed when it was loaded (``MeshObject.repairs`` says how)."""

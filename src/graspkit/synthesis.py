@@ -38,7 +38,7 @@ from numpy.typing import NDArray
 
 from graspkit import defaults
 from graspkit.errors import InputError, SolverError
-from graspkit.geometry.objects import GraspObject, check_seed
+from graspkit.geometry.objects import GraspObject
 from graspkit.statics import quality
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.grasp import Grasp
@@ -47,6 +47,7 @@ from graspkit.validation import (
     check_nonnegative,
     check_positive,
     check_positive_int,
+    check_seed,
 )
 
 METRICS = ("epsilon",)

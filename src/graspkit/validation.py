@@ -81,6 +81,28 @@ def check_positive_int(value: int, name: str, minimum: int = 1) -> int:
     return int(value)
 
 
+def check_seed(seed: int) -> int:
+    """Return ``seed`` as an int, the seed of a NumPy random generator.
+
+    Parameters
+    ----------
+    seed : int
+        An integer ``≥ 0``; the same seed gives the same samples.
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    InputError
+        Naming ``seed``, if it is not an integer ``≥ 0`` (``-1``, ``1.5`` and ``True`` are
+        refused).
+
+    """
+    return check_positive_int(seed, "seed", 0)
+
+
 def check_choice(value: str, name: str, choices: tuple[str, ...]) -> str:
     """Return ``value`` if it is one of ``choices``.
 

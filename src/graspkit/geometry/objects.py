@@ -38,43 +38,18 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit import defaults
-from graspkit.errors import InputError
+from graspkit.errors import InputError, MeshRepairWarning
 from graspkit.tolerances import SIGNED_VOLUME_RTOL
 from graspkit.validation import (
     check_choice,
     check_finite_array,
     check_positive,
     check_positive_int,
+    check_seed,
 )
 
 INSIDE_OUT = ("fix", "raise")
 """What :class:`MeshObject` does with an inside-out watertight mesh: invert it, or refuse it."""
-
-
-class MeshRepairWarning(UserWarning):
-    """A mesh was changed when it was loaded (see :attr:`MeshObject.repairs`)."""
-
-
-def check_seed(seed: int) -> int:
-    """Return ``seed`` as an int, the seed of a NumPy random generator.
-
-    Parameters
-    ----------
-    seed : int
-        An integer ``≥ 0``; the same seed gives the same samples.
-
-    Returns
-    -------
-    int
-
-    Raises
-    ------
-    InputError
-        Naming ``seed``, if it is not an integer ``≥ 0`` (``-1``, ``1.5`` and ``True`` are
-        refused).
-
-    """
-    return check_positive_int(seed, "seed", 0)
 
 
 class GraspObject(ABC):
@@ -324,79 +299,6 @@ class Cylinder(GraspObject):
         return out.reshape(points.shape), normals.reshape(points.shape)
 
 
-def _signed_volume(triangles: NDArray[np.float64]) -> float:
-    """Signed volume enclosed by closed triangles ``(f, 3, 3)``: positive for outward normals.
-
-    The divergence theorem, ``V = Σ a · (b × c) / 6`` over the triangles' corners measured
-    from their bounding box's centre (which keeps the products small).
-    """
-    corners = triangles - 0.5 * (triangles.min(axis=(0, 1)) + triangles.max(axis=(0, 1)))
-    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
-    return float(np.sum(a * np.cross(b, c)) / 6.0)
-
-
-def _winding_number(triangles: NDArray[np.float64], point: NDArray[np.float64]) -> float:
-    """Winding number of closed triangles about ``point``: ±1 inside, 0 outside.
-
-    The sum of the triangles' signed solid angles seen from ``point`` over 4π (Van Oosterom
-    and Strackee's formula for each triangle's solid angle); positive for outward normals.
-    """
-    a, b, c = (triangles[:, i] - point for i in range(3))
-    la, lb, lc = (np.linalg.norm(v, axis=1) for v in (a, b, c))
-    numerator = np.sum(a * np.cross(b, c), axis=1)
-    denominator = (
-        la * lb * lc
-        + np.sum(a * b, axis=1) * lc
-        + np.sum(a * c, axis=1) * lb
-        + np.sum(b * c, axis=1) * la
-    )
-    return float(np.sum(2.0 * np.arctan2(numerator, denominator)) / (4.0 * np.pi))
-
-
-def _has_edge(faces: NDArray, start: NDArray, end: NDArray) -> NDArray[np.bool_]:
-    """Whether each face (row of ``faces``) holds the directed edge ``start → end``."""
-    following = np.roll(faces, -1, axis=1)
-    return np.any((faces == start[:, None]) & (following == end[:, None]), axis=1)
-
-
-def _consistent_winding(mesh) -> tuple[NDArray, int]:
-    """Faces of ``mesh`` re-wound so neighbours traverse their shared edge oppositely.
-
-    A breadth-first walk over the face adjacency of each body orients every face like the face
-    it was reached from; of the two consistent windings, the one reversing fewer faces is kept
-    (whether it faces outward is judged afterwards). Returns the faces and how many were
-    reversed.
-    """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import breadth_first_order, connected_components
-
-    faces = np.asarray(mesh.faces)
-    pairs = np.asarray(mesh.face_adjacency)
-    start, end = np.asarray(mesh.face_adjacency_edges).T
-    # Neighbours agree when exactly one of them holds start → end.
-    agree = _has_edge(faces[pairs[:, 0]], start, end) != _has_edge(faces[pairs[:, 1]], start, end)
-    weight = np.where(agree, 1, 2)
-    count = len(faces)
-    rows, cols = np.r_[pairs[:, 0], pairs[:, 1]], np.r_[pairs[:, 1], pairs[:, 0]]
-    graph = coo_matrix((np.r_[weight, weight], (rows, cols)), shape=(count, count)).tocsr()
-    flip = np.zeros(count, dtype=bool)
-    _, labels = connected_components(graph, directed=False)
-    for label in np.unique(labels):
-        root = int(np.flatnonzero(labels == label)[0])
-        order, parent = breadth_first_order(graph, root, directed=False)
-        reached = order[1:]
-        disagrees = np.asarray(graph[parent[reached], reached]).ravel() == 2
-        for face, up, differs in zip(
-            reached.tolist(), parent[reached].tolist(), disagrees, strict=True
-        ):
-            flip[face] = flip[up] != differs
-        if 2 * np.sum(flip[order]) > order.size:  # reverse the fewer faces (both agree)
-            flip[order] = ~flip[order]
-    rewound = faces.copy()
-    rewound[flip] = rewound[flip][:, ::-1]
-    return rewound, int(flip.sum())
-
-
 def _orient_outward(mesh, source: str, inside_out: str):
     """The mesh with outward face normals, and the repairs made to it (module docstring).
 
@@ -410,29 +312,28 @@ def _orient_outward(mesh, source: str, inside_out: str):
     if not mesh.is_winding_consistent:
         if inside_out == "raise":
             raise InputError(f"{source}: the mesh's faces are not consistently wound")
-        faces, reversed_count = _consistent_winding(mesh)
+        before = np.asarray(mesh.faces)
         mesh = mesh.copy()
-        mesh.faces = faces
+        trimesh.repair.fix_winding(mesh)  # a walk over the face adjacency (networkx)
+        reversed_count = int(np.sum(np.any(np.asarray(mesh.faces) != before, axis=1)))
         repairs.append(f"made the face winding consistent ({reversed_count} faces reversed)")
     faces = np.asarray(mesh.faces)
-    triangles = np.asarray(mesh.vertices)[faces]
     bodies = trimesh.graph.connected_components(
         mesh.face_adjacency, nodes=np.arange(len(faces)), min_len=1
     )
-    volumes, measurable = [], []
-    for body in bodies:
-        volume = _signed_volume(triangles[body])
-        extent = np.ptp(triangles[body].reshape(-1, 3), axis=0)
-        volumes.append(volume)
-        measurable.append(abs(volume) > SIGNED_VOLUME_RTOL * float(np.linalg.norm(extent)) ** 3)
+    parts = [mesh.submesh([body], append=True) for body in bodies]
+    volumes = [float(part.volume) for part in parts]  # signed: negative when inside out
+    measurable = [
+        abs(volume) > SIGNED_VOLUME_RTOL * float(np.linalg.norm(part.extents)) ** 3
+        for volume, part in zip(volumes, parts, strict=True)
+    ]
     flip = []
-    for index, body in enumerate(bodies):
+    for index, part in enumerate(parts):
         if not measurable[index]:
             continue
-        probe = triangles[body[0], 0]
-        depth = sum(  # winding numbers of closed bodies are integers: 0 outside, ±1 inside
-            abs(round(_winding_number(triangles[other], probe))) == 1
-            for j, other in enumerate(bodies)
+        depth = sum(  # how many other closed bodies enclose this one (a cavity: 1)
+            bool(other.contains(part.vertices[:1])[0])
+            for j, other in enumerate(parts)
             if j != index and measurable[j]
         )
         if np.sign(volumes[index]) != (-1.0) ** depth:
