@@ -323,3 +323,61 @@ def test_hand_command_with_an_object_spec(capsys: pytest.CaptureFixture) -> None
     hg = gk.HandGrasp.at_fingertips(THREE, THETA, gk.HardFinger(0.6))
     held = hg.hold([0, 0, -2.0, 0, 0, 0])
     np.testing.assert_allclose(report["hold"]["torques"], held.torques, atol=1e-6)
+
+
+def test_every_pose_argument_is_checked_and_named() -> None:
+    from graspkit.errors import InputError
+
+    skewed = np.eye(4)
+    skewed[:3, :3] *= 1.5
+    lifted = np.eye(4)
+    lifted[3, 2] = 1.0
+    finger = THREE.fingers[0]
+    for bad in (skewed, lifted, np.eye(3)):
+        with pytest.raises(InputError, match="base"):
+            hand.Hand(THREE.fingers, base=bad)
+        with pytest.raises(InputError, match="home"):
+            hand.Finger(finger.twists, bad)
+        with pytest.raises(InputError, match="object_pose"):
+            gk.HandGrasp(THREE, THETA, [np.eye(4)] * 3, bad, gk.HardFinger(0.5))
+        with pytest.raises(InputError, match=r"contacts\[1\]"):
+            gk.HandGrasp(THREE, THETA, [np.eye(4), bad, np.eye(4)], np.eye(4), gk.HardFinger(0.5))
+
+
+def test_jacobian_rank_agrees_with_manipulability_and_internal_motions() -> None:
+    from graspkit._linalg import numerical_rank
+
+    for name in hand.models.names():
+        h = hand.models.load(name)
+        hg = gk.HandGrasp.at_fingertips(h, h.neutral_theta(), gk.HardFinger(0.5))
+        assert hg.jacobian_rank == int(numerical_rank(hg.J_h))
+        assert hg.internal_motion_count == hg.internal_motions().shape[1]
+        assert hg.internal_motion_count == h.num_joints - hg.jacobian_rank
+
+
+def test_joint_limits_are_checked_and_name_the_joint() -> None:
+    from graspkit.errors import InputError
+
+    limits = THREE.joint_limits
+    assert limits.shape == (9, 2)
+    np.testing.assert_allclose(THREE.neutral_theta(), limits.mean(axis=1))
+    np.testing.assert_allclose(THREE.check_joint_limits(THETA), THETA)
+    outside = np.array(THETA)
+    outside[4] = limits[4, 1] + 0.1
+    with pytest.raises(InputError, match=r"theta\[4\] = .* is outside its limits") as caught:
+        THREE.check_joint_limits(outside)
+    assert repr(THREE.joint_names[4]) in str(caught.value)
+
+
+def test_readable_reprs_and_short_summaries() -> None:
+    hg = gk.HandGrasp.at_fingertips(THREE, THETA, gk.HardFinger(0.5))
+    assert repr(THREE).startswith("Hand(3 fingers, 9 joints [")
+    assert repr(hg).startswith("HandGrasp(3 fingers, 9 joints, 3 x hard finger (mu = 0.5)")
+    assert "J_h 9 x 9 of rank 9, manipulable" in str(hg)
+    held = hg.hold([0, 0, -1, 0, 0, 0])
+    assert repr(held).startswith("HoldResult(feasible, largest normal force ")
+    assert "N m)" in repr(held) and "array" not in repr(held)
+    ik = THREE.inverse_kinematics(THREE.fingertip_poses(THETA)[:, :3, 3])
+    assert repr(ik).startswith("IKResult(3 of 3 fingers reached, worst residual ")
+    assert ik.success
+    assert repr(THREE.fingers[0]).endswith("3 joints, limited)")

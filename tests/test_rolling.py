@@ -115,3 +115,61 @@ def test_reaching_a_pole_stops_with_an_error_naming_the_time() -> None:
     # α̇_f = (−ω_y, ...): ω_y = −1 drives u_f up to the pole at π/2 in about 0.37 s.
     with pytest.raises(sf.ChartError, match=r"finger chart .* at t = 0\.3"):
         rl.integrate(finger, obj, st0, lambda t: ([0, 0, 0], [0.0, -1.0, 0.0]), (0.0, 1.0))
+
+
+@pytest.mark.parametrize("samples", [2, 7, 101, 121, 250])
+def test_piecewise_trajectories_have_one_row_per_requested_time(samples: int) -> None:
+    """Leg ends are integration boundaries, not extra rows: exactly the linspace times."""
+    legs = [(0.6, [0, 0, 0], [1.0, 0, 0]), (0.6, [0, 0, 0], [0, 1.0, 0])]
+    legs += [(0.1, [0.01, 0, 0], [0, 0, 0.5]), (1.1, [0, 0, 0], [-1.0, 0, 0])]
+    trajectory = rl.integrate_piecewise(
+        sf.Sphere(0.03), sf.Plane(), rl.ContactState([0, 0], [0, 0], 0), legs, samples=samples
+    )
+    assert trajectory.t.shape == (samples,)
+    assert trajectory.states.shape == (samples, 5)
+    assert trajectory.object_poses.shape == (samples, 4, 4)
+    np.testing.assert_allclose(trajectory.t, np.linspace(0, 2.4, samples), rtol=0, atol=1e-12)
+    assert np.all(np.diff(trajectory.t) > 0)
+    assert max(trajectory.residuals().values()) < 1e-8
+
+
+def test_piecewise_states_match_one_integration_at_shared_times() -> None:
+    """Constant inputs split in two legs give the trajectory of one leg at the same times."""
+    finger, obj, start = PAIRS["sphere on sphere"]
+    twist = ([0.05, 0.0, 0.0], [0.2, -0.3, 0.1])
+    whole = rl.integrate_piecewise(finger, obj, start, [(1.0, *twist)], samples=11)
+    split = rl.integrate_piecewise(
+        finger, obj, start, [(0.35, *twist), (0.65, *twist)], samples=11
+    )
+    np.testing.assert_array_equal(whole.t, split.t)
+    np.testing.assert_allclose(split.states, whole.states, atol=1e-9)
+    np.testing.assert_allclose(split.object_poses, whole.object_poses, atol=1e-9)
+
+
+def test_trajectory_lengths_angles_and_repr() -> None:
+    """A ball of radius ρ rolled through θ about x: both contacts travel ρθ, it turns by θ."""
+    rho, theta = 0.5, 0.8
+    trajectory = rl.integrate_piecewise(
+        sf.Sphere(rho),
+        sf.Plane(),
+        rl.ContactState([0, 0], [0, 0], 0),
+        [(theta, [0, 0, 0], [1, 0, 0])],
+        samples=50,
+    )
+    assert trajectory.object_path_length() == pytest.approx(rho * theta, rel=1e-3)
+    assert trajectory.finger_path_length() == pytest.approx(rho * theta, rel=1e-3)
+    assert trajectory.object_displacement() == pytest.approx(rho * theta, rel=1e-9)
+    assert trajectory.turn_angle() == pytest.approx(theta, rel=1e-9)
+    assert trajectory.duration == pytest.approx(theta)
+    assert repr(trajectory) == "Trajectory(50 samples, t = 0..0.8 s, finger Sphere, object Plane)"
+    assert "finger turned by 45.84 deg" in str(trajectory)
+
+
+def test_bad_poses_and_samples_are_refused() -> None:
+    finger, obj, start = PAIRS["sphere on plane"]
+    skewed = np.eye(4)
+    skewed[0, 0] = 2.0
+    with pytest.raises(ValueError, match="pose0"):
+        rl.integrate(finger, obj, start, lambda t: ([0, 0, 0], [1, 0, 0]), (0, 1), pose0=skewed)
+    with pytest.raises(ValueError, match="samples"):
+        rl.integrate_piecewise(finger, obj, start, [(1.0, [0, 0, 0], [1, 0, 0])], samples=1)

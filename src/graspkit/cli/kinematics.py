@@ -43,7 +43,7 @@ def roll(args: argparse.Namespace) -> int:
     if args.plot:
         plot(args.plot, "rolling", trajectory)
     if args.json:
-        print(json.dumps(trajectory_json(trajectory, spec.name)))
+        print(json.dumps(trajectory_json(trajectory, spec.name), allow_nan=False))
     else:
         print(trajectory_summary(trajectory, spec.name))
     residuals = trajectory.residuals()
@@ -109,5 +109,5 @@ def hand(args: argparse.Namespace) -> int:
     report = hand_report(args.model, grasp, held)
     if args.plot:
         plot(args.plot, "hand", grasp)
-    print(json.dumps(report, indent=2) if args.json else report["text"])
+    print(json.dumps(report, indent=2, allow_nan=False) if args.json else report["text"])
     return 0

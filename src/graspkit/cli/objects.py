@@ -83,7 +83,7 @@ def sample(args: argparse.Namespace) -> int:
             "min_spacing": args.min_spacing,
             "out": args.out,
         }
-        print(json.dumps(summary, indent=2))
+        print(json.dumps(summary, indent=2, allow_nan=False))
     else:
         share = number(100 * closure, 4, unit="%") if np.isfinite(closure) else number(closure)
         print(
@@ -156,7 +156,7 @@ def search(args: argparse.Namespace) -> int:
             "rejected": rejected,
             "grasps": rows,
         }
-        print(json.dumps(document, indent=2))
+        print(json.dumps(document, indent=2, allow_nan=False))
     else:
         print(search_table(args.mesh, result))
     missing = int(np.count_nonzero(~np.isfinite(scores)))

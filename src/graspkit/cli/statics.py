@@ -60,7 +60,11 @@ def analyze(args: argparse.Namespace) -> int:
         shown = forces.forces if forces is not None and forces.feasible else None
         plot(args.plot, "grasp", grasp, forces=shown)
     if args.json:
-        print(json.dumps(json_report(grasp, closure, forces, spec.name, quality), indent=2))
+        print(
+            json.dumps(
+                json_report(grasp, closure, forces, spec.name, quality), indent=2, allow_nan=False
+            )
+        )
     else:
         print(text_report(grasp, closure, forces, spec.name, quality))
     return 1 if closure.status == ClosureStatus.INCONCLUSIVE else 0
@@ -133,5 +137,5 @@ def rank(args: argparse.Namespace) -> int:
         columns = {key: [row[key] for row in rows] for key in rows[0]}
         columns["epsilon"] = [np.nan if v is None else v for v in columns["epsilon"]]
         write_table(args.out, columns, {"norm": args.norm})
-    print(json.dumps(rows, indent=2) if args.json else ranking_table(rows))
+    print(json.dumps(rows, indent=2, allow_nan=False) if args.json else ranking_table(rows))
     return warn_not_computable(missing, len(entries), "epsilon values")

@@ -32,7 +32,19 @@ def _per_contact(grasp: Grasp, flat: np.ndarray) -> list[np.ndarray]:
 
 
 def closure_reason(result: ClosureResult) -> str:
-    """Why the grasp is, or is not, force closure, in one sentence."""
+    """Why the grasp is, or is not, force closure, in one sentence (docs/conventions.md §6).
+
+    Parameters
+    ----------
+    result : ClosureResult
+        The answer and its certificate.
+
+    Returns
+    -------
+    str
+        The reason, quoting the margin or the separating wrench.
+
+    """
     p = result.grasp.wrench_dim
     if result.status == ClosureStatus.CLOSURE:
         return (
@@ -180,7 +192,27 @@ def text_report(
     name: str | None = None,
     quality: QualitySummary | None = None,
 ) -> str:
-    """A readable report of a closure answer, a force distribution and quality indices."""
+    """A readable report of a closure answer, a force distribution and quality indices.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        The grasp.
+    closure : ClosureResult
+        Its force-closure answer with the certificate.
+    forces : ForceResult or None
+        Contact forces for the spec's wrench, if it gave one.
+    name : str, optional
+        The spec's name.
+    quality : QualitySummary, optional
+        Its quality indices.
+
+    Returns
+    -------
+    str
+        The report; values that are not computable read ``not computable``.
+
+    """
     verdict = {
         ClosureStatus.CLOSURE: "yes",
         ClosureStatus.NOT_CLOSURE: "no",
@@ -226,7 +258,28 @@ def json_report(
     name: str | None = None,
     quality: QualitySummary | None = None,
 ) -> dict[str, Any]:
-    """The same content as :func:`text_report` as a JSON-ready dictionary."""
+    """The same content as :func:`text_report` as a JSON-ready dictionary.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        The grasp.
+    closure : ClosureResult
+        Its force-closure answer with the certificate.
+    forces : ForceResult or None
+        Contact forces for the spec's wrench, if it gave one.
+    name : str, optional
+        The spec's name.
+    quality : QualitySummary, optional
+        Its quality indices.
+
+    Returns
+    -------
+    dict
+        ``name``, ``grasp``, ``closure``, ``forces`` and ``quality``; values that are not
+        computable are None.
+
+    """
     report: dict[str, Any] = {
         "name": name,
         "grasp": {

@@ -286,7 +286,7 @@ def _location(error: dict) -> str:
             continue  # a step of pydantic's schema (``function-after[...]``), not a field
         else:
             text += f"[{part!r}]"
-    return text or "top level"
+    return text
 
 
 _SCHEMA_STEP = re.compile(r"[A-Za-z_-]+\[.*\]")
@@ -325,7 +325,8 @@ def validate_spec(model: type[BaseModel], data: object, source: str) -> Any:
         more = len(errors) - 1
         extra = f" (and {more} more problem{'s' if more > 1 else ''})" if more else ""
         message = " ".join(_message(first).split())
-        raise SpecError(f"{source}: {_location(first)}: {message}{extra}") from exc
+        where = _location(first)
+        raise SpecError(f"{source}: {where + ': ' if where else ''}{message}{extra}") from exc
     if hasattr(spec, "_source"):
         spec._source = source
     return spec

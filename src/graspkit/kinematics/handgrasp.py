@@ -116,6 +116,26 @@ class HandGrasp:
 
         A quick way to ask "what can this hand do at this posture?"; each contact frame is
         :func:`frames_from_normals` of the direction from the fingertip to the centroid.
+
+        Parameters
+        ----------
+        hand : Hand
+            The hand.
+        theta : array_like, shape (n_joints,)
+            All joint angles.
+        models : ContactModel or sequence of ContactModel
+            The contacts' models.
+
+        Returns
+        -------
+        HandGrasp
+            The object frame at the centroid, axes along the world's.
+
+        Raises
+        ------
+        InputError
+            If a fingertip lies at the centroid (no contact normal), or ``theta`` is invalid.
+
         """
         tips = hand.fingertip_poses(theta)
         centre = tips[:, :3, 3].mean(axis=0)
@@ -174,13 +194,36 @@ class HandGrasp:
         return block_diag(*blocks)
 
     def is_manipulable(self, tol: float = RANK_RTOL) -> bool:
-        """``range(Gᵀ) ⊆ range(J_h)``: ``rank [J_h, Gᵀ] = rank J_h`` (relative ``tol``)."""
+        """Whether ``range(Gᵀ) ⊆ range(J_h)``: ``rank [J_h, Gᵀ] = rank J_h``.
+
+        Parameters
+        ----------
+        tol : float
+            Relative rank tolerance (:func:`graspkit._linalg.numerical_rank`).
+
+        Returns
+        -------
+        bool
+            True where the hand can move the object in every direction (docs/conventions.md
+            §11).
+
+        """
         jacobian = self.J_h
         both = np.hstack([jacobian, self.grasp.G.T])
         return int(numerical_rank(both, tol)) == int(numerical_rank(jacobian, tol))
 
     def finger_velocities(self, object_twist: ArrayLike) -> NDArray[np.float64]:
         """Least-norm ``θ̇`` with ``J_h θ̇ = Gᵀ V`` for the object body twist ``V``.
+
+        Parameters
+        ----------
+        object_twist : array_like, shape (6,)
+            The object's body twist ``(v, ω)``.
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            Joint velocities that move the object so, keeping the contacts.
 
         Raises
         ------
@@ -202,7 +245,24 @@ class HandGrasp:
         return rates
 
     def joint_torques(self, forces: ArrayLike) -> NDArray[np.float64]:
-        """``τ = J_hᵀ x`` for contact forces ``x`` (Σ m_i,)."""
+        """The joint torques ``τ = J_hᵀ x`` that apply contact forces ``x``.
+
+        Parameters
+        ----------
+        forces : array_like, shape (Σ m_i,)
+            Contact forces in the contact frames (docs/conventions.md §4).
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            The torques (N m, or N for prismatic joints).
+
+        Raises
+        ------
+        InputError
+            If ``forces`` has the wrong length or is not finite.
+
+        """
         values = check_finite_array(forces, "forces", 1)
         jacobian = self.J_h
         if values.shape != (jacobian.shape[0],):
@@ -218,6 +278,21 @@ class HandGrasp:
 
         Solves ``G x = −w_e`` (:func:`contact_forces`, keyword arguments passed on); infeasible
         problems return ``torques=None`` and the force result's certificate.
+
+        Parameters
+        ----------
+        external_wrench : array_like, shape (6,)
+            The wrench on the object to resist, in object coordinates.
+        objective : str or None
+            The force objective of :func:`contact_forces`.
+        **kwargs
+            Passed to :func:`contact_forces`.
+
+        Returns
+        -------
+        HoldResult
+            The forces and, when feasible, the joint torques.
+
         """
         wrench = check_finite_array(external_wrench, "external_wrench", 1)
         result = contact_forces(self.grasp, -wrench, objective=objective, **kwargs)
@@ -225,11 +300,25 @@ class HandGrasp:
         return HoldResult(result, torques)
 
     def internal_forces(self) -> NDArray[np.float64]:
-        """An orthonormal basis of ``ker G`` (internal forces; those in FC squeeze safely)."""
+        """An orthonormal basis of ``ker G`` (internal forces; those in FC squeeze safely).
+
+        Returns
+        -------
+        ndarray, shape (Σ m_i, d)
+            Orthonormal columns.
+
+        """
         return internal_forces(self.grasp)
 
     def internal_motions(self) -> NDArray[np.float64]:
-        """An orthonormal basis of ``ker J_h``: finger motions that leave the contacts still."""
+        """An orthonormal basis of ``ker J_h``: finger motions that leave the contacts still.
+
+        Returns
+        -------
+        ndarray, shape (n_joints, :attr:`internal_motion_count`)
+            Orthonormal columns.
+
+        """
         return null_space(self.J_h, rcond=RANK_RTOL)
 
     def object_map(self) -> NDArray[np.float64]:
@@ -237,5 +326,11 @@ class HandGrasp:
 
         Computed as ``(Gᵀ)⁺ J_h``, which is the same where G has full row rank and stays
         defined (with a zero singular value) where it does not.
+
+        Returns
+        -------
+        ndarray, shape (6, n_joints)
+            ``H_O`` (docs/conventions.md §11).
+
         """
         return np.linalg.pinv(self.grasp.G.T, rcond=RANK_RTOL) @ self.J_h

@@ -58,12 +58,36 @@ class ContactState:
         object.__setattr__(self, "psi", float(psi))
 
     def as_vector(self) -> NDArray[np.float64]:
-        """``η = (u_f, v_f, u_o, v_o, ψ)``."""
+        """The state as one vector.
+
+        Returns
+        -------
+        ndarray, shape (5,)
+            ``η = (u_f, v_f, u_o, v_o, ψ)``.
+
+        """
         return np.concatenate([self.alpha_f, self.alpha_o, [self.psi]])
 
     @classmethod
     def from_vector(cls, eta: ArrayLike) -> ContactState:
-        """The state of ``η = (u_f, v_f, u_o, v_o, ψ)``."""
+        """The state of a vector ``η = (u_f, v_f, u_o, v_o, ψ)``.
+
+        Parameters
+        ----------
+        eta : array_like, shape (5,)
+            The vector.
+
+        Returns
+        -------
+        ContactState
+            The state.
+
+        Raises
+        ------
+        InputError
+            If ``eta`` is not 5 finite numbers.
+
+        """
         values = check_finite_array(eta, "eta", 1)
         if values.shape != (5,):
             raise InputError(f"eta must have 5 components, got shape {values.shape}")
@@ -71,13 +95,37 @@ class ContactState:
 
 
 def psi_matrix(psi: float) -> NDArray[np.float64]:
-    """``R_ψ = [[cos ψ, −sin ψ], [−sin ψ, −cos ψ]]``."""
+    """The matrix ``R_ψ = [[cos ψ, −sin ψ], [−sin ψ, −cos ψ]]`` (docs/conventions.md §10).
+
+    Parameters
+    ----------
+    psi : float
+        The contact angle (rad).
+
+    Returns
+    -------
+    ndarray, shape (2, 2)
+        ``R_ψ``.
+
+    """
     c, s = np.cos(psi), np.sin(psi)
     return np.array([[c, -s], [-s, -c]])
 
 
 def contact_rotation(psi: float) -> NDArray[np.float64]:
-    """``R_{c_o c_f}``: the finger's contact frame in the object's (docs/conventions.md §10)."""
+    """``R_{c_o c_f}``: the finger's contact frame in the object's (docs/conventions.md §10).
+
+    Parameters
+    ----------
+    psi : float
+        The contact angle (rad).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        The rotation.
+
+    """
     c, s = np.cos(psi), np.sin(psi)
     return np.array([[c, -s, 0.0], [-s, -c, 0.0], [0.0, 0.0, -1.0]])
 
@@ -104,7 +152,21 @@ def contact_rates(
 ) -> ContactState:
     """``η̇`` of Montana's equations for the relative twist ``(v, ω)`` (module docstring).
 
-    Returns the rates as a :class:`ContactState` ``(α̇_f, α̇_o, ψ̇)``.
+    Parameters
+    ----------
+    finger, obj : Surface
+        The finger's and the object's surfaces.
+    st : ContactState
+        The contact.
+    v, omega : array_like, shape (3,)
+        The finger's body velocity relative to the object in its contact frame (``v_z = 0``).
+    check : bool
+        Whether to check that the contact points lie inside their charts.
+
+    Returns
+    -------
+    ContactState
+        The rates ``(α̇_f, α̇_o, ψ̇)``.
 
     Raises
     ------
@@ -139,7 +201,23 @@ def contact_rates(
 def rolling_fields(
     finger: Surface, obj: Surface, st: ContactState
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """``(g₁, g₂)`` of pure rolling, ``η̇ = g₁ ω_x + g₂ ω_y`` (``v = 0``, ``ω_z = 0``)."""
+    """The vector fields ``(g₁, g₂)`` of pure rolling, ``η̇ = g₁ ω_x + g₂ ω_y``.
+
+    Pure rolling: ``v = 0``, ``ω_z = 0`` (docs/conventions.md §10).
+
+    Parameters
+    ----------
+    finger, obj : Surface
+        The finger's and the object's surfaces.
+    st : ContactState
+        The contact.
+
+    Returns
+    -------
+    g1, g2 : ndarray, shape (5,)
+        The rates of unit rolling about x and about y.
+
+    """
     zero = np.zeros(3)
     first = contact_rates(finger, obj, st, zero, [1.0, 0.0, 0.0]).as_vector()
     second = contact_rates(finger, obj, st, zero, [0.0, 1.0, 0.0]).as_vector()
@@ -150,7 +228,20 @@ def initial_pose(finger: Surface, obj: Surface, st: ContactState) -> NDArray[np.
     """``g_fo``: the object's pose relative to the finger that realises the contact ``st``.
 
     From ``g_{o c_o} = g_{of} g_{f c_f} g_{c_f c_o}``:
-    ``g_{of} = g_{o c_o} g_{c_o c_f} g_{f c_f}⁻¹``.
+    ``g_{of} = g_{o c_o} g_{c_o c_f} g_{f c_f}⁻¹`` (docs/conventions.md §10).
+
+    Parameters
+    ----------
+    finger, obj : Surface
+        The finger's and the object's surfaces.
+    st : ContactState
+        The contact.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        ``g_fo``.
+
     """
     object_contact = pose(obj.frame(st.alpha_o), obj.point(st.alpha_o))
     finger_contact = pose(finger.frame(st.alpha_f), finger.point(st.alpha_f))
@@ -200,23 +291,58 @@ class Trajectory:
         return float(self.t[-1] - self.t[0])
 
     def finger_points(self) -> NDArray[np.float64]:
-        """The contact point on the finger at each sample, in finger coordinates ``(N, 3)``."""
+        """The contact point on the finger at each sample, in finger coordinates ``(N, 3)``.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Finger coordinates (m).
+
+        """
         return self.finger.point(self.states[:, :2])
 
     def object_points(self) -> NDArray[np.float64]:
-        """The contact point on the object at each sample, in object coordinates ``(N, 3)``."""
+        """The contact point on the object at each sample, in object coordinates ``(N, 3)``.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Object coordinates (m).
+
+        """
         return self.obj.point(self.states[:, 2:4])
 
     def finger_path_length(self) -> float:
-        """Length (m) of the polyline the contact traces on the finger through the samples."""
+        """Length (m) of the polyline the contact traces on the finger through the samples.
+
+        Returns
+        -------
+        float
+            Metres.
+
+        """
         return float(np.linalg.norm(np.diff(self.finger_points(), axis=0), axis=1).sum())
 
     def object_path_length(self) -> float:
-        """Length (m) of the polyline the contact traces on the object through the samples."""
+        """Length (m) of the polyline the contact traces on the object through the samples.
+
+        Returns
+        -------
+        float
+            Metres.
+
+        """
         return float(np.linalg.norm(np.diff(self.object_points(), axis=0), axis=1).sum())
 
     def object_displacement(self) -> float:
-        """Distance (m) between the first and the last contact point on the object."""
+        """Distance (m) between the first and the last contact point on the object.
+
+        Returns
+        -------
+        float
+            Metres.
+
+        """
         points = self.object_points()
         return float(np.linalg.norm(points[-1] - points[0]))
 
@@ -225,6 +351,12 @@ class Trajectory:
 
         The rotation angle of ``R_end R_startᵀ`` with ``R`` the rotation of ``g_fo``
         (:func:`~graspkit.geometry.spatial.rotation_angle`).
+
+        Returns
+        -------
+        float
+            Radians.
+
         """
         start, end = self.object_poses[0, :3, :3], self.object_poses[-1, :3, :3]
         return float(rotation_angle(end @ start.T))
@@ -232,8 +364,12 @@ class Trajectory:
     def residuals(self) -> dict[str, float]:
         """Largest violations of the contact conditions along the trajectory.
 
-        ``points``: distance between the two contact points; ``normals``: ``‖R_of z_f + z_o‖``;
-        ``angle``: ``max |R_{c_o}ᵀ R_of R_{c_f} − R_{c_o c_f}(ψ)|``.
+        Returns
+        -------
+        dict of str to float
+            ``points``: distance between the two contact points (m); ``normals``:
+            ``‖R_of z_f + z_o‖``; ``angle``: ``max |R_{c_o}ᵀ R_of R_{c_f} − R_{c_o c_f}(ψ)|``.
+
         """
         worst = {"points": 0.0, "normals": 0.0, "angle": 0.0}
         for eta, object_pose in zip(self.states, self.object_poses, strict=True):
@@ -318,8 +454,15 @@ def integrate(
     t_eval : array, optional
         Times at which to report the trajectory (default: the integrator's steps).
 
+    Returns
+    -------
+    Trajectory
+        The states and object poses at the reported times.
+
     Raises
     ------
+    InputError
+        If ``pose0`` is not a rigid transform, or the integrator fails.
     ChartError
         When a contact point leaves a chart's domain or reaches a chart singularity, naming the
         time.

@@ -88,17 +88,70 @@ class Finger:
         return out
 
     def forward(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """The fingertip frame in palm coordinates, ``(..., 4, 4)``."""
+        """The fingertip frame in palm coordinates, ``g(θ)`` (docs/conventions.md §11).
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., n)
+            Joint angles (rad for revolute joints, m for prismatic ones).
+
+        Returns
+        -------
+        ndarray, shape (..., 4, 4)
+            The fingertip poses.
+
+        Raises
+        ------
+        InputError
+            If ``theta`` is not finite or has the wrong number of angles.
+
+        """
         return self._prefixes(self._angles(theta))[..., -1, :, :] @ self.home
 
     def spatial_jacobian(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """``J^s(θ)``, ``(..., 6, n)``: column j is ``Ad_{e^{ξ̂₁θ₁}⋯e^{ξ̂_{j−1}θ_{j−1}}} ξ_j``."""
+        """The spatial Jacobian ``J^s(θ)`` in palm coordinates (docs/conventions.md §11).
+
+        Column j is ``Ad_{e^{ξ̂₁θ₁}⋯e^{ξ̂_{j−1}θ_{j−1}}} ξ_j``.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., n)
+            Joint angles.
+
+        Returns
+        -------
+        ndarray, shape (..., 6, n)
+            The Jacobians, twists ``(v, ω)`` per column.
+
+        Raises
+        ------
+        InputError
+            If ``theta`` is not finite or has the wrong number of angles.
+
+        """
         prefixes = self._prefixes(self._angles(theta))[..., :-1, :, :]
         columns = (adjoint(prefixes) @ self.twists[..., None])[..., 0]  # (..., n, 6)
         return np.swapaxes(columns, -1, -2)
 
     def body_jacobian(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """``J^b(θ) = Ad_{g(θ)⁻¹} J^s(θ)``, ``(..., 6, n)``."""
+        """The body Jacobian ``J^b(θ) = Ad_{g(θ)⁻¹} J^s(θ)`` (docs/conventions.md §11).
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., n)
+            Joint angles.
+
+        Returns
+        -------
+        ndarray, shape (..., 6, n)
+            The Jacobians in fingertip coordinates.
+
+        Raises
+        ------
+        InputError
+            If ``theta`` is not finite or has the wrong number of angles.
+
+        """
         angles = self._angles(theta)
         return adjoint(inverse_transform(self.forward(angles))) @ self.spatial_jacobian(angles)
 

@@ -101,7 +101,14 @@ class Hand:
         return names
 
     def neutral_theta(self) -> NDArray[np.float64]:
-        """Joint angles in the middle of every joint's range (0 for unlimited joints)."""
+        """Joint angles in the middle of every joint's range (0 for unlimited joints).
+
+        Returns
+        -------
+        ndarray, shape (n_joints,)
+            The angles, finger after finger.
+
+        """
         return self._default_start()
 
     def check_joint_limits(self, theta: ArrayLike, name: str = "theta") -> NDArray[np.float64]:
@@ -171,7 +178,19 @@ class Hand:
         return [angles[a:b] for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)]
 
     def fingertip_poses(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """World poses of the fingertip frames, ``(k, 4, 4)``."""
+        """World poses of the fingertip frames, ``base @ g_i(θ_i)``.
+
+        Parameters
+        ----------
+        theta : array_like, shape (n_joints,)
+            All joint angles, finger after finger.
+
+        Returns
+        -------
+        ndarray, shape (k, 4, 4)
+            One pose per finger.
+
+        """
         return np.stack(
             [
                 self.base @ f.forward(t)
@@ -180,7 +199,19 @@ class Hand:
         )
 
     def spatial_jacobians(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
-        """World spatial Jacobian of each finger, ``Ad_base J^s``, each ``(6, n_i)``."""
+        """World spatial Jacobian of each finger, ``Ad_base J^s`` (docs/conventions.md §11).
+
+        Parameters
+        ----------
+        theta : array_like, shape (n_joints,)
+            All joint angles, finger after finger.
+
+        Returns
+        -------
+        list of ndarray, each shape (6, n_i)
+            One Jacobian per finger.
+
+        """
         lift = adjoint(self.base)
         return [
             lift @ f.spatial_jacobian(t)
@@ -200,6 +231,30 @@ class Hand:
         With ``normals`` (``(k, 3)``) the fingertip's z axis is also aligned with them.
         Damped least squares within the joint limits, from ``theta0`` (default: mid-range or
         0) and, where that does not reach, from ``restarts`` seeded random configurations.
+
+        Parameters
+        ----------
+        targets : array_like, shape (k, 3)
+            One world point per finger.
+        normals : array_like, shape (k, 3), optional
+            Directions for the fingertips' z axes (normalised here).
+        theta0 : array_like, shape (n_joints,), optional
+            The first guess.
+        restarts : int
+            Random restarts per finger that does not reach from ``theta0``.
+        seed : int
+            Seed of the restarts.
+
+        Returns
+        -------
+        IKResult
+            The angles, and per finger the residual and whether it reached.
+
+        Raises
+        ------
+        InputError
+            If an argument has the wrong shape or is not finite, or a normal is zero.
+
         """
         points = check_finite_array(targets, "targets", 2)
         if points.shape != (len(self.fingers), 3):

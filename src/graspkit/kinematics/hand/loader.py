@@ -20,9 +20,23 @@ from graspkit.kinematics.hand.hand import Hand
 
 HINGE, SLIDE = 3, 2  # mujoco.mjtJoint values
 
+OPEN_BOUND = 1e3
+"""Stand-in (rad or m) for the missing bound of a joint limited on one side only, so that the
+finger's limits stay finite."""
+
 
 def load(path: str | Path) -> Hand:
     """Load a hand from a ``.urdf`` or ``.xml`` (MJCF) file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file.
+
+    Returns
+    -------
+    Hand
+        One finger per chain from the palm to a leaf body, the palm's pose as ``base``.
 
     Raises
     ------
@@ -100,7 +114,7 @@ def load(path: str | Path) -> Hand:
         limit_array = np.array(limits, dtype=float)
         if limited and not np.all(np.isfinite(limit_array)):
             limit_array = np.where(
-                np.isfinite(limit_array), limit_array, np.sign(limit_array) * 1e3
+                np.isfinite(limit_array), limit_array, np.sign(limit_array) * OPEN_BOUND
             )
         fingers.append(
             Finger(
