@@ -242,3 +242,16 @@ def test_parquet_without_pyarrow_names_the_extra(tmp_path, capsys, monkeypatch) 
 )
 def test_usage_errors_are_one_line(argv, words, capsys) -> None:
     fails(capsys, argv, *words)
+
+
+def test_library_refusals_of_spec_values_name_the_file(tmp_path, capsys) -> None:
+    """A torque scale far from the grasp's size is refused by the library; the file is named."""
+    path = tmp_path / "tiny.yaml"
+    path.write_text(
+        "mu: 0.5\ntorque_scale: 1000\ncontacts:\n"
+        "  - {position: [0.0001, 0, 0], normal: [-1, 0, 0]}\n"
+        "  - {position: [-0.00005, 0.0000866, 0], normal: [0.5, -0.866, 0]}\n"
+        "  - {position: [-0.00005, -0.0000866, 0], normal: [0.5, 0.866, 0]}\n"
+    )
+    fails(capsys, ["analyze", str(path)], str(path), "torque_scale")
+    fails(capsys, ["rank", str(path)], str(path), "torque_scale")

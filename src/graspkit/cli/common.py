@@ -7,9 +7,10 @@ import os
 import sys
 import time
 from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
-from graspkit.errors import InputError, MissingExtraError
+from graspkit.errors import InputError, MissingExtraError, SpecError
 from graspkit.io.limits import SPEC_LIMIT
 
 PICTURE_SUFFIXES = (".png", ".svg", ".pdf", ".html")
@@ -108,6 +109,34 @@ def numbers(text: str, name: str, count: int | None = None) -> list[float]:
     if count is not None and len(values) != count:
         raise InputError(f"{name}: expected {count} comma-separated numbers, got {len(values)}")
     return values
+
+
+@contextmanager
+def blame(source: str | None) -> Iterator[None]:
+    """Name the spec file in input errors that computations on its values raise.
+
+    The library names the argument (``torque_scale``, ``external_wrench``), which is also the
+    spec's field; this adds the file. Errors that already name their file pass unchanged.
+
+    Parameters
+    ----------
+    source : str or None
+        The spec file (None: leave errors as they are).
+
+    Raises
+    ------
+    SpecError
+        ``source: message`` for an :class:`InputError` raised inside the block.
+
+    """
+    try:
+        yield
+    except SpecError:
+        raise
+    except InputError as exc:
+        if source is None:
+            raise
+        raise SpecError(f"{source}: {exc}") from exc
 
 
 def progress_bar(total: int, label: str):

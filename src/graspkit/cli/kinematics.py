@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from graspkit.cli.common import check_plot, numbers, plot, warn_not_computable
+from graspkit.cli.common import blame, check_plot, numbers, plot, warn_not_computable
 from graspkit.errors import InputError, SpecError
 
 
@@ -95,17 +95,21 @@ def hand(args: argparse.Namespace) -> int:
     else:
         theta = loaded.check_joint_limits(np.array(numbers(args.theta, "--theta")), "--theta")
     wrench = None if args.wrench is None else numbers(args.wrench, "--wrench", 6)
+    source = None
     if args.object:
         from graspkit.io.hand_spec import load_hand_object
 
         spec = load_hand_object(args.object)
         spec.check_fingers(len(loaded.fingers))
-        grasp = HandGrasp(loaded, theta, spec.contacts, spec.pose, spec.contact_model())
+        source = spec.source
+        with blame(source):
+            grasp = HandGrasp(loaded, theta, spec.contacts, spec.pose, spec.contact_model())
         wrench = spec.external_wrench if wrench is None else wrench
     else:
         model = contact_model(args.contact, args.mu, args.gamma, where="--contact")
         grasp = HandGrasp.at_fingertips(loaded, theta, model)
-    held = None if wrench is None else grasp.hold(wrench)
+    with blame(source if args.wrench is None else None):
+        held = None if wrench is None else grasp.hold(wrench)
     report = hand_report(args.model, grasp, held)
     if args.plot:
         plot(args.plot, "hand", grasp)

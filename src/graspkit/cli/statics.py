@@ -5,7 +5,14 @@ from __future__ import annotations
 import argparse
 import json
 
-from graspkit.cli.common import batches, check_plot, plot, progress_bar, warn_not_computable
+from graspkit.cli.common import (
+    batches,
+    blame,
+    check_plot,
+    plot,
+    progress_bar,
+    warn_not_computable,
+)
 
 RANK_BATCH = 64
 """Most grasps per batched call of ``graspkit rank``."""
@@ -36,26 +43,27 @@ def analyze(args: argparse.Namespace) -> int:
     grasp = build_grasp(spec)
     cone = args.cone or spec.cone
     edges = spec.edges if args.edges is None else args.edges
-    closure = force_closure(grasp, cone=cone, edges=edges)
-    forces = None
-    if spec.target_wrench is not None:
-        objective = None if spec.objective == "none" else spec.objective
-        forces = contact_forces(
+    with blame(spec.source):
+        closure = force_closure(grasp, cone=cone, edges=edges)
+        forces = None
+        if spec.target_wrench is not None:
+            objective = None if spec.objective == "none" else spec.objective
+            forces = contact_forces(
+                grasp,
+                spec.target_wrench,
+                objective,
+                cone=cone,
+                edges=edges,
+                max_normal=spec.max_normal,
+            )
+        quality = summary(
             grasp,
-            spec.target_wrench,
-            objective,
-            cone=cone,
             edges=edges,
-            max_normal=spec.max_normal,
+            torque_scale=spec.torque_scale,
+            external_wrench=spec.external,
+            task_wrenches=spec.task_wrenches,
+            cone=cone,
         )
-    quality = summary(
-        grasp,
-        edges=edges,
-        torque_scale=spec.torque_scale,
-        external_wrench=spec.external,
-        task_wrenches=spec.task_wrenches,
-        cone=cone,
-    )
     if args.plot:
         shown = forces.forces if forces is not None and forces.feasible else None
         plot(args.plot, "grasp", grasp, forces=shown)
@@ -117,7 +125,8 @@ def rank(args: argparse.Namespace) -> int:
                     models,
                     np.stack([entries[i][2].center for i in batch]),
                 )
-                details = epsilon(grasps, args.norm, edges, scale, return_details=True)
+                with blame(entries[batch[0]][1].source):
+                    details = epsilon(grasps, args.norm, edges, scale, return_details=True)
                 for j, i in enumerate(batch):
                     value = float(details.value[j])
                     rows.append(
