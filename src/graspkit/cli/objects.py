@@ -154,6 +154,7 @@ def search(args: argparse.Namespace) -> int:
             "evaluations": result.evaluations,
             "min_spacing": args.min_spacing,
             "rejected": rejected,
+            "undecided": int(getattr(result, "undecided", 0)),
             "grasps": rows,
         }
         print(json.dumps(document, indent=2, allow_nan=False))

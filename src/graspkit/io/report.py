@@ -461,4 +461,10 @@ def search_table(source: str, result: Any) -> str:
             f"every grasp has its contacts at least {spacing} m apart; {rejected} of the "
             f"{result.evaluations} proposals broke --min-spacing and were discarded"
         )
+    undecided = int(getattr(result, "undecided", 0))
+    if undecided:
+        lines.append(
+            f"{undecided} of the {result.evaluations} proposals had an epsilon that is not "
+            "computable (the closure test was undecided) and were not kept"
+        )
     return "\n".join(lines)
