@@ -1,6 +1,6 @@
 """Spatial algebra on batched arrays: poses, hat maps, adjoints and the wrench transform.
 
-Twists and wrenches are (linear, angular) everywhere (CONVENTIONS.md, "Spatial algebra").
+Twists and wrenches are (linear, angular) everywhere (docs/conventions.md §2).
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ def wrench_transform(
 
     .. math:: \mathrm{Ad}_{g^{-1}}^T = \begin{bmatrix} R & 0 \\ \hat p R & R \end{bmatrix}
 
-    (CONVENTIONS.md, "Spatial algebra"). In the plane (``(..., 2)``, ``(..., 2, 2)``) it is the
+    (docs/conventions.md §2). In the plane (``(..., 2)``, ``(..., 2, 2)``) it is the
     ``(..., 3, 3)`` matrix ``[[R, 0], [p × R, 1]]`` acting on ``(f_x, f_y, τ_z)``, where row
     ``p × R`` holds ``p_x R_{1j} − p_y R_{0j}``.
     """
