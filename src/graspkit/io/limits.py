@@ -6,9 +6,9 @@ finish in seconds; the parser reads them without importing the library.
 
 SPEC_LIMIT = 1e6
 """Largest magnitude of a number in a spec file or an option (SI units: m, N, N m, s), and the
-inverse of the smallest positive scale. Beyond it, products in the solvers and the wrench-space
-hulls leave the range where float64 keeps the digits the tolerances assume (a 1e12 N load or a
-torque scale of 1e-300 gives inf and NaN)."""
+inverse of the smallest positive scale. The library copes with larger scales (force programs are
+solved in scaled units), but no grasp of a hand-held object needs them: such a number is almost
+surely a unit mistake (millimetres for metres) or a typo, and is refused naming its field."""
 
 MAX_EDGES = 64
 """Most edges of a linearised friction cone in a spec or on the command line."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections import Counter
 from enum import Enum
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -55,3 +56,12 @@ def value_range(values: ArrayLike, unit: str = "") -> str:
     inf = int(np.count_nonzero(np.isinf(array)))
     extras = [f"{nan} NaN"] * bool(nan) + [f"{inf} infinite"] * bool(inf)
     return text + (f" ({', '.join(extras)})" if extras else "")
+
+
+def batch_value(values: NDArray, batch: tuple[int, ...]) -> Any:
+    """A flat per-grasp array back to the batch shape; a Python scalar for a single grasp."""
+    values = np.asarray(values)
+    if batch:
+        return values.reshape(*batch, *values.shape[1:])
+    item = values.reshape(-1, *values.shape[1:])[0]
+    return item.item() if isinstance(item, np.generic) else item
