@@ -218,7 +218,7 @@ def test_long_commands_show_a_progress_bar(argv, label, tmp_path, capsys, monkey
 
 
 def test_analyze_with_twenty_contacts_is_quick_and_says_what_is_not_computable(
-    tmp_path, capsys
+    tmp_path, capsys, monkeypatch
 ) -> None:
     rng = np.random.default_rng(0)
     points = rng.normal(size=(20, 3))
@@ -230,9 +230,11 @@ def test_analyze_with_twenty_contacts_is_quick_and_says_what_is_not_computable(
     }
     path = tmp_path / "twenty.yaml"
     path.write_text(yaml.safe_dump(spec))
-    began = time.perf_counter()
+    def never_build(*args, **kwargs):
+        raise AssertionError("the Minkowski points of a too-large wrench space were built")
+
+    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
     assert main(["analyze", str(path)]) == 0
-    assert time.perf_counter() - began < 20
     out = capsys.readouterr().out
     lines = {line.split(":")[0].strip(): line for line in out.splitlines()}
     for label in ("epsilon Linf (each normal force <= 1)", "wrench space volume Linf"):

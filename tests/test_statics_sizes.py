@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-import time
 
 import numpy as np
 import pytest
@@ -35,13 +34,16 @@ def test_the_point_count_is_exact_beyond_int64() -> None:
     assert isinstance(count, int)
 
 
+def never_build(*args, **kwargs):
+    raise AssertionError("the Minkowski points of a too-large wrench space were built")
+
+
 @pytest.mark.parametrize("index", [q.epsilon, q.volume])
-def test_a_too_large_linf_wrench_space_is_refused_quickly(index) -> None:
+def test_a_too_large_linf_wrench_space_is_refused_quickly(index, monkeypatch) -> None:
     grasp = twenty_contacts()
-    start = time.perf_counter()
+    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
     with pytest.raises(gk.InputError) as info:
         index(grasp, norm="Linf")
-    assert time.perf_counter() - start < 2.0
     message = str(info.value)
     assert "12,157,665,459,056,928,801" in message  # the count
     assert f"{LINF_POINT_LIMIT:,}" in message  # the limit
@@ -59,13 +61,10 @@ def test_max_points_moves_the_limit_both_ways() -> None:
         q.volume(grasp, "Linf", edges=4, max_points=0)
 
 
-def test_summary_of_twenty_contacts_returns_quickly_with_notes() -> None:
+def test_summary_of_twenty_contacts_returns_quickly_with_notes(monkeypatch) -> None:
     grasp = twenty_contacts()
-    points = equator(3)
-    q.summary(gk.Grasp.from_normals(points, -points, gk.HardFinger(0.5)), edges=4)  # imports
-    start = time.perf_counter()
+    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
     result = q.summary(grasp, external_wrench=[0, 0, -1.0, 0, 0, 0], task_wrenches=np.eye(6))
-    assert time.perf_counter() - start < 2.0
     assert np.isnan(result.epsilon_linf) and np.isnan(result.volume_linf)
     assert set(result.notes) == {"epsilon_linf", "volume_linf"}
     for reason in result.notes.values():
