@@ -33,7 +33,7 @@ def compare_with_pinocchio(path, site_names, rng: np.random.Generator) -> None:
     for finger, site in zip(h.fingers, site_names, strict=True):
         frame = model.getFrameId(site)
         for _ in range(5):
-            if finger.joint_limits is not None:
+            if finger.joint_limits is not None and np.all(np.isfinite(finger.joint_limits)):
                 theta = rng.uniform(finger.joint_limits[:, 0], finger.joint_limits[:, 1])
             else:
                 theta = rng.uniform(-2, 2, finger.num_joints)
@@ -194,7 +194,7 @@ def test_too_few_joints_are_not_manipulable_enough_are() -> None:
         ],
         THREE.base,
     )
-    theta = np.concatenate([t[1:] for t in THREE.split(THETA)])
+    theta = np.concatenate([t[1:] for t in THREE.finger_angles(THETA)])
     reduced = gk.HandGrasp(locked, theta, full.contacts, full.object_pose, gk.HardFinger(0.5))
     assert not reduced.is_manipulable()
     with pytest.raises(ValueError, match="object_twist"):
@@ -232,7 +232,7 @@ def test_inverse_kinematics_reaches_reachable_targets_and_reports_others() -> No
     result = h.inverse_kinematics(targets)
     assert np.all(result.reached) and np.all(result.residuals <= 1e-8)
     np.testing.assert_allclose(h.fingertip_poses(result.theta)[:, :3, 3], targets, atol=1e-8)
-    for finger, angles in zip(h.fingers, h.split(result.theta), strict=True):
+    for finger, angles in zip(h.fingers, h.finger_angles(result.theta), strict=True):
         assert np.all(angles >= finger.joint_limits[:, 0] - 1e-12)
         assert np.all(angles <= finger.joint_limits[:, 1] + 1e-12)
     far = targets.copy()

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import block_diag, null_space
+from scipy.linalg import null_space
 
 from graspkit._linalg import numerical_rank
 from graspkit.errors import InputError
@@ -95,7 +95,9 @@ class HandGrasp:
         models: ContactModel | Sequence[ContactModel],
     ) -> None:
         self.hand = hand
-        self.theta = np.concatenate(hand.split(theta))
+        self.theta = hand.check_theta(theta)
+        if self.theta.shape != (hand.num_joints,):
+            raise InputError(f"theta must have shape ({hand.num_joints},), got {self.theta.shape}")
         if len(contacts) != len(hand.fingers):
             raise InputError(f"contacts must hold one frame per finger ({len(hand.fingers)})")
         self.contacts = [_single_transform(c, f"contacts[{i}]") for i, c in enumerate(contacts)]
@@ -184,14 +186,14 @@ class HandGrasp:
     @property
     def J_h(self) -> NDArray[np.float64]:
         """The hand Jacobian ``(Σ m_i, n_joints)`` (module docstring)."""
-        blocks = []
-        jacobians = self.hand.spatial_jacobians(self.theta)
+        rows = []
+        jacobians = self.hand.spatial_jacobians(self.theta)  # (k, 6, N), couplings included
         for model, pose, jacobian in zip(
             self.grasp.models, self.contact_poses, jacobians, strict=True
         ):
             body = adjoint(inverse_transform(pose)) @ jacobian  # Ad⁻¹_{g_{s c}} J^s
-            blocks.append(body[list(model.columns(False)), :])
-        return block_diag(*blocks)
+            rows.append(body[list(model.columns(False)), :])
+        return np.vstack(rows)
 
     def is_manipulable(self, tol: float = RANK_RTOL) -> bool:
         """Whether ``range(Gᵀ) ⊆ range(J_h)``: ``rank [J_h, Gᵀ] = rank J_h``.

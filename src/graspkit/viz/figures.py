@@ -267,7 +267,7 @@ def hand(hg) -> Figure:
     items = []
     base = hg.hand.base
     for index, (finger, theta) in enumerate(
-        zip(hg.hand.fingers, hg.hand.split(hg.theta), strict=True)
+        zip(hg.hand.fingers, hg.hand.finger_angles(hg.theta), strict=True)
     ):
         points = [base[:3, 3]]
         prefix = np.eye(4)

@@ -29,10 +29,13 @@ class Finger:
     home : array_like, shape (4, 4)
         The fingertip frame in palm coordinates at θ = 0.
     joint_limits : array_like, shape (n, 2), optional
-        Lower and upper joint limits (rad or m); unlimited when omitted.
+        Lower and upper joint limits (rad or m), ±inf where a joint has none; unlimited when
+        omitted.
     name : str, optional
     joint_names : sequence of str, optional
         Names of the joints (from a model file), in chain order.
+    tip : str, optional
+        The site or body of the model file whose frame is the fingertip frame.
 
     """
 
@@ -43,6 +46,7 @@ class Finger:
         joint_limits: ArrayLike | None = None,
         name: str | None = None,
         joint_names: list[str] | None = None,
+        tip: str | None = None,
     ) -> None:
         xi = check_finite_array(twists, "twists", 2)
         if xi.ndim != 2 or xi.shape[1] != 6 or xi.shape[0] < 1:
@@ -59,12 +63,11 @@ class Finger:
             raise InputError(f"home must be a single 4x4 transform, got shape {pose.shape}")
         limits = None
         if joint_limits is not None:
-            limits = check_finite_array(joint_limits, "joint_limits", 2)
-            if limits.shape != (xi.shape[0], 2) or np.any(limits[:, 0] > limits[:, 1]):
-                raise InputError(f"joint_limits must be (n, 2) with lower <= upper, got {limits}")
+            limits = _check_limits(joint_limits, xi.shape[0])
         if joint_names is not None and len(joint_names) != xi.shape[0]:
             raise InputError(f"joint_names must name {xi.shape[0]} joints, got {len(joint_names)}")
         self.twists, self.home, self.joint_limits, self.name = xi, pose, limits, name
+        self.tip = tip if tip is not None else name
         self.joint_names = None if joint_names is None else list(joint_names)
 
     @property
@@ -158,3 +161,20 @@ class Finger:
     def __repr__(self) -> str:
         limits = "unlimited" if self.joint_limits is None else "limited"
         return f"Finger({self.name or 'unnamed'}, {self.num_joints} joints, {limits})"
+
+
+def _check_limits(joint_limits: ArrayLike, count: int) -> NDArray[np.float64]:
+    """Joint limits ``(count, 2)``: numbers, no NaN, lower ≤ upper; ±inf means unbounded."""
+    try:
+        limits = np.asarray(joint_limits, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"joint_limits must be numbers, got {joint_limits!r}") from exc
+    if (
+        limits.shape != (count, 2)
+        or np.any(np.isnan(limits))
+        or np.any(limits[:, 0] > limits[:, 1])
+    ):
+        raise InputError(
+            f"joint_limits must be ({count}, 2) with lower <= upper (±inf for none), got {limits}"
+        )
+    return limits

@@ -12,8 +12,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
-from graspkit.geometry.spatial import adjoint, hat
+from graspkit.geometry.spatial import adjoint, hat, inverse_transform
 from graspkit.kinematics.hand.finger import Finger
+from graspkit.kinematics.hand.joints import Coupling, JointMap
 from graspkit.tolerances import IK_DAMPING, IK_DAMPING_MIN, IK_TOL, REACH_TOL
 from graspkit.validation import check_finite_array, check_transform, check_unit_vectors
 
@@ -56,75 +57,155 @@ class Hand:
     """Fingers attached to a palm whose pose in the world is ``base``.
 
     Finger twists are in palm coordinates, so a fingertip in the world is
-    ``base @ finger.forward(θ_i)``; ``theta`` holds all joints, finger after finger.
+    ``base @ finger.forward(x_i)`` with ``x_i`` the values of finger i's chain joints. The hand's
+    coordinates ``theta`` are its *independent* joints (:attr:`joint_names`): a joint shared by
+    several fingers (same name in their ``joint_names``) appears once, and joints coupled to
+    others (:class:`~graspkit.kinematics.hand.joints.Coupling`) are computed from them. Every
+    method takes ``theta`` of shape ``(N,)`` or batched ``(..., N)`` (docs/conventions.md §11).
+
+    Parameters
+    ----------
+    fingers : sequence of Finger
+        The fingers; their ``joint_names`` (or ``finger/j`` when absent) identify the joints.
+    base : array_like, shape (4, 4), optional
+        The palm's pose in the world (identity by default).
+    couplings : sequence of Coupling, optional
+        Joints that follow others.
+    palm : str
+        The palm's name (a body name for loaded hands; ``"world"`` when fused into it).
+    base_joints : dict of str to float, optional
+        The joints above the palm, held at these values to give ``base`` (for the record).
+
+    Raises
+    ------
+    InputError
+        If there is no finger, ``base`` is not a single pose, a shared joint has different
+        limits in two fingers, or a coupling is invalid.
+
     """
 
-    def __init__(self, fingers: Sequence[Finger], base: ArrayLike | None = None) -> None:
+    def __init__(
+        self,
+        fingers: Sequence[Finger],
+        base: ArrayLike | None = None,
+        couplings: Sequence[Coupling] = (),
+        palm: str = "palm",
+        base_joints: dict[str, float] | None = None,
+    ) -> None:
         self.fingers = tuple(fingers)
         if not self.fingers or not all(isinstance(f, Finger) for f in self.fingers):
             raise InputError("fingers must be a non-empty sequence of Finger")
         pose = np.eye(4) if base is None else check_transform(base, "base")
         if pose.shape != (4, 4):
             raise InputError(f"base must be a single 4x4 transform, got shape {pose.shape}")
-        self.base = pose
-        self.offsets = (0, *np.cumsum([f.num_joints for f in self.fingers]).tolist())
+        self.base, self.palm = pose, palm
+        self.base_joints = dict(base_joints or {})
+        limits: dict[str, NDArray[np.float64]] = {}
+        self._chains = []
+        for i, finger in enumerate(self.fingers):
+            label = finger.name or f"finger {i}"
+            names = finger.joint_names or [f"{label}/{j}" for j in range(finger.num_joints)]
+            bounds = finger.joint_limits
+            if bounds is None:
+                bounds = np.tile([-np.inf, np.inf], (finger.num_joints, 1))
+            for name, bound in zip(names, bounds, strict=True):
+                if name in limits and not np.array_equal(limits[name], bound):
+                    raise InputError(
+                        f"joint {name!r} is shared by two fingers with different limits "
+                        f"({limits[name].tolist()} and {bound.tolist()})"
+                    )
+                limits.setdefault(name, bound)
+            self._chains.append(names)
+        self.joints = JointMap(list(limits), couplings)
+        position = {name: j for j, name in enumerate(self.joints.file_joints)}
+        self._chains = [np.array([position[n] for n in names]) for names in self._chains]
+        self._limits = np.array([limits[n] for n in self.joints.independent]).reshape(-1, 2)
 
     def __repr__(self) -> str:
         fingers = ", ".join(
             f"{f.name or f'finger {i}'}: {f.num_joints}" for i, f in enumerate(self.fingers)
         )
         where = ", ".join(f"{v:.4g}" for v in self.base[:3, 3])
+        coupled = f", {len(self.couplings)} coupled" if self.couplings else ""
         return (
-            f"Hand({len(self.fingers)} fingers, {self.num_joints} joints [{fingers}], "
-            f"palm at ({where}))"
+            f"Hand({len(self.fingers)} fingers, {self.num_joints} joints [{fingers}]{coupled}, "
+            f"palm {self.palm!r} at ({where}))"
         )
 
     @property
-    def joint_limits(self) -> NDArray[np.float64]:
-        """Lower and upper limits of every joint, ``(n_joints, 2)``; ±inf where unlimited."""
-        parts = []
-        for finger in self.fingers:
-            if finger.joint_limits is None:
-                parts.append(np.tile([-np.inf, np.inf], (finger.num_joints, 1)))
-            else:
-                parts.append(finger.joint_limits)
-        return np.concatenate(parts)
+    def num_joints(self) -> int:
+        """The number N of independent joints: the length of ``theta``."""
+        return self.joints.num_coordinates
 
     @property
     def joint_names(self) -> list[str]:
-        """A name per joint: the model file's, else ``finger/j``."""
-        names = []
-        for i, finger in enumerate(self.fingers):
-            label = finger.name or f"finger {i}"
-            own = finger.joint_names or [f"{label}/{j}" for j in range(finger.num_joints)]
-            names.extend(own)
-        return names
+        """The independent joints, in the order of ``theta``."""
+        return list(self.joints.independent)
 
-    def neutral_theta(self) -> NDArray[np.float64]:
-        """Joint angles in the middle of every joint's range (0 for unlimited joints).
+    @property
+    def couplings(self) -> tuple[Coupling, ...]:
+        """The joints computed from others (MuJoCo joint equalities, URDF mimic joints)."""
+        return self.joints.couplings
 
-        Returns
-        -------
-        ndarray, shape (n_joints,)
-            The angles, finger after finger.
+    @property
+    def joint_limits(self) -> NDArray[np.float64]:
+        """Lower and upper limits of every independent joint, ``(N, 2)``; ±inf where none."""
+        return self._limits.copy()
 
-        """
-        return self._default_start()
-
-    def check_joint_limits(self, theta: ArrayLike, name: str = "theta") -> NDArray[np.float64]:
-        """Return ``theta`` (n_joints,) if every angle lies within its joint's limits.
+    def check_theta(self, theta: ArrayLike, name: str = "theta") -> NDArray[np.float64]:
+        """Return ``theta`` as a finite ``(..., N)`` array.
 
         Parameters
         ----------
-        theta : array_like, shape (n_joints,)
-            All joint angles, finger after finger.
+        theta : array_like, shape (..., N)
+            Independent joint values.
+        name : str
+            How to name the argument in error messages.
+
+        Returns
+        -------
+        ndarray, shape (..., N)
+
+        Raises
+        ------
+        InputError
+            If ``theta`` is not finite or its last axis is not N long.
+
+        """
+        angles = check_finite_array(theta, name, 1)
+        if angles.shape[-1] != self.num_joints:
+            raise InputError(
+                f"{name} must have {self.num_joints} angles (joint values, last axis), "
+                f"got shape {angles.shape}"
+            )
+        return angles
+
+    def neutral_theta(self) -> NDArray[np.float64]:
+        """Each joint in the middle of its range; 0 (or its one bound) where unbounded.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+
+        """
+        lower, upper = self._limits[:, 0], self._limits[:, 1]
+        finite = np.isfinite(lower) & np.isfinite(upper)
+        middle = 0.5 * (np.where(finite, lower, 0.0) + np.where(finite, upper, 0.0))
+        return np.clip(middle, lower, upper)
+
+    def check_joint_limits(self, theta: ArrayLike, name: str = "theta") -> NDArray[np.float64]:
+        """Return ``theta`` if every value lies within its joint's limits.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., N)
+            Independent joint values.
         name : str
             How to name the argument in the error message.
 
         Returns
         -------
-        ndarray, shape (n_joints,)
-            The angles as an array.
+        ndarray, shape (..., N)
 
         Raises
         ------
@@ -132,91 +213,127 @@ class Hand:
             Naming the first joint (index and name) outside its limits, and the limits.
 
         """
-        angles = np.concatenate(self.split(theta, name))
-        limits = self.joint_limits
-        outside = np.flatnonzero((angles < limits[:, 0]) | (angles > limits[:, 1]))
+        angles = self.check_theta(theta, name)
+        lower, upper = self._limits[:, 0], self._limits[:, 1]
+        outside = np.argwhere((angles < lower) | (angles > upper))
         if outside.size:
-            j = int(outside[0])
-            more = f" (and {outside.size - 1} more)" if outside.size > 1 else ""
+            where = tuple(int(i) for i in outside[0])
+            j = where[-1]
+            more = f" (and {len(outside) - 1} more)" if len(outside) > 1 else ""
             raise InputError(
-                f"{name}[{j}] = {angles[j]:g} (joint {self.joint_names[j]!r}) is outside its "
-                f"limits [{limits[j, 0]:g}, {limits[j, 1]:g}]{more}"
+                f"{name}[{', '.join(map(str, where))}] = {angles[where]:g} (joint "
+                f"{self.joint_names[j]!r}) is outside its limits [{lower[j]:g}, {upper[j]:g}]"
+                f"{more}"
             )
         return angles
 
-    @property
-    def num_joints(self) -> int:
-        """The number of joints of all fingers together."""
-        return self.offsets[-1]
-
-    def split(self, theta: ArrayLike, name: str = "theta") -> list[NDArray[np.float64]]:
-        """``theta`` (n_joints,) as one array per finger.
+    def file_positions(self, theta: ArrayLike) -> dict[str, float | NDArray[np.float64]]:
+        """The value of every joint the fingers move, coupled ones included.
 
         Parameters
         ----------
-        theta : array_like, shape (n_joints,)
-            All joint angles, finger after finger.
-        name : str
-            How to name the argument in error messages.
+        theta : array_like, shape (..., N)
+            Independent joint values.
 
         Returns
         -------
-        list of ndarray
-            One array of ``n_i`` angles per finger.
-
-        Raises
-        ------
-        InputError
-            If ``theta`` is not finite or has the wrong length.
+        dict
+            File joint name to its value: a float for a single ``theta``, else an array of
+            the batch shape.
 
         """
-        angles = check_finite_array(theta, name, 1)
-        if angles.shape != (self.num_joints,):
-            raise InputError(
-                f"{name} must have {self.num_joints} angles, got shape {angles.shape}"
-            )
-        return [angles[a:b] for a, b in zip(self.offsets[:-1], self.offsets[1:], strict=True)]
+        angles = self.check_theta(theta)
+        values = self.joints.values(angles)
+        single = angles.ndim == 1
+        return {
+            name: float(values[j]) if single else values[..., j]
+            for j, name in enumerate(self.joints.file_joints)
+        }
 
-    def fingertip_poses(self, theta: ArrayLike) -> NDArray[np.float64]:
-        """World poses of the fingertip frames, ``base @ g_i(θ_i)``.
+    def finger_angles(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
+        """The values of each finger's chain joints, palm to tip.
 
         Parameters
         ----------
-        theta : array_like, shape (n_joints,)
-            All joint angles, finger after finger.
+        theta : array_like, shape (..., N)
+            Independent joint values.
 
         Returns
         -------
-        ndarray, shape (k, 4, 4)
+        list of ndarray, each shape (..., n_i)
+
+        """
+        values = self.joints.values(self.check_theta(theta))
+        return [values[..., chain] for chain in self._chains]
+
+    def fingertip_poses(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """World poses of the fingertip frames, ``base @ g_i(x_i)``.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., N)
+            Independent joint values.
+
+        Returns
+        -------
+        ndarray, shape (..., k, 4, 4)
             One pose per finger.
 
         """
         return np.stack(
             [
-                self.base @ f.forward(t)
-                for f, t in zip(self.fingers, self.split(theta), strict=True)
-            ]
+                self.base @ f.forward(x)
+                for f, x in zip(self.fingers, self.finger_angles(theta), strict=True)
+            ],
+            axis=-3,
         )
 
-    def spatial_jacobians(self, theta: ArrayLike) -> list[NDArray[np.float64]]:
-        """World spatial Jacobian of each finger, ``Ad_base J^s`` (docs/conventions.md §11).
+    def spatial_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """World spatial Jacobians of the fingertips in the independent coordinates.
+
+        ``Ad_base J^s_i(x_i) ∂x_i/∂θ``: the finger's chain Jacobian lifted to the world and
+        composed with the couplings by the chain rule (docs/conventions.md §11). The twist
+        ``(v_s, ω_s)`` has ``v_s`` the velocity of the body point at the world origin.
 
         Parameters
         ----------
-        theta : array_like, shape (n_joints,)
-            All joint angles, finger after finger.
+        theta : array_like, shape (..., N)
+            Independent joint values.
 
         Returns
         -------
-        list of ndarray, each shape (6, n_i)
-            One Jacobian per finger.
+        ndarray, shape (..., k, 6, N)
+            One Jacobian per finger; columns of joints a finger does not depend on are 0.
 
         """
+        angles = self.check_theta(theta)
+        values = self.joints.values(angles)
+        chain_rule = self.joints.derivatives(angles)
         lift = adjoint(self.base)
-        return [
-            lift @ f.spatial_jacobian(t)
-            for f, t in zip(self.fingers, self.split(theta), strict=True)
-        ]
+        return np.stack(
+            [
+                lift @ f.spatial_jacobian(values[..., chain]) @ chain_rule[..., chain, :]
+                for f, chain in zip(self.fingers, self._chains, strict=True)
+            ],
+            axis=-3,
+        )
+
+    def body_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
+        """Body Jacobians of the fingertips, ``Ad_{g_i⁻¹} J^s_i``, in fingertip coordinates.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., N)
+            Independent joint values.
+
+        Returns
+        -------
+        ndarray, shape (..., k, 6, N)
+
+        """
+        return adjoint(inverse_transform(self.fingertip_poses(theta))) @ self.spatial_jacobians(
+            theta
+        )
 
     def inverse_kinematics(
         self,
@@ -226,11 +343,13 @@ class Hand:
         restarts: int = 8,
         seed: int = 0,
     ) -> IKResult:
-        """Joint angles placing each fingertip at ``targets`` (world, ``(k, 3)``).
+        """Joint values placing each fingertip at ``targets`` (world, ``(k, 3)``).
 
         With ``normals`` (``(k, 3)``) the fingertip's z axis is also aligned with them.
-        Damped least squares within the joint limits, from ``theta0`` (default: mid-range or
-        0) and, where that does not reach, from ``restarts`` seeded random configurations.
+        Damped least squares within the joint limits, from ``theta0`` (default:
+        :meth:`neutral_theta`) and, where that does not reach, from ``restarts`` seeded random
+        configurations. Fingers that share no independent joint are solved one at a time;
+        fingers linked by a shared or coupled joint are solved together.
 
         Parameters
         ----------
@@ -238,17 +357,17 @@ class Hand:
             One world point per finger.
         normals : array_like, shape (k, 3), optional
             Directions for the fingertips' z axes (normalised here).
-        theta0 : array_like, shape (n_joints,), optional
+        theta0 : array_like, shape (N,), optional
             The first guess.
         restarts : int
-            Random restarts per finger that does not reach from ``theta0``.
+            Random restarts per group of fingers that does not reach from ``theta0``.
         seed : int
             Seed of the restarts.
 
         Returns
         -------
         IKResult
-            The angles, and per finger the residual and whether it reached.
+            The joint values, and per finger the residual and whether it reached.
 
         Raises
         ------
@@ -264,83 +383,89 @@ class Hand:
         axes = None if normals is None else check_unit_vectors(normals, "normals")
         if axes is not None and axes.shape != points.shape:
             raise InputError(f"normals must have shape {points.shape}, got {axes.shape}")
-        start = (
-            self._default_start() if theta0 is None else check_finite_array(theta0, "theta0", 1)
-        )
-        starts = self.split(start)
+        theta = self.neutral_theta() if theta0 is None else self.check_theta(theta0, "theta0")
+        if theta.shape != (self.num_joints,):
+            raise InputError(f"theta0 must have shape ({self.num_joints},), got {theta.shape}")
+        theta = np.clip(theta, self._limits[:, 0], self._limits[:, 1])
         rng = np.random.default_rng(seed)
-        solution, residuals = [], []
-        for i, finger in enumerate(self.fingers):
-            goal_axis = None if axes is None else axes[i]
-            best, best_error = None, np.inf
+        residuals = np.zeros(len(self.fingers))
+        for fingers, columns in self._ik_groups():
+            best, best_error = None, None
             for attempt in range(restarts + 1):
-                guess = starts[i] if attempt == 0 else self._random_angles(finger, rng)
-                theta, error = self._solve_finger(finger, points[i], goal_axis, guess)
-                if error < best_error:
-                    best, best_error = theta, error
-                if best_error <= REACH_TOL:
+                guess = theta.copy()
+                if attempt:
+                    guess[columns] = self._random_values(columns, rng)
+                found, errors = self._solve_group(fingers, columns, points, axes, guess)
+                if best_error is None or np.linalg.norm(errors) < np.linalg.norm(best_error):
+                    best, best_error = found, errors
+                if np.all(best_error <= REACH_TOL):
                     break
-            solution.append(best)
-            residuals.append(best_error)
-        errors = np.array(residuals)
-        return IKResult(np.concatenate(solution), errors, errors <= REACH_TOL)
+            theta, residuals[fingers] = best, best_error
+        return IKResult(theta, residuals, residuals <= REACH_TOL)
 
-    def _default_start(self) -> NDArray[np.float64]:
-        parts = []
-        for finger in self.fingers:
-            if finger.joint_limits is None:
-                parts.append(np.zeros(finger.num_joints))
-            else:
-                parts.append(finger.joint_limits.mean(axis=1))
-        return np.concatenate(parts)
+    def _ik_groups(self) -> list[tuple[list[int], NDArray[np.intp]]]:
+        """Fingers linked by shared independent joints, with those joints' columns."""
+        chain_rule = self.joints.derivatives(self.neutral_theta())
+        uses = [np.flatnonzero(np.any(chain_rule[chain] != 0, axis=0)) for chain in self._chains]
+        groups: list[tuple[list[int], set[int]]] = []
+        for i, columns in enumerate(uses):
+            joined = [g for g in groups if g[1] & set(columns.tolist())]
+            fingers, merged = [i], set(columns.tolist())
+            for group in joined:
+                fingers += group[0]
+                merged |= group[1]
+                groups.remove(group)
+            groups.append((sorted(fingers), merged))
+        return [(fingers, np.array(sorted(cols), dtype=int)) for fingers, cols in groups]
 
-    @staticmethod
-    def _random_angles(finger: Finger, rng: np.random.Generator) -> NDArray[np.float64]:
-        if finger.joint_limits is None:
-            return rng.uniform(-np.pi, np.pi, finger.num_joints)
-        return rng.uniform(finger.joint_limits[:, 0], finger.joint_limits[:, 1])
+    def _random_values(self, columns: NDArray, rng: np.random.Generator) -> NDArray:
+        lower, upper = self._limits[columns, 0], self._limits[columns, 1]
+        return rng.uniform(np.maximum(lower, -np.pi), np.minimum(upper, np.pi))
 
-    def _solve_finger(
-        self, finger: Finger, target: NDArray, axis: NDArray | None, theta: NDArray
-    ) -> tuple[NDArray, float]:
-        """Damped least squares with step halving and clipping to the joint limits."""
-        lift = adjoint(self.base)
-        lower, upper = (
-            (np.full(finger.num_joints, -np.inf), np.full(finger.num_joints, np.inf))
-            if finger.joint_limits is None
-            else (finger.joint_limits[:, 0], finger.joint_limits[:, 1])
-        )
+    def _solve_group(
+        self,
+        fingers: list[int],
+        columns: NDArray,
+        targets: NDArray,
+        axes: NDArray | None,
+        theta: NDArray,
+    ) -> tuple[NDArray, NDArray]:
+        """Damped least squares on ``columns`` with step halving, clipped to the limits."""
+        lower, upper = self._limits[columns, 0], self._limits[columns, 1]
 
-        def residual(angles: NDArray) -> tuple[NDArray, NDArray]:
-            pose = self.base @ finger.forward(angles)
-            jacobian = lift @ finger.spatial_jacobian(angles)
-            point, z = pose[:3, 3], pose[:3, 2]
-            # ṗ = v_s + ω_s × p, ż = ω_s × z for the spatial twist (v_s, ω_s).
-            rows = [jacobian[:3] - hat(point) @ jacobian[3:]]
-            errors = [target - point]
-            if axis is not None:
-                rows.append(-hat(z) @ jacobian[3:])
-                errors.append(axis - z)
-            return np.concatenate(errors), np.vstack(rows)
+        def residual(values: NDArray) -> tuple[NDArray, NDArray, NDArray]:
+            poses = self.fingertip_poses(values)[fingers]
+            jacobians = self.spatial_jacobians(values)[fingers][..., columns]
+            rows, errors, sizes = [], [], []
+            for pose, jacobian, i in zip(poses, jacobians, fingers, strict=True):
+                point, z = pose[:3, 3], pose[:3, 2]
+                # ṗ = v_s + ω_s × p, ż = ω_s × z for the spatial twist (v_s, ω_s).
+                rows.append(jacobian[:3] - hat(point) @ jacobian[3:])
+                errors.append(targets[i] - point)
+                if axes is not None:
+                    rows.append(-hat(z) @ jacobian[3:])
+                    errors.append(axes[i] - z)
+                sizes.append(np.linalg.norm(np.concatenate(errors[-(1 + (axes is not None)) :])))
+            return np.concatenate(errors), np.vstack(rows), np.array(sizes)
 
-        theta = np.clip(theta, lower, upper)
-        error, jacobian = residual(theta)
+        error, jacobian, sizes = residual(theta)
         damping = IK_DAMPING
         for _ in range(200):
             norm = np.linalg.norm(error)
             if norm <= IK_TOL:
                 break
             gram = jacobian.T @ jacobian
-            step = np.linalg.solve(gram + damping * np.eye(len(theta)), jacobian.T @ error)
+            step = np.linalg.solve(gram + damping * np.eye(columns.size), jacobian.T @ error)
             for _ in range(30):
-                trial = np.clip(theta + step, lower, upper)
-                trial_error, trial_jacobian = residual(trial)
+                trial = theta.copy()
+                trial[columns] = np.clip(theta[columns] + step, lower, upper)
+                trial_error, trial_jacobian, trial_sizes = residual(trial)
                 if np.linalg.norm(trial_error) < norm:
-                    theta, error, jacobian = trial, trial_error, trial_jacobian
+                    theta, error, jacobian, sizes = trial, trial_error, trial_jacobian, trial_sizes
                     damping = max(damping / 3.0, IK_DAMPING_MIN)
                     break
                 step *= 0.5
                 damping *= 4.0
             else:
                 break
-        return theta, float(np.linalg.norm(error))
+        return theta, sizes

@@ -1,10 +1,26 @@
-"""Hands from URDF or MJCF files, through MuJoCo's parser (no hand-written XML parsing).
+"""Hands from URDF or MJCF files, through MuJoCo's own parser and compiler (``mujoco.MjSpec``).
 
-The model's single body under the world is the palm; every chain from the palm to a leaf body
-is a finger, with its hinge (revolute) and slide (prismatic) joints. Twists are read at
-``qpos = 0`` from MuJoCo's joint axes and anchors and expressed in palm coordinates; the
-fingertip frame is a site whose name contains ``tip`` on the leaf body, or the leaf body's
-frame. Joint limits come from the file.
+What a real model file holds and how it becomes a :class:`Hand` (docs/conventions.md §11):
+
+- **Tips**: by default the sites whose names contain ``tip`` (one per body; sites that a sensor
+  reads, such as touch pads, are skipped), else every leaf body that ends a chain holding at
+  least one hinge or slide joint. ``tips=`` names sites or bodies instead.
+- **Palm**: by default the deepest body that is an ancestor of every tip (``"world"`` when the
+  palm link was fused into the world, as MuJoCo does with a URDF's fixed root link); for a
+  single finger, the last body above its first hinge or slide joint.
+- **Base joints**: the joints of the palm and of the bodies above it (a floating hand's free
+  joint, wrist or arm joints) are not finger joints. They are held at their reference values
+  (``qpos0``, or ``base_joints=``) and give the palm's pose ``h.base``.
+- **Fingers**: one per tip, the hinge and slide joints from the palm down to the tip's body; a
+  joint on the way to several tips is shared. Bodies not below the palm (tables, objects,
+  trackers) are ignored. Twists and fingertip frames are read at joint values 0.
+- **Couplings**: MuJoCo joint equalities (``<equality><joint>``, also what MuJoCo makes of a
+  URDF ``<mimic>``) make a joint a polynomial of another
+  (:class:`~graspkit.kinematics.hand.joints.Coupling`). Connect and weld equalities that touch
+  the hand close kinematic loops, which a tree of fingers cannot represent: they are refused.
+- **Mass and inertia** never matter for kinematics: the compiler balances inertias and bounds
+  masses, so kinematics-only URDFs (no ``<inertial>``) load. Mesh paths are MuJoCo's, relative
+  to the file.
 """
 
 from __future__ import annotations
@@ -17,114 +33,340 @@ from graspkit.errors import InputError
 from graspkit.geometry.spatial import inverse_transform, pose
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.kinematics.hand.hand import Hand
+from graspkit.kinematics.hand.joints import Coupling
 
-HINGE, SLIDE = 3, 2  # mujoco.mjtJoint values
+FREE, BALL, SLIDE, HINGE = 0, 1, 2, 3
+"""MuJoCo's joint types (``mujoco.mjtJoint``)."""
 
-OPEN_BOUND = 1e3
-"""Stand-in (rad or m) for the missing bound of a joint limited on one side only, so that the
-finger's limits stay finite."""
+CONNECT, WELD, JOINT, TENDON = 0, 1, 2, 3
+"""MuJoCo's equality types (``mujoco.mjtEq``)."""
+
+BOUND_MASS = 1e-6
+"""Least body mass (kg) the compiler gives links without inertia; kinematics never reads it."""
+
+BOUND_INERTIA = 1e-10
+"""Least principal inertia (kg m²) the compiler gives links without inertia."""
 
 
-def load(path: str | Path) -> Hand:
-    """Load a hand from a ``.urdf`` or ``.xml`` (MJCF) file.
+def load(
+    path: str | Path,
+    palm: str | None = None,
+    tips: list[str] | None = None,
+    base_joints: dict[str, float] | None = None,
+) -> Hand:
+    """Load a hand from a ``.urdf`` or ``.xml`` (MJCF, scene files included).
 
     Parameters
     ----------
     path : str or Path
         The model file.
+    palm : str, optional
+        The palm body; by default the deepest common ancestor of the tips (module docstring).
+    tips : list of str, optional
+        Site or body names, one per finger; by default found as the module docstring says.
+    base_joints : dict of str to float, optional
+        Values of joints above the palm (default: their ``qpos0``).
 
     Returns
     -------
     Hand
-        One finger per chain from the palm to a leaf body, the palm's pose as ``base``.
+        One finger per tip; its independent joints are the hand's coordinates.
 
     Raises
     ------
     InputError
-        If the file cannot be read or parsed, has no single palm body, or uses joints other
-        than hinges and slides.
+        If the file cannot be read or compiled, a name given does not exist or is not where it
+        must be, no finger is found, a ball or free joint lies below the palm, or a connect,
+        weld or tendon equality touches the hand. The message names the file and the culprit.
 
     """
-    try:
-        import mujoco
-    except ImportError as exc:  # pragma: no cover - mujoco is a core dependency
-        raise ImportError("loading hands needs mujoco: pip install mujoco") from exc
+    import mujoco
+
     file = Path(path)
     if not file.is_file():
         raise InputError(f"{file}: no such model file")
     try:
-        model = mujoco.MjModel.from_xml_path(str(file))
+        spec = mujoco.MjSpec.from_file(str(file))
+        spec.compiler.balanceinertia = True
+        spec.compiler.boundmass = BOUND_MASS
+        spec.compiler.boundinertia = BOUND_INERTIA
+        model = spec.compile()
     except ValueError as exc:
         raise InputError(f"{file}: cannot load model: {str(exc).splitlines()[0]}") from exc
-    data = mujoco.MjData(model)
-    data.qpos[:] = 0.0
-    mujoco.mj_kinematics(model, data)
-    roots = [b for b in range(1, model.nbody) if model.body_parentid[b] == 0]
-    if len(roots) != 1:
-        raise InputError(
-            f"{file}: needs exactly one body under the world (the palm), got {len(roots)}"
+    return _Reader(mujoco, model, file).hand(palm, tips, base_joints)
+
+
+class _Reader:
+    """Reads one compiled MuJoCo model into a :class:`Hand`."""
+
+    def __init__(self, mujoco, model, file: Path) -> None:
+        self.mj, self.model, self.file = mujoco, model, file
+        self.parent = np.asarray(model.body_parentid)
+
+    def name(self, kind: str, index: int) -> str:
+        """The name of a body, site, joint or equality, or ``"<kind> <index>"`` if it has none."""
+        objects = {
+            "body": self.mj.mjtObj.mjOBJ_BODY,
+            "site": self.mj.mjtObj.mjOBJ_SITE,
+            "joint": self.mj.mjtObj.mjOBJ_JOINT,
+            "equality": self.mj.mjtObj.mjOBJ_EQUALITY,
+        }[kind]
+        return self.mj.mj_id2name(self.model, objects, index) or f"{kind} {index}"
+
+    def lookup(self, kind, name: str) -> int:
+        objects = {"body": self.mj.mjtObj.mjOBJ_BODY, "site": self.mj.mjtObj.mjOBJ_SITE}
+        return self.mj.mj_name2id(self.model, objects[kind], name)
+
+    def ancestors(self, body: int) -> list[int]:
+        """``body``, its parent, …, the world (0)."""
+        chain = [body]
+        while chain[-1] != 0:
+            chain.append(int(self.parent[chain[-1]]))
+        return chain
+
+    def joints_of(self, body: int) -> range:
+        start = int(self.model.body_jntadr[body])
+        return range(start, start + int(self.model.body_jntnum[body])) if start >= 0 else range(0)
+
+    def moving(self, body: int, below: int) -> bool:
+        """Whether a hinge or slide joint lies on the path from ``below`` (exclusive) to body."""
+        for link in self.ancestors(body):
+            if link == below:
+                return False
+            if any(self.model.jnt_type[j] in (HINGE, SLIDE) for j in self.joints_of(link)):
+                return True
+        return False
+
+    # -- tips and palm -----------------------------------------------------------------------
+
+    def sensor_sites(self) -> set[int]:
+        site = self.mj.mjtObj.mjOBJ_SITE
+        return {
+            int(self.model.sensor_objid[s])
+            for s in range(self.model.nsensor)
+            if self.model.sensor_objtype[s] == site
+        }
+
+    def default_tips(self, palm: int | None) -> list[tuple[str, int, bool]]:
+        """``(name, body, is_site)`` of the default tips, below ``palm`` when it is given."""
+        within = (
+            (lambda b: palm in self.ancestors(b)[1:]) if palm is not None else (lambda b: True)
         )
-    # URDF import fuses a fixed root link into the world: then the world is the palm.
-    palm = roots[0] if model.body_jntnum[roots[0]] == 0 else 0
-    palm_pose = pose(data.xmat[palm].reshape(3, 3), data.xpos[palm])
-    to_palm = inverse_transform(palm_pose)
-    children = {
-        b: [c for c in range(model.nbody) if model.body_parentid[c] == b and c != b]
-        for b in range(model.nbody)
-    }
-    fingers = []
-    for leaf in (b for b in range(model.nbody) if not children[b] and b != palm):
-        chain, body = [], leaf
-        while body != palm:
-            if body == 0:
+        skipped, found, bodies = self.sensor_sites(), [], set()
+        for site in range(self.model.nsite):
+            name, body = self.name("site", site), int(self.model.site_bodyid[site])
+            if "tip" in name and site not in skipped and body not in bodies and within(body):
+                found.append((name, body, True))
+                bodies.add(body)
+        if found:
+            return found
+        children = set(self.parent[1:].tolist())
+        return [
+            (self.name("body", body), body, False)
+            for body in range(1, self.model.nbody)
+            if body not in children and within(body) and self.moving(body, palm or 0)
+        ]
+
+    def named_tips(self, names: list[str]) -> list[tuple[str, int, bool]]:
+        out = []
+        for name in names:
+            site = self.lookup("site", name)
+            if site >= 0:
+                out.append((name, int(self.model.site_bodyid[site]), True))
+                continue
+            body = self.lookup("body", name)
+            if body < 0:
+                raise InputError(f"{self.file}: tips: no site or body named {name!r}")
+            out.append((name, body, False))
+        return out
+
+    def common_palm(self, tip_bodies: list[int]) -> int:
+        """The deepest common ancestor of the tips (module docstring)."""
+        paths = [self.ancestors(b)[::-1] for b in tip_bodies]  # world first
+        palm = 0
+        for level in zip(*paths, strict=False):
+            if len(set(level)) != 1:
                 break
-            chain.append(body)
-            body = model.body_parentid[body]
-        if body != palm:
-            continue
-        chain.reverse()
-        twists, limits, limited, joint_names = [], [], False, []
-        for link in chain:
-            for joint in range(
-                model.body_jntadr[link], model.body_jntadr[link] + model.body_jntnum[link]
-            ):
-                kind = model.jnt_type[joint]
-                joint_names.append(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint))
-                axis = to_palm[:3, :3] @ data.xaxis[joint]
-                if kind == HINGE:
-                    anchor = to_palm[:3, :3] @ data.xanchor[joint] + to_palm[:3, 3]
-                    twists.append(np.r_[-np.cross(axis, anchor), axis])
-                elif kind == SLIDE:
-                    twists.append(np.r_[axis, 0.0, 0.0, 0.0])
-                else:
-                    name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
-                    raise InputError(f"{file}: joint {name!r} is neither a hinge nor a slide")
-                limited |= bool(model.jnt_limited[joint])
-                limits.append(
-                    model.jnt_range[joint] if model.jnt_limited[joint] else [-np.inf, np.inf]
+            palm = level[0]
+        if palm in tip_bodies:  # one finger: the palm is the last body above its first joint
+            for body in paths[0]:
+                if any(self.model.jnt_type[j] in (HINGE, SLIDE) for j in self.joints_of(body)):
+                    break
+                palm = body
+        return palm
+
+    # -- the hand ----------------------------------------------------------------------------
+
+    def hand(
+        self, palm_name: str | None, tip_names: list[str] | None, base_values: dict | None
+    ) -> Hand:
+        palm = None
+        if palm_name is not None:
+            palm = 0 if palm_name == "world" else self.lookup("body", palm_name)
+            if palm < 0:
+                raise InputError(f"{self.file}: palm: no body named {palm_name!r}")
+        tips = self.named_tips(tip_names) if tip_names else self.default_tips(palm)
+        if not tips:
+            raise InputError(
+                f"{self.file}: no fingertip found (no site named '*tip*', no leaf body below "
+                "a hinge or slide joint); name them with tips=[...]"
+            )
+        if palm is None:
+            palm = self.common_palm([body for _, body, _ in tips])
+        for name, body, _ in tips:
+            if palm not in self.ancestors(body)[1:]:
+                raise InputError(
+                    f"{self.file}: tip {name!r} is not below the palm {self.name('body', palm)!r}"
                 )
-        if not twists:
-            continue
-        tip = pose(data.xmat[leaf].reshape(3, 3), data.xpos[leaf])
-        for site in range(model.nsite):
-            name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_SITE, site) or ""
-            if model.site_bodyid[site] == leaf and "tip" in name:
-                tip = pose(data.site_xmat[site].reshape(3, 3), data.site_xpos[site])
-                break
-        limit_array = np.array(limits, dtype=float)
-        if limited and not np.all(np.isfinite(limit_array)):
-            limit_array = np.where(
-                np.isfinite(limit_array), limit_array, np.sign(limit_array) * OPEN_BOUND
-            )
-        fingers.append(
-            Finger(
-                np.array(twists),
-                to_palm @ tip,
-                joint_limits=limit_array if limited else None,
-                name=mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, leaf),
-                joint_names=joint_names,
-            )
+        base_joints = self.base_joints(palm, base_values)
+        qpos = self.model.qpos0.copy()
+        for joint, value in base_joints.items():
+            qpos[self.model.jnt_qposadr[joint]] = value
+        chains = [self.chain(palm, body, name) for name, body, _ in tips]
+        for joint in {j for chain in chains for j in chain}:
+            qpos[self.model.jnt_qposadr[joint]] = 0.0  # twists and tips are read at 0
+        data = self.mj.MjData(self.model)
+        data.qpos[:] = qpos
+        self.mj.mj_kinematics(self.model, data)
+        palm_pose = pose(data.xmat[palm].reshape(3, 3), data.xpos[palm])
+        to_palm = inverse_transform(palm_pose)
+        fingers = [
+            self.finger(data, to_palm, chain, tip) for chain, tip in zip(chains, tips, strict=True)
+        ]
+        finger_joints = {self.name("joint", j) for chain in chains for j in chain}
+        return Hand(
+            fingers,
+            base=palm_pose,
+            couplings=self.couplings(palm, finger_joints, base_joints),
+            palm=self.name("body", palm) if palm else "world",
+            base_joints={self.name("joint", j): float(v) for j, v in base_joints.items()},
         )
-    if not fingers:
-        raise InputError(f"{file}: no finger (no chain of joints from the palm to a leaf body)")
-    return Hand(fingers, base=palm_pose)
+
+    def base_joints(self, palm: int, values: dict | None) -> dict[int, float]:
+        """The joints of the palm and above, at ``qpos0`` or at the given values."""
+        joints = [j for body in self.ancestors(palm) for j in self.joints_of(body)]
+        named = {self.name("joint", j): j for j in joints}
+        out = {}
+        for joint in joints:
+            if self.model.jnt_type[joint] in (FREE, BALL):
+                continue  # held at qpos0: a free or ball joint takes no single value
+            out[joint] = float(self.model.qpos0[self.model.jnt_qposadr[joint]])
+        for name, value in (values or {}).items():
+            if name not in named or named[name] not in out:
+                raise InputError(
+                    f"{self.file}: base_joints: {name!r} is not a hinge or slide joint above the "
+                    f"palm (those are: {', '.join(self.name('joint', j) for j in out) or 'none'})"
+                )
+            number = float(value)
+            if not np.isfinite(number):
+                raise InputError(f"base_joints[{name!r}] must be finite, got {value!r}")
+            out[named[name]] = number
+        return out
+
+    def chain(self, palm: int, tip_body: int, tip: str) -> list[int]:
+        """The joints from the palm (exclusive) down to ``tip_body``, palm first."""
+        links = self.ancestors(tip_body)
+        links = links[: links.index(palm)][::-1]
+        joints = [j for link in links for j in self.joints_of(link)]
+        for joint in joints:
+            kind = int(self.model.jnt_type[joint])
+            if kind not in (HINGE, SLIDE):
+                what = {FREE: "a free joint", BALL: "a ball joint"}[kind]
+                raise InputError(
+                    f"{self.file}: joint {self.name('joint', joint)!r} below the palm (finger "
+                    f"{tip!r}) is {what}; fingers need hinge and slide joints"
+                )
+        if not joints:
+            raise InputError(f"{self.file}: tip {tip!r} has no joint between it and the palm")
+        return joints
+
+    def finger(self, data, to_palm, chain: list[int], tip: tuple[str, int, bool]) -> Finger:
+        twists, limits = [], []
+        for joint in chain:
+            axis = to_palm[:3, :3] @ data.xaxis[joint]
+            if self.model.jnt_type[joint] == HINGE:
+                anchor = to_palm[:3, :3] @ data.xanchor[joint] + to_palm[:3, 3]
+                twists.append(np.r_[-np.cross(axis, anchor), axis])
+            else:
+                twists.append(np.r_[axis, 0.0, 0.0, 0.0])
+            bounded = bool(self.model.jnt_limited[joint])
+            limits.append(self.model.jnt_range[joint] if bounded else [-np.inf, np.inf])
+        name, body, is_site = tip
+        if is_site:
+            site = self.lookup("site", name)
+            frame = pose(data.site_xmat[site].reshape(3, 3), data.site_xpos[site])
+        else:
+            frame = pose(data.xmat[body].reshape(3, 3), data.xpos[body])
+        return Finger(
+            np.array(twists),
+            to_palm @ frame,
+            joint_limits=np.array(limits, dtype=float),
+            name=self.name("body", body),
+            joint_names=[self.name("joint", j) for j in chain],
+            tip=name,
+        )
+
+    def couplings(
+        self, palm: int, finger_joints: set[str], base_joints: dict[int, float]
+    ) -> list[Coupling]:
+        """The joint equalities among finger joints; loops that touch the hand refused."""
+        hand_bodies = {b for b in range(self.model.nbody) if palm in self.ancestors(b)}
+        out = []
+        for eq in range(self.model.neq):
+            if not self.model.eq_active0[eq]:
+                continue
+            kind = int(self.model.eq_type[eq])
+            first, second = int(self.model.eq_obj1id[eq]), int(self.model.eq_obj2id[eq])
+            label = self.name("equality", eq)
+            if kind in (CONNECT, WELD):
+                bodies = {self.equality_body(eq, first), self.equality_body(eq, second)}
+                if bodies & hand_bodies:
+                    what = "connect" if kind == CONNECT else "weld"
+                    raise InputError(
+                        f"{self.file}: {what} equality {label!r} closes a kinematic loop through "
+                        "the hand; graspkit's hands are trees of fingers (remove the constraint "
+                        "or load the open chain)"
+                    )
+            elif kind == TENDON:
+                raise InputError(
+                    f"{self.file}: tendon equality {label!r} couples joints through a tendon, "
+                    "which graspkit does not model; only joint equalities are read"
+                )
+            elif kind == JOINT:
+                coupling = self.joint_coupling(eq, first, second, finger_joints, base_joints)
+                if coupling is not None:
+                    out.append(coupling)
+        return out
+
+    def equality_body(self, eq: int, index: int) -> int:
+        site = self.mj.mjtObj.mjOBJ_SITE
+        if index < 0:
+            return 0  # the world
+        if int(self.model.eq_objtype[eq]) == site:
+            return int(self.model.site_bodyid[index])
+        return index
+
+    def joint_coupling(
+        self, eq: int, first: int, second: int, finger_joints: set, base_joints: dict
+    ) -> Coupling | None:
+        name = self.name("joint", first)
+        if name not in finger_joints:
+            if second >= 0 and self.name("joint", second) in finger_joints:
+                raise InputError(
+                    f"{self.file}: joint equality {self.name('equality', eq)!r} makes "
+                    f"{name!r}, which is not a finger joint, follow the finger joint "
+                    f"{self.name('joint', second)!r}"
+                )
+            return None
+        coefficients = tuple(float(c) for c in self.model.eq_data[eq][:5])
+        reference = float(self.model.qpos0[self.model.jnt_qposadr[first]])
+        if second < 0:
+            return Coupling(name, None, coefficients, reference)
+        source_reference = float(self.model.qpos0[self.model.jnt_qposadr[second]])
+        source = self.name("joint", second)
+        if source not in finger_joints:  # follows a base joint, held fixed: a constant
+            value = Coupling(name, source, coefficients, reference, source_reference).value(
+                base_joints.get(second, source_reference)
+            )
+            return Coupling(name, None, (float(value) - reference,), reference)
+        return Coupling(name, source, coefficients, reference, source_reference)
