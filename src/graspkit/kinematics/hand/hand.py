@@ -120,6 +120,11 @@ class Hand:
         position = {name: j for j, name in enumerate(self.joints.file_joints)}
         self._chains = [np.array([position[n] for n in names]) for names in self._chains]
         self._limits = np.array([limits[n] for n in self.joints.independent]).reshape(-1, 2)
+        lift = adjoint(pose)  # the fingers in world coordinates: e^{(Ad_b ξ)^θ} b = b e^{ξ̂θ}
+        self._world = [
+            Finger((lift @ f.twists.T).T, pose @ f.home, f.joint_limits, f.name, f.joint_names)
+            for f in self.fingers
+        ]
 
     def __repr__(self) -> str:
         fingers = ", ".join(
@@ -280,13 +285,8 @@ class Hand:
             One pose per finger.
 
         """
-        return np.stack(
-            [
-                self.base @ f.forward(x)
-                for f, x in zip(self.fingers, self.finger_angles(theta), strict=True)
-            ],
-            axis=-3,
-        )
+        angles = self.finger_angles(theta)
+        return np.stack([f.forward(x) for f, x in zip(self._world, angles, strict=True)], -3)
 
     def spatial_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
         """World spatial Jacobians of the fingertips in the independent coordinates.
@@ -306,17 +306,39 @@ class Hand:
             One Jacobian per finger; columns of joints a finger does not depend on are 0.
 
         """
+        return self.kinematics(theta)[1]
+
+    def kinematics(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """:meth:`fingertip_poses` and :meth:`spatial_jacobians` from one pass over each chain.
+
+        Parameters
+        ----------
+        theta : array_like, shape (..., N)
+            Independent joint values.
+
+        Returns
+        -------
+        poses : ndarray, shape (..., k, 4, 4)
+        jacobians : ndarray, shape (..., k, 6, N)
+
+        """
         angles = self.check_theta(theta)
+        batch, count = angles.shape[:-1], len(self.fingers)
         values = self.joints.values(angles)
-        chain_rule = self.joints.derivatives(angles)
-        lift = adjoint(self.base)
-        return np.stack(
-            [
-                lift @ f.spatial_jacobian(values[..., chain]) @ chain_rule[..., chain, :]
-                for f, chain in zip(self.fingers, self._chains, strict=True)
-            ],
-            axis=-3,
-        )
+        size = values[..., 0].size
+        chain_rule = None
+        if self.couplings:
+            chain_rule = self.joints.derivatives(angles).reshape(size, -1, self.num_joints)
+        poses = np.empty((size, count, 4, 4))
+        columns = np.zeros((count, 6, self.num_joints, size))  # configurations last, as below
+        for i, (finger, chain) in enumerate(zip(self._world, self._chains, strict=True)):
+            poses[:, i], own, _ = finger._batched(values[..., chain])  # own: (n_i, 6, B)
+            if chain_rule is None:  # every file joint is a coordinate, in the same order
+                columns[i][:, chain, :] = own.transpose(1, 0, 2)
+            else:
+                columns[i] = np.einsum("ncB,Bnm->cmB", own, chain_rule[:, chain, :])
+        jacobians = columns.transpose(3, 0, 1, 2).reshape(*batch, count, 6, self.num_joints)
+        return poses.reshape(*batch, count, 4, 4), jacobians
 
     def body_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
         """Body Jacobians of the fingertips, ``Ad_{g_i⁻¹} J^s_i``, in fingertip coordinates.
@@ -331,9 +353,8 @@ class Hand:
         ndarray, shape (..., k, 6, N)
 
         """
-        return adjoint(inverse_transform(self.fingertip_poses(theta))) @ self.spatial_jacobians(
-            theta
-        )
+        poses, jacobians = self.kinematics(theta)
+        return adjoint(inverse_transform(poses)) @ jacobians
 
     def inverse_kinematics(
         self,
