@@ -166,6 +166,23 @@ CASES = {
         7,
         dependent=frozenset({"index_dip"}),
     ),
+    "mjcf_chained_couplings": Case(
+        DATA / "chained.xml",
+        "palm",
+        ("a_tip", "b_tip", "c_tip"),
+        3,
+        base=frozenset({"wrist"}),
+        dependent=frozenset({"a2", "a3", "b1", "b3", "c1"}),
+    ),
+    "mjcf_chained_couplings_wrist_bent": Case(
+        DATA / "chained.xml",
+        "palm",
+        ("a_tip", "b_tip", "c_tip"),
+        3,
+        base=frozenset({"wrist"}),
+        dependent=frozenset({"a2", "a3", "b1", "b3", "c1"}),
+        options={"base_joints": {"wrist": 0.5}},
+    ),
     "mjcf_scene": Case(
         DATA / "scene.xml", "palm", ("left_dist", "right_dist"), 5, base=frozenset({"palm_free"})
     ),
@@ -230,24 +247,27 @@ def joints_at_or_above(model: mujoco.MjModel, palm: int) -> set[str]:
     return {joint_name(model, j) for j in range(model.njnt) if model.jnt_bodyid[j] in bodies}
 
 
-def joint_equalities(model: mujoco.MjModel) -> dict[str, tuple[str, np.ndarray]]:
-    """Active joint equalities: dependent joint -> (independent joint, polycoef c0..c4)."""
+def joint_equalities(model: mujoco.MjModel) -> dict[str, tuple[str | None, np.ndarray]]:
+    """Active joint equalities: joint1 -> (joint2 or None, polycoef c0..c4)."""
     out = {}
     for e in range(model.neq):
         if model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT and model.eq_active0[e]:
+            second = int(model.eq_obj2id[e])
             out[joint_name(model, model.eq_obj1id[e])] = (
-                joint_name(model, model.eq_obj2id[e]),
+                joint_name(model, second) if second >= 0 else None,
                 model.eq_data[e, :5].copy(),
             )
     return out
 
 
-def polynomial(model: mujoco.MjModel, dependent: str, values: dict[str, float]) -> float:
-    """``a = a_ref + c0 + c1 (b − b_ref) + …``, refs at qpos0 (MuJoCo's joint equality)."""
-    independent, coef = joint_equalities(model)[dependent]
+def polynomial(model: mujoco.MjModel, dependent: str, q: np.ndarray) -> float:
+    """``a = a_ref + c0 + c1 (b − b_ref) + …`` at qpos ``q``, refs at qpos0 (MuJoCo's rule)."""
+    source, coef = joint_equalities(model)[dependent]
     a_ref = model.qpos0[model.jnt_qposadr[joint_id(model, dependent)]]
-    b_ref = model.qpos0[model.jnt_qposadr[joint_id(model, independent)]]
-    dx = values[independent] - b_ref
+    if source is None:
+        return float(a_ref + coef[0])
+    b = model.jnt_qposadr[joint_id(model, source)]
+    dx = q[b] - model.qpos0[b]
     return float(a_ref + sum(c * dx**i for i, c in enumerate(coef)))
 
 
@@ -436,13 +456,12 @@ def test_file_positions_give_every_joint_below_the_palm(loaded: Loaded) -> None:
     assert set(positions) == set(joints_below(model, body_id(model, case.palm)))
     for name, value in zip(h.joint_names, theta, strict=True):
         assert float(positions[name]) == pytest.approx(value, abs=1e-15)
+    q = loaded.qpos(theta)
     for name in case.dependent:
-        assert float(positions[name]) == pytest.approx(
-            polynomial(model, name, positions), abs=1e-12
-        )
+        assert float(positions[name]) == pytest.approx(polynomial(model, name, q), abs=1e-12)
     if case.dependent:  # and MuJoCo agrees that its equality constraints hold there
         data = mujoco.MjData(model)
-        data.qpos[:] = loaded.qpos(theta)
+        data.qpos[:] = q
         mujoco.mj_fwdPosition(model, data)
         rows = data.efc_type[: data.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
         assert np.count_nonzero(rows) >= len(case.dependent)
@@ -529,6 +548,30 @@ def test_couplings_follow_the_files_polynomials() -> None:
     assert float(positions["index_dip"]) == pytest.approx(
         -0.2 + 0.1 + 0.8 * dx + 0.3 * dx**2, abs=1e-14
     )
+
+
+@pytest.mark.parametrize("wrist", [None, 0.5])
+def test_chained_cross_finger_fixed_and_base_couplings(wrist: float | None) -> None:
+    """chained.xml by hand: a2(a1), a3(a2(a1)), b1(a1), b3 fixed, c1(wrist) fixed."""
+    name = "mjcf_chained_couplings" + ("" if wrist is None else "_wrist_bent")
+    loaded = load_case(name)
+    h = loaded.hand
+    assert list(h.joint_names) == ["a1", "b2", "c2"]
+    theta = loaded.sample((), seed=12)
+    positions = {k: float(v) for k, v in h.file_positions(theta).items()}
+    u = theta[0] - 0.1
+    a2 = 0.05 + 0.9 * u - 0.2 * u**2
+    expected = {
+        "a1": theta[0],
+        "a2": a2,
+        "a3": -0.1 + 0.5 * a2 + 0.1 * a2**3,
+        "b1": 0.3 + 0.02 - 0.6 * u,
+        "b2": theta[1],
+        "b3": 0.05 + 0.25,
+        "c1": -0.2 + 0.1 + 0.5 * ((0.2 if wrist is None else wrist) - 0.2),
+        "c2": theta[2],
+    }
+    assert positions == pytest.approx(expected, abs=1e-14)
 
 
 def test_inactive_equality_is_ignored_and_an_unranged_joint_is_unlimited() -> None:
@@ -664,7 +707,8 @@ def test_cli_hand_on_a_model_file(name: str, capsys: pytest.CaptureFixture) -> N
     loaded = load_case(name)
     theta = loaded.sample((), seed=11)
     path = str(loaded.case.path)
-    assert main(["hand", path, "--theta", ",".join(repr(float(t)) for t in theta)]) == 0
+    angles = ",".join(repr(float(t)) for t in theta)  # "=": the first angle may be negative
+    assert main(["hand", path, f"--theta={angles}"]) == 0
     assert "rank" in capsys.readouterr().out
 
 
