@@ -685,6 +685,46 @@ def test_equality_away_from_the_hand_is_allowed(tmp_path: Path) -> None:
     assert {f.tip for f in h.fingers} == {"left_dist", "right_dist"}
 
 
+WORLD_PALM_WITH_OBJECT = """<mujoco><worldbody>
+  <body name="f0" pos="0.03 0 0"><joint name="j0" axis="0 1 0" range="-1 1"/>
+    <geom size="0.01"/><site name="f0_tip" pos="0 0 0.05"/></body>
+  <body name="f1" pos="-0.03 0 0"><joint name="j1" axis="0 1 0" range="-1 1"/>
+    <geom size="0.01"/><site name="f1_tip" pos="0 0 0.05"/></body>
+  <body name="object" pos="0 0 0.1"><freejoint/><geom size="0.02"/></body>
+</worldbody>
+<equality>EQUALITY</equality></mujoco>"""
+
+
+@pytest.mark.parametrize(
+    ("equality", "refused"),
+    [
+        ('<weld name="hold_object" body1="object"/>', False),
+        ('<connect name="pin" body1="object" anchor="0 0 0"/>', False),
+        ('<weld name="glue" body1="f0" body2="object"/>', True),
+    ],
+)
+def test_a_loop_is_refused_only_through_a_finger_link(tmp_path, equality, refused) -> None:
+    path = tmp_path / "world_palm.xml"
+    path.write_text(WORLD_PALM_WITH_OBJECT.replace("EQUALITY", equality))
+    if refused:
+        with pytest.raises(gk.InputError, match="'glue' closes a kinematic loop"):
+            hand.load(path)
+        return
+    h = hand.load(path)
+    assert h.palm == "world" and [f.tip for f in h.fingers] == ["f0_tip", "f1_tip"]
+
+
+@pytest.mark.parametrize(
+    ("tips", "message"),
+    [(["f0_tip", "f0_tip"], "'f0_tip' named twice"), ([], "at least one site or body")],
+)
+def test_repeated_or_empty_tips_are_refused(tmp_path, tips, message) -> None:
+    path = tmp_path / "world_palm.xml"
+    path.write_text(WORLD_PALM_WITH_OBJECT.replace("EQUALITY", ""))
+    with pytest.raises(gk.InputError, match=message):
+        hand.load(path, tips=tips)
+
+
 # --------------------------------------------------------------------------------------------
 # Grasps and the command line on real hands
 # --------------------------------------------------------------------------------------------

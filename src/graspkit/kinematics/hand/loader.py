@@ -16,8 +16,10 @@ What a real model file holds and how it becomes a :class:`Hand` (docs/convention
   trackers) are ignored. Twists and fingertip frames are read at joint values 0.
 - **Couplings**: MuJoCo joint equalities (``<equality><joint>``, also what MuJoCo makes of a
   URDF ``<mimic>``) make a joint a polynomial of another
-  (:class:`~graspkit.kinematics.hand.joints.Coupling`). Connect and weld equalities that touch
-  the hand close kinematic loops, which a tree of fingers cannot represent: they are refused.
+  (:class:`~graspkit.kinematics.hand.joints.Coupling`). Connect and weld equalities on a finger
+  link close kinematic loops, which a tree of fingers cannot represent: they are refused (those
+  elsewhere, holding an object or the palm, are ignored). Tendon equalities couple joints
+  through a tendon's length, which graspkit does not model: they are refused too.
 - **Mass and inertia** never matter for kinematics: the compiler balances inertias and bounds
   masses, so kinematics-only URDFs (no ``<inertial>``) load. Mesh paths are MuJoCo's, relative
   to the file.
@@ -168,6 +170,11 @@ class _Reader:
         ]
 
     def named_tips(self, names: list[str]) -> list[tuple[str, int, bool]]:
+        if not names:
+            raise InputError(f"{self.file}: tips: give at least one site or body name")
+        repeated = sorted({n for n in names if list(names).count(n) > 1})
+        if repeated:
+            raise InputError(f"{self.file}: tips: {', '.join(map(repr, repeated))} named twice")
         out = []
         for name in names:
             site = self.lookup("site", name)
@@ -205,7 +212,7 @@ class _Reader:
             palm = 0 if palm_name == "world" else self.lookup("body", palm_name)
             if palm < 0:
                 raise InputError(f"{self.file}: palm: no body named {palm_name!r}")
-        tips = self.named_tips(tip_names) if tip_names else self.default_tips(palm)
+        tips = self.default_tips(palm) if tip_names is None else self.named_tips(tip_names)
         if not tips:
             raise InputError(
                 f"{self.file}: no fingertip found (no site named '*tip*', no leaf body below "
@@ -237,7 +244,9 @@ class _Reader:
         return Hand(
             fingers,
             base=palm_pose,
-            couplings=self.couplings(palm, finger_joints, base_joints),
+            couplings=self.couplings(
+                palm, [body for _, body, _ in tips], finger_joints, base_joints
+            ),
             palm=self.name("body", palm) if palm else "world",
             base_joints={self.name("joint", j): float(v) for j, v in base_joints.items()},
         )
@@ -307,10 +316,13 @@ class _Reader:
         )
 
     def couplings(
-        self, palm: int, finger_joints: set[str], base_joints: dict[int, float]
+        self, palm: int, tip_bodies: list[int], finger_joints: set[str], base_joints: dict
     ) -> list[Coupling]:
-        """The joint equalities among finger joints; loops that touch the hand refused."""
-        hand_bodies = {b for b in range(self.model.nbody) if palm in self.ancestors(b)}
+        """The joint equalities among finger joints; loops through a finger link refused."""
+        chains = {
+            b for tip in tip_bodies for b in self.ancestors(tip)[: self.ancestors(tip).index(palm)]
+        }
+        links = {b for b in range(self.model.nbody) if chains & set(self.ancestors(b))}
         out = []
         for eq in range(self.model.neq):
             if not self.model.eq_active0[eq]:
@@ -320,7 +332,7 @@ class _Reader:
             label = self.name("equality", eq)
             if kind in (CONNECT, WELD):
                 bodies = {self.equality_body(eq, first), self.equality_body(eq, second)}
-                if bodies & hand_bodies:
+                if bodies & links:  # a finger link: the loop runs through the fingers
                     what = "connect" if kind == CONNECT else "weld"
                     raise InputError(
                         f"{self.file}: {what} equality {label!r} closes a kinematic loop through "
