@@ -827,3 +827,16 @@ def test_unknown_palm_is_refused() -> None:
 def test_base_joints_must_be_base_joints(joint: str) -> None:
     with pytest.raises(InputError, match=re.escape(joint)):
         hand.load(SHADOW_REACH, base_joints={joint: 0.1})
+
+
+@pytest.mark.parametrize("name", ["coupled.xml", "arch.xml", "chained.xml"])
+def test_inverse_kinematics_reaches_through_shared_and_coupled_joints(name: str) -> None:
+    """Fingers linked by a shared or coupled joint are solved together, within the limits."""
+    h = hand.load(DATA / name)
+    lower, upper = h.joint_limits.T
+    theta = 0.8 * np.random.default_rng(1).uniform(np.maximum(lower, -1), np.minimum(upper, 1))
+    targets = h.fingertip_poses(theta)[:, :3, 3]
+    result = h.inverse_kinematics(targets)
+    assert result.success
+    np.testing.assert_allclose(h.fingertip_poses(result.theta)[:, :3, 3], targets, atol=1e-8)
+    assert np.all((result.theta >= lower) & (result.theta <= upper))
