@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from collections.abc import Sequence
 
@@ -187,11 +188,25 @@ def _parser() -> argparse.ArgumentParser:
         "Put a hand (a shipped model name or a URDF/MJCF file) at joint angles within its "
         "limits, with contacts at the fingertips facing their centroid (or those of --object), "
         "and report J_h's rank, manipulability, the hand indices and, for a wrench, forces and "
-        "joint torques.",
+        "joint torques. --list-joints shows what the file became: the palm, the joints above "
+        "it held fixed, each finger's tip and joints with their limits, and the couplings.",
     )
     hand.add_argument("model", nargs="?", help="shipped model name or .urdf/.xml file")
-    hand.add_argument("--list", action="store_true", help="list the shipped models")
-    hand.add_argument("--theta", help="joint angles, comma separated (default: mid-range)")
+    listing = hand.add_mutually_exclusive_group()
+    listing.add_argument("--list", action="store_true", help="list the shipped models")
+    listing.add_argument(
+        "--list-joints",
+        action="store_true",
+        help="list the palm, base joints, fingers, tips, joints, limits and couplings",
+    )
+    hand.add_argument(
+        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
+    )
+    hand.add_argument(
+        "--theta",
+        help="independent joint values in --list-joints order, comma separated "
+        "(default: mid-range)",
+    )
     hand.add_argument(
         "--contact", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
     )
@@ -270,6 +285,24 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+NUMBER_LISTS = ("--theta", "--wrench")
+"""Options whose value is a comma-separated list of numbers, which may start with a minus."""
+
+_NUMBER_LIST = re.compile(r"^-[\d.][\d.eE+\-]*(,[\s\d.eE+\-]*)*$")
+
+
+def _join_number_lists(argv: Sequence[str]) -> list[str]:
+    """Write ``--theta -0.2,0.5`` as ``--theta=-0.2,0.5`` (also ``--wrench``).
+
+    argparse knows single negative numbers only, so it would take ``-0.2,0.5`` for an option.
+    """
+    out = list(argv)
+    for i in range(len(out) - 1, 0, -1):
+        if out[i - 1] in NUMBER_LISTS and _NUMBER_LIST.match(out[i]):
+            out[i - 1 : i + 1] = [f"{out[i - 1]}={out[i]}"]
+    return out
+
+
 def _fail(message: str) -> int:
     """Print ``graspkit: error: message`` as one line on standard error; return 2."""
     print(f"graspkit: error: {' '.join(message.split())}", file=sys.stderr)
@@ -292,7 +325,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     """
     try:
-        args = _parser().parse_args(argv)
+        args = _parser().parse_args(_join_number_lists(sys.argv[1:] if argv is None else argv))
     except UsageError as exc:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop

@@ -54,11 +54,14 @@ def roll(args: argparse.Namespace) -> int:
 def hand(args: argparse.Namespace) -> int:
     """``graspkit hand MODEL``: a hand posture's J_h, manipulability, forces, torques.
 
+    With ``--list`` the shipped models; with ``--list-joints`` the hand's structure (palm,
+    base joints, fingers, tips, joints, limits, couplings).
+
     Parameters
     ----------
     args : argparse.Namespace
-        ``model``, ``list``, ``theta``, ``contact``, ``mu``, ``gamma``, ``wrench``,
-        ``object``, ``plot``, ``json``.
+        ``model``, ``list``, ``list_joints``, ``palm``, ``theta``, ``contact``, ``mu``,
+        ``gamma``, ``wrench``, ``object``, ``plot``, ``json``.
 
     Returns
     -------
@@ -68,13 +71,15 @@ def hand(args: argparse.Namespace) -> int:
     Raises
     ------
     InputError
-        For joint angles outside the model's limits (naming the joint), a wrench that is not
-        six numbers, or an invalid object spec (naming the file and the field).
+        For a model that is neither a shipped name nor a loadable file, joint values outside
+        the model's limits (naming the joint), a wrench that is not six numbers, an invalid
+        object spec (naming the file and the field), or ``--list-joints`` with options of a
+        posture.
 
     """
     import numpy as np
 
-    from graspkit.io.report import hand_report
+    from graspkit.io.report import hand_report, hand_structure_json, hand_structure_text
     from graspkit.kinematics import hand as hands
     from graspkit.kinematics.handgrasp import HandGrasp
     from graspkit.statics.contact import contact_model
@@ -84,12 +89,18 @@ def hand(args: argparse.Namespace) -> int:
         return 0
     if not args.model:
         raise InputError("model: give a shipped model name (see --list) or a model file")
+    if args.list_joints:
+        given = [f"--{o}" for o in ("theta", "wrench", "object", "plot") if getattr(args, o)]
+        if given:
+            raise InputError(f"--list-joints lists the model only; drop {', '.join(given)}")
     check_plot(args.plot)
-    loaded = (
-        hands.models.load(args.model)
-        if args.model in hands.models.names()
-        else hands.load(args.model)
-    )
+    loaded = _load_hand(hands, args.model, args.palm)
+    if args.list_joints:
+        if args.json:
+            print(json.dumps(hand_structure_json(args.model, loaded), indent=2, allow_nan=False))
+        else:
+            print(hand_structure_text(args.model, loaded))
+        return 0
     if args.theta is None:
         theta = loaded.neutral_theta()
     else:
@@ -115,3 +126,14 @@ def hand(args: argparse.Namespace) -> int:
         plot(args.plot, "hand", grasp)
     print(json.dumps(report, indent=2, allow_nan=False) if args.json else report["text"])
     return 0
+
+
+def _load_hand(hands, model: str, palm: str | None):
+    """A shipped model by name, else the file ``model`` (with ``palm`` when given)."""
+    if model in hands.models.names():
+        if palm is not None:
+            raise InputError(f"--palm: {model!r} is a shipped model; --palm is for model files")
+        return hands.models.load(model)
+    if palm is None:
+        return hands.load(model)
+    return hands.load(model, palm=palm)

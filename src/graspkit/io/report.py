@@ -428,6 +428,172 @@ def hand_report(name: str, hand_grasp: Any, held: Any | None) -> dict[str, Any]:
     return report
 
 
+def _limit(value: float) -> float | None:
+    """A joint limit for JSON: None for an unbounded side (±inf)."""
+    return None if np.isinf(value) else float(value) + 0.0
+
+
+def _limits_text(lower: float | None, upper: float | None) -> str:
+    """``[lower, upper]``; ``unbounded`` for a side that is None, or for the whole joint."""
+    if lower is None and upper is None:
+        return "unbounded"
+    low = "unbounded" if lower is None else f"{lower:.6g}"
+    high = "unbounded" if upper is None else f"{upper:.6g}"
+    return f"[{low}, {high}]"
+
+
+def coupling_formula(coupling: Any) -> str:
+    """A coupling as a readable formula: ``a = a0 + c0 + c1 (b - b0) + c2 (b - b0)^2 + ...``.
+
+    Parameters
+    ----------
+    coupling : Coupling
+        ``joint − reference = Σ_k polycoef[k] (source − source_reference)^k``; without a
+        source, ``joint = reference + polycoef[0]``.
+
+    Returns
+    -------
+    str
+        The formula, zero terms left out (``a = b`` for a plain mimic joint), a held joint
+        marked ``(fixed)``.
+
+    """
+    coefficients = [float(c) for c in coupling.polycoef]
+    offset = float(coupling.reference) + (coefficients[0] if coefficients else 0.0)
+    if coupling.source is None:
+        return f"{coupling.joint} = {offset:.6g} (fixed)"
+    shift = float(coupling.source_reference)
+    base = f"({coupling.source} - {shift:.6g})" if shift else coupling.source
+    terms = [f"{offset:.6g}"] if offset else []
+    for k, c in enumerate(coefficients[1:], start=1):
+        if c:
+            power = f"^{k}" if k > 1 else ""
+            factor = {1.0: "", -1.0: "-"}.get(c, f"{c:.6g} ")
+            terms.append(f"{factor}{base}{power}")
+    text = " + ".join(terms).replace("+ -", "- ") or "0"
+    return f"{coupling.joint} = {text}"
+
+
+def hand_structure_json(name: str, hand: Any) -> dict[str, Any]:
+    """A hand's structure as a JSON-ready dictionary: palm, base joints, fingers, couplings.
+
+    Parameters
+    ----------
+    name : str
+        The hand model's name or file.
+    hand : Hand
+        The loaded hand.
+
+    Returns
+    -------
+    dict
+        ``model``, ``palm``, ``num_joints``, ``joint_names`` (the order of ``theta``),
+        ``joint_limits`` (``[lower, upper]``, null for an unbounded side), ``base_joints``
+        (name to held value), ``fingers`` (each ``name``, ``tip`` and its chain ``joints``
+        palm to tip: ``name``, ``index`` in ``theta`` or null, ``lower``, ``upper``,
+        ``coupled_to``) and ``couplings`` (the polynomial's fields and its ``formula``).
+
+    """
+    index = {joint: j for j, joint in enumerate(hand.joint_names)}
+    coupled = {c.joint: c for c in hand.couplings}
+    fingers = []
+    for i, finger in enumerate(hand.fingers):
+        label = finger.name or f"finger {i}"
+        names = finger.joint_names or [f"{label}/{j}" for j in range(finger.num_joints)]
+        limits = (
+            np.tile([-np.inf, np.inf], (finger.num_joints, 1))
+            if finger.joint_limits is None
+            else np.asarray(finger.joint_limits, dtype=float)
+        )
+        joints = []
+        for joint, (lower, upper) in zip(names, limits, strict=True):
+            coupling = coupled.get(joint)
+            joints.append(
+                {
+                    "name": joint,
+                    "index": index.get(joint),
+                    "lower": _limit(lower),
+                    "upper": _limit(upper),
+                    "coupled_to": None if coupling is None else coupling.source,
+                    "fixed": coupling is not None and coupling.source is None,
+                }
+            )
+        fingers.append({"name": finger.name, "tip": finger.tip, "joints": joints})
+    return {
+        "model": name,
+        "palm": hand.palm,
+        "num_joints": hand.num_joints,
+        "joint_names": list(hand.joint_names),
+        "joint_limits": [[_limit(lo), _limit(hi)] for lo, hi in hand.joint_limits],
+        "base_joints": {joint: float(value) for joint, value in hand.base_joints.items()},
+        "fingers": fingers,
+        "couplings": [
+            {
+                "joint": c.joint,
+                "source": c.source,
+                "polycoef": [float(x) for x in c.polycoef],
+                "reference": float(c.reference),
+                "source_reference": float(c.source_reference),
+                "formula": coupling_formula(c),
+            }
+            for c in hand.couplings
+        ],
+    }
+
+
+def hand_structure_text(name: str, hand: Any) -> str:
+    """The content of :func:`hand_structure_json` as readable lines.
+
+    Parameters
+    ----------
+    name : str
+        The hand model's name or file.
+    hand : Hand
+        The loaded hand.
+
+    Returns
+    -------
+    str
+        The palm, the base joints held fixed with their values, per finger its tip and its
+        joints (``theta`` index, name, limits or ``unbounded``, coupling), and the couplings,
+        each ``coupled: formula``.
+
+    """
+    report = hand_structure_json(name, hand)
+    couplings = report["couplings"]
+    lines = [
+        f"Hand {name!r}: palm {report['palm']!r}, {len(report['fingers'])} fingers, "
+        f"{report['num_joints']} independent joints (the order of --theta), "
+        f"{len(couplings)} coupled"
+    ]
+    if report["base_joints"]:
+        lines.append("Base joints (above the palm, held fixed):")
+        width = max(len(joint) for joint in report["base_joints"])
+        lines += [
+            f"  {joint:<{width}} = {value:.6g}" for joint, value in report["base_joints"].items()
+        ]
+    else:
+        lines.append("Base joints (above the palm, held fixed): none")
+    formulas = {c["joint"]: c["formula"] for c in couplings}
+    for finger in report["fingers"]:
+        joints = finger["joints"]
+        lines.append(f"Finger {finger['name']!r}: tip {finger['tip']!r}, {len(joints)} joints")
+        width = max(len(joint["name"]) for joint in joints)
+        for joint in joints:
+            where = "-" if joint["index"] is None else f"[{joint['index']}]"
+            limits = _limits_text(joint["lower"], joint["upper"])
+            line = f"  {where:>5} {joint['name']:<{width}}  {limits}"
+            if joint["name"] in formulas:
+                line += f"  coupled: {formulas[joint['name']]}"
+            lines.append(line)
+    if couplings:
+        lines.append("Couplings (joint equalities, mimic joints):")
+        lines += [f"  coupled: {c['formula']}" for c in couplings]
+    else:
+        lines.append("Couplings: none")
+    return "\n".join(lines)
+
+
 def search_table(source: str, result: Any) -> str:
     """The best grasps of a search, ranked: ε and the contact points (mm).
 
