@@ -10,6 +10,8 @@ prismatic ``ξ = (v, 0)`` with ‖v‖ = 1. Angles ``theta`` are ``(..., n)``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -82,50 +84,64 @@ class Finger:
             raise InputError(f"theta must have {self.num_joints} angles, got shape {angles.shape}")
         return angles
 
-    def _prefixes(self, angles: NDArray) -> tuple[NDArray, NDArray]:
-        """Rotations and positions of the products ``e^{ξ̂₁θ₁}⋯e^{ξ̂ⱼθⱼ}``, j = 0..n.
+    def _pass(
+        self,
+        values: NDArray[np.float64],
+        tips: NDArray[np.float64] | None = None,
+        columns: NDArray[np.float64] | None = None,
+        index: Sequence[int] | None = None,
+    ) -> None:
+        """One pass down the chain for B configurations kept on the *last* axis.
 
-        ``angles (..., n)`` are flattened to a batch of B configurations, kept on the *last*
-        axis so that every step is a few contiguous vector operations: shapes
-        ``(n + 1, 3, 3, B)`` and ``(n + 1, 3, B)``, j = 0 the identity. Each exponential is
-        ``A₀ + sin θ A₁ + (1 − cos θ) A₂ + θ A₃`` with the constant matrices of
-        :func:`_exponential_basis`.
+        ``values (n, B)`` are the joint values. The fingertip poses go into ``tips (4, 4, B)``
+        and Jacobian column j, ``Ad_{P_{j−1}} ξ_j = (R v + p × R ω, R ω)`` with ``P_{j−1}`` the
+        product of the exponentials before joint j, into ``columns[:, index[j]]`` of a
+        ``(6, ·, B)`` array. Each exponential is ``A₀ + sin θ A₁ + (1 − cos θ) A₂ + θ A₃``
+        (:func:`_exponential_basis`), so the whole batch costs a few contiguous vector
+        operations per joint.
         """
-        n = self.num_joints
-        flat = angles.reshape(-1, n).T  # (n, B)
-        coefficients = np.stack([np.ones_like(flat), np.sin(flat), 1.0 - np.cos(flat), flat], 1)
-        exps = (self._basis @ coefficients).reshape(n, 3, 4, -1)  # (n, 3, 4, B)
-        rotations = np.empty((n + 1, 3, 3, flat.shape[1]))
-        positions = np.empty((n + 1, 3, flat.shape[1]))
-        rotations[0], positions[0] = np.eye(3)[:, :, None], 0.0
+        n, count = values.shape
+        coefficients = np.empty((n, 4, count))
+        coefficients[:, 0], coefficients[:, 1] = 1.0, np.sin(values)
+        coefficients[:, 2], coefficients[:, 3] = 1.0 - np.cos(values), values
+        exps = (self._basis @ coefficients).reshape(n, 3, 4, count)
+        rotation, position = None, None
         for j in range(n):
-            rotations[j + 1] = np.einsum("acB,cbB->abB", rotations[j], exps[j, :, :3])
-            positions[j + 1] = np.einsum("acB,cB->aB", rotations[j], exps[j, :, 3]) + positions[j]
-        return rotations, positions
+            if columns is not None:
+                linear, angular = columns[:3, index[j]], columns[3:, index[j]]
+                v, w = self.twists[j, :3], self.twists[j, 3:]
+                if rotation is None:
+                    linear[:], angular[:] = v[:, None], w[:, None]
+                else:
+                    np.einsum("acB,c->aB", rotation, w, out=angular)
+                    np.einsum("acB,c->aB", rotation, v, out=linear)
+                    linear[0] += position[1] * angular[2] - position[2] * angular[1]
+                    linear[1] += position[2] * angular[0] - position[0] * angular[2]
+                    linear[2] += position[0] * angular[1] - position[1] * angular[0]
+            if rotation is None:
+                rotation, position = exps[0, :, :3], exps[0, :, 3]
+            else:
+                position = np.einsum("acB,cB->aB", rotation, exps[j, :, 3]) + position
+                rotation = np.einsum("acB,cbB->abB", rotation, exps[j, :, :3])
+        if tips is not None:
+            np.einsum("acB,cb->abB", rotation, self.home[:3, :3], out=tips[:3, :3])
+            np.einsum("acB,c->aB", rotation, self.home[:3, 3], out=tips[:3, 3])
+            tips[:3, 3] += position
+            tips[3, :3], tips[3, 3] = 0.0, 1.0
 
-    def _tip(self, rotations: NDArray, positions: NDArray) -> NDArray[np.float64]:
-        """``e^{ξ̂₁θ₁}⋯e^{ξ̂ₙθₙ} g(0)`` from the last prefix, ``(B, 4, 4)``."""
-        out = np.zeros((rotations.shape[-1], 4, 4))
-        out[:, :3, :3] = np.einsum("acB,cb->Bab", rotations[-1], self.home[:3, :3])
-        out[:, :3, 3] = np.einsum("acB,c->Ba", rotations[-1], self.home[:3, 3]) + positions[-1].T
-        out[:, 3, 3] = 1.0
-        return out
-
-    def _columns(self, rotations: NDArray, positions: NDArray) -> NDArray[np.float64]:
-        """Columns ``Ad_{P_{j−1}} ξ_j = (R v + p × R ω, R ω)`` of the prefixes, ``(n, 6, B)``."""
-        angular = np.einsum("jacB,jc->jaB", rotations[:-1], self.twists[:, 3:])
-        linear = np.einsum("jacB,jc->jaB", rotations[:-1], self.twists[:, :3])
-        linear += np.cross(positions[:-1], angular, axis=1)
-        return np.concatenate([linear, angular], axis=1)
-
-    def _batched(self, theta: ArrayLike) -> tuple[NDArray, NDArray, tuple[int, ...]]:
-        """Tip poses ``(B, 4, 4)``, Jacobian columns ``(n, 6, B)`` and the batch shape."""
+    def _run(
+        self, theta: ArrayLike, poses: bool, jacobians: bool
+    ) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None]:
+        """:meth:`_pass` on ``theta (..., n)``, returned with the batch axes first again."""
         angles = self._angles(theta)
-        rotations, positions = self._prefixes(angles)
+        batch, n = angles.shape[:-1], self.num_joints
+        values = angles.reshape(-1, n).T
+        tips = np.empty((4, 4, values.shape[1])) if poses else None
+        columns = np.empty((6, n, values.shape[1])) if jacobians else None
+        self._pass(values, tips, columns, range(n))
         return (
-            self._tip(rotations, positions),
-            self._columns(rotations, positions),
-            angles.shape[:-1],
+            None if tips is None else np.moveaxis(tips, -1, 0).reshape(*batch, 4, 4),
+            None if columns is None else np.moveaxis(columns, -1, 0).reshape(*batch, 6, n),
         )
 
     def kinematics(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -144,9 +160,7 @@ class Finger:
             As :meth:`spatial_jacobian`.
 
         """
-        poses, columns, batch = self._batched(theta)
-        jacobians = np.moveaxis(columns, -1, 0).transpose(0, 2, 1)  # (B, 6, n)
-        return poses.reshape(*batch, 4, 4), jacobians.reshape(*batch, 6, self.num_joints)
+        return self._run(theta, poses=True, jacobians=True)
 
     def forward(self, theta: ArrayLike) -> NDArray[np.float64]:
         """The fingertip frame in palm coordinates, ``g(θ)`` (docs/conventions.md §11).
@@ -167,8 +181,7 @@ class Finger:
             If ``theta`` is not finite or has the wrong number of angles.
 
         """
-        angles = self._angles(theta)
-        return self._tip(*self._prefixes(angles)).reshape(*angles.shape[:-1], 4, 4)
+        return self._run(theta, poses=True, jacobians=False)[0]
 
     def spatial_jacobian(self, theta: ArrayLike) -> NDArray[np.float64]:
         """The spatial Jacobian ``J^s(θ)`` in palm coordinates (docs/conventions.md §11).
@@ -191,7 +204,7 @@ class Finger:
             If ``theta`` is not finite or has the wrong number of angles.
 
         """
-        return self.kinematics(theta)[1]
+        return self._run(theta, poses=False, jacobians=True)[1]
 
     def body_jacobian(self, theta: ArrayLike) -> NDArray[np.float64]:
         """The body Jacobian ``J^b(θ) = Ad_{g(θ)⁻¹} J^s(θ)`` (docs/conventions.md §11).

@@ -285,8 +285,7 @@ class Hand:
             One pose per finger.
 
         """
-        angles = self.finger_angles(theta)
-        return np.stack([f.forward(x) for f, x in zip(self._world, angles, strict=True)], -3)
+        return self._run(theta, poses=True, jacobians=False)[0]
 
     def spatial_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
         """World spatial Jacobians of the fingertips in the independent coordinates.
@@ -306,7 +305,7 @@ class Hand:
             One Jacobian per finger; columns of joints a finger does not depend on are 0.
 
         """
-        return self.kinematics(theta)[1]
+        return self._run(theta, poses=False, jacobians=True)[1]
 
     def kinematics(self, theta: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """:meth:`fingertip_poses` and :meth:`spatial_jacobians` from one pass over each chain.
@@ -322,23 +321,39 @@ class Hand:
         jacobians : ndarray, shape (..., k, 6, N)
 
         """
+        return self._run(theta, poses=True, jacobians=True)
+
+    def _run(
+        self, theta: ArrayLike, poses: bool, jacobians: bool
+    ) -> tuple[NDArray[np.float64] | None, NDArray[np.float64] | None]:
+        """Fingertip poses and/or Jacobians of every finger, one pass down each chain.
+
+        The configurations are flattened onto the last axis for the passes
+        (:meth:`Finger._pass`) and put first again in the results. Columns are written at the
+        finger's file joints; couplings then apply the chain rule ``J ∂x/∂θ``.
+        """
         angles = self.check_theta(theta)
         batch, count = angles.shape[:-1], len(self.fingers)
-        values = self.joints.values(angles)
-        size = values[..., 0].size
-        chain_rule = None
-        if self.couplings:
-            chain_rule = self.joints.derivatives(angles).reshape(size, -1, self.num_joints)
-        poses = np.empty((size, count, 4, 4))
-        columns = np.zeros((count, 6, self.num_joints, size))  # configurations last, as below
+        values = self.joints.values(angles).reshape(-1, len(self.joints.file_joints)).T
+        size = values.shape[1]
+        tips = np.empty((count, 4, 4, size)) if poses else None
+        columns = np.zeros((count, 6, values.shape[0], size)) if jacobians else None
         for i, (finger, chain) in enumerate(zip(self._world, self._chains, strict=True)):
-            poses[:, i], own, _ = finger._batched(values[..., chain])  # own: (n_i, 6, B)
-            if chain_rule is None:  # every file joint is a coordinate, in the same order
-                columns[i][:, chain, :] = own.transpose(1, 0, 2)
-            else:
-                columns[i] = np.einsum("ncB,Bnm->cmB", own, chain_rule[:, chain, :])
-        jacobians = columns.transpose(3, 0, 1, 2).reshape(*batch, count, 6, self.num_joints)
-        return poses.reshape(*batch, count, 4, 4), jacobians
+            finger._pass(
+                values[chain],
+                None if tips is None else tips[i],
+                None if columns is None else columns[i],
+                chain,
+            )
+        if columns is not None and self.couplings:
+            chain_rule = self.joints.derivatives(angles).reshape(size, -1, self.num_joints)
+            columns = np.einsum("kcmB,Bmn->kcnB", columns, chain_rule)
+        return (
+            None if tips is None else np.moveaxis(tips, -1, 0).reshape(*batch, count, 4, 4),
+            None
+            if columns is None
+            else np.moveaxis(columns, -1, 0).reshape(*batch, count, 6, self.num_joints),
+        )
 
     def body_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
         """Body Jacobians of the fingertips, ``Ad_{g_i⁻¹} J^s_i``, in fingertip coordinates.
