@@ -230,6 +230,7 @@ def test_analyze_with_twenty_contacts_is_quick_and_says_what_is_not_computable(
     }
     path = tmp_path / "twenty.yaml"
     path.write_text(yaml.safe_dump(spec))
+
     def never_build(*args, **kwargs):
         raise AssertionError("the Minkowski points of a too-large wrench space were built")
 
