@@ -840,3 +840,34 @@ def test_inverse_kinematics_reaches_through_shared_and_coupled_joints(name: str)
     assert result.success
     np.testing.assert_allclose(h.fingertip_poses(result.theta)[:, :3, 3], targets, atol=1e-8)
     assert np.all((result.theta >= lower) & (result.theta <= upper))
+
+
+@pytest.mark.parametrize("name", case_params(["shadow_reach", "allegro_urdf"]))
+def test_cli_hand_with_an_object_spec_on_a_real_hand(
+    name: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    """The contact frames of at_fingertips, written as an object spec, give the same report."""
+    import yaml
+
+    from graspkit.cli import main
+
+    loaded = load_case(name)
+    h = loaded.hand
+    theta = h.neutral_theta()
+    hg = gk.HandGrasp.at_fingertips(h, theta, gk.HardFinger(0.6))
+    spec = {
+        "pose": hg.object_pose.tolist(),
+        "contacts": [c.tolist() for c in hg.contacts],
+        "model": "hard",
+        "mu": 0.6,
+        "external_wrench": [0, 0, -1.0, 0, 0, 0],
+    }
+    path = tmp_path / "object.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    status = main(["hand", str(loaded.case.path), "--object", str(path)])
+    out = capsys.readouterr().out
+    assert status == 0, out
+    rows, cols = hg.J_h.shape
+    assert f"J_h {rows} x {cols}, rank {hg.jacobian_rank}" in out
+    assert f"{gk.quality.singularity_distance(hg):.6g}" in out
+    assert "manipulable: yes" in out and "joint torques" in out
