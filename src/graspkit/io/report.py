@@ -497,14 +497,9 @@ def hand_structure_json(name: str, hand: Any) -> dict[str, Any]:
     index = {joint: j for j, joint in enumerate(hand.joint_names)}
     coupled = {c.joint: c for c in hand.couplings}
     fingers = []
-    for i, finger in enumerate(hand.fingers):
-        label = finger.name or f"finger {i}"
-        names = finger.joint_names or [f"{label}/{j}" for j in range(finger.num_joints)]
-        limits = (
-            np.tile([-np.inf, np.inf], (finger.num_joints, 1))
-            if finger.joint_limits is None
-            else np.asarray(finger.joint_limits, dtype=float)
-        )
+    for finger, names, limits in zip(
+        hand.fingers, hand.finger_joints, hand.finger_limits, strict=True
+    ):
         joints = []
         for joint, (lower, upper) in zip(names, limits, strict=True):
             coupling = coupled.get(joint)

@@ -76,6 +76,13 @@ class Hand:
     base_joints : dict of str to float, optional
         The joints above the palm, held at these values to give ``base`` (for the record).
 
+    Attributes
+    ----------
+    finger_joints : list of list of str
+        Per finger, its joints' names, palm to tip (a shared name is one joint).
+    finger_limits : list of ndarray
+        Per finger, its joints' limits ``(n_i, 2)``, ±inf where there are none.
+
     Raises
     ------
     InputError
@@ -101,7 +108,8 @@ class Hand:
         self.base, self.palm = pose, palm
         self.base_joints = dict(base_joints or {})
         limits: dict[str, NDArray[np.float64]] = {}
-        self._chains = []
+        self.finger_joints: list[list[str]] = []
+        self.finger_limits: list[NDArray[np.float64]] = []
         for i, finger in enumerate(self.fingers):
             label = finger.name or f"finger {i}"
             names = finger.joint_names or [f"{label}/{j}" for j in range(finger.num_joints)]
@@ -115,10 +123,11 @@ class Hand:
                         f"({limits[name].tolist()} and {bound.tolist()})"
                     )
                 limits.setdefault(name, bound)
-            self._chains.append(names)
+            self.finger_joints.append(list(names))
+            self.finger_limits.append(np.asarray(bounds, dtype=float))
         self.joints = JointMap(list(limits), couplings)
         position = {name: j for j, name in enumerate(self.joints.file_joints)}
-        self._chains = [np.array([position[n] for n in names]) for names in self._chains]
+        self._chains = [np.array([position[n] for n in names]) for names in self.finger_joints]
         self._limits = np.array([limits[n] for n in self.joints.independent]).reshape(-1, 2)
         lift = adjoint(pose)  # the fingers in world coordinates: e^{(Ad_b ξ)^θ} b = b e^{ξ̂θ}
         self._world = [

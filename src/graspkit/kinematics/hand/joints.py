@@ -68,20 +68,6 @@ class Coupling:
         slope = np.polynomial.polynomial.polyder(self.polycoef)
         return np.polynomial.polynomial.polyval(u, slope) * np.ones_like(u)
 
-    def describe(self) -> str:
-        """The coupling as a formula, e.g. ``b = 0.1 + 0.8 (a - 0.2) + 0.3 (a - 0.2)^2``."""
-        if self.source is None:
-            return f"{self.joint} = {self.reference + self.polycoef[0]:g} (fixed)"
-        shift = f" - {self.source_reference:g}" if self.source_reference else ""
-        base = f"({self.source}{shift})" if shift else self.source
-        terms = [f"{self.reference + self.polycoef[0]:g}"]
-        terms += [
-            f"{c:g} {base}" + (f"^{k}" if k > 1 else "")
-            for k, c in enumerate(self.polycoef[1:], start=1)
-            if c
-        ]
-        return f"{self.joint} = " + " + ".join(terms)
-
 
 class JointMap:
     """The file joints of a hand as functions of its independent coordinates.
