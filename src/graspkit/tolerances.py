@@ -91,6 +91,11 @@ LOAD_LIMIT = 1e150
 bound) the force programs accept. The programs themselves scale with the load, but checking
 their answers squares forces, and squares beyond about 1e308 overflow float64."""
 
+FRICTION_TOL = 1e-9
+"""Default relative width of the final bracket of :func:`~graspkit.statics.friction.min_friction`:
+the least friction coefficient is bracketed by a proven non-closure ``lower`` and a proven closure
+``upper`` with ``upper − lower ≤ FRICTION_TOL · max(1, upper)``."""
+
 # --- quality ----------------------------------------------------------------------------------
 
 FACET_REACH_ATOL = 1e-12

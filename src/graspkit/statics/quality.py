@@ -43,6 +43,7 @@ from graspkit.statics._singular_indices import (
 from graspkit.statics._torque_scale import divide_torques, torque_factors, torque_scales
 from graspkit.statics.closure import ClosureStatus, force_closure
 from graspkit.statics.forces import ForceStatus, contact_forces
+from graspkit.statics.friction import min_friction
 from graspkit.statics.grasp import Grasp
 from graspkit.statics.wrench_space import (
     Facets,
@@ -67,6 +68,7 @@ __all__ = [
     "epsilon",
     "isotropy",
     "manipulability_volume",
+    "min_friction",
     "min_singular",
     "resistance",
     "singularity_distance",
