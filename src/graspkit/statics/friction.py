@@ -164,7 +164,7 @@ def _certified_mu(grasp: Grasp, groups: NDArray[np.intp], forces: NDArray[np.flo
 
 
 class _Search:
-    """Brackets of a flat batch of grasps and the closure results that prove them.
+    """Brackets of a flat batch ``(n,)`` of grasps and the closure results that prove them.
 
     ``lower`` (−inf until proven) and ``upper`` (inf until proven) are the largest μ with proven
     non-closure and the least with proven closure; ``undecided_low`` and ``undecided_high``
@@ -173,11 +173,9 @@ class _Search:
 
     def __init__(self, grasp: Grasp) -> None:
         self.grasp = grasp
-        self.count = int(np.prod(grasp.batch_shape, dtype=np.intp))
-        k, d = grasp.num_contacts, grasp.positions.shape[-1]
-        self.positions = grasp.positions.reshape(self.count, k, d)
-        self.rotations = grasp.rotations.reshape(self.count, k, d, d)
-        self.center = grasp.center.reshape(self.count, d)
+        self.count = grasp.batch_shape[0]
+        self.positions, self.rotations = grasp.positions, grasp.rotations
+        self.center = grasp.center
         self.value = np.full(self.count, np.nan)
         self.lower = np.full(self.count, -np.inf)
         self.upper = np.full(self.count, np.inf)
@@ -319,10 +317,12 @@ def min_friction(
     if not isinstance(grasp, Grasp):
         raise InputError(f"grasp must be a Grasp, got {type(grasp).__name__}")
     batch = grasp.batch_shape
-    flat = (
-        grasp
-        if batch
-        else Grasp(grasp.positions[None], grasp.rotations[None], grasp.models, grasp.center[None])
+    k, d = grasp.num_contacts, grasp.positions.shape[-1]
+    flat = Grasp(
+        grasp.positions.reshape(-1, k, d),
+        grasp.rotations.reshape(-1, k, d, d),
+        grasp.models,
+        grasp.center.reshape(-1, d),
     )
     search = _Search(flat)
 
