@@ -15,6 +15,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from graspkit._linalg import lapack, numerical_rank
 from graspkit._solvers.conic import ConicProgram, ConicSolution, SolveStatus
+from graspkit._solvers.dispatch import IPM_MIN_BATCH, solve_small_lps
+from graspkit._solvers.simplex import solve_by_simplex
+from graspkit._solvers.solution import BatchLPSolution
 from graspkit.errors import InputError
 from graspkit.statics._certificates import forces_hold, infeasibility_holds
 from graspkit.statics._formulation import (
@@ -29,6 +32,22 @@ from graspkit.tolerances import LOAD_LIMIT, OBJECTIVE_RTOL
 from graspkit.validation import check_choice, check_finite_array, check_positive
 
 OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
+
+BATCHED_OBJECTIVES = (None, "min_normal_sum")
+"""Objectives a batch of grasps with linearised cones solves as one batched LP."""
+
+BATCH_CHUNK = 8192
+"""Grasps per call of the batched LP (bounds its working memory)."""
+
+BATCHED_SOLVER_STATUS = "batched LP: solved"
+"""``solver_status`` of the feasible answers the batched LP settled."""
+
+BATCHED_INFEASIBLE_STATUS = "batched LP: infeasible"
+"""``solver_status`` of the infeasible answers the batched LP proved."""
+
+CERTIFICATE_COST = 1e8
+"""Cost ``K`` of the homogenising variable in the batched certificate LP: its dual leaves the
+dual cones by at most ``1/‖y‖ ≈ vᵀw / K`` (see ``_min_normal_sum_batched``)."""
 
 
 class ForceStatus(Enum):
@@ -250,7 +269,21 @@ def contact_forces(
     values = np.full(batch, np.nan)
     direction = np.full((*batch, p), np.nan)
     multipliers = np.full((*batch, grasp.num_contacts), np.nan)
-    for index in np.ndindex(batch):
+    pending = np.ones(batch, dtype=bool)
+    if batch and cone == "linear" and objective in BATCHED_OBJECTIVES:
+        answers = _min_normal_sum_batched(layout, grasp_map, scaled_target)
+        found = answers.status == ForceStatus.FEASIBLE
+        proven = answers.status == ForceStatus.INFEASIBLE
+        pending = ~(found | proven)
+        status[~pending] = answers.status[~pending]
+        solver[found] = BATCHED_SOLVER_STATUS
+        solver[proven] = BATCHED_INFEASIBLE_STATUS
+        variables[found] = answers.weights[found]
+        values[found] = _objective_value("min_normal_sum", layout, answers.weights[found])
+        direction[proven] = answers.direction[proven]
+        multipliers[proven] = 0.0
+    for flat in np.flatnonzero(pending.reshape(-1)):
+        index = np.unravel_index(flat, batch)
         outcome = _solve_one(layout, grasp_map[index], scaled_target[index], objective, bound)
         status[index], solver[index], variables[index], values[index] = outcome[:4]
         direction[index], multipliers[index] = outcome[4], outcome[5]
@@ -294,6 +327,139 @@ def _check_load(wrench: NDArray[np.float64], bound: float | None) -> None:
             f"max_normal = {bound:.3g} is beyond {LOAD_LIMIT:.0e}, where checking the contact "
             "forces would overflow float64; express it in other units"
         )
+
+
+@dataclass(frozen=True)
+class _BatchedAnswers:
+    """Answers the batched LPs settled (``status`` not None); the others go to `_solve_one`."""
+
+    status: NDArray[np.object_]
+    weights: NDArray[np.float64]
+    direction: NDArray[np.float64]
+
+
+def _min_normal_sum_batched(
+    layout: ConeLayout, grasp_map: NDArray[np.float64], wrench: NDArray[np.float64]
+) -> _BatchedAnswers:
+    """Linearised ``min_normal_sum`` of every grasp at once, with Farkas certificates.
+
+    With ``x = S λ`` (docs/conventions.md §4) the program of docs/conventions.md §7 is the
+    standard-form LP ``min 1ᵀλ s.t. A λ = w, λ ≥ 0`` with ``A = G S`` (every generator has
+    unit normal force, so the cost is the normal sum and positive, the form of
+    :func:`solve_small_lps`); its optimum is also a feasible point for ``objective=None``. As
+    in :func:`_solve_one` the LP sees the load divided by ``s = max(1, ‖w‖∞)``; a zero load has
+    the optimum ``λ = 0``. Per chunk of :data:`BATCH_CHUNK` grasps:
+
+    1. the batched simplex on that LP (exact vertices; an infeasible load never converges,
+       so the IPM behind the simplex is not worth running on the unsettled ones yet);
+    2. for the loads left, the always feasible LP ``min 1ᵀλ + K t s.t. A λ + t w = w,
+       λ, t ≥ 0`` (``K`` = :data:`CERTIFICATE_COST`) through :func:`solve_small_lps`: for an
+       infeasible load its dual has ``Aᵀy ≤ 1`` and ``wᵀy = K``, so ``v = −y / ‖y‖`` has
+       ``Aᵀv ≥ −1/‖y‖`` and ``vᵀw < 0``, a Farkas certificate up to ``1/‖y‖ ≈ |vᵀw| / K``;
+    3. for the loads still left, when at least :data:`IPM_MIN_BATCH`, the first LP through
+       :func:`solve_small_lps` again (degenerate feasible loads the IPM settles).
+
+    Every answer is kept only once it checks out (:func:`forces_hold`,
+    :func:`infeasibility_holds`, on the caller's load); the others (degenerate, barely
+    infeasible, not converged) are left to :func:`_solve_one`.
+
+    Parameters
+    ----------
+    layout : ConeLayout
+        Linearised cones of the grasp structure.
+    grasp_map : ndarray, shape (..., p, Σ m_i)
+        Torque-normalised grasp maps.
+    wrench : ndarray, shape (..., p)
+        Loads in the same normalised coordinates.
+
+    Returns
+    -------
+    _BatchedAnswers
+        Status (``FEASIBLE``, ``INFEASIBLE`` or None where not settled), generator weights λ
+        where feasible and certificates ``v`` where infeasible (NaN elsewhere).
+
+    """
+    batch = wrench.shape[:-1]
+    n, p = layout.num_vars, wrench.shape[-1]
+    k = layout.normal_rows.shape[0]
+    maps = grasp_map.reshape(-1, *grasp_map.shape[-2:])
+    loads = wrench.reshape(-1, p)
+    count = loads.shape[0]
+    cost = layout.normal_rows.sum(axis=0)  # all ones: each generator has unit normal force
+    status = np.full(count, None, dtype=object)
+    weights = np.full((count, n), np.nan)
+    direction = np.full((count, p), np.nan)
+    size = np.maximum(1.0, np.max(np.abs(loads), axis=-1))
+    for start in range(0, count, BATCH_CHUNK):
+        rows = np.arange(start, min(start + BATCH_CHUNK, count))
+        small = loads[rows] / size[rows, None]
+        matrix = maps[rows] @ layout.to_forces
+        costs = np.broadcast_to(cost, (rows.size, n)).copy()
+        # Zero loads have the optimum λ = 0 (c > 0); the simplex needs b ≠ 0.
+        open_ = np.any(small != 0.0, axis=-1)
+        weights[rows[~open_]] = 0.0
+        status[rows[~open_]] = ForceStatus.FEASIBLE
+        # 1. The simplex on every other load, exact vertices.
+        todo = rows[open_]
+        if todo.size:
+            solution = solve_by_simplex(matrix[open_], small[open_], costs[open_])
+            found = _accept_forces(layout, maps, loads, size, todo, solution)
+            weights[todo[found]] = solution.x[found] * size[todo[found], None]
+            status[todo[found]] = ForceStatus.FEASIBLE
+            open_[open_] = ~found
+        # 2. Certificates for the loads left, from the homogenised LP.
+        todo = rows[open_]
+        if todo.size:
+            augmented = np.concatenate([matrix[open_], small[open_][..., None]], axis=-1)
+            homogeneous = np.full((todo.size, 1), CERTIFICATE_COST)
+            solution = solve_small_lps(
+                augmented, small[open_], np.concatenate([costs[open_], homogeneous], axis=-1)
+            )
+            length = np.linalg.norm(solution.y, axis=-1, keepdims=True)
+            vector = -solution.y / np.where(length > 0.0, length, 1.0)
+            # A certificate is proven by its check alone, however it was found: the dual of a
+            # run that stopped short (its K makes the LP badly scaled) often passes.
+            proof = length[:, 0] > 0.0
+            proof &= np.all(np.isfinite(vector), axis=-1)
+            proof[proof] = infeasibility_holds(
+                layout,
+                maps[todo[proof]],
+                loads[todo[proof]],
+                vector[proof],
+                np.zeros((int(np.sum(proof)), k)),
+                None,
+            )
+            direction[todo[proof]] = vector[proof]
+            status[todo[proof]] = ForceStatus.INFEASIBLE
+            open_[open_] = ~proof
+        # 3. Degenerate feasible loads: the dispatcher (the IPM behind the simplex), if enough.
+        todo = rows[open_]
+        if todo.size >= IPM_MIN_BATCH:
+            solution = solve_small_lps(matrix[open_], small[open_], costs[open_])
+            found = _accept_forces(layout, maps, loads, size, todo, solution)
+            weights[todo[found]] = solution.x[found] * size[todo[found], None]
+            status[todo[found]] = ForceStatus.FEASIBLE
+    return _BatchedAnswers(
+        status=status.reshape(batch),
+        weights=weights.reshape(*batch, n),
+        direction=direction.reshape(*batch, p),
+    )
+
+
+def _accept_forces(
+    layout: ConeLayout,
+    maps: NDArray[np.float64],
+    loads: NDArray[np.float64],
+    size: NDArray[np.float64],
+    rows: NDArray[np.intp],
+    solution: BatchLPSolution,
+) -> NDArray[np.bool_]:
+    """Where the LP weights (for ``loads[rows] / size``), scaled back, pass :func:`forces_hold`."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        variables = solution.x * size[rows, None]
+    ok = solution.converged & np.all(np.isfinite(variables), axis=-1)
+    ok[ok] = forces_hold(layout, maps[rows[ok]], loads[rows[ok]], variables[ok], None)
+    return ok
 
 
 def _build(
