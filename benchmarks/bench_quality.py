@@ -96,6 +96,39 @@ def peak_memory_child(count: int) -> None:
     print(f"{peak:.0f} {np.mean(result.is_closure):.3f}")
 
 
+def bench_contact_forces(grasps: gk.Grasp, count: int) -> None:
+    """Linearised min_normal_sum forces for one load: a per-grasp loop against one batch call."""
+    wrench = np.array([0.0, 0.0, -1.0, 0.0, 0.0, 0.0])
+
+    def loop() -> list:
+        return [
+            gk.contact_forces(grasps[i], wrench, "min_normal_sum", "linear", EDGES)
+            for i in range(count)
+        ]
+
+    singles, base_time = timed(loop, repeat=2)
+    batched, fast_time = timed(
+        gk.contact_forces, grasps, wrench, "min_normal_sum", "linear", EDGES
+    )
+    statuses = np.array([single.status for single in singles], dtype=object)
+    values = np.array([single.value for single in singles])
+    feasible = statuses == gk.ForceStatus.FEASIBLE
+    same = int(np.sum(statuses == batched.status))
+    difference = np.abs(values[feasible] - batched.value[feasible])
+    relative = difference / np.maximum(1.0, np.abs(values[feasible]))
+    report(
+        f"contact forces, linear cones (min_normal_sum), {count} grasps "
+        f"({np.mean(feasible):.1%} feasible for w = (0, 0, -1, 0, 0, 0); "
+        "baseline: contact_forces on each grasp)",
+        count,
+        base_time,
+        fast_time,
+        f"identical statuses: {same}/{count}; max |value difference| "
+        f"{np.max(difference, initial=0.0):.2e} (relative {np.max(relative, initial=0.0):.1e}); "
+        f"all verify: {bool(np.all(batched.verify()))}",
+    )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grasps", type=int, default=2000)
@@ -148,6 +181,8 @@ def main() -> None:
         f"peak memory of one closure call on {args.memory_grasps} grasps: {peak} MiB "
         f"(process total, {float(share):.1%} closure)"
     )
+
+    bench_contact_forces(grasps, args.grasps)
 
 
 if __name__ == "__main__":

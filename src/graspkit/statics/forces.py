@@ -206,6 +206,13 @@ def contact_forces(
     programs are solved for the load divided by its size and scaled back, so huge loads are as
     accurate as small ones.
 
+    A batch with linearised cones and objective ``min_normal_sum`` or ``None`` is solved as one
+    batched LP, ``min 1ᵀλ s.t. G S λ = w, λ ≥ 0`` (docs/conventions.md §4, §7), with Farkas
+    certificates from a homogenised LP; the grasps it does not settle with an answer that
+    checks out, and every other batch, are solved one by one with Clarabel. Both give the same
+    statuses and optimal values; for ``None`` the batched forces are the ``min_normal_sum``
+    ones, and ``solver_status`` names the path (``"batched LP: ..."`` or Clarabel's status).
+
     Parameters
     ----------
     grasp : Grasp
