@@ -6,6 +6,8 @@ from a plain bisection on force_closure written here, never from min_friction it
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -214,6 +216,28 @@ def test_grasps_closed_without_friction_need_none() -> None:
         result = min_friction(Grasp.from_normals(points, normals, model), return_details=True)
         assert result.value == result.upper == 0.0 and np.isnan(result.lower)
         assert result.upper_certificate.verify() and result.lower_certificate is None
+
+
+@pytest.mark.parametrize(("undecided", "call"), [("infinite", 1), ("zero", 2)])
+def test_inconclusive_bracket_ends_give_nan(monkeypatch, undecided, call) -> None:
+    """The decision on the infinite-friction grasp, or at μ = 0, is inconclusive: NaN."""
+    import graspkit.statics.friction as friction
+
+    calls = []
+
+    def inconclusive(grasp, cone="exact"):
+        result = force_closure(grasp, cone=cone)
+        calls.append(grasp)
+        if len(calls) == call:
+            status = np.full(grasp.batch_shape, ClosureStatus.INCONCLUSIVE, dtype=object)
+            return replace(result, status=status)
+        return result
+
+    monkeypatch.setattr(friction, "force_closure", inconclusive)
+    result = min_friction(pair(0.2, 0.3, SoftFinger(0.5, 0.05)), return_details=True)
+    assert np.isnan(result.value) and np.isnan(result.upper) and np.isnan(result.lower)
+    assert result.lower_certificate is None and result.upper_certificate is None
+    assert len(calls) == call
 
 
 @pytest.mark.parametrize("tol", [0.0, -1e-3, np.nan])

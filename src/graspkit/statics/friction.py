@@ -285,9 +285,11 @@ def min_friction(
     ``min_friction`` of the same two contacts as **soft** fingers with any γ > 0 whose normals lie
     in one plane with the line (the torsions supply the missing torque about the axis, and
     ``min_friction = tan max(α₁, α₂)``), or of the **planar** grasp of two hard fingers in the
-    plane of the normals: the score is the least grid μ ≥ ``min_friction``. With normals out of
-    that common plane the soft-finger value is lower, since the torsions then also balance a
-    tilt of the squeezing force toward the normals.
+    plane of the normals: the score is the least grid μ ≥ ``min_friction`` (up to the offset of
+    about ``2 · 10⁻⁷`` above, which matters only for an angle within that of a grid value, and
+    provided γ is not so small that the torsion margin ``γ x_n`` is itself below
+    ``MARGIN_TOL``). With normals out of that common plane the soft-finger value is lower, since
+    the torsions then also balance a tilt of the squeezing force toward the normals.
 
     Parameters
     ----------
