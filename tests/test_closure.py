@@ -275,3 +275,15 @@ def test_bad_arguments_raise_value_error() -> None:
         gk.force_closure(grasp, cone="pyramid")
     with pytest.raises(ValueError, match="edges"):
         gk.force_closure(grasp, cone="linear", edges=2)
+
+
+@given(sphere_grasps(min_contacts=2, max_contacts=5))
+def test_the_pyramid_filter_decides_as_the_conic_path(grasp: gk.Grasp) -> None:
+    """``margin="bound"`` (docs/conventions.md §6): same answer, a verified certificate."""
+    optimal = gk.force_closure(grasp)
+    bound = gk.force_closure(grasp, margin="bound")
+    assume(optimal.status != gk.ClosureStatus.INCONCLUSIVE)
+    assert bound.status == optimal.status and bound.rank == optimal.rank
+    assert bound.verify()
+    if bound.is_closure:
+        assert 0.0 < bound.margin <= optimal.margin + 1e-9

@@ -91,6 +91,11 @@ LOAD_LIMIT = 1e150
 bound) the force programs accept. The programs themselves scale with the load, but checking
 their answers squares forces, and squares beyond about 1e308 overflow float64."""
 
+INRADIUS_RTOL = 1e-12
+"""Relative amount by which the inradius of a polytope computed by qhull is shrunk before it
+scales a pyramid to circumscribe a cone (the exact-cone closure filter), so that rounding in
+the facet offsets cannot overstate it."""
+
 FRICTION_TOL = 1e-9
 """Default relative width of the final bracket of :func:`~graspkit.statics.friction.min_friction`:
 the least friction coefficient is bracketed by a proven non-closure ``lower`` and a proven closure

@@ -9,12 +9,18 @@ exact cones the program is the SOCP
 with linearised cones the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d`` over the primitive wrenches.
 Closure ⇔ rank = p and ``d* > 0``. The rank check is required: two antipodal hard fingers have
 ``d* > 0`` and rank 5.
+
+Exact cones with ``margin="bound"`` decide most grasps of a batch by two batched LPs
+(docs/conventions.md §4, §6): closure over pyramids *inscribed* in the exact cones proves exact
+closure, and a separating wrench over pyramids *circumscribed* about them proves exact
+non-closure; only the grasps neither settles go to the conic solver.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,11 +39,22 @@ from graspkit.statics._formulation import (
 )
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
+from graspkit.statics.contact import EllipticSoftFinger, HardFinger, SoftFinger
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
+from graspkit.tolerances import INRADIUS_RTOL, LEAST_SQUARES_RTOL, MARGIN_TOL
+from graspkit.validation import check_choice
 
 BATCH_CHUNK = 8192
 """Grasps per chunk of the batched LP: bounds its memory (about 0.5 MB per 100 grasps)."""
+
+FILTER_EDGES = (12, 48)
+"""Edges of the inscribed and circumscribed pyramids of the exact-cone filter
+(``margin="bound"``), one round each on the grasps still undecided. The pyramids of a round lie
+within a factor ``1/cos(π/k)`` in friction of each other (1.035 at 12 edges, 1.002 at 48), so
+only grasps whose critical friction lies in that band are left to the next round."""
+
+MARGINS = ("optimal", "bound")
+"""What ``margin`` of an exact-cone :func:`force_closure` reports: ``d*`` or a certified bound."""
 
 
 class ClosureStatus(Enum):
@@ -144,7 +161,9 @@ class ClosureResult:
         return bool(ok) if ok.ndim == 0 else ok
 
 
-def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureResult:
+def force_closure(
+    grasp: Grasp, cone: str = "exact", edges: int = 8, margin: str = "optimal"
+) -> ClosureResult:
     r"""Decide force closure of ``grasp`` (a single grasp or a batch), with a certificate.
 
     Force closure ⇔ ``rank G = p`` and some internal force lies strictly inside every cone
@@ -165,6 +184,16 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
         Exact friction cones (SOCP) or inscribed pyramids with ``edges`` edges (LP).
     edges : int
         Edges of the linearised cones (ignored by exact cones; at least 3).
+    margin : {"optimal", "bound"}
+        Exact cones only (linearised cones always report their ``d*``). ``"optimal"``: one
+        conic solve per grasp, ``margin`` is the optimum ``d*``. ``"bound"``: the batched
+        filter of :func:`_exact_closure_filtered` decides most grasps by two LPs
+        (docs/conventions.md §4, §6) and only the rest are solved by the conic solver; the
+        decisions and their certificates are those ``"optimal"`` gives (same ``verify()``),
+        but for a grasp the filter decides, ``margin`` is a certified *lower bound* on ``d*``
+        when it is closure (the exact-cone margin of the reported internal force) and NaN when
+        it is not closure (``d* ≤ 0`` is proven, its value not computed). Its
+        ``solver_status`` says which grasps the filter decided.
 
     Returns
     -------
@@ -174,13 +203,14 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
     Raises
     ------
     InputError
-        For an unknown ``cone`` or invalid ``edges``.
+        For an unknown ``cone`` or ``margin``, or invalid ``edges``.
     SolverError
         If the conic solver (Clarabel) or LAPACK fails outright; a solver that merely stops
         short gives ``INCONCLUSIVE`` instead.
 
     """
     layout = cone_layout(grasp, cone, edges)
+    check_choice(margin, "margin", MARGINS)
     maps, scale = normalised_grasp_map(grasp)
     batch = grasp.batch_shape
     p = grasp.wrench_dim
@@ -188,23 +218,28 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
     status = np.empty(batch, dtype=object)
     solver = np.empty(batch, dtype=object)
     rank = np.zeros(batch, dtype=np.intp)
-    margin = np.zeros(batch)
+    margins = np.zeros(batch)
     variables = np.full((*batch, n), np.nan)
     wrench = np.full((*batch, p), np.nan)
     pending = np.ones(batch, dtype=bool)
+    decided = None
     if cone == "linear":
         decided = _linear_closure_batched(layout, maps)
-        pending = ~decided.settled
-        status[decided.settled] = decided.status[decided.settled]
-        solver[decided.settled] = "batched LP: solved"
-        rank[decided.settled] = p
-        margin[decided.settled] = decided.margin[decided.settled]
-        variables[decided.settled] = decided.weights[decided.settled]
-        wrench[decided.settled] = decided.wrench[decided.settled]
+    elif margin == "bound":
+        decided = _exact_closure_filtered(layout, maps)
+    if decided is not None:
+        settled = decided.settled
+        pending = ~settled
+        status[settled] = decided.status[settled]
+        solver[settled] = decided.solver[settled]
+        rank[settled] = p
+        margins[settled] = decided.margin[settled]
+        variables[settled] = decided.weights[settled]
+        wrench[settled] = decided.wrench[settled]
     for flat in np.flatnonzero(pending.reshape(-1)):
         index = np.unravel_index(flat, batch)
         outcome = _decide(layout, maps[index])
-        status[index], solver[index], rank[index], margin[index] = outcome[:4]
+        status[index], solver[index], rank[index], margins[index] = outcome[:4]
         variables[index], wrench[index] = outcome[4], outcome[5]
     # Back to raw wrench coordinates: the program's G is D G with D = diag(1, 1/scale).
     wrench = wrench / torque_factors(grasp, scale)
@@ -215,7 +250,7 @@ def force_closure(grasp: Grasp, cone: str = "exact", edges: int = 8) -> ClosureR
     return ClosureResult(
         status=status.item() if single else status,
         rank=int(rank) if single else rank,
-        margin=float(margin) if single else margin,
+        margin=float(margins) if single else margins,
         internal_force=none_if_absent(forces, single),
         separating_wrench=none_if_absent(wrench, single),
         weights=none_if_absent(variables, single) if linear else None,
@@ -235,6 +270,7 @@ class _BatchedDecisions:
     margin: NDArray[np.float64]
     weights: NDArray[np.float64]
     wrench: NDArray[np.float64]
+    solver: NDArray[np.object_]
 
 
 def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
@@ -291,7 +327,155 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         margin=margin.reshape(batch),
         weights=weights.reshape(*batch, n),
         wrench=wrench.reshape(*batch, -1),
+        solver=np.full(batch, "batched LP: solved", dtype=object),
     )
+
+
+def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
+    r"""Decide exact-cone closure by inscribed and circumscribed pyramids, batched (§4, §6).
+
+    In rounds over ``k`` in :data:`FILTER_EDGES`, with ``I ⊂ FC ⊂ C`` per contact
+    (:func:`_pyramids`), on the grasps no earlier round settled:
+
+    * *Inscribed closure.* The LP over ``I`` (:func:`_linear_closure_batched`) gives weights
+      ``λ ≥ d > 0`` with ``G S λ = 0``, ``Σλ = 1`` and ``rank G S = p`` (hence rank G = p).
+      The forces ``x = S λ`` have ``G x = 0``, ``Σ x_n = 1`` and lie strictly inside
+      ``I ⊂ FC``: exact closure, with ``x`` as the exact certificate (what ``verify()`` of an
+      exact-cone result checks). Its exact-cone margin ``m(x) ≤ d*`` is reported, a certified
+      lower bound; the grasp is settled only when ``m(x) > MARGIN_TOL``, so that the conic
+      program (``d* ≥ m(x)``) answers closure too.
+    * *Separation.* A unit ``v`` from the dual of either LP with ``Gᵀv`` in the dual cones of
+      the exact cones settles the grasp as not closure (the certificate of an exact-cone
+      result). Over ``C`` this holds by construction: ``FC ⊂ C`` gives ``C* ⊂ FC*``. Over
+      ``I`` it often holds too when the grasp is far from closure (all ``vᵀ G s_j`` clearly
+      positive), which spares most grasps the second LP. The acceptance test is the one
+      the conic path and ``verify()`` apply (:func:`separating_wrench_holds`), and
+      ``rank G = p`` must be clear (:func:`clearly_full_row_rank`; rank-deficient grasps keep
+      the conic path's left null vector). The margin is NaN: ``d* ≤ 0`` is proven, its value
+      is not computed.
+
+    Decisions agree with the conic path: a closure settled here has ``d* > MARGIN_TOL``; a
+    separation settled here is a checked certificate that ``d* ≤ 0``, which the conic path
+    reports as not closure too, except where ``d*`` lies within ``±MARGIN_TOL`` and the conic
+    solver's own dual vector fails the check (it then says inconclusive, and this filter gives
+    the proven answer). Nothing is decided without a certificate that passes its check.
+    Everything else (rank-deficient grasps, unconverged LPs, grasps whose critical friction
+    lies between the two pyramids) is left unsettled for :func:`_decide`. ``weights`` holds the
+    exact-cone forces, ``maps`` the torque-normalised grasp maps.
+    """
+    batch = maps.shape[:-2]
+    flat_maps = maps.reshape(-1, *maps.shape[-2:])
+    count, p = flat_maps.shape[0], flat_maps.shape[1]
+    settled = np.zeros(count, dtype=bool)
+    status = np.empty(count, dtype=object)
+    solver = np.empty(count, dtype=object)
+    margin = np.full(count, np.nan)
+    forces = np.full((count, layout.num_vars), np.nan)
+    wrench = np.full((count, p), np.nan)
+
+    def separate(decided: _BatchedDecisions, rows: NDArray[np.intp], how: str) -> None:
+        """Settle ``rows`` whose LP wrench separates for the exact cones, at clear full rank."""
+        found = decided.settled & (decided.status == ClosureStatus.NOT_CLOSURE)
+        rows, direction = rows[found], decided.wrench[found]
+        grasp_maps = flat_maps[rows]
+        proven = separating_wrench_holds(layout, grasp_maps, direction)
+        proven[proven] = clearly_full_row_rank(grasp_maps[proven][..., layout.free])
+        rows = rows[proven]
+        settled[rows] = True
+        status[rows] = ClosureStatus.NOT_CLOSURE
+        solver[rows] = how
+        wrench[rows] = direction[proven]
+
+    for edges in FILTER_EDGES:
+        inner, outer = _pyramids(layout, edges)
+        rest = np.flatnonzero(~settled)
+        if not rest.size:
+            break
+        first = _linear_closure_batched(inner, flat_maps[rest])
+        found = first.settled & (first.status == ClosureStatus.CLOSURE)
+        rows = rest[found]
+        candidate = first.weights[found] @ inner.to_forces.T
+        exact_margin = layout.rows.margin(candidate)
+        keep = exact_margin > MARGIN_TOL
+        rows, candidate, exact_margin = rows[keep], candidate[keep], exact_margin[keep]
+        settled[rows] = True
+        status[rows] = ClosureStatus.CLOSURE
+        solver[rows] = f"batched LP filter: closure over inscribed pyramids ({edges} edges)"
+        margin[rows] = exact_margin
+        forces[rows] = candidate
+        # Far from closure, the inscribed LP's wrench often separates for the exact cones too.
+        separate(
+            first, rest, f"batched LP filter: separated over inscribed pyramids ({edges} edges)"
+        )
+        rest = np.flatnonzero(~settled)
+        if rest.size:
+            second = _linear_closure_batched(outer, flat_maps[rest])
+            how = f"batched LP filter: separated over circumscribed pyramids ({edges} edges)"
+            separate(second, rest, how)
+    return _BatchedDecisions(
+        settled=settled.reshape(batch),
+        status=status.reshape(batch),
+        margin=margin.reshape(batch),
+        weights=forces.reshape(*batch, -1),
+        wrench=wrench.reshape(*batch, p),
+        solver=solver.reshape(batch),
+    )
+
+
+def _pyramids(layout: ConeLayout, edges: int) -> tuple[ConeLayout, ConeLayout]:
+    r"""Linearised layouts of the pyramids inscribed in and circumscribed about the exact cones.
+
+    With ``k = edges`` (docs/conventions.md §4):
+
+    * hard and soft fingers: the inscribed pyramid has its k edges at radius μ (the
+      ``cone="linear"`` generators), the circumscribed one at ``μ / cos(π/k)``, whose facets
+      touch the round cone (a regular k-gon of circumradius ``R`` has inradius
+      ``R cos(π/k)``). The soft finger's torsion bound ``|x₄| ≤ γ x₃`` is linear and kept as
+      it is (the generators ``±γ``), so the product of the pyramid and the interval is
+      inscribed in, resp. circumscribed about, the soft-finger cone;
+    * elliptic soft fingers: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃`` is the unit ball in the coordinates
+      ``u = (x₁/μ, x₂/μ, x₄/γ)`` at unit normal force. The ``cone="linear"`` generators are
+      points on that sphere, so their hull is inscribed; divided by the inradius ``r`` of the
+      hull of those unit vectors (:func:`_sphere_inradius`, the least distance of its facets
+      from the centre), every facet lies at distance ≥ 1 and the scaled hull contains the
+      ball: circumscribed;
+    * frictionless contacts and planar hard fingers: their generators are exact; both
+      pyramids are the cone itself.
+
+    Both layouts share the generator count and normal rows of the ``cone="linear"`` layout.
+    """
+    grasp = layout.grasp
+    inner = cone_layout(grasp, "linear", edges)
+    factors = np.ones(grasp.offsets[-1])
+    for model, start in zip(grasp.models, grasp.offsets[:-1], strict=True):
+        if grasp.planar:
+            continue
+        if isinstance(model, HardFinger | SoftFinger):
+            factors[start : start + 2] = 1.0 / np.cos(np.pi / edges)
+        elif isinstance(model, EllipticSoftFinger):
+            factors[[start, start + 1, start + 3]] = 1.0 / _sphere_inradius(edges)
+    outer = ConeLayout(
+        grasp,
+        "linear",
+        edges,
+        factors[:, None] * inner.to_forces,
+        inner.normal_rows,
+        inner.rows,
+    )
+    return inner, outer
+
+
+@lru_cache(maxsize=8)
+def _sphere_inradius(edges: int) -> float:
+    """Inradius of the hull of the elliptic generators' unit vectors (μ = γ = 1), by qhull.
+
+    Shrunk by :data:`INRADIUS_RTOL` so that rounding in qhull's offsets cannot overstate it.
+    """
+    from scipy.spatial import ConvexHull  # scipy loads only when an elliptic finger needs it
+
+    points = EllipticSoftFinger(1.0, 1.0).generators(edges, planar=False)[[0, 1, 3]].T
+    offsets = ConvexHull(points).equations[:, -1]
+    return float(np.min(-offsets)) * (1.0 - INRADIUS_RTOL)
 
 
 def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
