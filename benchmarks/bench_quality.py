@@ -6,6 +6,10 @@ Grasps: 4 hard fingers (μ = 0.5, 8 edges) at random points of the unit sphere w
 normals −p + 0.3·N(0, I), renormalised; about half are force closure. Every timing is the best
 of three calls after a warm-up call (the baselines' too). Prints throughput of both paths,
 their ratio and the largest difference of their results.
+
+Exact cones: the baseline is graspkit's own per-grasp path (``force_closure`` on each single
+grasp, one Clarabel solve each), timed once after a warm-up; the batched call is
+``force_closure(grasps, "exact", margin="bound")``, the pyramid filter.
 """
 
 from __future__ import annotations
@@ -158,6 +162,21 @@ def main() -> None:
         fast_time,
         f"identical decisions: {agree}/{args.grasps}; max |margin difference| "
         f"{np.max(np.abs(base_margins[finite] - result.margin[finite])):.2e}",
+    )
+
+    exact_loop = lambda: [gk.force_closure(grasps[i]) for i in range(args.grasps)]  # noqa: E731
+    singles, base_time = timed(exact_loop, repeat=1)
+    exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, "bound")
+    reference = np.array([single.status for single in singles], dtype=object)
+    by_filter = np.char.startswith(exact.solver_status.astype(str), "batched LP filter")
+    report(
+        f"force closure, exact cones, {args.grasps} grasps (Clarabel per grasp vs batched filter)",
+        args.grasps,
+        base_time,
+        fast_time,
+        f"identical decisions: {int(np.sum(exact.status == reference))}/{args.grasps}; "
+        f"all verify: {bool(np.all(exact.verify()))}; "
+        f"{args.grasps - int(by_filter.sum())} left to Clarabel",
     )
 
     base_eps, base_time = timed(hull_epsilon, wrenches, repeat=2)

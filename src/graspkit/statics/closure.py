@@ -47,10 +47,10 @@ from graspkit.validation import check_choice
 BATCH_CHUNK = 8192
 """Grasps per chunk of the batched LP: bounds its memory (about 0.5 MB per 100 grasps)."""
 
-FILTER_EDGES = (12, 48)
+FILTER_EDGES = (8, 48)
 """Edges of the inscribed and circumscribed pyramids of the exact-cone filter
 (``margin="bound"``), one round each on the grasps still undecided. The pyramids of a round lie
-within a factor ``1/cos(π/k)`` in friction of each other (1.035 at 12 edges, 1.002 at 48), so
+within a factor ``1/cos(π/k)`` in friction of each other (1.08 at 8 edges, 1.002 at 48), so
 only grasps whose critical friction lies in that band are left to the next round."""
 
 MARGINS = ("optimal", "bound")
