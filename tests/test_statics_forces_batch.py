@@ -145,3 +145,10 @@ def test_other_objectives_stay_per_grasp(objective: str) -> None:
     grasp = random_sphere_grasps(seed=14, count=5, contacts=4, model=gk.HardFinger(0.5))
     result = gk.contact_forces(grasp, np.r_[0.0, 0.0, -1.0, 0, 0, 0], objective, cone="linear")
     assert settled_in_batch(result) == 0.0
+
+
+def test_single_grasp_keeps_the_per_grasp_path() -> None:
+    grasp = random_sphere_grasps(seed=15, count=1, contacts=4, model=gk.HardFinger(0.5))[0]
+    result = gk.contact_forces(grasp, np.r_[0.0, 0.0, -1.0, 0, 0, 0], "min_normal_sum", "linear")
+    assert result.solver_status not in BATCHED
+    assert result.verify()
