@@ -340,10 +340,11 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
     * *Inscribed closure.* The LP over ``I`` (:func:`_linear_closure_batched`) gives weights
       ``λ ≥ d > 0`` with ``G S λ = 0``, ``Σλ = 1`` and ``rank G S = p`` (hence rank G = p).
       The forces ``x = S λ`` have ``G x = 0``, ``Σ x_n = 1`` and lie strictly inside
-      ``I ⊂ FC``: exact closure, with ``x`` as the exact certificate (what ``verify()`` of an
-      exact-cone result checks). Its exact-cone margin ``m(x) ≤ d*`` is reported, a certified
-      lower bound; the grasp is settled only when ``m(x) > MARGIN_TOL``, so that the conic
-      program (``d* ≥ m(x)``) answers closure too.
+      ``I ⊂ FC``: exact closure, with ``x`` as the exact certificate. Its exact-cone margin
+      ``m(x) ≤ d*`` is reported, a certified lower bound. The grasp is settled only when
+      ``m(x) > MARGIN_TOL``, so that the conic program (``d* ≥ m(x)``) answers closure too,
+      and ``x`` passes the exact check (:func:`internal_force_holds`, what ``verify()``
+      applies).
     * *Separation.* A unit ``v`` from the dual of either LP with ``Gᵀv`` in the dual cones of
       the exact cones settles the grasp as not closure (the certificate of an exact-cone
       result). Over ``C`` this holds by construction: ``FC ⊂ C`` gives ``C* ⊂ FC*``. Over
@@ -397,6 +398,7 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         candidate = first.weights[found] @ inner.to_forces.T
         exact_margin = layout.rows.margin(candidate)
         keep = exact_margin > MARGIN_TOL
+        keep[keep] = internal_force_holds(layout, flat_maps[rows[keep]], candidate[keep])
         rows, candidate, exact_margin = rows[keep], candidate[keep], exact_margin[keep]
         settled[rows] = True
         status[rows] = ClosureStatus.CLOSURE
