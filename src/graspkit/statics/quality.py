@@ -336,12 +336,28 @@ def epsilon(
         ``max_points`` points (the message gives the count and what would help).
 
     """
+    return _wrench_space_index(
+        grasp, norm, edges, torque_scale, max_points, _epsilon_index, "epsilon", return_details
+    )
+
+
+def _wrench_space_index(
+    grasp: Grasp,
+    norm: str,
+    edges: int,
+    torque_scale: float | None,
+    max_points: int | None,
+    compute,
+    name: str,
+    return_details: bool,
+):
+    """Validate, compute one wrench-space index (ε or volume) and pack it as its caller returns."""
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
     scales = torque_scales(grasp, torque_scale)
     if norm == "Linf":
         _check_linf_size(grasp, edges, max_points)
-    index = _epsilon_index(grasp, norm, edges, scales, _closure(grasp, edges))
+    index = compute(grasp, norm, edges, scales, _closure(grasp, edges))
     batch = grasp.batch_shape
     value = _shape(index.values, batch)
     if not return_details:
@@ -349,9 +365,9 @@ def epsilon(
     return QualityResult(
         value=value,
         torque_scale=_shape(scales.reshape(-1), batch),
-        weakest_wrench=index.weakest.reshape(*batch, -1),
+        weakest_wrench=None if index.weakest is None else index.weakest.reshape(*batch, -1),
         status=_shape(index.status, batch),
-        index=f"epsilon {norm}",
+        index=f"{name} {norm}",
     )
 
 
@@ -425,21 +441,8 @@ def volume(
         As :func:`epsilon`.
 
     """
-    check_choice(norm, "norm", NORMS)
-    edges = check_positive_int(edges, "edges", 3)
-    scales = torque_scales(grasp, torque_scale)
-    if norm == "Linf":
-        _check_linf_size(grasp, edges, max_points)
-    index = _volume_index(grasp, norm, edges, scales, _closure(grasp, edges))
-    batch = grasp.batch_shape
-    value = _shape(index.values, batch)
-    if not return_details:
-        return value
-    return QualityResult(
-        value=value,
-        torque_scale=_shape(scales.reshape(-1), batch),
-        status=_shape(index.status, batch),
-        index=f"volume {norm}",
+    return _wrench_space_index(
+        grasp, norm, edges, torque_scale, max_points, _volume_index, "volume", return_details
     )
 
 
