@@ -321,7 +321,7 @@ class Trajectory:
             Metres.
 
         """
-        return float(np.linalg.norm(np.diff(self.finger_points(), axis=0), axis=1).sum())
+        return _polyline_length(self.finger_points())
 
     def object_path_length(self) -> float:
         """Length (m) of the polyline the contact traces on the object through the samples.
@@ -332,7 +332,7 @@ class Trajectory:
             Metres.
 
         """
-        return float(np.linalg.norm(np.diff(self.object_points(), axis=0), axis=1).sum())
+        return _polyline_length(self.object_points())
 
     def object_displacement(self) -> float:
         """Distance (m) between the first and the last contact point on the object.
@@ -594,3 +594,8 @@ def integrate_piecewise(
         finger=finger,
         obj=obj,
     )
+
+
+def _polyline_length(points: NDArray[np.float64]) -> float:
+    """Length of the polyline through ``points (n, 3)``: the sum of its segments' lengths."""
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
