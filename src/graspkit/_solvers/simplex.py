@@ -17,7 +17,9 @@ problems drop out of the working set. On random grasp problems the crash vertex 
 optimal (about two dual pivots on average). A problem whose final basis does not pass an
 independent optimality check — ``x_B = A_B⁻¹ b ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``
 with residuals recomputed from the original data — is reported as not converged, for a more
-robust solver to take; nothing is guessed.
+robust solver to take; nothing is guessed. A problem found primal infeasible (a crash ray
+that nothing blocks, or a leaving row with no entering column) stops at once and reports its
+Farkas ray, unchecked, for the caller to verify.
 """
 
 from __future__ import annotations
@@ -44,8 +46,13 @@ def _project_out(frame: NDArray, vectors: NDArray) -> NDArray:
 
 def _crash(
     A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
-) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.bool_]]:
-    """Ray shooting from ``y = 0`` to a dual vertex: (basis, slacks ``c − Aᵀy``, usable)."""
+) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
+    """Ray shooting from ``y = 0`` to a dual vertex: (basis, slacks ``c − Aᵀy``, usable, rays).
+
+    A ray that no constraint blocks, ``d`` with ``Aᵀd ≤ 0`` (up to the rate floor) and
+    ``bᵀd = ‖d‖² > 0``, makes the dual unbounded and the primal infeasible: ``v = −d`` is a
+    Farkas ray (``Aᵀv ≥ 0``, ``bᵀv < 0``), returned in ``rays`` (NaN rows elsewhere).
+    """
     count, m, n = A.shape
     rows = np.arange(count)
     slack = c.copy()
@@ -55,6 +62,7 @@ def _crash(
     usable = np.ones(count, dtype=bool)
     scale = 1.0 + float(np.max(np.abs(A), initial=0.0))
     direction = b.copy()  # b projected off the tight normals, updated one normal at a time
+    rays = np.full((count, m), np.nan)
     for step in range(m):
         rate = np.einsum("kij,ki->kj", A, direction)  # a_j · d
         # The largest rate / slack blocks first; tight constraints never do, nor do rates at
@@ -64,6 +72,8 @@ def _crash(
         pressure = np.where(moving, rate / np.maximum(slack, np.finfo(float).tiny), -np.inf)
         entering = np.argmax(pressure, axis=1)
         top = pressure[rows, entering]
+        unblocked = usable & ~np.isfinite(top)
+        rays[unblocked] = -direction[unblocked]
         usable &= np.isfinite(top) & (top > 0.0)
         length = np.where(usable, 1.0 / np.where(usable, top, 1.0), 0.0)
         slack -= length[:, None] * rate
@@ -76,7 +86,7 @@ def _crash(
         frame[:, :, step] = unit
         direction -= np.sum(unit * direction, axis=1, keepdims=True) * unit
     slack = np.where(tight, 0.0, np.maximum(slack, 0.0))
-    return basis, slack, usable
+    return basis, slack, usable, rays
 
 
 def solve_by_simplex(
@@ -98,6 +108,8 @@ def solve_by_simplex(
     BatchLPSolution
         ``y`` are the equality multipliers of the final basis and ``z = c − Aᵀy`` its reduced
         costs; ``converged`` marks the problems whose basis passed the final optimality check.
+        ``ray`` holds, for problems the crash or a pivot found primal infeasible, an unchecked
+        Farkas ray ``v`` (``Aᵀv ≥ 0``, ``bᵀv < 0``); such problems stop pivoting at once.
 
     Raises
     ------
@@ -108,7 +120,7 @@ def solve_by_simplex(
     if not np.all(c > 0.0):
         raise ValueError("c: the dual simplex crash needs positive costs")
     count, m, _ = A.shape
-    basis, slack, usable = _crash(A, b, c)
+    basis, slack, usable, rays = _crash(A, b, c)
     basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
     basic = np.where(usable[:, None, None], basic, np.eye(m))
     inverse, invertible = _solve_flagged(basic, np.broadcast_to(np.eye(m), basic.shape))
@@ -155,8 +167,14 @@ def solve_by_simplex(
             slack, basis, tight, done = slack[keep], basis[keep], tight[keep], done[keep]
             leaving, lowest = leaving[keep], lowest[keep]
             local = np.arange(index.size)
-        _dual_pivot(cols, inverse, values, slack, basis, tight, leaving, lowest, ~done)
-    return _checked(A, b, c, final_basis, final_values, final_duals, finished, pivots)
+        stuck, ray = _dual_pivot(
+            cols, inverse, values, slack, basis, tight, leaving, lowest, ~done
+        )
+        # A problem that did not move would repeat the same step forever: it leaves the set,
+        # not converged, with its Farkas ray where the ratio test found no column.
+        rays[index[ray]] = inverse[local[ray], leaving[ray], :]
+        done |= stuck
+    return _checked(A, b, c, final_basis, final_values, final_duals, finished, pivots, rays)
 
 
 def _dual_pivot(
@@ -169,12 +187,22 @@ def _dual_pivot(
     leaving: NDArray[np.intp],
     lowest: NDArray[np.float64],
     pivoting: NDArray[np.bool_],
-) -> None:
+) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
     """One dual simplex pivot, in place, for the problems marked ``pivoting``.
 
     Row ``r = leaving`` (with ``x_{B_r} < 0``) leaves; ``α_j = (B⁻¹)_r a_j`` and the entering
-    column minimises ``z_j / −α_j`` over ``α_j < 0``. A problem with no such column (primal
-    infeasible) is left unchanged, stalls and fails the final check.
+    column minimises ``z_j / −α_j`` over ``α_j < 0``. A problem with no such column is primal
+    infeasible: ``v = (B⁻¹)_r`` has ``Aᵀv = α ≥ 0`` (up to the pivot tolerance) and
+    ``bᵀv = x_{B_r} < 0``, a Farkas ray. Such a problem, and one whose pivot entry is zero, is
+    left unchanged.
+
+    Returns
+    -------
+    stuck : ndarray of bool
+        The problems marked ``pivoting`` that did not move.
+    ray : ndarray of bool
+        Those of them with no entering column (their row ``r`` of ``B⁻¹`` is a Farkas ray).
+
     """
     local = np.arange(cols.shape[0])
     row = inverse[local, leaving, :]
@@ -186,7 +214,8 @@ def _dual_pivot(
     theta = ratios[local, entering]
     column = np.einsum("kij,kj->ki", inverse, cols[local, :, entering])  # B⁻¹ a_q
     pivot = column[local, leaving]  # equals α_q < 0 where the ratio test found a column
-    move = pivoting & np.isfinite(theta) & (pivot != 0.0)
+    blocked = ~np.isfinite(theta)  # no entering column
+    move = pivoting & ~blocked & (pivot != 0.0)
     theta = np.where(move, theta, 0.0)
     slack += theta[:, None] * alpha
     pivot = np.where(move, pivot, 1.0)
@@ -202,6 +231,8 @@ def _dual_pivot(
     tight[moved, entering[move]] = True
     slack[moved, entering[move]] = 0.0
     basis[local, leaving] = np.where(move, entering, old)
+    stuck = pivoting & ~move
+    return stuck, stuck & blocked
 
 
 def _solve_flagged(
@@ -235,6 +266,7 @@ def _checked(
     duals: NDArray[np.float64],
     finished: NDArray[np.bool_],
     pivots: int,
+    rays: NDArray[np.float64],
 ) -> BatchLPSolution:
     """Check each final basis from the original data: feasible, optimal and accurate.
 
@@ -260,4 +292,5 @@ def _checked(
         z=reduced,
         objective=np.sum(c * x, axis=1),
         iterations=pivots,
+        ray=rays,
     )

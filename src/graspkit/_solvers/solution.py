@@ -23,6 +23,11 @@ class BatchLPSolution:
         ``cᵀx``.
     iterations : int
         Iterations the batch needed.
+    ray : ndarray, shape (N, m), or None
+        Batched simplex only: where it stopped at a row ``r`` with ``x_{B_r} < 0`` and no
+        entering column, the candidate Farkas ray ``v = (B⁻¹)_r`` (``Aᵀv ≥ 0`` up to the pivot
+        tolerance, ``bᵀv < 0``: the LP is infeasible); NaN rows elsewhere. Unchecked: callers
+        verify it before use. ``None`` from solvers that do not provide it.
 
     """
 
@@ -32,3 +37,4 @@ class BatchLPSolution:
     z: NDArray[np.float64]
     objective: NDArray[np.float64]
     iterations: int
+    ray: NDArray[np.float64] | None = None
