@@ -140,8 +140,9 @@ def test_large_loads_and_batch_shape() -> None:
     assert np.all(shaped.verify())
 
 
-@pytest.mark.parametrize("objective", ["min_max_normal", "max_margin", "min_norm"])
+@pytest.mark.parametrize("objective", ["min_norm"])
 def test_other_objectives_stay_per_grasp(objective: str) -> None:
+    # min_max_normal and max_margin are batched too (tests/test_forces_batched.py).
     grasp = random_sphere_grasps(seed=14, count=5, contacts=4, model=gk.HardFinger(0.5))
     result = gk.contact_forces(grasp, np.r_[0.0, 0.0, -1.0, 0, 0, 0], objective, cone="linear")
     assert settled_in_batch(result) == 0.0

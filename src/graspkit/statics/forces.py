@@ -33,8 +33,9 @@ from graspkit.validation import check_choice, check_finite_array, check_positive
 
 OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", "min_norm")
 
-BATCHED_OBJECTIVES = (None, "min_normal_sum")
-"""Objectives a batch of grasps with linearised cones solves as one batched LP."""
+BATCHED_OBJECTIVES = (None, "min_normal_sum", "min_max_normal", "max_margin")
+"""Objectives a batch of grasps with linearised cones solves as one batched LP (``min_norm``,
+a QP, is solved per grasp)."""
 
 BATCH_CHUNK = 8192
 """Grasps per call of the batched LP (bounds its working memory)."""
@@ -45,9 +46,12 @@ BATCHED_SOLVER_STATUS = "batched LP: solved"
 BATCHED_INFEASIBLE_STATUS = "batched LP: infeasible"
 """``solver_status`` of the infeasible answers the batched LP proved."""
 
+FILTER_STATUS_PREFIX = "batched LP filter"
+"""Start of the ``solver_status`` of the exact-cone answers the pyramid filter settled."""
+
 CERTIFICATE_COST = 1e8
 """Cost ``K`` of the homogenising variable in the batched certificate LP: its dual leaves the
-dual cones by at most ``1/‖y‖ ≈ vᵀw / K`` (see ``_min_normal_sum_batched``)."""
+dual cones by at most ``1/‖y‖ ≈ vᵀw / K`` (see ``_linear_batched``)."""
 
 
 class ForceStatus(Enum):
@@ -206,12 +210,24 @@ def contact_forces(
     programs are solved for the load divided by its size and scaled back, so huge loads are as
     accurate as small ones.
 
-    A batch with linearised cones and objective ``min_normal_sum`` or ``None`` is solved as one
-    batched LP, ``min 1ᵀλ s.t. G S λ = w, λ ≥ 0`` (docs/conventions.md §4, §7), with Farkas
-    certificates from a homogenised LP; the grasps it does not settle with an answer that
-    checks out, and every other batch, are solved one by one with Clarabel. Both give the same
-    statuses and optimal values; for ``None`` the batched forces are the ``min_normal_sum``
-    ones, and ``solver_status`` names the path (``"batched LP: ..."`` or Clarabel's status).
+    Batches take batched paths first (docs/conventions.md §4, §7):
+
+    * linearised cones with any objective but ``min_norm`` (a QP): one batched LP per
+      objective in unit-cost standard form ``min 1ᵀz s.t. A z = b, z ≥ 0``
+      (``min_normal_sum``, ``None``: ``z = λ``, ``A = G S``; ``min_max_normal``: the peak ``t``
+      and slacks ``N λ − t 1 + s = 0`` join, ``1ᵀz = (k + 1) t``; ``max_margin``:
+      ``λ = ν + d 1`` with slacks ``N λ + s = max_normal 1``, ``1ᵀz = k max_normal −
+      (n − 1) d``), solved by the batched dual simplex, with Farkas certificates from its
+      rays or from a homogenised LP;
+    * exact cones with any objective: loads shown infeasible over the pyramids circumscribed
+      about the cones (a certificate there is one for the exact cones) need no conic solve;
+      with ``objective=None`` forces found over the inscribed pyramids answer feasible loads.
+
+    Only answers that check out are kept; the other grasps, and every single grasp, are solved
+    one by one with Clarabel. Both give the same statuses and (linearised cones) optimal values
+    to solver precision; for ``None`` the batched forces may differ (any admissible forces
+    answer it), and ``solver_status`` names the path (``"batched LP: ..."``,
+    ``"batched LP filter: ..."`` or Clarabel's status).
 
     Parameters
     ----------
@@ -277,21 +293,27 @@ def contact_forces(
     direction = np.full((*batch, p), np.nan)
     multipliers = np.full((*batch, grasp.num_contacts), np.nan)
     pending = np.ones(batch, dtype=bool)
+    limit = bound if objective == "max_margin" else None
+    answers = None
     if batch and cone == "linear" and objective in BATCHED_OBJECTIVES:
-        answers = _min_normal_sum_batched(layout, grasp_map, scaled_target)
+        answers = _linear_batched(layout, grasp_map, scaled_target, factors, objective, limit)
+    elif batch and cone == "exact":
+        answers = _exact_filtered(layout, grasp_map, scaled_target, factors, objective, limit)
+    if answers is not None:
         found = answers.status == ForceStatus.FEASIBLE
         proven = answers.status == ForceStatus.INFEASIBLE
         pending = ~(found | proven)
         status[~pending] = answers.status[~pending]
-        solver[found] = BATCHED_SOLVER_STATUS
-        solver[proven] = BATCHED_INFEASIBLE_STATUS
-        variables[found] = answers.weights[found]
-        values[found] = _objective_value("min_normal_sum", layout, answers.weights[found])
+        solver[~pending] = answers.solver[~pending]
+        variables[found] = answers.variables[found]
+        values[found] = _objective_value(objective, layout, answers.variables[found])
         direction[proven] = answers.direction[proven]
-        multipliers[proven] = 0.0
+        multipliers[proven] = answers.multipliers[proven]
     for flat in np.flatnonzero(pending.reshape(-1)):
         index = np.unravel_index(flat, batch)
-        outcome = _solve_one(layout, grasp_map[index], scaled_target[index], objective, bound)
+        outcome = _solve_one(
+            layout, grasp_map[index], scaled_target[index], factors[index], objective, bound
+        )
         status[index], solver[index], variables[index], values[index] = outcome[:4]
         direction[index], multipliers[index] = outcome[4], outcome[5]
     # Certificates back to raw wrench coordinates: v_raw ∝ D v, with u scaled alike.
@@ -338,37 +360,141 @@ def _check_load(wrench: NDArray[np.float64], bound: float | None) -> None:
 
 @dataclass(frozen=True)
 class _BatchedAnswers:
-    """Answers the batched LPs settled (``status`` not None); the others go to `_solve_one`."""
+    """Answers the batched LPs settled (``status`` not None); the others go to `_solve_one`.
+
+    ``variables`` are those of the caller's layout (generator weights λ for linearised cones,
+    forces for exact ones), ``direction`` and ``multipliers`` the certificate ``(v, u)`` in the
+    torque-normalised coordinates, ``solver`` the ``solver_status`` of each settled answer.
+    """
 
     status: NDArray[np.object_]
-    weights: NDArray[np.float64]
+    variables: NDArray[np.float64]
     direction: NDArray[np.float64]
+    multipliers: NDArray[np.float64]
+    solver: NDArray[np.object_]
 
 
-def _min_normal_sum_batched(
-    layout: ConeLayout, grasp_map: NDArray[np.float64], wrench: NDArray[np.float64]
+def _lp_form(objective: str | None, bound: float | None) -> str:
+    """The :func:`_standard_form` that solves ``objective`` (``bound``: the normal-force limit)."""
+    if objective == "max_margin":
+        return "margin"
+    if bound is not None:
+        return "bounded"
+    return "peak" if objective == "min_max_normal" else "sum"
+
+
+def _standard_form(
+    form: str,
+    matrix: NDArray[np.float64],
+    normal_rows: NDArray[np.float64],
+    loads: NDArray[np.float64],
+    bound: NDArray[np.float64] | None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    r"""``(A, b)`` of the standard-form LP ``min 1ᵀz s.t. A z = b, z ≥ 0`` of a linearised program.
+
+    With ``x = S λ``, ``A₀ = G S`` (``matrix``, ``(N, p, n)``), ``N`` the normal rows (row i sums
+    the weights of contact i, so ``1ᵀN = 1ᵀ`` and ``N 1 = m``, the generator counts) and
+    ``k`` contacts, the linearised programs of docs/conventions.md §7 all take the form the
+    batched solvers need, unit costs included (docs/conventions.md §4 for the generators):
+
+    * ``"sum"`` (``min_normal_sum``): ``z = λ``, ``A₀ λ = w``; ``1ᵀz = Σ_i x_{i,n}``.
+    * ``"peak"`` (``min_max_normal``, ``min t s.t. N λ ≤ t 1``): ``z = (λ, t, s)`` with
+      ``A₀ λ = w`` and ``N λ − t 1 + s = 0``. Since ``1ᵀs = k t − 1ᵀλ``,
+      ``1ᵀz = (k + 1) t``: the unit cost is ``t`` shifted along the equality rows (a cost
+      ``c − Aᵀy₀`` with ``y₀ = (0, −1/(k+1))`` differs from ``c`` by a constant on the
+      feasible set), so minimising it minimises the peak normal force.
+    * ``"margin"`` (``max_margin``, ``max d ≥ 0 s.t. λ ≥ d 1, N λ ≤ b 1``): ``λ = ν + d 1``
+      and ``z = (ν, d, s)`` with ``A₀ ν + d A₀ 1 = w`` and ``N ν + d m + s = b 1``. Since
+      ``1ᵀs = k b − 1ᵀν − n d``, ``1ᵀz = k b − (n − 1) d``: minimising it maximises ``d``.
+    * ``"bounded"`` (feasibility under the bound, the certificate LP of ``max_margin``):
+      ``z = (λ, s)`` with ``A₀ λ = w`` and ``N λ + s = b 1``.
+
+    Parameters
+    ----------
+    form : {"sum", "peak", "margin", "bounded"}
+        The program.
+    matrix : ndarray, shape (N, p, n)
+        ``G S`` per grasp.
+    normal_rows : ndarray, shape (k, n)
+        The layout's normal rows.
+    loads : ndarray, shape (N, p)
+        Right-hand sides ``w``.
+    bound : ndarray, shape (N,), or None
+        The normal-force bound ``b`` per problem (``"margin"`` and ``"bounded"``).
+
+    Returns
+    -------
+    A : ndarray, shape (N, p or p + k, n')
+        Constraint matrices.
+    b : ndarray, shape (N, p or p + k)
+        Right-hand sides.
+
+    """
+    if form == "sum":
+        return matrix, loads
+    count, p, n = matrix.shape
+    k = normal_rows.shape[0]
+    eye = np.broadcast_to(np.eye(k), (count, k, k))
+    normals = np.broadcast_to(normal_rows, (count, k, n))
+    if form == "peak":
+        top = [matrix, np.zeros((count, p, 1 + k))]
+        bottom = [normals, np.full((count, k, 1), -1.0), eye]
+        rhs = np.zeros((count, k))
+    else:
+        rhs = np.broadcast_to(np.asarray(bound)[:, None], (count, k))
+        if form == "margin":
+            top = [matrix, matrix.sum(axis=-1, keepdims=True), np.zeros((count, p, k))]
+            bottom = [normals, normals.sum(axis=-1, keepdims=True), eye]
+        else:
+            top = [matrix, np.zeros((count, p, k))]
+            bottom = [normals, eye]
+    constraints = np.concatenate(
+        [np.concatenate(top, axis=-1), np.concatenate(bottom, axis=-1)], axis=-2
+    )
+    return constraints, np.concatenate([loads, rhs], axis=-1)
+
+
+def _weights_from(form: str, z: NDArray[np.float64], n: int) -> NDArray[np.float64]:
+    """Generator weights λ from the standard-form variables ``z`` of :func:`_standard_form`."""
+    if form == "margin":
+        return z[:, :n] + z[:, n : n + 1]
+    return z[:, :n]
+
+
+def _linear_batched(
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+    factors: NDArray[np.float64],
+    objective: str | None,
+    bound: float | None,
+    settle_feasible: bool = True,
 ) -> _BatchedAnswers:
-    """Linearised ``min_normal_sum`` of every grasp at once, with Farkas certificates.
+    """A linearised program of every grasp at once, with Farkas certificates.
 
-    With ``x = S λ`` (docs/conventions.md §4) the program of docs/conventions.md §7 is the
-    standard-form LP ``min 1ᵀλ s.t. A λ = w, λ ≥ 0`` with ``A = G S`` (every generator has
-    unit normal force, so the cost is the normal sum and positive, the form of
-    :func:`solve_small_lps`); its optimum is also a feasible point for ``objective=None``. As
-    in :func:`_solve_one` the LP sees the load divided by ``s = max(1, ‖w‖∞)``; a zero load has
-    the optimum ``λ = 0``. Per chunk of :data:`BATCH_CHUNK` grasps:
+    The program of ``objective`` (``None`` and ``"min_normal_sum"``: ``min 1ᵀλ``;
+    ``"min_max_normal"``; ``"max_margin"`` with normal-force bound ``bound``) in the unit-cost
+    standard form of :func:`_standard_form` (docs/conventions.md §7; the form of
+    :func:`solve_small_lps`). As in :func:`_solve_one` the LP sees the load divided by
+    ``s = max(1, ‖w‖∞, bound)``; with no bound a zero load has the optimum ``z = 0``. Per chunk
+    of :data:`BATCH_CHUNK` grasps:
 
     1. the batched simplex on that LP (exact vertices; an infeasible load never converges,
        so the IPM behind the simplex is not worth running on the unsettled ones yet);
-    2. for the loads left, the always feasible LP ``min 1ᵀλ + K t s.t. A λ + t w = w,
-       λ, t ≥ 0`` (``K`` = :data:`CERTIFICATE_COST`) through :func:`solve_small_lps`: for an
-       infeasible load its dual has ``Aᵀy ≤ 1`` and ``wᵀy = K``, so ``v = −y / ‖y‖`` has
-       ``Aᵀv ≥ −1/‖y‖`` and ``vᵀw < 0``, a Farkas certificate up to ``1/‖y‖ ≈ |vᵀw| / K``;
-    3. for the loads still left, when at least :data:`IPM_MIN_BATCH`, the first LP through
-       :func:`solve_small_lps` again (degenerate feasible loads the IPM settles).
+    2. for the loads left, the feasibility LP ``min 1ᵀz s.t. A z = b`` (``"sum"``, or
+       ``"bounded"`` under a bound) made always feasible, ``min 1ᵀz + K t s.t. A z + t b = b,
+       z, t ≥ 0`` (``K`` = :data:`CERTIFICATE_COST`), through :func:`solve_small_lps`: for an
+       infeasible load its dual has ``Aᵀy ≤ 1`` and ``bᵀy = K``, so ``(v, u) = −y / ‖y‖``
+       has ``Aᵀ(v, u) ≥ −1/‖y‖`` and ``vᵀw + bound Σ u < 0``, a Farkas certificate
+       (docs/conventions.md §7) up to ``1/‖y‖ ≈ |vᵀw| / K``;
+    3. for the loads still left, when at least :data:`IPM_MIN_BATCH` and ``settle_feasible``,
+       the first LP through :func:`solve_small_lps` again (degenerate feasible loads the IPM
+       settles).
 
     Every answer is kept only once it checks out (:func:`forces_hold`,
-    :func:`infeasibility_holds`, on the caller's load); the others (degenerate, barely
-    infeasible, not converged) are left to :func:`_solve_one`.
+    :func:`infeasibility_holds`, on the caller's load, layout and bound); the others
+    (degenerate, barely infeasible, not converged) are left to :func:`_solve_one`. Values are
+    not computed here: the caller evaluates the objective at the weights.
 
     Parameters
     ----------
@@ -378,95 +504,226 @@ def _min_normal_sum_batched(
         Torque-normalised grasp maps.
     wrench : ndarray, shape (..., p)
         Loads in the same normalised coordinates.
+    factors : ndarray, shape (..., p)
+        The torque factors of the normalisation (:func:`torque_factors`): certificates are
+        checked as the result reports them (:func:`_as_reported`).
+    objective : {None, "min_normal_sum", "min_max_normal", "max_margin"}
+        The program.
+    bound : float or None
+        The normal-force bound (``max_margin``; with ``objective=None``, feasibility under it).
+    settle_feasible : bool
+        Whether step 3 runs (not when only certificates are wanted).
 
     Returns
     -------
     _BatchedAnswers
         Status (``FEASIBLE``, ``INFEASIBLE`` or None where not settled), generator weights λ
-        where feasible and certificates ``v`` where infeasible (NaN elsewhere).
+        where feasible and certificates ``(v, u)`` where infeasible (NaN elsewhere).
 
     """
     batch = wrench.shape[:-1]
     n, p = layout.num_vars, wrench.shape[-1]
     k = layout.normal_rows.shape[0]
+    form = _lp_form(objective, bound)
+    proof_form = "sum" if bound is None else "bounded"
     maps = grasp_map.reshape(-1, *grasp_map.shape[-2:])
     loads = wrench.reshape(-1, p)
     count = loads.shape[0]
-    cost = layout.normal_rows.sum(axis=0)  # all ones: each generator has unit normal force
+    scales = np.broadcast_to(factors, wrench.shape).reshape(-1, p)
     status = np.full(count, None, dtype=object)
     weights = np.full((count, n), np.nan)
     direction = np.full((count, p), np.nan)
-    size = np.maximum(1.0, np.max(np.abs(loads), axis=-1))
+    multipliers = np.full((count, k), np.nan)
+    size = np.maximum(max(1.0, bound or 0.0), np.max(np.abs(loads), axis=-1))
+    small_bound = None if bound is None else bound / size
+
+    def accept(rows: NDArray[np.intp], open_: NDArray[np.bool_], solution: BatchLPSolution):
+        """Keep the LP's forces where they check out; close those rows of ``open_``."""
+        with np.errstate(over="ignore", invalid="ignore"):
+            variables = _weights_from(form, solution.x, n) * size[rows, None]
+        found = solution.converged & np.all(np.isfinite(variables), axis=-1)
+        found[found] = forces_hold(
+            layout, maps[rows[found]], loads[rows[found]], variables[found], bound
+        )
+        weights[rows[found]] = variables[found]
+        status[rows[found]] = ForceStatus.FEASIBLE
+        open_[open_] = ~found
+
+    def prove(rows: NDArray[np.intp], open_: NDArray[np.bool_], rays: NDArray[np.float64]):
+        """Keep the rays ``(v, u)`` (``(N, p + …)``) that prove infeasibility; close those rows.
+
+        A certificate is proven by its check alone, however it was found: the dual of a run
+        that stopped short (its K makes the LP badly scaled) often passes.
+        """
+        length = np.linalg.norm(np.nan_to_num(rays), axis=-1, keepdims=True)
+        vector = rays / np.where(length > 0.0, length, 1.0)
+        found_v = vector[:, :p]
+        found_u = vector[:, p : p + k] if bound is not None else np.zeros((rows.size, k))
+        found_v, found_u = _as_reported(found_v, found_u, scales[rows])
+        proof = (length[:, 0] > 0.0) & np.all(np.isfinite(vector), axis=-1)
+        proof[proof] = infeasibility_holds(
+            layout, maps[rows[proof]], loads[rows[proof]], found_v[proof], found_u[proof], bound
+        )
+        direction[rows[proof]] = found_v[proof]
+        multipliers[rows[proof]] = found_u[proof]
+        status[rows[proof]] = ForceStatus.INFEASIBLE
+        open_[open_] = ~proof
+
     for start in range(0, count, BATCH_CHUNK):
         rows = np.arange(start, min(start + BATCH_CHUNK, count))
         small = loads[rows] / size[rows, None]
         matrix = maps[rows] @ layout.to_forces
-        costs = np.broadcast_to(cost, (rows.size, n)).copy()
-        # Zero loads have the optimum λ = 0 (c > 0); the simplex needs b ≠ 0.
-        open_ = np.any(small != 0.0, axis=-1)
+        chunk_bound = None if small_bound is None else small_bound[rows]
+        constraints, rhs = _standard_form(form, matrix, layout.normal_rows, small, chunk_bound)
+        costs = np.ones(constraints.shape[::2])
+        # Without a bound a zero load has the optimum z = 0 (c > 0); the simplex needs b ≠ 0.
+        open_ = np.any(rhs != 0.0, axis=-1)
         weights[rows[~open_]] = 0.0
         status[rows[~open_]] = ForceStatus.FEASIBLE
-        # 1. The simplex on every other load, exact vertices.
+        # 1. The simplex on every other load: exact vertices, or a Farkas ray where it stops.
+        if np.any(open_):
+            todo = rows[open_]
+            solution = solve_by_simplex(constraints[open_], rhs[open_], costs[open_])
+            accept(todo, open_, solution)
+            left = open_[todo - start]
+            prove(todo[left], open_, solution.ray[left])
+        # 2. Certificates for the loads left, from the homogenised feasibility LP.
         todo = rows[open_]
         if todo.size:
-            solution = solve_by_simplex(matrix[open_], small[open_], costs[open_])
-            found = _accept_forces(layout, maps, loads, size, todo, solution)
-            weights[todo[found]] = solution.x[found] * size[todo[found], None]
-            status[todo[found]] = ForceStatus.FEASIBLE
-            open_[open_] = ~found
-        # 2. Certificates for the loads left, from the homogenised LP.
-        todo = rows[open_]
-        if todo.size:
-            augmented = np.concatenate([matrix[open_], small[open_][..., None]], axis=-1)
-            homogeneous = np.full((todo.size, 1), CERTIFICATE_COST)
-            solution = solve_small_lps(
-                augmented, small[open_], np.concatenate([costs[open_], homogeneous], axis=-1)
+            proof_matrix, proof_rhs = _standard_form(
+                proof_form,
+                matrix[open_],
+                layout.normal_rows,
+                small[open_],
+                None if chunk_bound is None else chunk_bound[open_],
             )
-            length = np.linalg.norm(solution.y, axis=-1, keepdims=True)
-            vector = -solution.y / np.where(length > 0.0, length, 1.0)
-            # A certificate is proven by its check alone, however it was found: the dual of a
-            # run that stopped short (its K makes the LP badly scaled) often passes.
-            proof = length[:, 0] > 0.0
-            proof &= np.all(np.isfinite(vector), axis=-1)
-            proof[proof] = infeasibility_holds(
-                layout,
-                maps[todo[proof]],
-                loads[todo[proof]],
-                vector[proof],
-                np.zeros((int(np.sum(proof)), k)),
-                None,
-            )
-            direction[todo[proof]] = vector[proof]
-            status[todo[proof]] = ForceStatus.INFEASIBLE
-            open_[open_] = ~proof
+            augmented = np.concatenate([proof_matrix, proof_rhs[..., None]], axis=-1)
+            proof_costs = np.ones(augmented.shape[::2])
+            proof_costs[:, -1] = CERTIFICATE_COST
+            solution = solve_small_lps(augmented, proof_rhs, proof_costs)
+            prove(todo, open_, -solution.y)
         # 3. Degenerate feasible loads: the dispatcher (the IPM behind the simplex), if enough.
-        todo = rows[open_]
-        if todo.size >= IPM_MIN_BATCH:
-            solution = solve_small_lps(matrix[open_], small[open_], costs[open_])
-            found = _accept_forces(layout, maps, loads, size, todo, solution)
-            weights[todo[found]] = solution.x[found] * size[todo[found], None]
-            status[todo[found]] = ForceStatus.FEASIBLE
+        if settle_feasible and np.count_nonzero(open_) >= IPM_MIN_BATCH:
+            solution = solve_small_lps(constraints[open_], rhs[open_], costs[open_])
+            accept(rows[open_], open_, solution)
+    solver = np.full(count, None, dtype=object)
+    solver[status == ForceStatus.FEASIBLE] = BATCHED_SOLVER_STATUS
+    solver[status == ForceStatus.INFEASIBLE] = BATCHED_INFEASIBLE_STATUS
     return _BatchedAnswers(
         status=status.reshape(batch),
-        weights=weights.reshape(*batch, n),
+        variables=weights.reshape(*batch, n),
         direction=direction.reshape(*batch, p),
+        multipliers=multipliers.reshape(*batch, k),
+        solver=solver.reshape(batch),
     )
 
 
-def _accept_forces(
+def _exact_filtered(
     layout: ConeLayout,
-    maps: NDArray[np.float64],
-    loads: NDArray[np.float64],
-    size: NDArray[np.float64],
-    rows: NDArray[np.intp],
-    solution: BatchLPSolution,
-) -> NDArray[np.bool_]:
-    """Where the LP weights (for ``loads[rows] / size``), scaled back, pass :func:`forces_hold`."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        variables = solution.x * size[rows, None]
-    ok = solution.converged & np.all(np.isfinite(variables), axis=-1)
-    ok[ok] = forces_hold(layout, maps[rows[ok]], loads[rows[ok]], variables[ok], None)
-    return ok
+    grasp_map: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+    factors: NDArray[np.float64],
+    objective: str | None,
+    bound: float | None,
+) -> _BatchedAnswers:
+    r"""Exact-cone loads decided by inscribed and circumscribed pyramids, batched (§4, §7).
+
+    In rounds over ``k`` in :data:`~graspkit.statics.closure.FILTER_EDGES`, with
+    ``I ⊂ FC ⊂ C`` per contact (:func:`~graspkit.statics.closure._pyramids`), on the loads no
+    earlier round settled:
+
+    * *Feasibility over I* (``objective=None`` only, which asks for any admissible forces):
+      weights ``λ ≥ 0`` with ``G S_I λ = w`` give forces ``x = S_I λ ∈ I ⊂ FC`` with
+      ``G x = w``, kept once they pass :func:`forces_hold` on the exact cones. An optimising
+      objective is not settled here: the optimum over I only bounds the exact one.
+    * *Infeasibility.* A Farkas certificate ``(v, u)`` of the LP over C (or, with
+      ``objective=None``, over I) with ``Gᵀv + Σ_i u_i e_{i,n}`` in the exact dual cones and
+      ``vᵀw + b Σ u < 0`` proves the exact program infeasible: no admissible ``x`` has
+      ``G x = w`` (docs/conventions.md §7; under the bound ``b`` of ``max_margin`` with
+      ``x_{i,n} ≤ b``). Over C it holds by construction (``FC ⊂ C`` gives ``C* ⊂ FC*``);
+      over I it often holds for loads far outside. Kept once :func:`infeasibility_holds`
+      passes on the exact cones (what ``verify()`` applies).
+
+    The loads left (feasible ones of an optimising objective, and loads whose answer lies
+    between the pyramids) go to :func:`_solve_one`. ``variables`` are exact-cone forces.
+    """
+    from graspkit.statics.closure import FILTER_EDGES, _pyramids  # closure imports forces
+
+    batch = wrench.shape[:-1]
+    p, n, k = wrench.shape[-1], layout.num_vars, layout.normal_rows.shape[0]
+    maps = grasp_map.reshape(-1, *grasp_map.shape[-2:])
+    loads = wrench.reshape(-1, p)
+    count = loads.shape[0]
+    scales = np.broadcast_to(factors, wrench.shape).reshape(-1, p)
+    settled = np.zeros(count, dtype=bool)
+    status = np.full(count, None, dtype=object)
+    solver = np.full(count, None, dtype=object)
+    forces = np.full((count, n), np.nan)
+    direction = np.full((count, p), np.nan)
+    multipliers = np.full((count, k), np.nan)
+
+    def settle_infeasible(answers: _BatchedAnswers, rest: NDArray[np.intp], how: str) -> None:
+        proven = answers.status == ForceStatus.INFEASIBLE
+        rows = rest[proven]
+        v, u = answers.direction[proven], answers.multipliers[proven]
+        ok = infeasibility_holds(layout, maps[rows], loads[rows], v, u, bound)
+        rows = rows[ok]
+        settled[rows] = True
+        status[rows] = ForceStatus.INFEASIBLE
+        solver[rows] = how
+        direction[rows], multipliers[rows] = v[ok], u[ok]
+
+    for edges in FILTER_EDGES:
+        inner, outer = _pyramids(layout, edges)
+        rest = np.flatnonzero(~settled)
+        if not rest.size:
+            break
+        if objective is None:
+            first = _linear_batched(
+                inner, maps[rest], loads[rest], scales[rest], None, None, False
+            )
+            found = first.status == ForceStatus.FEASIBLE
+            rows = rest[found]
+            candidate = first.variables[found] @ inner.to_forces.T
+            ok = forces_hold(layout, maps[rows], loads[rows], candidate, None)
+            settled[rows[ok]] = True
+            status[rows[ok]] = ForceStatus.FEASIBLE
+            solver[rows[ok]] = (
+                f"{FILTER_STATUS_PREFIX}: feasible over inscribed pyramids ({edges} edges)"
+            )
+            forces[rows[ok]] = candidate[ok]
+            how = f"{FILTER_STATUS_PREFIX}: infeasible over inscribed pyramids ({edges} edges)"
+            settle_infeasible(first, rest, how)
+            rest = np.flatnonzero(~settled)
+            if not rest.size:
+                break
+        second = _linear_batched(outer, maps[rest], loads[rest], scales[rest], None, bound, False)
+        how = f"{FILTER_STATUS_PREFIX}: infeasible over circumscribed pyramids ({edges} edges)"
+        settle_infeasible(second, rest, how)
+    return _BatchedAnswers(
+        status=status.reshape(batch),
+        variables=forces.reshape(*batch, n),
+        direction=direction.reshape(*batch, p),
+        multipliers=multipliers.reshape(*batch, k),
+        solver=solver.reshape(batch),
+    )
+
+
+def _as_reported(
+    direction: NDArray[np.float64],
+    multipliers: NDArray[np.float64],
+    factors: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A certificate ``(v, u)`` (normalised coordinates) scaled as the result reports it.
+
+    The result's certificate is the unit raw-coordinate ``v_raw = (v / f) / ‖v / f‖``
+    (docs/conventions.md §8) with ``u`` scaled alike; ``verify()`` checks
+    ``(v, u) / ‖v / f‖``. The Farkas inequalities are homogeneous, but their tolerances are not,
+    so a certificate is checked in the scale it is reported in. NaN where ``v = 0``.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        norm = np.linalg.norm(direction / factors, axis=-1, keepdims=True)
+        return direction / norm, multipliers / norm
 
 
 def _build(
@@ -527,6 +784,7 @@ def _solve_one(
     layout: ConeLayout,
     grasp_map: NDArray[np.float64],
     wrench: NDArray[np.float64],
+    factors: NDArray[np.float64],
     objective: str | None,
     max_normal: float,
 ) -> tuple:
@@ -538,10 +796,14 @@ def _solve_one(
     as a 1 N one), and the answer is scaled back and checked on the caller's load.
 
     An answer is returned only once it checks out (:func:`forces_hold` or
-    :func:`infeasibility_holds`). Infeasibility does not depend on the objective, and the
-    accuracy of the solver's Farkas certificates does: when the optimising solve ends without a
-    valid answer, the ``min_normal_sum`` program and then the plain feasibility program (same
-    constraints) are tried for a certificate that checks out. Measured on 15,000 random
+    :func:`infeasibility_holds`, the certificate scaled as reported, :func:`_as_reported`,
+    with ``factors`` the grasp's torque factors). Infeasibility does not depend on the
+    objective, and the accuracy of the solver's Farkas certificates does: when the optimising
+    solve ends without a valid answer, the ``min_normal_sum`` program and then the plain
+    feasibility program (same constraints) are tried for a certificate that checks out, and
+    under a normal-force bound last the ``min_normal_sum`` program without it (a load
+    infeasible without the bound is infeasible with it; ``u = 0``). The solves run only as
+    far as needed. Measured on 15,000 random
     problems, this leaves no inconclusive answer where one program alone left 0.3%.
 
     Raises
@@ -571,18 +833,27 @@ def _solve_one(
         )
     if solved and forces_hold(layout, grasp_map, wrench, variables, bound):
         return ForceStatus.FEASIBLE, solution.solver_status, variables, float(value), nan_v, nan_u
-    attempts = [solution]
-    for fallback in ("min_normal_sum", None):
-        if fallback != objective:
-            attempts.append(_solve(layout, grasp_map, small_wrench, fallback, small_bound))
-    for attempt in attempts:
-        direction = -attempt.duals["wrench"]
-        multipliers = attempt.duals.get("bound", np.zeros(k))
+    programs = [(objective, small_bound)]
+    programs += [
+        (fallback, small_bound) for fallback in ("min_normal_sum", None) if fallback != objective
+    ]
+    if small_bound is not None:
+        # A load infeasible without the bound is infeasible with it (u = 0 serves).
+        programs.append(("min_normal_sum", None))
+    for attempt_number, (program_objective, program_bound) in enumerate(programs):
+        attempt = (
+            solution
+            if attempt_number == 0
+            else _solve(layout, grasp_map, small_wrench, program_objective, program_bound)
+        )
+        if attempt.status not in (SolveStatus.INFEASIBLE, SolveStatus.INACCURATE):
+            continue
         # (v, u) proves infeasibility of (w, b) / s, hence of (w, b): the Farkas inequalities
         # are homogeneous in the load.
-        if attempt.status in (SolveStatus.INFEASIBLE, SolveStatus.INACCURATE) and (
-            infeasibility_holds(layout, grasp_map, wrench, direction, multipliers, bound)
-        ):
+        direction, multipliers = _as_reported(
+            -attempt.duals["wrench"], attempt.duals.get("bound", np.zeros(k)), factors
+        )
+        if infeasibility_holds(layout, grasp_map, wrench, direction, multipliers, bound):
             return (
                 ForceStatus.INFEASIBLE,
                 attempt.solver_status,
