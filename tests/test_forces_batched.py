@@ -326,3 +326,14 @@ def test_property_batch_equals_loop(
 ) -> None:
     wrench = np.random.default_rng(seed).normal(size=(12, 6))
     assert_matches_per_grasp(grasp, wrench, objective, cone, max_normal=2.0)
+
+
+def test_single_generator_max_margin_stays_per_grasp() -> None:
+    # One frictionless contact: the unit-cost margin form needs two generators.
+    rng = np.random.default_rng(27)
+    points = sphere_points(rng, (20, 1))
+    grasp = gk.Grasp.from_normals(points, -points, gk.Frictionless())
+    wrench = np.concatenate([-0.5 * points[:, 0], np.zeros((20, 3))], axis=-1)
+    result = assert_matches_per_grasp(grasp, wrench, "max_margin")
+    assert share(result, BATCHED) == 0.0
+    np.testing.assert_allclose(result.value, 0.5, rtol=1e-7)

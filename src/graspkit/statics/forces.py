@@ -295,7 +295,9 @@ def contact_forces(
     pending = np.ones(batch, dtype=bool)
     limit = bound if objective == "max_margin" else None
     answers = None
-    if batch and cone == "linear" and objective in BATCHED_OBJECTIVES:
+    # The unit-cost margin form needs n ≥ 2 generators (its cost is k b − (n − 1) d).
+    margin_form = objective != "max_margin" or layout.num_vars >= 2
+    if batch and cone == "linear" and objective in BATCHED_OBJECTIVES and margin_form:
         answers = _linear_batched(layout, grasp_map, scaled_target, factors, objective, limit)
     elif batch and cone == "exact":
         answers = _exact_filtered(layout, grasp_map, scaled_target, factors, objective, limit)
@@ -405,7 +407,8 @@ def _standard_form(
       feasible set), so minimising it minimises the peak normal force.
     * ``"margin"`` (``max_margin``, ``max d ≥ 0 s.t. λ ≥ d 1, N λ ≤ b 1``): ``λ = ν + d 1``
       and ``z = (ν, d, s)`` with ``A₀ ν + d A₀ 1 = w`` and ``N ν + d m + s = b 1``. Since
-      ``1ᵀs = k b − 1ᵀν − n d``, ``1ᵀz = k b − (n − 1) d``: minimising it maximises ``d``.
+      ``1ᵀs = k b − 1ᵀν − n d``, ``1ᵀz = k b − (n − 1) d``: minimising it maximises ``d``
+      when ``n ≥ 2`` (a single generator is left to the per-grasp path).
     * ``"bounded"`` (feasibility under the bound, the certificate LP of ``max_margin``):
       ``z = (λ, s)`` with ``A₀ λ = w`` and ``N λ + s = b 1``.
 
