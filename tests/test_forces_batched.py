@@ -60,7 +60,7 @@ def assert_matches_per_grasp(
     assert np.all(np.isnan(batched.certificate[feasible]))
     assert np.all(np.isnan(batched.forces[infeasible]))
     np.testing.assert_allclose(np.linalg.norm(batched.certificate[infeasible], axis=-1), 1.0)
-    assert np.all(batched.bound_multipliers[infeasible] >= -1e-12)
+    assert np.all(batched.bound_multipliers[infeasible] >= -gk.tolerances.VERIFY_TOL)
     if objective != "max_margin":
         np.testing.assert_array_equal(batched.bound_multipliers[infeasible], 0.0)
     return batched
