@@ -180,7 +180,7 @@ def main() -> None:
     )
 
     base_eps, base_time = timed(hull_epsilon, wrenches, repeat=2)
-    eps, fast_time = timed(gk.quality.epsilon, grasps, "L1", EDGES, 1.0)
+    eps, fast_time = timed(gk.quality.epsilon, grasps, "L1", "linear", EDGES, 1.0)
     report(
         f"epsilon L1, {args.grasps} grasps",
         args.grasps,

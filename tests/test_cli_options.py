@@ -238,14 +238,15 @@ def test_analyze_with_twenty_contacts_is_quick_and_says_what_is_not_computable(
     assert main(["analyze", str(path)]) == 0
     out = capsys.readouterr().out
     lines = {line.split(":")[0].strip(): line for line in out.splitlines()}
-    for label in ("epsilon Linf (each normal force <= 1)", "wrench space volume Linf"):
-        assert "not computable: " in lines[label]
-        assert "Minkowski points" in lines[label]
+    label = "wrench space volume Linf"
+    assert "not computable: " in lines[label] and "Minkowski points" in lines[label]
+    # L∞ ε needs no Minkowski points: the support function gives it.
+    assert "not computable" not in lines["epsilon Linf (each normal force <= 1)"]
     assert not re.search(r"\b(nan|inf)\b", out.lower())
     assert main(["analyze", str(path), "--json"]) == 0
     quality = json.loads(capsys.readouterr().out)["quality"]
-    assert quality["epsilon_linf"] is None and "Minkowski" in quality["notes"]["epsilon_linf"]
-    assert quality["epsilon_l1"] > 0
+    assert quality["volume_linf"] is None and "Minkowski" in quality["notes"]["volume_linf"]
+    assert quality["epsilon_linf"] > quality["epsilon_l1"] > 0
 
 
 def test_nan_and_inf_are_never_printed_as_numbers() -> None:

@@ -93,8 +93,13 @@ def test_quality_results_and_summary() -> None:
     result = q.summary(grasp, edges=4)
     assert str(result) == (
         f"QualitySummary(force closure; epsilon L1 {result.epsilon_l1:.4g}, "
-        f"epsilon Linf {result.epsilon_linf:.4g}, isotropy {result.isotropy:.4g}; "
-        "torque scale 1, 4 edges)"
+        f"epsilon Linf {result.epsilon_linf:.4g}, epsilon exact {result.epsilon_exact:.4g}, "
+        f"isotropy {result.isotropy:.4g}; torque scale 1, 4 edges)"
+    )
+    exact = q.epsilon(grasp, cone="exact", return_details=True)
+    assert str(exact) == (
+        f"QualityResult(epsilon L1 exact = {exact.value:.6g} in [{exact.lower:.9g}, "
+        f"{exact.upper:.9g}], force closure, torque scale 1)"
     )
     many = q.summary(random_sphere_grasps(seed=1, count=1, contacts=20, model=grasp.models[0])[0])
-    assert "epsilon Linf not computable" in str(many) and "2 not computable" in str(many)
+    assert "epsilon Linf not computable" not in str(many) and "1 not computable" in str(many)

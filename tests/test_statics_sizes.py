@@ -38,7 +38,9 @@ def never_build(*args, **kwargs):
     raise AssertionError("the Minkowski points of a too-large wrench space were built")
 
 
-@pytest.mark.parametrize("index", [q.epsilon, q.volume])
+@pytest.mark.parametrize(
+    "index", [lambda g, norm: q.epsilon(g, norm, method="hull"), q.volume], ids=["hull", "volume"]
+)
 def test_a_too_large_linf_wrench_space_is_refused_quickly(index, monkeypatch) -> None:
     grasp = twenty_contacts()
     monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
@@ -55,8 +57,11 @@ def test_max_points_moves_the_limit_both_ways() -> None:
     points = equator(3)
     grasp = gk.Grasp.from_normals(points, -points, gk.HardFinger(0.5))  # 5³ = 125 points
     with pytest.raises(gk.InputError, match="125 Minkowski points"):
-        q.epsilon(grasp, "Linf", edges=4, max_points=124)
-    assert q.epsilon(grasp, "Linf", edges=4, max_points=125) == q.epsilon(grasp, "Linf", edges=4)
+        q.epsilon(grasp, "Linf", edges=4, method="hull", max_points=124)
+    hull = q.epsilon(grasp, "Linf", edges=4, method="hull", max_points=125)
+    assert hull == pytest.approx(q.epsilon(grasp, "Linf", edges=4), abs=1e-12)
+    with pytest.raises(gk.InputError, match="max_points applies to method='hull'"):
+        q.epsilon(grasp, "Linf", edges=4, max_points=125)
     with pytest.raises(gk.InputError, match="max_points"):
         q.volume(grasp, "Linf", edges=4, max_points=0)
 
@@ -65,8 +70,13 @@ def test_summary_of_twenty_contacts_returns_quickly_with_notes(monkeypatch) -> N
     grasp = twenty_contacts()
     monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
     result = q.summary(grasp, external_wrench=[0, 0, -1.0, 0, 0, 0], task_wrenches=np.eye(6))
-    assert np.isnan(result.epsilon_linf) and np.isnan(result.volume_linf)
-    assert set(result.notes) == {"epsilon_linf", "volume_linf"}
+    # L∞ ε comes from the support function: no Minkowski points, and a value.
+    assert result.epsilon_linf == pytest.approx(
+        q.epsilon(grasp, "Linf", torque_scale=result.torque_scale), rel=1e-12
+    )
+    assert result.epsilon_linf > result.epsilon_l1 > 0
+    assert np.isnan(result.volume_linf)
+    assert set(result.notes) == {"volume_linf"}
     for reason in result.notes.values():
         assert "12,157,665,459,056,928,801" in reason and "fewer contacts" in reason
         assert "\n" not in reason
@@ -83,3 +93,4 @@ def test_summary_without_problems_has_no_notes() -> None:
     assert result.notes == {}
     assert result.linf_points == 5**3
     assert result.epsilon_linf == q.epsilon(grasp, "Linf", edges=4)
+    assert result.epsilon_exact == q.epsilon(grasp, cone="exact", edges=4)

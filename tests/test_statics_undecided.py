@@ -128,9 +128,11 @@ def test_a_hull_qhull_cannot_build_gives_nan_not_zero(monkeypatch) -> None:
     monkeypatch.setattr(
         quality_module, "map_hulls", lambda sets, indices, volume=True: [None] * len(indices)
     )
-    details = q.epsilon(both(), edges=4, return_details=True)
+    details = q.epsilon(both(), edges=4, return_details=True, method="hull")
     assert np.isnan(details.value[0]) and details.status[0] == INCONCLUSIVE
     assert details.value[1] == 0.0 and details.status[1] == gk.ClosureStatus.NOT_CLOSURE
+    # The support function needs no hull: ε is unaffected.
+    assert q.epsilon(both(), edges=4)[0] > 0.0
     volume = q.volume(both(), edges=4, return_details=True)
     # Full-dimensional wrench set without a hull: NaN; a rank-5 set has volume 0 exactly.
     assert np.isnan(volume.value[0]) and volume.status[0] == INCONCLUSIVE
@@ -139,8 +141,8 @@ def test_a_hull_qhull_cannot_build_gives_nan_not_zero(monkeypatch) -> None:
     assert np.isnan(task.value[0]) and task.status[0] == INCONCLUSIVE
     assert task.value[1] == 0.0  # a flat wrench space and tasks off its span: exactly 0
     notes = q.summary(three_fingers(), edges=4).notes
-    assert set(notes) == {"epsilon_l1", "epsilon_linf", "volume_l1", "volume_linf"}
-    assert "qhull" in notes["epsilon_l1"]
+    assert set(notes) == {"volume_l1", "volume_linf"}
+    assert "qhull" in notes["volume_l1"]
 
 
 def test_a_hull_that_contradicts_a_proven_closure_gives_nan(monkeypatch) -> None:
@@ -152,9 +154,9 @@ def test_a_hull_that_contradicts_a_proven_closure_gives_nan(monkeypatch) -> None
     monkeypatch.setattr(
         quality_module, "map_hulls", lambda sets, indices, volume=True: [fake] * len(indices)
     )
-    details = q.epsilon(three_fingers(), return_details=True)
+    details = q.epsilon(three_fingers(), return_details=True, method="hull")
     assert np.isnan(details.value) and details.status == INCONCLUSIVE
-    assert "borderline" in q.summary(three_fingers()).notes["epsilon_l1"]
+    assert q.epsilon(three_fingers()) > 0.0  # the support function does not use the hull
 
 
 # -- backend failures ---------------------------------------------------------------------------

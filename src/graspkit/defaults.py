@@ -17,6 +17,9 @@ CONTACT_MODEL = "hard"
 EDGES = 8
 """Edges of a linearised friction cone."""
 
+EPSILON_TOL = 1e-6
+"""Relative width ``(upper − lower) / max(1, ε)`` at which an exact-cone ε bracket stops."""
+
 FINGERS = 3
 """Contacts per grasp in sampling and search."""
 

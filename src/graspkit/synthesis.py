@@ -138,7 +138,9 @@ def _generator(rng: np.random.Generator | int) -> np.random.Generator:
 def _score(o, points, normals, model, edges, scale) -> NDArray[np.float64]:
     """ε of each grasp; NaN where force closure is undecided (``docs/conventions.md §6``)."""
     grasp = Grasp.from_normals(points, normals, model, o.center_of_mass)
-    return np.asarray(quality.epsilon(grasp, "L1", edges, scale), dtype=float).reshape(-1)
+    return np.asarray(
+        quality.epsilon(grasp, "L1", edges=edges, torque_scale=scale), dtype=float
+    ).reshape(-1)
 
 
 def _decided(scores: NDArray[np.float64]) -> tuple[NDArray[np.float64], int]:

@@ -103,6 +103,15 @@ the least friction coefficient is bracketed by a proven non-closure ``lower`` an
 
 # --- quality ----------------------------------------------------------------------------------
 
+EPA_VISIBILITY_RTOL = 1e-12
+"""A point sees a facet of the expanding polytope when it lies more than this times the
+polytope's size beyond the facet's plane (docs/conventions.md §8); closer, it counts as on it."""
+
+EPA_POLYTOPE_RTOL = 1e-12
+"""A linearised (polytope) wrench space's ε iteration stops when the support along the closest
+facet's normal exceeds its distance by at most this, relative: the facet is a facet of the
+wrench space to round-off."""
+
 FACET_REACH_ATOL = 1e-12
 """A task direction whose component along a facet normal of the wrench space is at most this
 never reaches that facet (task ε)."""

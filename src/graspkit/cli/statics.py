@@ -126,7 +126,9 @@ def rank(args: argparse.Namespace) -> int:
                     np.stack([entries[i][2].center for i in batch]),
                 )
                 with blame(entries[batch[0]][1].source):
-                    details = epsilon(grasps, args.norm, edges, scale, return_details=True)
+                    details = epsilon(
+                        grasps, args.norm, edges=edges, torque_scale=scale, return_details=True
+                    )
                 for j, i in enumerate(batch):
                     value = float(details.value[j])
                     rows.append(

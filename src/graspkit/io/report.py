@@ -82,6 +82,7 @@ def _grasp_lines(grasp: Grasp, name: str | None) -> list[str]:
 QUALITY_FIELDS = (
     ("epsilon_l1", "epsilon L1 (sum of normal forces <= 1)"),
     ("epsilon_linf", "epsilon Linf (each normal force <= 1)"),
+    ("epsilon_exact", "epsilon L1, exact cones"),
     ("volume_l1", "wrench space volume L1"),
     ("volume_linf", "wrench space volume Linf"),
     ("min_singular", "smallest singular value of G"),
@@ -109,7 +110,7 @@ def quality_notes(quality: QualitySummary) -> dict[str, str]:
 
     """
     notes = dict(getattr(quality, "notes", None) or {})
-    for field in ("epsilon_linf", "volume_linf"):
+    for field in ("volume_linf",):
         if getattr(quality, field) is None and field not in notes:
             notes[field] = (
                 f"the Linf wrench space needs {quality.linf_points} Minkowski points; "

@@ -183,6 +183,72 @@ class ContactModel(ABC):
         """
 
     @abstractmethod
+    def slice_terms(
+        self, planar: bool
+    ) -> tuple[NDArray[np.float64], tuple[NDArray[np.float64], ...]]:
+        r"""The cone's slice at unit normal force as a point plus a sum of ellipsoids (§8).
+
+        .. math:: FC_i \cap \{x_n = 1\} = c + \textstyle\sum_b A_b^T B_b, \qquad
+                  h_i(y) = y^T c + \textstyle\sum_b \|A_b y\|
+
+        with ``B_b`` unit balls: a hard finger's disk is one term, a soft finger's cylinder
+        a disk plus a segment, the elliptic cone's ellipsoid one term. :meth:`support` and
+        the wrench-space supports (:mod:`graspkit.statics.support`) are built from these.
+
+        Parameters
+        ----------
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        center : ndarray, shape (m_i,)
+            ``c``: the unit normal force.
+        terms : tuple of ndarray, each shape (r_b, m_i)
+            The matrices ``A_b`` (none for a frictionless contact; zero rows where μ or γ is 0).
+
+        """
+
+    def support(
+        self, y: NDArray[np.float64], planar: bool
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        r"""Support function of the cone's slice at unit normal force, with a maximiser.
+
+        .. math:: h_i(y) = \max \{ y^T x : x \in FC_i,\ x_n = 1 \}
+                  = y^T c + \textstyle\sum_b \|A_b y\|, \qquad
+                  x = c + \textstyle\sum_b A_b^T A_b y / \|A_b y\|
+
+        from :meth:`slice_terms` (docs/conventions.md §8); a term with ``A_b y = 0`` adds
+        nothing to ``x``.
+
+        Parameters
+        ----------
+        y : ndarray, shape (..., m_i)
+            Covectors on this contact's force components.
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        value : ndarray, shape (...)
+            ``h_i(y)``.
+        force : ndarray, shape (..., m_i)
+            A force ``x`` of the slice with ``yᵀx = h_i(y)``.
+
+        """
+        center, terms = self.slice_terms(planar)
+        y = np.asarray(y, dtype=float)
+        value = y @ center
+        force = np.broadcast_to(center, y.shape).copy()
+        for term in terms:
+            image = y @ term.T
+            length = np.linalg.norm(image, axis=-1)
+            value = value + length
+            safe = np.where(length > 0.0, length, 1.0)[..., None]
+            force += np.where(length[..., None] > 0.0, image / safe, 0.0) @ term
+        return value, force
+
+    @abstractmethod
     def describe(self) -> str:
         """A short human-readable name with coefficients, for reports.
 
@@ -258,6 +324,10 @@ class Frictionless(ContactModel):
         """``y_n``: the cone is self-dual."""
         return y[..., 0]
 
+    def slice_terms(self, planar: bool) -> tuple[NDArray[np.float64], tuple]:
+        """The slice is the single point ``x_n = 1``."""
+        return np.ones(1), ()
+
     def describe(self) -> str:
         """Name for reports."""
         return "frictionless"
@@ -307,6 +377,13 @@ class HardFinger(ContactModel):
         if planar:
             return y[..., 1] - self.mu * np.abs(y[..., 0])
         return y[..., 2] - self.mu * np.linalg.norm(y[..., :2], axis=-1)
+
+    def slice_terms(self, planar: bool) -> tuple[NDArray[np.float64], tuple]:
+        """The disk ``‖x_t‖ ≤ μ`` at ``x_n = 1`` (in the plane the segment ``|x_t| ≤ μ``)."""
+        size = 2 if planar else 3
+        center = np.zeros(size)
+        center[-1] = 1.0
+        return center, (self.mu * np.eye(size)[:-1],)
 
     def describe(self) -> str:
         """Name for reports."""
@@ -391,6 +468,12 @@ class SoftFinger(_TorsionalContact):
             - self.gamma * np.abs(y[..., 3])
         )
 
+    def slice_terms(self, planar: bool) -> tuple[NDArray[np.float64], tuple]:
+        """The cylinder: the disk ``‖x_t‖ ≤ μ`` plus the segment ``|x₄| ≤ γ``."""
+        _planar_only_frictionless_or_hard(self, planar)
+        axes = np.eye(4)
+        return axes[2], (self.mu * axes[:2], self.gamma * axes[3:])
+
     def describe(self) -> str:
         """Name for reports."""
         return f"soft finger (mu = {self.mu:g}, gamma = {self.gamma:g} m)"
@@ -435,6 +518,12 @@ class EllipticSoftFinger(_TorsionalContact):
         """``y₃ − ‖(μ y₁, μ y₂, γ y₄)‖``: the dual ellipsoidal cone."""
         scaled = np.stack([self.mu * y[..., 0], self.mu * y[..., 1], self.gamma * y[..., 3]], -1)
         return y[..., 2] - np.linalg.norm(scaled, axis=-1)
+
+    def slice_terms(self, planar: bool) -> tuple[NDArray[np.float64], tuple]:
+        """The ellipsoid ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ 1``: one term ``A = diag(μ, μ, γ)``."""
+        _planar_only_frictionless_or_hard(self, planar)
+        axes = np.eye(4)
+        return axes[2], (np.diag([self.mu, self.mu, self.gamma]) @ axes[[0, 1, 3]],)
 
     def describe(self) -> str:
         """Name for reports."""

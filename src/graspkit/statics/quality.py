@@ -9,13 +9,18 @@ Torques are divided by a torque scale λ before wrench spaces are compared: ``to
 takes, per grasp, the largest distance from the grasp's centre to a contact; the value used is
 reported with ``return_details=True``.
 
+ε comes from the support function of the wrench space by an expanding polytope
+(:mod:`graspkit.statics.support`): exact for linearised cones, a certified bracket for the
+exact ones, and no Minkowski points for L∞. The hull (qhull) path stays as
+``method="hull"``, the oracle the tests compare with, and computes the volume.
+
 **No value is a guess.** ε rests on whether the origin lies strictly inside the wrench space,
-which is the force-closure question for the same linearised cones (§6): it is decided, with a
-checked certificate, by :func:`~graspkit.statics.closure.force_closure`. Where that answer is
-``NOT_CLOSURE``, ε is exactly 0; where it is ``INCONCLUSIVE``, or where the hull cannot confirm
-a proven closure, ε is NaN and the details say so (``status``), never 0. Singular values below
+which is the force-closure question for the same cones (§6): it is decided, with a checked
+certificate, by :func:`~graspkit.statics.closure.force_closure`. Where that answer is
+``NOT_CLOSURE``, ε is exactly 0; where it is ``INCONCLUSIVE``, or where the bracket could not
+be closed, ε is NaN and the details say so (``status``), never 0. Singular values below
 the rank tolerance are exactly 0 (:func:`graspkit._linalg.singular_values`), so ratios of them
-are 0 or ``inf``, not rounding noise. Indices whose wrench space is too large to build
+are 0 or ``inf``, not rounding noise. Hull indices whose L∞ wrench space is too large to build
 (:data:`LINF_POINT_LIMIT`) raise :class:`InputError` saying so, and :func:`summary` records them
 as not computable in :attr:`QualitySummary.notes`.
 """
@@ -29,7 +34,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit._linalg import lapack, numerical_rank
+from graspkit.defaults import EDGES, EPSILON_TOL
 from graspkit.errors import InputError
+from graspkit.statics._formulation import CONES
 from graspkit.statics._results import batch_value as _shape
 from graspkit.statics._results import status_counts, value_range
 from graspkit.statics._singular_indices import (
@@ -45,6 +52,13 @@ from graspkit.statics.closure import ClosureStatus, force_closure
 from graspkit.statics.forces import ForceStatus, contact_forces
 from graspkit.statics.friction import min_friction
 from graspkit.statics.grasp import Grasp
+from graspkit.statics.support import (
+    CONVERGED,
+    FAILED,
+    ITERATION_LIMIT,
+    MAX_POINTS,
+    boundary_distance,
+)
 from graspkit.statics.wrench_space import (
     Facets,
     l1_points,
@@ -52,10 +66,11 @@ from graspkit.statics.wrench_space import (
     linf_points,
     map_hulls,
 )
-from graspkit.tolerances import FACET_REACH_ATOL, LEAST_SQUARES_RTOL
+from graspkit.tolerances import EPA_POLYTOPE_RTOL, FACET_REACH_ATOL, LEAST_SQUARES_RTOL
 from graspkit.validation import (
     check_choice,
     check_finite_array,
+    check_positive,
     check_positive_int,
 )
 
@@ -79,6 +94,9 @@ __all__ = [
 ]
 
 NORMS = ("L1", "Linf")
+
+METHODS = ("support", "hull")
+"""How :func:`epsilon` is computed: the expanding polytope, or qhull's hull (the oracle)."""
 
 LINF_POINT_LIMIT = 20_000
 """Largest number of Minkowski-sum points (``Π_i (n_i + 1)``) for which an L∞ index is built by
@@ -107,7 +125,14 @@ class QualityResult:
         cannot confirm a proven closure). Volume and task ε do not rest on it; they are NaN where
         their hull could not be computed, and the status is ``INCONCLUSIVE`` there too.
     index : str
-        Which index this is (``"epsilon L1"``, ``"volume Linf"``, ``"task epsilon"``).
+        Which index this is (``"epsilon L1"``, ``"epsilon L1 exact"``, ``"volume Linf"``,
+        ``"task epsilon"``).
+    lower, upper : float or ndarray, or None
+        ε only: a certified bracket ``lower ≤ ε ≤ upper`` from the expanding polytope (equal
+        to round-off for linearised cones; ``upper − lower ≤ tol · max(1, value)`` for exact
+        ones, where ``value = lower``). 0 where the grasp is not force closure; NaN where the
+        closure test was undecided. An exact-cone bracket that did not close is kept here
+        while ``value`` is NaN.
 
     """
 
@@ -116,13 +141,18 @@ class QualityResult:
     weakest_wrench: NDArray[np.float64] | None = None
     status: ClosureStatus | NDArray[np.object_] | None = None
     index: str = ""
+    lower: float | NDArray[np.float64] | None = None
+    upper: float | NDArray[np.float64] | None = None
 
     def __repr__(self) -> str:
         name = self.index or "quality"
         if np.ndim(self.value) == 0:
             status = "" if self.status is None else f", {self.status.value}"
+            bracket = ""
+            if self.index.endswith("exact") and self.lower is not None:
+                bracket = f" in [{float(self.lower):.9g}, {float(self.upper):.9g}]"
             return (
-                f"QualityResult({name} = {float(self.value):.6g}{status}, "
+                f"QualityResult({name} = {float(self.value):.6g}{bracket}{status}, "
                 f"torque scale {float(self.torque_scale):.6g})"
             )
         status = "" if self.status is None else f"; {status_counts(self.status)}"
@@ -144,6 +174,8 @@ class _Index:
     status: NDArray[np.object_]
     reasons: list[str | None]
     weakest: NDArray[np.float64] | None = None
+    lower: NDArray[np.float64] | None = None
+    upper: NDArray[np.float64] | None = None
 
     def undecided(self, flat: int, reason: str) -> None:
         self.values[flat] = np.nan
@@ -157,19 +189,33 @@ class _Closure:
 
     status: NDArray[np.object_]
     solver: NDArray[np.object_]
+    certificate: NDArray[np.float64]
+    cone: str = "linear"
 
     def reason(self, flat: int) -> str:
+        cones = "exact cones" if self.cone == "exact" else "linearised cones"
         return (
-            "force closure for the linearised cones is undecided (solver: "
+            f"force closure for the {cones} is undecided (solver: "
             f"{self.solver[flat]}), so is whether the origin is inside the wrench space"
         )
 
 
-def _closure(grasp: Grasp, edges: int) -> _Closure:
-    result = force_closure(grasp, cone="linear", edges=edges)
+def _closure(grasp: Grasp, edges: int, cone: str = "linear") -> _Closure:
+    """Closure answers over the flat batch with their certificates (§6).
+
+    Exact cones use the batched pyramid filter (``margin="bound"``): its decisions are those of
+    the conic program, and every closure it settles carries a checked internal force.
+    """
+    if cone == "exact":
+        result = force_closure(grasp, cone="exact", margin="bound")
+        certificate = result.internal_force
+    else:
+        result = force_closure(grasp, cone="linear", edges=edges)
+        certificate = result.weights
     status = np.asarray(result.status, dtype=object).reshape(-1)
     solver = np.asarray(result.solver_status, dtype=object).reshape(-1)
-    return _Closure(status=status, solver=solver)
+    certificate = np.asarray(certificate, dtype=float).reshape(status.size, -1)
+    return _Closure(status=status, solver=solver, certificate=certificate, cone=cone)
 
 
 def _scaled_wrenches(grasp: Grasp, edges: int, scales: NDArray) -> NDArray[np.float64]:
@@ -237,17 +283,19 @@ def _full_dimensional(points: NDArray[np.float64]) -> bool:
 # -- ε -----------------------------------------------------------------------------------------
 
 
-def _epsilon_index(
+def _hull_epsilon_index(
     grasp: Grasp,
     norm: str,
     edges: int,
     scales: NDArray,
     closure: _Closure,
     hulls: list[Facets | None] | None = None,
+    wanted: NDArray[np.bool_] | None = None,
 ) -> _Index:
-    """ε over the flat batch, from the closure answers and the hulls of the closure grasps.
+    """ε from qhull's hulls of the closure grasps (linearised cones): the test oracle.
 
-    ``hulls`` (per flat index, at least for the closure grasps) are computed when not given.
+    ``hulls`` (per flat index, at least for the closure grasps) are computed when not given;
+    ``wanted`` limits the grasps computed (default: every proven closure).
     """
     wrenches = _scaled_wrenches(grasp, edges, scales)
     count = wrenches.shape[0]
@@ -258,6 +306,8 @@ def _epsilon_index(
         weakest=np.full((count, grasp.wrench_dim), np.nan),
     )
     proven = closure.status == ClosureStatus.CLOSURE
+    if wanted is not None:
+        proven &= wanted
     if hulls is None:
         hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), count, proven)
     for flat in range(count):
@@ -284,60 +334,183 @@ def _epsilon_index(
                 "the wrench-space hull puts the origin on its boundary although force "
                 "closure was proven: the grasp is numerically borderline",
             )
+    index.lower = index.values.copy()
+    index.upper = index.values.copy()
+    return index
+
+
+def _support_epsilon_index(
+    grasp: Grasp,
+    norm: str,
+    cone: str,
+    edges: int,
+    scales: NDArray,
+    closure: _Closure,
+    tol: float,
+) -> _Index:
+    """ε over the flat batch by the expanding polytope on the support function (§8).
+
+    Closure grasps get the bracket; a bracket that did not close within
+    :data:`~graspkit.statics.support.MAX_POINTS` points, or an iteration that lost its
+    polytope, leaves ε NaN with the reason (linearised cones fall back to the hull first).
+    """
+    count = closure.status.size
+    index = _Index(
+        values=np.zeros(count),
+        status=closure.status.copy(),
+        reasons=[None] * count,
+        weakest=np.full((count, grasp.wrench_dim), np.nan),
+        lower=np.zeros(count),
+        upper=np.zeros(count),
+    )
+    proven = closure.status == ClosureStatus.CLOSURE
+    run_tol = EPA_POLYTOPE_RTOL if cone == "linear" else tol
+    bracket = boundary_distance(
+        grasp, norm, cone, edges, scales, closure.certificate, proven, run_tol
+    )
+    converged = proven & (bracket.outcome == CONVERGED)
+    index.values[converged] = bracket.lower[converged]
+    index.lower[proven] = bracket.lower[proven]
+    index.upper[proven] = bracket.upper[proven]
+    index.weakest[converged] = bracket.normal[converged]
+    failed = proven & (bracket.outcome == FAILED)
+    if cone == "linear" and failed.any():
+        hull = _hull_epsilon_index(grasp, norm, edges, scales, closure, wanted=failed)
+        for flat in np.flatnonzero(failed):
+            index.values[flat] = index.lower[flat] = index.upper[flat] = hull.values[flat]
+            index.weakest[flat] = hull.weakest[flat]
+            if hull.reasons[flat] is not None:
+                index.undecided(flat, hull.reasons[flat])
+        failed[:] = False
+    for flat in range(count):
+        if closure.status[flat] == ClosureStatus.INCONCLUSIVE:
+            index.undecided(flat, closure.reason(flat))
+            index.lower[flat] = index.upper[flat] = np.nan
+        elif failed[flat]:
+            index.undecided(
+                flat,
+                "the expanding polytope lost its structure on this numerically degenerate "
+                "wrench space, so the distance to its boundary is unknown",
+            )
+        elif proven[flat] and bracket.outcome[flat] == ITERATION_LIMIT:
+            index.undecided(
+                flat,
+                f"the bracket [{bracket.lower[flat]:.9g}, {bracket.upper[flat]:.9g}] did not "
+                f"close to tol = {tol:g} within {MAX_POINTS} support points; raise tol",
+            )
     return index
 
 
 def epsilon(
     grasp: Grasp,
     norm: str = "L1",
-    edges: int = 8,
+    cone: str = "linear",
+    edges: int = EDGES,
     torque_scale: float | None = None,
+    tol: float = EPSILON_TOL,
     return_details: bool = False,
+    method: str = "support",
     max_points: int | None = None,
 ) -> float | NDArray[np.float64] | QualityResult:
     r"""Ferrari–Canny ε: distance from the origin to the boundary of the grasp wrench space.
 
-    .. math:: \varepsilon = \min_{\|u\| = 1} h(u), \quad
-              h_{L1}(u) = \max_{ij} u \cdot w_{ij}, \quad
-              h_{L\infty}(u) = \sum_i \max(0, \max_j u \cdot w_{ij})
+    .. math:: \varepsilon = \min_{\|u\| = 1} h(u), \quad h_{L1}(u) = \max_i h_i(u), \quad
+              h_{L\infty}(u) = \textstyle\sum_i \max(0, h_i(u))
 
-    over the primitive wrenches ``w_ij`` with torques divided by λ (docs/conventions.md §8);
-    the minimum is attained at the hull facet closest to the origin. Whether the origin is
-    strictly inside is the force-closure question for the same linearised cones (§6), decided
-    with a checked certificate by :func:`~graspkit.statics.closure.force_closure`.
+    with ``h_i`` the support function of contact i's wrenches at unit normal force, torques
+    divided by λ (docs/conventions.md §8): a max over the primitive wrenches for linearised
+    cones, the closed form :meth:`ContactModel.support` for exact ones. ε is found by the
+    expanding polytope (:mod:`graspkit.statics.support`), which refines only the boundary near
+    the origin: no hull, and no ``Π (n_i + 1)`` Minkowski points for L∞. For linearised cones
+    the wrench space is a polytope and the answer is exact (equal to the hull's, which
+    ``method="hull"`` computes as an oracle); for exact cones it is a certified bracket
+    ``lower ≤ ε ≤ upper`` with ``upper − lower ≤ tol · max(1, ε)``, and ``value = lower``.
+
+    Whether the origin is strictly inside is the force-closure question for the same cones
+    (§6), decided with a checked certificate by
+    :func:`~graspkit.statics.closure.force_closure`; the certificate also gives the polytope
+    the iteration starts from.
 
     Parameters
     ----------
     grasp : Grasp
         Single or batched grasp, 3-D or planar.
     norm : {"L1", "Linf"}
-        Σ normal forces ≤ 1 (hull of the primitive wrenches) or each normal force ≤ 1 (their
-        Minkowski sum, whose hull has ``Π (n_i + 1)`` points: slow beyond a few contacts).
+        Σ normal forces ≤ 1 (hull of the contacts' wrench sets) or each normal force ≤ 1 (their
+        Minkowski sum).
+    cone : {"linear", "exact"}
+        Linearised cones with ``edges`` edges, or the exact (round) cones.
     edges : int
-        Edges of the linearised friction cones (at least 3).
+        Edges of the linearised cones (at least 3).
     torque_scale : float, optional
         λ; default, per grasp, the largest distance from ``grasp.center`` to a contact.
+    tol : float
+        Exact cones: relative width of the bracket at which the iteration stops (linearised
+        cones run to round-off).
     return_details : bool
-        Return a :class:`QualityResult` with λ, the weakest wrench direction and the status.
+        Return a :class:`QualityResult` with λ, the weakest wrench direction, the status and
+        the bracket (``lower``, ``upper``).
+    method : {"support", "hull"}
+        ``"hull"``: qhull's hull of the primitive wrenches (or their Minkowski points), the
+        slow oracle; linearised cones only.
     max_points : int, optional
-        Largest L∞ point count to build (default :data:`LINF_POINT_LIMIT`).
+        ``method="hull"`` only: largest L∞ point count to build (default
+        :data:`LINF_POINT_LIMIT`).
 
     Returns
     -------
     float, ndarray or QualityResult
         ε ≥ 0 per grasp: exactly 0 where the grasp is not force closure (including degenerate
-        grasps, rank < p); NaN where that is undecided or the hull cannot confirm it.
+        grasps, rank < p); NaN where that is undecided, or where the bracket did not close.
 
     Raises
     ------
     InputError
-        For an unknown norm, invalid ``edges`` or ``torque_scale`` (see
-        :func:`~graspkit.statics.grasp.Grasp.scaled_G`), or an L∞ wrench space of more than
-        ``max_points`` points (the message gives the count and what would help).
+        For an unknown norm, cone or method, invalid ``edges``, ``tol`` or ``torque_scale``
+        (see :func:`~graspkit.statics.grasp.Grasp.scaled_G`), ``method="hull"`` with exact
+        cones, or a hull L∞ wrench space of more than ``max_points`` points.
 
     """
-    return _wrench_space_index(
-        grasp, norm, edges, torque_scale, max_points, _epsilon_index, "epsilon", return_details
+    check_choice(norm, "norm", NORMS)
+    check_choice(cone, "cone", CONES)
+    check_choice(method, "method", METHODS)
+    edges = check_positive_int(edges, "edges", 3)
+    tol = check_positive(tol, "tol")
+    if tol >= 1.0:
+        raise InputError(f"tol must be below 1 (a relative bracket width), got {tol!r}")
+    scales = torque_scales(grasp, torque_scale)
+    name = f"epsilon {norm}" + (" exact" if cone == "exact" else "")
+    if method == "hull":
+        if cone == "exact":
+            raise InputError(
+                "method='hull' needs cone='linear': the exact cones' wrench space is not a "
+                "polytope (method='support' brackets it)"
+            )
+        if norm == "Linf":
+            _check_linf_size(grasp, edges, max_points)
+        index = _hull_epsilon_index(grasp, norm, edges, scales, _closure(grasp, edges))
+    else:
+        if max_points is not None:
+            raise InputError("max_points applies to method='hull' only")
+        closure = _closure(grasp, edges, cone)
+        index = _support_epsilon_index(grasp, norm, cone, edges, scales, closure, tol)
+    return _pack(grasp, index, scales, name, return_details)
+
+
+def _pack(grasp: Grasp, index: _Index, scales: NDArray, name: str, return_details: bool):
+    """The value of an index in the grasp's batch shape, or its :class:`QualityResult`."""
+    batch = grasp.batch_shape
+    value = _shape(index.values, batch)
+    if not return_details:
+        return value
+    return QualityResult(
+        value=value,
+        torque_scale=_shape(scales.reshape(-1), batch),
+        weakest_wrench=None if index.weakest is None else index.weakest.reshape(*batch, -1),
+        status=_shape(index.status, batch),
+        index=name,
+        lower=None if index.lower is None else _shape(index.lower, batch),
+        upper=None if index.upper is None else _shape(index.upper, batch),
     )
 
 
@@ -351,24 +524,14 @@ def _wrench_space_index(
     name: str,
     return_details: bool,
 ):
-    """Validate, compute one wrench-space index (ε or volume) and pack it as its caller returns."""
+    """Validate, compute one hull index (the volume) and pack it as its caller returns."""
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
     scales = torque_scales(grasp, torque_scale)
     if norm == "Linf":
         _check_linf_size(grasp, edges, max_points)
     index = compute(grasp, norm, edges, scales, _closure(grasp, edges))
-    batch = grasp.batch_shape
-    value = _shape(index.values, batch)
-    if not return_details:
-        return value
-    return QualityResult(
-        value=value,
-        torque_scale=_shape(scales.reshape(-1), batch),
-        weakest_wrench=None if index.weakest is None else index.weakest.reshape(*batch, -1),
-        status=_shape(index.status, batch),
-        index=f"{name} {norm}",
-    )
+    return _pack(grasp, index, scales, f"{name} {norm}", return_details)
 
 
 # -- volume ------------------------------------------------------------------------------------
@@ -616,7 +779,11 @@ class QualitySummary:
     edges : int
         Edges of the linearised cones.
     epsilon_l1, epsilon_linf : float
-        ε for both norms; NaN when not computable (see ``notes``).
+        ε for both norms, linearised cones; NaN when not computable (see ``notes``).
+    epsilon_exact : float
+        ε (L1) with the exact cones: the lower end of a bracket of relative width at most
+        :data:`~graspkit.defaults.EPSILON_TOL`. It rests on exact-cone closure, which may
+        hold where ``status`` (linearised cones) does not.
     volume_l1, volume_linf : float
         Wrench-space volumes; NaN when not computable.
     linf_points : int
@@ -641,6 +808,7 @@ class QualitySummary:
     edges: int
     epsilon_l1: float
     epsilon_linf: float
+    epsilon_exact: float
     volume_l1: float
     volume_linf: float
     linf_points: int
@@ -661,6 +829,7 @@ class QualitySummary:
         parts = [
             f"epsilon L1 {show('epsilon_l1')}",
             f"epsilon Linf {show('epsilon_linf')}",
+            f"epsilon exact {show('epsilon_exact')}",
             f"isotropy {show('isotropy')}",
         ]
         if self.resistance is not None:
@@ -685,9 +854,9 @@ def summary(
     """All quality indices of a single grasp, with the torque scale they used.
 
     Indices that cannot be computed are NaN, never an error: their field name and the reason
-    go to :attr:`QualitySummary.notes` (an L∞ wrench space over :data:`LINF_POINT_LIMIT` points
-    is not built at all). The singular-value indices use G with torques divided by the same λ
-    as ε (docs/conventions.md §8).
+    go to :attr:`QualitySummary.notes` (an L∞ volume over :data:`LINF_POINT_LIMIT` Minkowski
+    points is not built at all; L∞ ε needs no such points). The singular-value indices use G
+    with torques divided by the same λ as ε (docs/conventions.md §8).
 
     Parameters
     ----------
@@ -727,20 +896,25 @@ def summary(
         return float(index.values[0])
 
     values: dict[str, Any] = {}
+    exact = _closure(grasp, edges, "exact")
+    for norm, suffix in (("L1", "l1"), ("Linf", "linf")):
+        values[f"epsilon_{suffix}"] = record(
+            f"epsilon_{suffix}",
+            _support_epsilon_index(grasp, norm, "linear", edges, scales, closure, EPSILON_TOL),
+        )
+    values["epsilon_exact"] = record(
+        "epsilon_exact",
+        _support_epsilon_index(grasp, "L1", "exact", edges, scales, exact, EPSILON_TOL),
+    )
     points, problem = _linf_size_problem(grasp, edges, LINF_POINT_LIMIT)
     for norm, suffix in (("L1", "l1"), ("Linf", "linf")):
         if norm == "Linf" and problem is not None:
-            values["epsilon_linf"] = values["volume_linf"] = float("nan")
-            notes["epsilon_linf"] = notes["volume_linf"] = problem
+            values["volume_linf"] = float("nan")
+            notes["volume_linf"] = problem
             continue
-        # One hull (qhull computes its volume anyway) serves ε and the volume.
-        wrenches = _scaled_wrenches(grasp, edges, scales)
-        hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), 1, None, volume=True)
-        for name, compute in (("epsilon", _epsilon_index), ("volume", _volume_index)):
-            field_name = f"{name}_{suffix}"
-            values[field_name] = record(
-                field_name, compute(grasp, norm, edges, scales, closure, hulls)
-            )
+        values[f"volume_{suffix}"] = record(
+            f"volume_{suffix}", _volume_index(grasp, norm, edges, scales, closure)
+        )
     scale = float(scales)
     resisting = None
     if external_wrench is not None:
@@ -763,6 +937,7 @@ def summary(
         edges=edges,
         epsilon_l1=values["epsilon_l1"],
         epsilon_linf=values["epsilon_linf"],
+        epsilon_exact=values["epsilon_exact"],
         volume_l1=values["volume_l1"],
         volume_linf=values["volume_linf"],
         linf_points=points,

@@ -210,7 +210,7 @@ def wrench_space(
         raise InputError(f"fix must be 'torque' or 'force', got {fix!r}")
     if norm != "L1":
         raise InputError("norm: only the L1 wrench space is drawn")
-    details = quality.epsilon(g, "L1", edges, return_details=True)
+    details = quality.epsilon(g, "L1", edges=edges, return_details=True)
     wrenches = g.primitive_wrenches(edges, float(details.torque_scale))
     facets = hull_facets(wrenches.T, volume=False)
     keep = slice(0, 3) if fix == "torque" else slice(3, 6)
