@@ -27,6 +27,7 @@ from graspkit.statics._formulation import (
 )
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
+from graspkit.statics.closure import FILTER_EDGES, _pyramids
 from graspkit.statics.grasp import Grasp
 from graspkit.tolerances import LOAD_LIMIT, OBJECTIVE_RTOL
 from graspkit.validation import check_choice, check_finite_array, check_positive
@@ -650,8 +651,6 @@ def _exact_filtered(
     The loads left (feasible ones of an optimising objective, and loads whose answer lies
     between the pyramids) go to :func:`_solve_one`. ``variables`` are exact-cone forces.
     """
-    from graspkit.statics.closure import FILTER_EDGES, _pyramids  # closure imports forces
-
     batch = wrench.shape[:-1]
     p, n, k = wrench.shape[-1], layout.num_vars, layout.normal_rows.shape[0]
     maps = grasp_map.reshape(-1, *grasp_map.shape[-2:])
