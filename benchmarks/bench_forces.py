@@ -7,8 +7,8 @@ the unit sphere with inward normals −p + 0.3·N(0, I)). Load: ``w = (0, 0, −
 wrench the contacts apply (``--random-loads``: one N(0, I) wrench per grasp); ``max_normal``
 is 1. The baseline is graspkit's own per-grasp path (``contact_forces`` on each single grasp,
 one Clarabel solve each); the batched call is one ``contact_forces`` on the whole batch.
-Linearised cones have 8 edges. Every timing is the best of three calls after a warm-up call
-(the per-grasp loop: best of one after a warm-up). Prints both throughputs, their ratio,
+Linearised cones have 8 edges. Every timing is the best of five calls after a warm-up call
+(the per-grasp loop: one call after a warm-up). Prints both throughputs, their ratio,
 whether the statuses are identical, the largest difference of the values, and how many
 answers the batched call left to Clarabel.
 """
@@ -44,7 +44,7 @@ def compare(
     """Time both paths, print the comparison; return the ratio and max relative difference."""
     count = grasps.batch_shape[0]
     singles, base_time = timed(per_grasp_loop, grasps, wrench, objective, cone, repeat=1)
-    batched, fast_time = timed(gk.contact_forces, grasps, wrench, objective, cone, EDGES)
+    batched, fast_time = timed(gk.contact_forces, grasps, wrench, objective, cone, EDGES, repeat=5)
     statuses = np.array([single.status for single in singles], dtype=object)
     feasible = statuses == gk.ForceStatus.FEASIBLE
     same = int(np.sum(statuses == batched.status))
