@@ -22,13 +22,14 @@ offset ``d`` (``nᵀx = d`` on it), and the p facets across its ridges (slot ``k
 ridge that omits vertex ``k``). Adding ``s`` removes the facets it sees (``nᵀs − d > τ``,
 found by a walk over neighbours from the closest one) and joins ``s`` to each ridge of the
 horizon. The plane through a horizon ridge and ``s`` combines the planes of the two facets
-meeting there (visible ``f``, hidden ``g``, excesses ``e = nᵀs − d``)::
+meeting there (visible ``f``, hidden ``g``, excesses ``e = nᵀs − d``, with ``e_g`` capped at 0
+for a hidden facet the point lies within the tolerance of)::
 
     n = −e_g n_f + e_f n_g,   d = −e_g d_f + e_f d_g       (then divided by ‖n‖)
 
 so no linear system is solved. New facets find each other through the (p − 2)-faces they
 share. A surface that stops being a closed manifold (numerically degenerate input) ends the
-problem as FAILED, never with a guess.
+problem as FAILED, never with a guess; the caller retries from turned axes.
 
 The support functions are those of :mod:`graspkit.statics.support`: per contact either the
 primitive wrenches (linearised cones) or a point plus a sum of ellipsoids (exact cones,
@@ -322,7 +323,9 @@ def _expand_one(
                     new = top
                     top += 1
                 e_f = excess[f]
-                e_g = excess[g]
+                # A hidden facet within the tolerance of the point counts as through it: the
+                # new plane is then its plane (a positive e_g could make the pencil flip).
+                e_g = min(excess[g], 0.0)
                 length = 0.0
                 for a in range(p):
                     facet_vertices[new, a] = facet_vertices[f, a]

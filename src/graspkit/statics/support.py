@@ -51,6 +51,17 @@ __all__ = [
     "wrench_support",
 ]
 
+RESTARTS = 2
+"""Further tries, from turned starting axes, for a problem whose polytope lost its structure
+(rare: a numerically degenerate step)."""
+
+
+def _restart_rotation(attempt: int, p: int) -> NDArray[np.float64]:
+    """A fixed orthogonal ``p × p`` matrix for restart ``attempt`` (deterministic)."""
+    rotation, _ = np.linalg.qr(np.random.default_rng(attempt).normal(size=(p, p)))
+    return rotation
+
+
 CHUNKS_PER_THREAD = 8
 """Each thread takes this many interleaved shares of a batch (problems differ in cost)."""
 
@@ -172,7 +183,10 @@ def wrench_support(
 
 
 def starting_cross_polytope(
-    layout: ConeLayout, maps: NDArray[np.float64], certificate: NDArray[np.float64]
+    layout: ConeLayout,
+    maps: NDArray[np.float64],
+    certificate: NDArray[np.float64],
+    rotation: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.bool_]]:
     r"""A cross-polytope inside each L1 wrench space (so inside the L∞ one), from a certificate.
 
@@ -194,6 +208,8 @@ def starting_cross_polytope(
         ``M``: wrenches (torques scaled) per unit of each variable.
     certificate : ndarray, shape (c, n)
         ``z*`` per grasp.
+    rotation : ndarray, shape (p, p), optional
+        Turn the axes by this orthogonal matrix (a second start after a failed run).
 
     Returns
     -------
@@ -213,6 +229,8 @@ def starting_cross_polytope(
     spread = np.where(spread > 0.0, spread, 1.0)
     axes = np.zeros((maps.shape[0], maps.shape[2], maps.shape[1]))
     axes[:, free] = np.swapaxes(reduced, 1, 2) @ basis / spread[:, None, :]  # z_k as columns
+    if rotation is not None:  # z is linear in its wrench: rotate both alike
+        basis, axes = basis @ rotation, axes @ rotation
     total = layout.normal_rows.sum(axis=0)
     margin_star = layout.rows.margin(certificate)
     sum_star = certificate @ total
@@ -300,8 +318,23 @@ def boundary_distance(
     iterations = np.zeros(count, dtype=np.int64)
     outcome = np.full(count, FAILED, dtype=np.int8)
     rows = np.flatnonzero(wanted)
-    if rows.size == 0:
-        return Bracket(lower, upper, normal, iterations, outcome)
+    for attempt in range(1 + RESTARTS):
+        if rows.size == 0:
+            break
+        rotation = None if attempt == 0 else _restart_rotation(attempt, p)
+        basis, positive, negative, usable = starting_cross_polytope(
+            layout, maps[rows], certificate[rows], rotation
+        )
+        rows, basis, positive, negative = (
+            rows[usable],
+            basis[usable],
+            positive[usable],
+            negative[usable],
+        )
+        found = _run_threaded(support, rows, basis, positive, negative, tol)
+        lower[rows], upper[rows], normal[rows], iterations[rows], outcome[rows] = found
+        rows = rows[found[-1] == FAILED]
+    return Bracket(lower, upper, normal, iterations, outcome)
     basis, positive, negative, usable = starting_cross_polytope(
         layout, maps[rows], certificate[rows]
     )
@@ -343,3 +376,50 @@ def boundary_distance(
                 list(pool.map(run, shares))
         lower[rows], upper[rows], normal[rows], iterations[rows], outcome[rows] = results
     return Bracket(lower, upper, normal, iterations, outcome)
+
+
+def _run_threaded(
+    support: WrenchSupport,
+    rows: NDArray[np.intp],
+    basis: NDArray[np.float64],
+    positive: NDArray[np.float64],
+    negative: NDArray[np.float64],
+    tol: float,
+) -> tuple[NDArray, NDArray, NDArray, NDArray, NDArray]:
+    """Run the expanding polytope on ``rows`` in threads.
+
+    Returns ``(lower, upper, normal, iterations, outcome)`` in the order of ``rows``.
+    """
+    p = basis.shape[-1]
+    results = (
+        np.full(rows.size, np.nan),
+        np.full(rows.size, np.nan),
+        np.full((rows.size, p), np.nan),
+        np.zeros(rows.size, dtype=np.int64),
+        np.full(rows.size, FAILED, dtype=np.int8),
+    )
+    if rows.size == 0:
+        return results
+    linear = support.cone == "linear"
+    points = support.points[rows] if linear else support.points
+    centers = support.centers if linear else support.centers[rows]
+    blocks = support.blocks if linear else support.blocks[rows]
+    kind = LINEAR if linear else EXACT
+
+    def run(share: tuple[int, int]) -> None:
+        expand_range(
+            share[0], share[1], kind, support.norm == "Linf", points, support.columns,
+            centers, blocks, support.owners, basis, positive, negative, tol, MAX_POINTS,
+            EPA_VISIBILITY_RTOL, *results,
+        )  # fmt: skip
+
+    threads = hull_threads()
+    bounds = np.linspace(0, rows.size, threads * CHUNKS_PER_THREAD + 1).astype(int)
+    shares = [(int(a), int(b)) for a, b in itertools.pairwise(bounds) if b > a]
+    if threads == 1 or len(shares) == 1:
+        for share in shares:
+            run(share)
+    else:
+        with ThreadPoolExecutor(threads) as pool:
+            list(pool.map(run, shares))
+    return results
