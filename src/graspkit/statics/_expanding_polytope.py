@@ -28,7 +28,8 @@ for a hidden facet the point lies within the tolerance of)::
     n = −e_g n_f + e_f n_g,   d = −e_g d_f + e_f d_g       (then divided by ‖n‖)
 
 so no linear system is solved. New facets find each other through the (p − 2)-faces they
-share. A surface that stops being a closed manifold (numerically degenerate input) ends the
+share, by walking around their (p − 2)-dimensional cores through the visible facets.
+A surface that stops being a closed manifold (numerically degenerate input) ends the
 problem as FAILED, never with a guess; the caller retries from turned axes.
 
 The support functions are those of :mod:`graspkit.statics.support`: per contact either the
@@ -48,11 +49,8 @@ CONVERGED, ITERATION_LIMIT, FAILED = 0, 1, 2
 LINEAR, EXACT = 0, 1
 """Kinds of support function: primitive wrenches, or points plus sums of ellipsoids."""
 
-ID_BITS = 15
-"""Bits per vertex id in the keys that pair new facets: ids below ``2**15``."""
-
-MAX_POINTS = (1 << ID_BITS) - 64
-"""Support points one problem may add at most (vertex ids must fit :data:`ID_BITS`)."""
+MAX_POINTS = 20_000
+"""Support points one problem may add at most (its memory grows with them)."""
 
 
 @njit(cache=True, nogil=True)
@@ -132,61 +130,61 @@ def _grow(array, size):
 
 
 @njit(cache=True, nogil=True)
-def _face_key(vertices, skip_a, skip_b, p, ids):
-    """Sorted vertex ids of a facet less slots ``skip_a``, ``skip_b``, packed in one int64.
-
-    ``ids`` (at least p − 2 int64) is scratch.
-    """
-    n = 0
+def _slot(row, value, p):
+    """Index of ``value`` in ``row[:p]`` (−1 if absent)."""
     for k in range(p):
-        if k != skip_a and k != skip_b:
-            value = np.int64(vertices[k])
-            position = n
-            while position > 0 and ids[position - 1] > value:
-                ids[position] = ids[position - 1]
-                position -= 1
-            ids[position] = value
-            n += 1
-    key = np.int64(0)
-    for k in range(p - 2):
-        key = (key << ID_BITS) | ids[k]
-    return key
+        if row[k] == value:
+            return k
+    return -1
 
 
 @njit(cache=True, nogil=True)
-def _pair_faces(keys, items, n, created, neighbours, p):
-    """Join the new facets that share a face, through a hash table of the face keys.
+def _join_new_facets(
+    created, origins, apexes, made, facet_vertices, neighbours, made_at, seen, step, p, limit
+):  # fmt: skip
+    """Join the new facets that share a face, by walking around the faces' (p − 2)-cores.
 
-    Item ``t p + k`` is slot ``k`` of new facet ``created[t]``. Every key must occur exactly
-    twice (the horizon is a closed manifold); returns False otherwise.
+    New facet ``N = R ∪ {s}`` came from visible facet ``f = origins[t]`` with apex slot
+    ``j`` (``R = f`` less vertex ``j``). Across its slot ``k`` lies the face
+    ``(R − v_k) ∪ {s}``; its partner is the new facet on the next horizon ridge around
+    ``F = f − {v_j, v_k}``, reached by crossing the visible facets that contain ``F`` until a
+    hidden one is met (``made_at[c, slot]`` names the new facet on ridge ``slot`` of ``c``).
+    Returns False when the faces do not pair up: the horizon is not a closed manifold.
     """
-    bits = 1
-    while (1 << bits) < 4 * n:
-        bits += 1
-    mask = (1 << bits) - 1
-    table_keys = np.full(1 << bits, -1, dtype=np.int64)
-    table_items = np.empty(1 << bits, dtype=np.int64)
-    shift = np.uint64(64 - bits)
-    for i in range(n):
-        key = keys[i]
-        slot = np.int64((np.uint64(key) * np.uint64(11400714819323198485)) >> shift)
-        while table_keys[slot] != -1 and table_keys[slot] != key:
-            slot = (slot + 1) & mask
-        if table_keys[slot] == -1:
-            table_keys[slot] = key
-            table_items[slot] = items[i]
-            continue
-        other = table_items[slot]
-        if other < 0:
-            return False
-        table_items[slot] = -1
-        t_a, k_a = other // p, other % p
-        t_b, k_b = items[i] // p, items[i] % p
-        neighbours[created[t_a], k_a] = created[t_b]
-        neighbours[created[t_b], k_b] = created[t_a]
-    for slot in range(1 << bits):
-        if table_keys[slot] != -1 and table_items[slot] >= 0:
-            return False
+    for t in range(made):
+        new = created[t]
+        f = origins[t]
+        j = apexes[t]
+        for k in range(p):
+            if k == j or neighbours[new, k] != -1:
+                continue
+            current = f
+            omit = facet_vertices[f, k]
+            other = facet_vertices[f, j]
+            partner = -1
+            partner_slot = -1
+            for _ in range(limit):
+                slot = _slot(facet_vertices[current], omit, p)
+                beyond = neighbours[current, slot]
+                if seen[beyond] != step:
+                    partner = made_at[current, slot]
+                    partner_slot = _slot(facet_vertices[current], other, p)
+                    break
+                entry = _slot(neighbours[beyond], current, p)
+                if entry < 0:
+                    return False
+                omit, other = other, facet_vertices[beyond, entry]
+                current = beyond
+            if partner < 0 or partner == new or partner_slot < 0:
+                return False
+            if neighbours[partner, partner_slot] != -1:
+                return False
+            neighbours[new, k] = partner
+            neighbours[partner, partner_slot] = new
+    for t in range(made):
+        for k in range(p):
+            if neighbours[created[t], k] == -1:
+                return False
     return True
 
 
@@ -201,7 +199,6 @@ def _expand_one(
     values = np.empty(count)
     parts = np.empty((count, p))
     point = np.empty(p)
-    scratch = np.empty(p, dtype=np.int64)
     # The starting cross-polytope: vertex k is t⁺_k u_k, vertex p + k is −t⁻_k u_k; facet σ
     # takes the negative vertex where bit k of σ is set, and borders σ ^ 2ᵏ across slot k.
     # Only vertex ids are kept: planes come from planes, never from coordinates.
@@ -213,6 +210,7 @@ def _expand_one(
     capacity = 4 * start
     facet_vertices = np.empty((capacity, p), dtype=np.int32)
     neighbours = np.empty((capacity, p), dtype=np.int32)
+    made_at = np.empty((capacity, p), dtype=np.int32)
     normals = np.empty((capacity, p))
     offsets = np.full(capacity, np.inf)
     stamp = np.full(capacity, -1, dtype=np.int64)
@@ -295,6 +293,7 @@ def _expand_one(
             size_new = max(2 * capacity, top + needed)
             facet_vertices = _grow(facet_vertices, size_new)
             neighbours = _grow(neighbours, size_new)
+            made_at = _grow(made_at, size_new)
             normals = _grow(normals, size_new)
             offsets = _grow(offsets, size_new)
             offsets[capacity:] = np.inf
@@ -308,6 +307,7 @@ def _expand_one(
             capacity = size_new
         # One new facet per horizon ridge, its plane from the two planes meeting there.
         created = np.empty(needed, dtype=np.int32)
+        origins = np.empty(needed, dtype=np.int32)
         apexes = np.empty(needed, dtype=np.int32)
         made = 0
         for index in range(visible_count):
@@ -339,7 +339,10 @@ def _expand_one(
                     normals[new, a] /= length
                 offsets[new] = offset / length
                 facet_vertices[new, j] = vertex_count
+                for k in range(p):
+                    neighbours[new, k] = -1
                 neighbours[new, j] = g
+                made_at[f, j] = new
                 back = -1
                 for k in range(p):
                     if neighbours[g, k] == f:
@@ -350,19 +353,14 @@ def _expand_one(
                 stamp[new] = step
                 seen[new] = -1
                 created[made] = new
+                origins[made] = f
                 apexes[made] = j
                 made += 1
         # New facets border each other across the faces (ridge less a vertex, plus apex).
-        keys = np.empty(made * (p - 1), dtype=np.int64)
-        items = np.empty(made * (p - 1), dtype=np.int64)
-        n = 0
-        for t in range(made):
-            for k in range(p):
-                if k != apexes[t]:
-                    keys[n] = _face_key(facet_vertices[created[t]], k, apexes[t], p, scratch)
-                    items[n] = t * p + k
-                    n += 1
-        if not _pair_faces(keys, items, n, created, neighbours, p):
+        if not _join_new_facets(
+            created, origins, apexes, made, facet_vertices, neighbours, made_at, seen, step,
+            p, visible_count + 1,
+        ):  # fmt: skip
             return np.nan, np.nan, step, FAILED
         for index in range(visible_count):
             f = visible[index]

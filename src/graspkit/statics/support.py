@@ -420,6 +420,15 @@ def _run_threaded(
         for share in shares:
             run(share)
     else:
-        with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(run, shares))
+        list(_pool(threads).map(run, shares))
     return results
+
+
+_POOLS: dict[int, ThreadPoolExecutor] = {}
+
+
+def _pool(threads: int) -> ThreadPoolExecutor:
+    """A thread pool of ``threads`` workers, started once and reused (starting costs ~ms)."""
+    if threads not in _POOLS:
+        _POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="graspkit-epsilon")
+    return _POOLS[threads]
