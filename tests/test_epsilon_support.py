@@ -269,7 +269,7 @@ def test_a_bracket_that_does_not_close_is_nan_with_the_bracket_kept(monkeypatch)
 
 def test_a_failed_iteration_falls_back_to_the_hull_or_is_nan(monkeypatch) -> None:
     def failing(first, last, *args):
-        lower, upper, normal, iterations, outcome = args[-5:]
+        lower, upper, _normal, _iterations, outcome = args[-5:]
         lower[first:last] = upper[first:last] = np.nan
         outcome[first:last] = support_module.FAILED
 
