@@ -1,6 +1,7 @@
 """Batched grasp analysis against per-grasp SciPy loops, on the same grasps in one process.
 
     python benchmarks/bench_quality.py [--grasps 2000] [--memory-grasps 100000]
+        [--linf-baseline 3] [--many-grasps 50]
 
 Grasps: 4 hard fingers (μ = 0.5, 8 edges) at random points of the unit sphere with inward
 normals −p + 0.3·N(0, I), renormalised; about half are force closure. Every timing is the best
@@ -133,10 +134,89 @@ def bench_contact_forces(grasps: gk.Grasp, count: int) -> None:
     )
 
 
+def minkowski_points(wrenches: np.ndarray, contacts: int) -> np.ndarray:
+    """All sums of one point of each {0} ∪ W_i: the points whose hull is the L∞ space."""
+    per = wrenches.shape[1] // contacts
+    total = np.zeros((1, wrenches.shape[0]))
+    for i in range(contacts):
+        choices = np.vstack([np.zeros(wrenches.shape[0]), wrenches[:, i * per : (i + 1) * per].T])
+        total = (total[:, None, :] + choices[None]).reshape(-1, wrenches.shape[0])
+    return total
+
+
+def bench_linf(grasps: gk.Grasp, baseline_count: int) -> None:
+    """L∞ ε, 4 contacts × 8 edges: ConvexHull of the 9⁴ Minkowski points vs the support path.
+
+    The hull takes seconds per grasp, so it runs on the first ``baseline_count`` force-closure
+    grasps; the ratio compares time per grasp (graspkit's over the whole batch).
+    """
+    count = grasps.batch_shape[0]
+    closure = np.flatnonzero(gk.force_closure(grasps, "linear", EDGES).is_closure)
+    chosen = closure[:baseline_count]
+    wrenches = grasps[chosen].primitive_wrenches(edges=EDGES, torque_scale=1.0)
+
+    def hulls() -> np.ndarray:
+        return np.array([qhull_distance(minkowski_points(w, 4)) for w in wrenches])
+
+    base_eps, base_time = timed(hulls, repeat=1)
+    eps, fast_time = timed(gk.quality.epsilon, grasps, "Linf", "linear", EDGES, 1.0)
+    per_base, per_fast = base_time / chosen.size, fast_time / count
+    print(f"epsilon Linf, linearised cones, 4 contacts x {EDGES} edges ({9**4} Minkowski points)")
+    print(f"  baseline  {per_base * 1e3:12.1f} ms/grasp  (ConvexHull, {chosen.size} grasps)")
+    print(f"  graspkit  {per_fast * 1e3:12.4f} ms/grasp  ({count} grasps, {fast_time:.3f} s)")
+    print(f"  ratio     {per_base / per_fast:12.0f} x")
+    print(f"  max |difference| {np.max(np.abs(base_eps - eps[chosen])):.2e}")
+
+
+def qhull_distance(points: np.ndarray) -> float:
+    """−(largest facet offset) of qhull's hull of ``points`` (0 if the origin is outside)."""
+    return max(0.0, -float(np.max(ConvexHull(points).equations[:, -1])))
+
+
+def bench_many_contacts(count: int) -> None:
+    """L∞ ε of 20 contacts × 16 edges: 17²⁰ Minkowski points, no hull can be built."""
+    rng = np.random.default_rng(2)
+    points = rng.normal(size=(count, 20, 3))
+    points /= np.linalg.norm(points, axis=-1, keepdims=True)
+    grasps = gk.Grasp.from_normals(points, -points + 0.3 * rng.normal(size=points.shape),
+                                   gk.HardFinger(0.5))  # fmt: skip
+    eps, fast_time = timed(gk.quality.epsilon, grasps, "Linf", "linear", 16, 1.0, repeat=1)
+    single, single_time = timed(gk.quality.epsilon, grasps[0], "Linf", "linear", 16, 1.0)
+    print(f"epsilon Linf, 20 contacts x 16 edges ({17**20:.1e} Minkowski points), {count} grasps")
+    print(f"  graspkit  {fast_time / count * 1e3:12.2f} ms/grasp in a batch, "
+          f"{single_time * 1e3:.2f} ms for one grasp alone")  # fmt: skip
+    same = bool(np.isclose(eps[0], single))
+    print(f"  epsilon   {np.min(eps):.4g} to {np.max(eps):.4g} (all force closure: "
+          f"{bool(np.all(eps > 0))}; batch == single: {same})")  # fmt: skip
+
+
+def bench_exact_epsilon(grasps: gk.Grasp) -> None:
+    """Exact-cone ε: bracket widths and time; linearised ε converging to it from below."""
+    count = grasps.batch_shape[0]
+    exact, fast_time = timed(
+        lambda: gk.quality.epsilon(grasps, "L1", "exact", torque_scale=1.0, return_details=True)
+    )
+    closed = exact.value > 0
+    width = (exact.upper - exact.lower)[closed] / np.maximum(1.0, exact.value[closed])
+    print(f"epsilon L1, exact cones, {count} grasps ({closed.mean():.1%} force closure)")
+    print(f"  graspkit  {fast_time / count * 1e3:12.3f} ms/grasp on average ({fast_time:.3f} s, "
+          "exact closure included)")  # fmt: skip
+    print(f"  bracket   max relative width {np.max(width):.2e} (tol 1e-6); "
+          f"NaN: {int(np.isnan(exact.value).sum())}")  # fmt: skip
+    for edges in (8, 16, 64):
+        linear = gk.quality.epsilon(grasps, "L1", "linear", edges, 1.0)
+        gap = exact.lower[closed] - linear[closed]
+        below = bool(np.all(gap >= -1e-12))
+        print(f"  {edges:3d} edges: linearised below exact by {np.mean(gap):.2e} on average, "
+              f"{np.max(gap):.2e} at most; never above: {below}")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grasps", type=int, default=2000)
     parser.add_argument("--memory-grasps", type=int, default=100_000)
+    parser.add_argument("--linf-baseline", type=int, default=3, help="grasps for the L∞ hull")
+    parser.add_argument("--many-grasps", type=int, default=50, help="20-contact grasps")
     parser.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.memory_child:
@@ -182,12 +262,16 @@ def main() -> None:
     base_eps, base_time = timed(hull_epsilon, wrenches, repeat=2)
     eps, fast_time = timed(gk.quality.epsilon, grasps, "L1", "linear", EDGES, 1.0)
     report(
-        f"epsilon L1, {args.grasps} grasps",
+        f"epsilon L1, linearised cones, {args.grasps} grasps (ConvexHull per grasp vs the "
+        "expanding polytope)",
         args.grasps,
         base_time,
         fast_time,
         f"max |difference| {np.max(np.abs(base_eps - eps)):.2e}",
     )
+    bench_linf(grasps, args.linf_baseline)
+    bench_many_contacts(args.many_grasps)
+    bench_exact_epsilon(grasps)
 
     child = subprocess.run(
         [sys.executable, __file__, "--memory-child", str(args.memory_grasps)],
