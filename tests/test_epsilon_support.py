@@ -315,3 +315,50 @@ def test_bad_arguments_are_refused_by_name(kwargs, message) -> None:
     grasp = gk.Grasp.from_normals(equator(3), -equator(3), gk.HardFinger(0.5))
     with pytest.raises(gk.InputError, match=message):
         q.epsilon(grasp, **kwargs)
+
+
+# -- pictures: slices of the wrench space ---------------------------------------------------------
+
+
+def slice_by_qhull(points: np.ndarray, keep: slice) -> np.ndarray:
+    """Vertices of the slice {x : (x, 0) ∈ conv(points)} from qhull's facets (halfspaces)."""
+    from scipy.spatial import HalfspaceIntersection
+
+    equations = ConvexHull(points).equations
+    halfspaces = np.column_stack([equations[:, :-1][:, keep], equations[:, -1]])
+    return HalfspaceIntersection(halfspaces, np.zeros(3)).intersections
+
+
+@pytest.mark.parametrize("norm", ["L1", "Linf"])
+def test_slice_support_matches_the_slice_of_qhulls_hull(norm) -> None:
+    points = equator(3)
+    grasp = gk.Grasp.from_normals(points, -points + [0, 0, 0.2], gk.HardFinger(0.5))
+    edges, keep = 4, slice(0, 3)
+    if norm == "L1":
+        spanning = grasp.primitive_wrenches(edges, 1.0).T
+    else:
+        spanning = minkowski_points(grasp, edges, 1.0)
+    corners = slice_by_qhull(spanning, keep)
+    rng = np.random.default_rng(1)
+    directions = rng.normal(size=(40, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    values, maximisers = support_module.slice_support(grasp, norm, edges, 1.0, keep, directions)
+    np.testing.assert_allclose(values, np.max(directions @ corners.T, axis=1), atol=1e-9)
+    np.testing.assert_allclose(np.sum(maximisers * directions, axis=1), values, atol=1e-12)
+
+
+def test_the_linf_picture_draws_the_slice_around_its_epsilon_ball() -> None:
+    from graspkit import viz
+
+    points = equator(4)
+    grasp = gk.Grasp.from_normals(points, -points + [0, 0, 0.3], gk.HardFinger(0.5))
+    figure = viz.wrench_space(grasp, norm="Linf")
+    slice_mesh, ball = figure.panels[0].items[:2]
+    epsilon = q.epsilon(grasp, "Linf")
+    assert f"{epsilon:.3g}" in ball.label
+    np.testing.assert_allclose(np.linalg.norm(ball.vertices, axis=1), epsilon, rtol=1e-12)
+    # The ball lies inside the slice: every facet of the drawn hull is at least ε away.
+    equations = ConvexHull(slice_mesh.vertices).equations
+    assert np.all(-equations[:, -1] >= epsilon - 1e-9)
+    with pytest.raises(gk.InputError, match="norm"):
+        viz.wrench_space(grasp, norm="L2")

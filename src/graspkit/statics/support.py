@@ -47,6 +47,7 @@ __all__ = [
     "Bracket",
     "WrenchSupport",
     "boundary_distance",
+    "slice_support",
     "starting_cross_polytope",
     "wrench_support",
 ]
@@ -432,3 +433,81 @@ def _pool(threads: int) -> ThreadPoolExecutor:
     if threads not in _POOLS:
         _POOLS[threads] = ThreadPoolExecutor(threads, thread_name_prefix="graspkit-epsilon")
     return _POOLS[threads]
+
+
+def slice_support(
+    grasp: Grasp,
+    norm: str,
+    edges: int,
+    torque_scale: float,
+    keep: slice,
+    directions: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    r"""Support of a slice of one grasp's linearised wrench space, with its maximisers.
+
+    The slice ``S = {x : (x, 0) ∈ W}`` keeps the wrench components ``keep`` and holds the
+    others at zero (zero torque: the forces the grasp can apply without twisting). Its support
+    function is a linear program over the generator weights λ (docs/conventions.md §8):
+
+    .. math:: h_S(d) = \max\ d^T W_{keep} λ \ \text{s.t.}\ W_{rest} λ = 0,\ λ \ge 0,\
+              \textstyle\sum_j λ_j \le 1 \ (L1) \text{ or } \sum_{j \in i} λ_j \le 1
+              \ \forall i \ (L\infty)
+
+    solved by HiGHS; the maximisers are vertices of ``S``, so their hull is ``S`` once every
+    vertex has been hit.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        A single grasp.
+    norm : {"L1", "Linf"}
+        Which wrench space.
+    edges : int
+        Edges of the linearised cones.
+    torque_scale : float
+        λ of the torque rows.
+    keep : slice
+        The components kept (``slice(0, 3)``: forces; ``slice(3, 6)``: torques / λ).
+    directions : ndarray, shape (m, len(keep))
+        Directions in the kept components.
+
+    Returns
+    -------
+    values : ndarray, shape (m,)
+    points : ndarray, shape (m, len(keep))
+
+    Raises
+    ------
+    SolverError
+        If HiGHS does not solve a program (the origin is always feasible, so it should).
+
+    """
+    from scipy.optimize import linprog
+
+    from graspkit.errors import SolverError
+
+    wrenches = grasp.primitive_wrenches(edges, torque_scale)
+    rows = np.arange(wrenches.shape[0])
+    kept, rest = wrenches[keep], wrenches[np.setdiff1d(rows, rows[keep])]
+    owners = np.asarray(grasp.generator_contacts(edges))
+    if norm == "L1":
+        bound = np.ones((1, owners.size))
+    else:
+        bound = (owners[None, :] == np.arange(grasp.num_contacts)[:, None]).astype(float)
+    values = np.empty(len(directions))
+    points = np.empty((len(directions), kept.shape[0]))
+    for index, direction in enumerate(np.asarray(directions, dtype=float)):
+        result = linprog(
+            -(direction @ kept),
+            A_ub=bound,
+            b_ub=np.ones(bound.shape[0]),
+            A_eq=rest,
+            b_eq=np.zeros(rest.shape[0]),
+            bounds=(0, None),
+            method="highs",
+        )
+        if result.status != 0:
+            raise SolverError(f"HiGHS could not solve a wrench-space slice: {result.message}")
+        points[index] = kept @ result.x
+        values[index] = direction @ points[index]
+    return values, points

@@ -13,6 +13,7 @@ from graspkit import defaults
 from graspkit.errors import InputError
 from graspkit.statics.grasp import Grasp
 from graspkit.tolerances import ZERO_AXIS_ATOL
+from graspkit.validation import check_choice
 from graspkit.viz.scene import OKABE_ITO as C
 from graspkit.viz.scene import Figure, Mesh, Panel, Points, Polyline, Segments
 
@@ -32,6 +33,9 @@ CYLINDER_SECTIONS = 48
 
 BALL_SUBDIVISIONS = 2
 """Subdivisions of the icosphere that draws the ε ball of a wrench space."""
+
+SLICE_DIRECTIONS = 200
+"""Directions whose support points outline an L∞ wrench-space slice."""
 
 OBJECT_OPACITY = 0.25
 """Opacity of drawn objects (contacts and cones behind them stay visible)."""
@@ -185,8 +189,9 @@ def wrench_space(
         One 3-D grasp (not a batch).
     fix : {"torque", "force"}
         Which half of the wrench is held at zero.
-    norm : {"L1"}
-        The wrench space drawn.
+    norm : {"L1", "Linf"}
+        The wrench space drawn. The L∞ slice is outlined by its support points in
+        :data:`SLICE_DIRECTIONS` directions (no Minkowski points are built).
     edges : int
         Edges of the linearised friction cones.
 
@@ -197,7 +202,7 @@ def wrench_space(
     Raises
     ------
     InputError
-        For a batched grasp, or another ``fix`` or ``norm``.
+        For a batched grasp, or an unknown ``fix`` or ``norm``.
 
     """
     from scipy.spatial import ConvexHull, HalfspaceIntersection
@@ -208,17 +213,14 @@ def wrench_space(
     g = _single(g)
     if fix not in ("torque", "force"):
         raise InputError(f"fix must be 'torque' or 'force', got {fix!r}")
-    if norm != "L1":
-        raise InputError("norm: only the L1 wrench space is drawn")
-    details = quality.epsilon(g, "L1", edges=edges, return_details=True)
+    check_choice(norm, "norm", quality.NORMS)
+    details = quality.epsilon(g, norm, edges=edges, return_details=True)
     wrenches = g.primitive_wrenches(edges, float(details.torque_scale))
-    facets = hull_facets(wrenches.T, volume=False)
     keep = slice(0, 3) if fix == "torque" else slice(3, 6)
-    label = (
-        ("f_x (N)", "f_y (N)", "f_z (N)")
-        if fix == "torque"
-        else ("τ_x / λ (N)", "τ_y / λ (N)", "τ_z / λ (N)")
-    )
+    if norm == "Linf":
+        return _linf_slice(g, edges, details, keep, fix, wrenches)
+    facets = hull_facets(wrenches.T, volume=False)
+    label = _slice_labels(fix)
     items = []
     if facets is not None and details.value > 0:
         halfspaces = np.column_stack([facets.normals[:, keep], facets.offsets])
@@ -236,6 +238,55 @@ def wrench_space(
     items.append(Points(np.zeros((1, 3)), C["vermillion"], "origin", 30))
     title = "zero torque" if fix == "torque" else "zero force"
     return Figure("Grasp wrench space", [Panel(f"slice at {title}", items, label)])
+
+
+def _slice_labels(fix: str) -> tuple[str, str, str]:
+    """Axis labels of a wrench-space slice."""
+    if fix == "torque":
+        return ("f_x (N)", "f_y (N)", "f_z (N)")
+    return ("τ_x / λ (N)", "τ_y / λ (N)", "τ_z / λ (N)")
+
+
+def _linf_slice(g, edges: int, details, keep: slice, fix: str, wrenches) -> Figure:
+    """The L∞ slice as the hull of its support points in :data:`SLICE_DIRECTIONS` directions.
+
+    The L∞ wrench space has ``Π (n_i + 1)`` spanning points, so its 6-D hull is not built: the
+    slice's support function (:func:`graspkit.statics.support.slice_support`) gives points on
+    its boundary, and ε comes from the expanding polytope.
+    """
+    from scipy.spatial import ConvexHull
+
+    from graspkit.statics.support import slice_support
+
+    label = _slice_labels(fix)
+    items = []
+    if details.value > 0:
+        _, corners = slice_support(
+            g, "Linf", edges, float(details.torque_scale), keep, _sphere_directions()
+        )
+        hull = ConvexHull(corners)
+        items.append(Mesh(corners, hull.simplices, C["sky"], "Linf wrench space slice", 0.35))
+        ball = _sphere_mesh(details.value)
+        items.append(
+            Mesh(ball[0], ball[1], C["orange"], f"epsilon ball (ε = {details.value:.3g})", 0.6)
+        )
+    else:
+        items.append(
+            Points(wrenches[keep].T, C["sky"], "primitive wrenches (not force closure)", 10)
+        )
+    items.append(Points(np.zeros((1, 3)), C["vermillion"], "origin", 30))
+    title = "zero torque" if fix == "torque" else "zero force"
+    return Figure("Grasp wrench space (Linf)", [Panel(f"slice at {title}", items, label)])
+
+
+def _sphere_directions() -> NDArray[np.float64]:
+    """:data:`SLICE_DIRECTIONS` unit vectors spread over the sphere (a Fibonacci lattice)."""
+    index = np.arange(SLICE_DIRECTIONS) + 0.5
+    polar = np.arccos(1.0 - 2.0 * index / SLICE_DIRECTIONS)
+    azimuth = np.pi * (1.0 + 5.0**0.5) * index
+    return np.stack(
+        [np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth), np.cos(polar)], -1
+    )
 
 
 def _sphere_mesh(radius: float) -> tuple[NDArray, NDArray]:
