@@ -336,47 +336,6 @@ def boundary_distance(
         lower[rows], upper[rows], normal[rows], iterations[rows], outcome[rows] = found
         rows = rows[found[-1] == FAILED]
     return Bracket(lower, upper, normal, iterations, outcome)
-    basis, positive, negative, usable = starting_cross_polytope(
-        layout, maps[rows], certificate[rows]
-    )
-    rows, basis, positive, negative = (
-        rows[usable],
-        basis[usable],
-        positive[usable],
-        negative[usable],
-    )
-    if rows.size:
-        linear = cone == "linear"
-        points = support.points[rows] if linear else support.points
-        centers = support.centers if linear else support.centers[rows]
-        blocks = support.blocks if linear else support.blocks[rows]
-        results = (
-            np.empty(rows.size),
-            np.empty(rows.size),
-            np.empty((rows.size, p)),
-            np.empty(rows.size, dtype=np.int64),
-            np.empty(rows.size, dtype=np.int8),
-        )
-        kind = LINEAR if linear else EXACT
-
-        def run(share: tuple[int, int]) -> None:
-            expand_range(
-                share[0], share[1], kind, norm == "Linf", points, support.columns, centers,
-                blocks, support.owners, basis, positive, negative, tol, MAX_POINTS,
-                EPA_VISIBILITY_RTOL, *results,
-            )  # fmt: skip
-
-        threads = hull_threads()
-        bounds = np.linspace(0, rows.size, threads * CHUNKS_PER_THREAD + 1).astype(int)
-        shares = [(int(a), int(b)) for a, b in itertools.pairwise(bounds) if b > a]
-        if threads == 1 or len(shares) == 1:
-            for share in shares:
-                run(share)
-        else:
-            with ThreadPoolExecutor(threads) as pool:
-                list(pool.map(run, shares))
-        lower[rows], upper[rows], normal[rows], iterations[rows], outcome[rows] = results
-    return Bracket(lower, upper, normal, iterations, outcome)
 
 
 def _run_threaded(

@@ -205,7 +205,7 @@ def wrench_space(
         For a batched grasp, or an unknown ``fix`` or ``norm``.
 
     """
-    from scipy.spatial import ConvexHull, HalfspaceIntersection
+    from scipy.spatial import HalfspaceIntersection
 
     from graspkit.statics import quality
     from graspkit.statics.wrench_space import hull_facets
@@ -220,24 +220,11 @@ def wrench_space(
     if norm == "Linf":
         return _linf_slice(g, edges, details, keep, fix, wrenches)
     facets = hull_facets(wrenches.T, volume=False)
-    label = _slice_labels(fix)
-    items = []
+    corners = None
     if facets is not None and details.value > 0:
         halfspaces = np.column_stack([facets.normals[:, keep], facets.offsets])
         corners = HalfspaceIntersection(halfspaces, np.zeros(3)).intersections
-        hull = ConvexHull(corners)
-        items.append(Mesh(corners, hull.simplices, C["sky"], "wrench space slice", 0.35))
-        ball = _sphere_mesh(details.value)
-        items.append(
-            Mesh(ball[0], ball[1], C["orange"], f"epsilon ball (ε = {details.value:.3g})", 0.6)
-        )
-    else:
-        items.append(
-            Points(wrenches[keep].T, C["sky"], "primitive wrenches (not force closure)", 10)
-        )
-    items.append(Points(np.zeros((1, 3)), C["vermillion"], "origin", 30))
-    title = "zero torque" if fix == "torque" else "zero force"
-    return Figure("Grasp wrench space", [Panel(f"slice at {title}", items, label)])
+    return _slice_figure("Grasp wrench space", corners, details.value, wrenches[keep], fix)
 
 
 def _slice_labels(fix: str) -> tuple[str, str, str]:
@@ -254,29 +241,35 @@ def _linf_slice(g, edges: int, details, keep: slice, fix: str, wrenches) -> Figu
     slice's support function (:func:`graspkit.statics.support.slice_support`) gives points on
     its boundary, and ε comes from the expanding polytope.
     """
-    from scipy.spatial import ConvexHull
-
     from graspkit.statics.support import slice_support
 
-    label = _slice_labels(fix)
-    items = []
+    corners = None
     if details.value > 0:
         _, corners = slice_support(
             g, "Linf", edges, float(details.torque_scale), keep, _sphere_directions()
         )
+    return _slice_figure("Grasp wrench space (Linf)", corners, details.value, wrenches[keep], fix)
+
+
+def _slice_figure(title: str, corners, epsilon: float, wrenches, fix: str) -> Figure:
+    """A wrench-space slice (the hull of ``corners``) around its ε ball.
+
+    Where the grasp is not force closure (``corners`` is None) the primitive wrenches
+    ``(3, n)`` are drawn instead.
+    """
+    from scipy.spatial import ConvexHull
+
+    items = []
+    if corners is not None:
         hull = ConvexHull(corners)
-        items.append(Mesh(corners, hull.simplices, C["sky"], "Linf wrench space slice", 0.35))
-        ball = _sphere_mesh(details.value)
-        items.append(
-            Mesh(ball[0], ball[1], C["orange"], f"epsilon ball (ε = {details.value:.3g})", 0.6)
-        )
+        items.append(Mesh(corners, hull.simplices, C["sky"], "wrench space slice", 0.35))
+        ball = _sphere_mesh(epsilon)
+        items.append(Mesh(ball[0], ball[1], C["orange"], f"epsilon ball (ε = {epsilon:.3g})", 0.6))
     else:
-        items.append(
-            Points(wrenches[keep].T, C["sky"], "primitive wrenches (not force closure)", 10)
-        )
+        items.append(Points(wrenches.T, C["sky"], "primitive wrenches (not force closure)", 10))
     items.append(Points(np.zeros((1, 3)), C["vermillion"], "origin", 30))
-    title = "zero torque" if fix == "torque" else "zero force"
-    return Figure("Grasp wrench space (Linf)", [Panel(f"slice at {title}", items, label)])
+    where = "zero torque" if fix == "torque" else "zero force"
+    return Figure(title, [Panel(f"slice at {where}", items, _slice_labels(fix))])
 
 
 def _sphere_directions() -> NDArray[np.float64]:
