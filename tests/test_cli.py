@@ -189,6 +189,19 @@ def test_rank_sorts_by_epsilon_and_agrees_with_the_library(capsys: pytest.Captur
     )
 
 
+def test_rank_with_exact_cones_agrees_with_the_library(capsys: pytest.CaptureFixture) -> None:
+    assert main(["rank", str(MANY), "--cone", "exact", "--top", "5", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert len(rows) == 5 and all(row["cone"] == "exact" for row in rows)
+    specs = load_specs(MANY)
+    for row in rows:
+        grasp = build_grasp(specs[int(row["source"].split("[")[-1].rstrip(")]"))])
+        exact = gk.quality.epsilon(grasp, cone="exact", return_details=True)
+        # Both are lower ends of brackets of width ≤ 1e-6 around the same ε.
+        assert exact.lower - 1e-6 <= row["epsilon"] <= exact.upper
+        assert row["epsilon"] >= gk.quality.epsilon(grasp)  # inscribed cones lie inside
+
+
 def test_rank_table_and_progress_bar(
     capsys: pytest.CaptureFixture, monkeypatch: pytest.MonkeyPatch
 ) -> None:

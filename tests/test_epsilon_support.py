@@ -294,10 +294,14 @@ def test_not_closure_is_exactly_zero_with_a_zero_bracket() -> None:
 
 def test_batches_equal_single_grasps() -> None:
     grasps = mixed_grasps(seed=8, count=12)
-    for cone in ("linear", "exact"):
-        batch = q.epsilon(grasps, cone=cone)
-        singles = [q.epsilon(grasps[i], cone=cone) for i in range(12)]
-        np.testing.assert_allclose(batch, singles, rtol=1e-12, atol=1e-15)
+    batch = q.epsilon(grasps)
+    singles = [q.epsilon(grasps[i]) for i in range(12)]
+    np.testing.assert_allclose(batch, singles, rtol=1e-12, atol=1e-15)
+    # Exact cones: a single grasp may start from another certificate; both brackets hold ε.
+    batch = q.epsilon(grasps, cone="exact", return_details=True)
+    for i in range(12):
+        single = q.epsilon(grasps[i], cone="exact", return_details=True)
+        assert single.lower <= batch.upper[i] + 1e-12 and batch.lower[i] <= single.upper + 1e-12
 
 
 @pytest.mark.parametrize(

@@ -176,6 +176,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     rank.add_argument("specs", nargs="+", help="spec files (.yaml, .yml, .json)")
     rank.add_argument("--norm", choices=("L1", "Linf"), default="L1", help="epsilon's norm")
+    rank.add_argument(
+        "--cone",
+        choices=("linear", "exact"),
+        default="linear",
+        help="linearised cones (exact polytope answer) or the round cones (certified bracket)",
+    )
     _edges(rank, None, "cone edges (default: each spec's)")
     rank.add_argument("--top", type=integer(1), metavar="N", help="keep only the best N")
     rank.add_argument("--out", help=f"also write the table: {TABLES}")

@@ -127,7 +127,12 @@ def rank(args: argparse.Namespace) -> int:
                 )
                 with blame(entries[batch[0]][1].source):
                     details = epsilon(
-                        grasps, args.norm, edges=edges, torque_scale=scale, return_details=True
+                        grasps,
+                        args.norm,
+                        cone=args.cone,
+                        edges=edges,
+                        torque_scale=scale,
+                        return_details=True,
                     )
                 for j, i in enumerate(batch):
                     value = float(details.value[j])
@@ -139,6 +144,7 @@ def rank(args: argparse.Namespace) -> int:
                             "torque_scale": float(details.torque_scale[j]),
                             "edges": edges,
                             "norm": args.norm,
+                            "cone": args.cone,
                         }
                     )
     rows.sort(key=lambda row: -row["epsilon"] if row["epsilon"] is not None else np.inf)
@@ -147,6 +153,6 @@ def rank(args: argparse.Namespace) -> int:
     if args.out:
         columns = {key: [row[key] for row in rows] for key in rows[0]}
         columns["epsilon"] = [np.nan if v is None else v for v in columns["epsilon"]]
-        write_table(args.out, columns, {"norm": args.norm})
+        write_table(args.out, columns, {"norm": args.norm, "cone": args.cone})
     print(json.dumps(rows, indent=2, allow_nan=False) if args.json else ranking_table(rows))
     return warn_not_computable(missing, len(entries), "epsilon values")
