@@ -27,10 +27,11 @@ LAYERS = {
     "graspkit._solvers": 2,
     "graspkit.statics": 3,
     "graspkit.kinematics": 4,
-    "graspkit.synthesis": 5,
-    "graspkit.io": 6,
-    "graspkit.viz": 6,
-    "graspkit.cli": 7,
+    "graspkit.scene": 5,
+    "graspkit.synthesis": 6,
+    "graspkit.io": 7,
+    "graspkit.viz": 7,
+    "graspkit.cli": 8,
 }
 """Layer of each top-level part: a module may import only from its own part or a lower layer."""
 

@@ -7,7 +7,7 @@ and hand kinematics (fingers, the hand Jacobian, Ω = (G, FC, J_h)). Formulas fo
 
 Every public name is loaded on first use (PEP 562), so ``import graspkit`` imports no solver,
 mesh or physics library. The subpackages show the layers: ``geometry`` → ``statics`` →
-``kinematics`` → applications (``synthesis``, ``viz``, ``cli``).
+``kinematics`` → applications (``scene``, ``synthesis``, ``viz``, ``cli``).
 """
 
 from __future__ import annotations
@@ -63,6 +63,7 @@ _MODULES = {
     "rolling": "graspkit.kinematics.rolling",
     "hand": "graspkit.kinematics.hand",
     "handgrasp": "graspkit.kinematics.handgrasp",
+    "scene": "graspkit.scene",
     "synthesis": "graspkit.synthesis",
     "viz": "graspkit.viz",
     "io": "graspkit.io",

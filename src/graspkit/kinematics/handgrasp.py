@@ -107,8 +107,71 @@ class HandGrasp:
         self.contact_poses = np.stack(
             [tip @ c for tip, c in zip(tips, self.contacts, strict=True)]
         )
+        self.links = [(i, f.num_joints) for i, f in enumerate(hand.fingers)]
         in_object = inverse_transform(pose) @ self.contact_poses
         self.grasp = Grasp(in_object[:, :3, 3], in_object[:, :3, :3], models)
+
+    @classmethod
+    def from_scene(
+        cls,
+        scene,
+        theta: ArrayLike,
+        palm_pose: ArrayLike,
+        models: ContactModel | Sequence[ContactModel],
+    ) -> HandGrasp:
+        """The grasp a hand makes on an object in a :class:`graspkit.scene.Scene`.
+
+        Its contacts are those the scene detects touching (``scene.touching``), on any link;
+        each contact's row of ``J_h`` uses the chain up to its link (:meth:`Hand.link_jacobians`:
+        the joints beyond it do not move it; a palm contact has a zero row). The object frame
+        is the object's, placed in the world as the scene places it.
+
+        Parameters
+        ----------
+        scene : Scene
+            The hand and the object.
+        theta : array_like, shape (N,)
+            The hand's joint values.
+        palm_pose : array_like, shape (4, 4)
+            The palm in the object frame.
+        models : ContactModel or sequence of ContactModel
+            One for every contact, or one per contact.
+
+        Returns
+        -------
+        HandGrasp
+            ``contacts`` holds each contact frame relative to its link's finger tip frame;
+            ``scene_contacts`` the scene's :class:`~graspkit.scene.Contact` records.
+
+        Raises
+        ------
+        InputError
+            If no link touches the object, or the arguments are invalid.
+
+        """
+        found = scene.touching(theta, palm_pose)
+        if not found:
+            raise InputError("theta, palm_pose: no link of the hand touches the object")
+        hand = scene.hand
+        object_pose = hand.base @ inverse_transform(_single_transform(palm_pose, "palm_pose"))
+        self = cls.__new__(cls)  # the contacts are not one per fingertip: fill the fields here
+        self.hand = hand
+        self.theta = hand.check_theta(theta)
+        self.object_pose = object_pose
+        frames = frames_from_normals(np.array([c.normal for c in found]))
+        local = np.tile(np.eye(4), (len(found), 1, 1))
+        local[:, :3, :3] = frames
+        local[:, :3, 3] = [c.position for c in found]
+        self.contact_poses = object_pose @ local
+        self.links = [(c.finger, c.depth) for c in found]
+        self.scene_contacts = list(found)
+        tips = hand.fingertip_poses(self.theta)
+        self.contacts = [
+            inverse_transform(tips[c.finger] if c.finger is not None else hand.base) @ pose
+            for c, pose in zip(found, self.contact_poses, strict=True)
+        ]
+        self.grasp = Grasp(local[:, :3, 3], local[:, :3, :3], models)
+        return self
 
     @classmethod
     def at_fingertips(
@@ -187,7 +250,7 @@ class HandGrasp:
     def J_h(self) -> NDArray[np.float64]:
         """The hand Jacobian ``(Σ m_i, n_joints)`` (module docstring)."""
         rows = []
-        jacobians = self.hand.spatial_jacobians(self.theta)  # (k, 6, N), couplings included
+        jacobians = self.hand.link_jacobians(self.theta, self.links)  # couplings included
         for model, pose, jacobian in zip(
             self.grasp.models, self.contact_poses, jacobians, strict=True
         ):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -98,7 +99,9 @@ class Hand:
         couplings: Sequence[Coupling] = (),
         palm: str = "palm",
         base_joints: dict[str, float] | None = None,
+        source: str | Path | None = None,
     ) -> None:
+        self.source = None if source is None else Path(source)
         self.fingers = tuple(fingers)
         if not self.fingers or not all(isinstance(f, Finger) for f in self.fingers):
             raise InputError("fingers must be a non-empty sequence of Finger")
@@ -363,6 +366,54 @@ class Hand:
             if columns is None
             else np.moveaxis(columns, -1, 0).reshape(*batch, count, 6, self.num_joints),
         )
+
+    def link_jacobians(
+        self, theta: ArrayLike, links: Sequence[tuple[int | None, int]]
+    ) -> NDArray[np.float64]:
+        """World spatial Jacobians of links along the fingers, in the independent coordinates.
+
+        Link ``(i, d)`` is the body that the first ``d`` joints of finger ``i`` move (palm to
+        tip): its spatial Jacobian is the first ``d`` columns of the finger's (a later joint
+        does not move it), then the chain rule of the couplings (docs/conventions.md §11).
+        ``(None, 0)`` is the palm, which θ does not move: a zero Jacobian.
+
+        Parameters
+        ----------
+        theta : array_like, shape (N,)
+            Independent joint values (one posture).
+        links : sequence of (int or None, int)
+            Finger index (or None) and depth per link.
+
+        Returns
+        -------
+        ndarray, shape (len(links), 6, N)
+
+        Raises
+        ------
+        InputError
+            For a finger index or depth out of range.
+
+        """
+        angles = self.check_theta(theta)
+        if angles.ndim != 1:
+            raise InputError(f"theta must be one posture ({self.num_joints},)")
+        values = self.joints.values(angles)[:, None]
+        count = len(self.joints.file_joints)
+        out = np.zeros((len(links), 6, count))
+        for index, (finger, depth) in enumerate(links):
+            if finger is None:
+                continue
+            if not 0 <= finger < len(self.fingers):
+                raise InputError(f"links[{index}]: no finger {finger}")
+            chain = self._chains[finger]
+            if not 0 <= depth <= chain.size:
+                raise InputError(f"links[{index}]: finger {finger} has {chain.size} joints")
+            columns = np.zeros((6, count, 1))
+            self._world[finger]._pass(values[chain], None, columns, chain)
+            out[index][:, chain[:depth]] = columns[:, chain[:depth], 0]
+        if self.couplings:
+            out = out @ self.joints.derivatives(angles)
+        return out
 
     def body_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
         """Body Jacobians of the fingertips, ``Ad_{g_i⁻¹} J^s_i``, in fingertip coordinates.

@@ -249,6 +249,7 @@ class _Reader:
             ),
             palm=self.name("body", palm) if palm else "world",
             base_joints={self.name("joint", j): float(v) for j, v in base_joints.items()},
+            source=self.file,
         )
 
     def base_joints(self, palm: int, values: dict | None) -> dict[int, float]:

@@ -1,0 +1,543 @@
+r"""A hand and an object in one MuJoCo model: contacts from geometry, and closing the hand.
+
+``Scene(h, obj)`` compiles, through :class:`mujoco.MjSpec` (no XML strings), the hand's own
+file (``h.source``) with the object added on a mocap body (docs/conventions.md §13). The object
+frame is the reference frame of every result: for a palm pose ``g_op`` (the palm in the object
+frame) the object sits at ``g_wo = g_wp · g_op⁻¹`` in the file's world, where ``g_wp = h.base``
+is the palm at the hand's base-joint values, and the hand's joints take ``θ``.
+
+* Only the hand's collision geoms take part (a geom with ``contype = conaffinity = 0`` is
+  visual); they collide with the object and not with each other.
+* Primitives become MuJoCo primitives. MuJoCo collides a mesh as its convex hull, so a mesh
+  that is not convex is split into convex pieces by CoACD (the ``coacd`` package, as
+  DexGraspBench does), cached on disk under :func:`cache_directory` by the mesh's hash.
+* A contact's point and normal are the object's: MuJoCo's point on the object side,
+  projected onto the true surface (:meth:`GraspObject.closest`, which matters only for
+  decomposed meshes), with the inward normal there; its signed distance is MuJoCo's
+  (negative: penetration). Contacts of one link closer than :data:`MERGE_DISTANCE` are merged
+  (the deepest kept).
+
+``close`` is GraspIt!'s auto-grasp: every finger not yet touching moves its joints along a
+closing direction — given, or by default ``J⁺ (c − p)``, the least-norm joint motion that
+carries its fingertip toward the object's centre — in steps of at most :data:`CLOSE_STEP`
+radians, clipped to the joint limits; a step that would penetrate more than
+``max_penetration`` is halved until it does not, and the finger stops on contact.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from graspkit.errors import InputError, MissingExtraError
+from graspkit.geometry.objects import Box, Cylinder, GraspObject, MeshObject, Sphere
+from graspkit.geometry.spatial import inverse_transform
+from graspkit.kinematics.hand.hand import Hand
+from graspkit.kinematics.hand.loader import BOUND_INERTIA, BOUND_MASS
+from graspkit.validation import check_transform
+
+__all__ = [
+    "CLOSE_STEP",
+    "CONTACT_MARGIN",
+    "MERGE_DISTANCE",
+    "CloseResult",
+    "Contact",
+    "Scene",
+    "cache_directory",
+    "convex_pieces",
+]
+
+CONTACT_MARGIN = 2e-3
+"""Contacts are reported up to this signed distance (m) between a link and the object."""
+
+TOUCH_DISTANCE = 2e-4
+"""A link touches the object when their signed distance is at most this (m)."""
+
+MERGE_DISTANCE = 5e-3
+"""Contacts of one link closer than this (m) are one contact (the deepest is kept)."""
+
+CLOSE_STEP = 0.02
+"""Largest joint motion (rad, or m for a slide joint) of one closing step."""
+
+CLOSE_STEPS = 400
+"""Closing steps at most."""
+
+HALVINGS = 12
+"""Times a closing step that penetrates too deep is halved before the finger stops."""
+
+PROGRESS_TOL = 1e-6
+"""A finger whose fingertip moves less than this (m) in a step makes no progress."""
+
+COACD_THRESHOLD = 0.05
+"""CoACD's concavity threshold: smaller splits finer (more pieces, slower)."""
+
+OBJECT_BODY = "graspkit_object"
+"""Name of the mocap body that carries the object in the scene's model."""
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A contact between a hand link and the object, in the object frame.
+
+    Attributes
+    ----------
+    position : ndarray, shape (3,)
+        The contact point on the object's surface.
+    normal : ndarray, shape (3,)
+        The object's inward unit normal there.
+    distance : float
+        Signed distance between the link and the object (m); negative is penetration.
+    body : str
+        The link (MuJoCo body name).
+    finger : int or None
+        The finger the link belongs to (None: the palm, which θ does not move).
+    depth : int
+        How many of the finger's joints (palm to tip) move the link.
+
+    """
+
+    position: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    distance: float
+    body: str
+    finger: int | None
+    depth: int = 0
+
+
+@dataclass(frozen=True)
+class CloseResult:
+    """The posture the hand closed to, its contacts, and why each finger stopped.
+
+    Attributes
+    ----------
+    theta : ndarray, shape (N,)
+    contacts : list of Contact
+    reasons : list of str
+        Per finger: ``"contact"``, ``"joint limit"`` or ``"no progress"``.
+
+    """
+
+    theta: NDArray[np.float64]
+    contacts: list[Contact]
+    reasons: list[str]
+
+    @property
+    def penetration(self) -> float:
+        """The deepest penetration (m, ≥ 0) among the contacts."""
+        return max([0.0] + [-c.distance for c in self.contacts])
+
+
+def cache_directory() -> Path:
+    """Where convex decompositions are cached: ``$GRASPKIT_CACHE`` or ``~/.cache/graspkit``.
+
+    Returns
+    -------
+    Path
+
+    """
+    root = os.environ.get("GRASPKIT_CACHE")
+    if root:
+        return Path(root)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "graspkit"
+
+
+def convex_pieces(obj: MeshObject, threshold: float = COACD_THRESHOLD) -> list[Any]:
+    """Convex pieces of a mesh: the mesh itself if convex, else CoACD's, cached by hash.
+
+    Parameters
+    ----------
+    obj : MeshObject
+        The mesh.
+    threshold : float
+        CoACD's concavity threshold.
+
+    Returns
+    -------
+    list of (vertices (n, 3), faces (m, 3)) tuples
+
+    Raises
+    ------
+    MissingExtraError
+        If ``coacd`` is not installed.
+
+    """
+    mesh = obj.mesh
+    if mesh.is_convex:
+        return [(np.asarray(mesh.vertices), np.asarray(mesh.faces))]
+    digest = hashlib.sha256()
+    digest.update(np.ascontiguousarray(mesh.vertices, dtype=np.float64).tobytes())
+    digest.update(np.ascontiguousarray(mesh.faces, dtype=np.int64).tobytes())
+    digest.update(f"coacd threshold {threshold}".encode())
+    path = cache_directory() / "coacd" / f"{digest.hexdigest()}.npz"
+    if path.is_file():
+        stored = np.load(path)
+        count = int(stored["count"])
+        return [(stored[f"v{i}"], stored[f"f{i}"]) for i in range(count)]
+    try:
+        import coacd
+    except ImportError as error:
+        raise MissingExtraError("", "coacd", "convex decomposition of meshes") from error
+    coacd.set_log_level("error")
+    parts = coacd.run_coacd(
+        coacd.Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces)), threshold=threshold
+    )
+    pieces = [(np.asarray(v, dtype=float), np.asarray(f, dtype=np.int64)) for v, f in parts]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrays = {f"v{i}": v for i, (v, _) in enumerate(pieces)}
+    arrays.update({f"f{i}": f for i, (_, f) in enumerate(pieces)})
+    temporary = path.with_suffix(".tmp.npz")
+    np.savez(temporary, count=len(pieces), **arrays)
+    temporary.replace(path)
+    return pieces
+
+
+def _add_object(spec: Any, mujoco: Any, obj: GraspObject) -> None:
+    """The object as geoms of a mocap body, colliding with the hand's geoms only."""
+    body = spec.worldbody.add_body(name=OBJECT_BODY, mocap=True)
+
+    def geom(**kwargs: Any) -> None:
+        body.add_geom(contype=0, conaffinity=1, margin=CONTACT_MARGIN, **kwargs)
+
+    if isinstance(obj, Sphere):
+        geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[obj.r, 0, 0])
+    elif isinstance(obj, Box):
+        geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(obj.half))
+    elif isinstance(obj, Cylinder):
+        geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[obj.r, obj.h / 2.0, 0])
+    elif isinstance(obj, MeshObject):
+        for index, (vertices, faces) in enumerate(convex_pieces(obj)):
+            name = f"{OBJECT_BODY}_piece{index}"
+            spec.add_mesh(
+                name=name,
+                uservert=np.asarray(vertices, dtype=float).ravel().tolist(),
+                userface=np.asarray(faces, dtype=int).ravel().tolist(),
+            )
+            geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name)
+    else:
+        raise InputError(f"obj: a Sphere, Box, Cylinder or MeshObject, got {type(obj).__name__}")
+
+
+class Scene:
+    """A hand and an object in one MuJoCo model (module docstring).
+
+    Parameters
+    ----------
+    hand : Hand
+        Loaded from a file (:func:`graspkit.hand.load` or a shipped model), so that
+        ``hand.source`` names it.
+    obj : GraspObject
+        A primitive or a mesh from :mod:`graspkit.objects`, in its own frame.
+
+    Raises
+    ------
+    InputError
+        If the hand has no source file, the object is of an unknown kind, or the model does
+        not compile.
+
+    """
+
+    def __init__(self, hand: Hand, obj: GraspObject) -> None:
+        import mujoco
+
+        if not isinstance(hand, Hand) or hand.source is None:
+            raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
+        if not isinstance(obj, GraspObject):
+            raise InputError(f"obj: a graspkit object, got {type(obj).__name__}")
+        self.hand, self.object = hand, obj
+        self._mj = mujoco
+        spec = mujoco.MjSpec.from_file(str(hand.source))
+        spec.compiler.balanceinertia = True
+        spec.compiler.boundmass = BOUND_MASS
+        spec.compiler.boundinertia = BOUND_INERTIA
+        _mark_hand_collision_geoms(spec, hand.palm)
+        _add_object(spec, mujoco, obj)
+        try:
+            self.model = spec.compile()
+        except ValueError as error:
+            raise InputError(f"{hand.source}: the scene does not compile: {error}") from error
+        self.data = mujoco.MjData(self.model)
+        bodies = self.model.geom_bodyid
+        self._object_geoms = {g for g in range(self.model.ngeom) if bodies[g] == self._object_body}
+        self._collision_geoms = {
+            g
+            for g in range(self.model.ngeom)
+            if self.model.geom_contype[g] == 1 and g not in self._object_geoms
+        }
+        self._links = self._link_table()
+        self._qpos = {
+            name: int(self.model.joint(name).qposadr[0])
+            for name in [*hand.joints.file_joints, *hand.base_joints]
+        }
+
+    def __repr__(self) -> str:
+        return (
+            f"Scene({self.hand!r}, {self.object!r}, {len(self._object_geoms)} object geoms, "
+            f"{len(self._collision_geoms)} hand collision geoms)"
+        )
+
+    @property
+    def _object_body(self) -> int:
+        return int(self.model.body(OBJECT_BODY).id)
+
+    def _link_table(self) -> dict[int, tuple[int | None, int]]:
+        """For each hand body: (finger, depth) of the joints between the palm and it."""
+        model, hand = self.model, self.hand
+        names = {
+            int(model.joint(n).id): n for n in hand.joints.file_joints if _has(model, "joint", n)
+        }
+        palm = 0 if hand.palm == "world" else int(model.body(hand.palm).id)
+        table: dict[int, tuple[int | None, int]] = {}
+        for body in range(model.nbody):
+            path, current = [], body
+            while current not in (palm, 0):
+                start, count = model.body_jntadr[current], model.body_jntnum[current]
+                path[:0] = [names[j] for j in range(start, start + count) if j in names]
+                current = int(model.body_parentid[current])
+            if current != palm and palm != 0:
+                continue  # not below the palm
+            table[body] = (None, 0)
+            if not path:
+                continue
+            for finger, chain in enumerate(hand.finger_joints):
+                if chain[: len(path)] == path:
+                    table[body] = (finger, len(path))
+                    break
+        return table
+
+    def _place(self, theta: ArrayLike, palm_pose: ArrayLike) -> NDArray[np.float64]:
+        """Set the joints and the object's pose; run kinematics and collision. Returns g_wo."""
+        mj, model, data = self._mj, self.model, self.data
+        values = self.hand.file_positions(self.hand.check_joint_limits(theta))
+        pose = check_transform(palm_pose, "palm_pose")
+        if pose.shape != (4, 4):
+            raise InputError(f"palm_pose must be one 4x4 transform, got shape {pose.shape}")
+        data.qpos[:] = model.qpos0
+        for name, value in {**self.hand.base_joints, **values}.items():
+            data.qpos[self._qpos[name]] = value
+        object_pose = self.hand.base @ inverse_transform(pose)
+        mocap = int(model.body_mocapid[self._object_body])
+        data.mocap_pos[mocap] = object_pose[:3, 3]
+        quaternion = np.empty(4)
+        mj.mju_mat2Quat(quaternion, object_pose[:3, :3].ravel())
+        data.mocap_quat[mocap] = quaternion
+        mj.mj_fwdPosition(model, data)
+        return object_pose
+
+    def contacts(self, theta: ArrayLike, palm_pose: ArrayLike) -> list[Contact]:
+        """The contacts between the hand's links and the object at a posture and palm pose.
+
+        Parameters
+        ----------
+        theta : array_like, shape (N,)
+            The hand's independent joint values, within their limits.
+        palm_pose : array_like, shape (4, 4)
+            The palm in the object frame.
+
+        Returns
+        -------
+        list of Contact
+            Within :data:`CONTACT_MARGIN`, merged per link, sorted by link then distance.
+
+        Raises
+        ------
+        InputError
+            For a posture outside the joint limits or an invalid pose.
+
+        """
+        object_pose = self._place(theta, palm_pose)
+        to_object = inverse_transform(object_pose)
+        found: dict[int, list[tuple[float, NDArray, NDArray]]] = {}
+        data = self.data
+        for index in range(data.ncon):
+            contact = data.contact[index]
+            pair = (int(contact.geom1), int(contact.geom2))
+            if pair[0] in self._object_geoms:
+                hand_geom, sign = pair[1], -1.0
+            elif pair[1] in self._object_geoms:
+                hand_geom, sign = pair[0], 1.0
+            else:
+                continue
+            if hand_geom not in self._collision_geoms or contact.dist > CONTACT_MARGIN:
+                continue
+            normal = sign * np.asarray(contact.frame[:3])  # from the hand into the object
+            point = np.asarray(contact.pos) + 0.5 * float(contact.dist) * normal
+            body = int(self.model.geom_bodyid[hand_geom])
+            local = to_object[:3, :3] @ point + to_object[:3, 3]
+            found.setdefault(body, []).append((float(contact.dist), local, normal))
+        out = []
+        for body, items in sorted(found.items()):
+            items.sort(key=lambda item: item[0])
+            kept: list[tuple[float, NDArray, NDArray]] = []
+            for item in items:
+                if all(np.linalg.norm(item[1] - k[1]) >= MERGE_DISTANCE for k in kept):
+                    kept.append(item)
+            finger, depth = self._links.get(body, (None, 0))
+            name = self.model.body(body).name
+            for distance, point, _ in kept:
+                surface, inward = self.object.closest(point)
+                out.append(Contact(surface, inward, distance, name, finger, depth))
+        return out
+
+    def close(
+        self,
+        theta0: ArrayLike,
+        palm_pose: ArrayLike,
+        direction: ArrayLike | None = None,
+        max_penetration: float = 1e-3,
+    ) -> CloseResult:
+        """Close the hand on the object, GraspIt!-style (module docstring).
+
+        Parameters
+        ----------
+        theta0 : array_like, shape (N,)
+            The opening posture, within the joint limits.
+        palm_pose : array_like, shape (4, 4)
+            The palm in the object frame (held still).
+        direction : array_like, shape (N,), optional
+            Joint velocities of closing (each finger uses its own joints' entries); by default,
+            per finger and step, the least-norm joint motion toward the object's centre.
+        max_penetration : float
+            Deepest penetration (m) a closing step may reach.
+
+        Returns
+        -------
+        CloseResult
+            The posture, its contacts and why each finger stopped.
+
+        Raises
+        ------
+        InputError
+            For invalid postures, poses, directions or a negative ``max_penetration``.
+
+        """
+        hand = self.hand
+        theta = hand.check_joint_limits(theta0, "theta0").copy()
+        pose = check_transform(palm_pose, "palm_pose")
+        if max_penetration < 0:
+            raise InputError(f"max_penetration must be >= 0, got {max_penetration!r}")
+        given = None
+        if direction is not None:
+            given = np.asarray(direction, dtype=float)
+            if given.shape != theta.shape or not np.all(np.isfinite(given)):
+                raise InputError(f"direction must be {theta.shape} finite joint velocities")
+        lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
+        owned = self._finger_columns()
+        count = len(hand.fingers)
+        reasons: list[str | None] = [None] * count
+        centre = self.object.center_of_mass
+        contacts = self.contacts(theta, pose)
+        for _ in range(CLOSE_STEPS):
+            for finger in range(count):
+                if reasons[finger] is None and _touching(contacts, finger):
+                    reasons[finger] = "contact"
+            moving = [f for f in range(count) if reasons[f] is None]
+            if not moving:
+                break
+            steps = {
+                f: self._closing_step(theta, pose, f, owned[f], given, centre) for f in moving
+            }
+            for finger, step in steps.items():
+                if step is None:
+                    reasons[finger] = "no progress"
+                    continue
+                reasons[finger] = self._advance(
+                    theta, pose, finger, step, lower, upper, max_penetration
+                )
+            contacts = self.contacts(theta, pose)
+        final = [r or "no progress" for r in reasons]
+        return CloseResult(theta, contacts, final)
+
+    def _finger_columns(self) -> list[NDArray[np.intp]]:
+        """The independent joints each finger's chain depends on."""
+        hand = self.hand
+        jacobians = hand.spatial_jacobians(hand.neutral_theta())
+        return [np.flatnonzero(np.any(np.abs(j) > 0, axis=0)) for j in jacobians]
+
+    def _closing_step(self, theta, pose, finger, columns, given, centre):
+        """The joint motion of one step of ``finger`` (None when it would not move)."""
+        step = np.zeros_like(theta)
+        if given is not None:
+            step[columns] = given[columns]
+        else:
+            tips, jacobians = self.hand.kinematics(theta)
+            tip_object = inverse_transform(self.hand.base @ inverse_transform(pose)) @ tips[finger]
+            target = centre - tip_object[:3, 3]
+            # Linear velocity of the tip point: v = v_s + ω × p, in the world; then the object
+            # frame (the rotation of g_ow).
+            world_tip = tips[finger][:3, 3]
+            linear = jacobians[finger][:3] - np.cross(world_tip, jacobians[finger][3:].T).T
+            rotation = inverse_transform(self.hand.base @ inverse_transform(pose))[:3, :3]
+            linear = rotation @ linear[:, columns]
+            step[columns] = np.linalg.pinv(linear) @ target
+        size = np.max(np.abs(step))
+        if not size > 0:
+            return None
+        return step * (CLOSE_STEP / size)
+
+    def _advance(self, theta, pose, finger, step, lower, upper, max_penetration) -> str | None:
+        """Move ``finger`` by ``step`` (halved while too deep); its stop reason or None."""
+        for _ in range(HALVINGS):
+            trial = np.clip(theta + step, lower, upper)
+            if np.max(np.abs(trial - theta)) < PROGRESS_TOL:
+                return "joint limit"
+            deepest = min(
+                [np.inf] + [c.distance for c in self.contacts(trial, pose) if c.finger == finger]
+            )
+            if deepest >= -max_penetration:
+                theta[:] = trial
+                return "contact" if deepest <= TOUCH_DISTANCE else None
+            step = step / 2.0
+        return "contact"
+
+    def touching(self, theta: ArrayLike, palm_pose: ArrayLike) -> list[Contact]:
+        """The contacts at most :data:`TOUCH_DISTANCE` apart (those a grasp is made of).
+
+        Parameters
+        ----------
+        theta, palm_pose
+            As for :meth:`contacts`.
+
+        Returns
+        -------
+        list of Contact
+
+        """
+        return [c for c in self.contacts(theta, palm_pose) if c.distance <= TOUCH_DISTANCE]
+
+
+def _touching(contacts: list[Contact], finger: int) -> bool:
+    return any(c.finger == finger and c.distance <= TOUCH_DISTANCE for c in contacts)
+
+
+def _has(model: Any, kind: str, name: str) -> bool:
+    try:
+        getattr(model, kind)(name)
+    except KeyError:
+        return False
+    return True
+
+
+def _mark_hand_collision_geoms(spec: Any, palm: str) -> None:
+    """Make the palm subtree's collision geoms collide with the object only (``contype`` 1).
+
+    Geoms elsewhere (a floor, a table in a scene file) and visual-only geoms
+    (``contype = conaffinity = 0``) take no part.
+    """
+    below = set()
+    bodies = [spec.worldbody] if palm == "world" else [spec.body(palm)]
+    while bodies:
+        body = bodies.pop()
+        below.add(body.name)
+        bodies.extend(body.bodies)
+    for geom in spec.geoms:
+        if geom.parent.name in below and (geom.contype or geom.conaffinity):
+            geom.contype, geom.conaffinity = 1, 0
+        else:
+            geom.contype, geom.conaffinity = 0, 0
