@@ -28,10 +28,11 @@ LAYERS = {
     "graspkit.statics": 3,
     "graspkit.kinematics": 4,
     "graspkit.scene": 5,
-    "graspkit.synthesis": 6,
-    "graspkit.io": 7,
-    "graspkit.viz": 7,
-    "graspkit.cli": 8,
+    "graspkit.hand_search": 6,
+    "graspkit.synthesis": 7,
+    "graspkit.io": 8,
+    "graspkit.viz": 8,
+    "graspkit.cli": 9,
 }
 """Layer of each top-level part: a module may import only from its own part or a lower layer."""
 

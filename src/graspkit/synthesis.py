@@ -26,6 +26,9 @@ torque scale = the object's largest radius): after 2,000 evaluations the search'
 the best of as many random grasps on every shipped object and the sphere (cup 0.146 vs 0.109,
 L-bracket 0.118 vs 0.096, torus 0.178 vs 0.100), and it reaches 95 % of the best value either
 found in 800–2,200 evaluations, where random sampling never does within 3,000.
+
+:func:`hand_search` (from :mod:`graspkit.hand_search`) searches palm poses of a real hand
+around the object, closes the hand and scores the grasp it makes.
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ from numpy.typing import NDArray
 from graspkit import defaults
 from graspkit.errors import InputError, SolverError
 from graspkit.geometry.objects import GraspObject
+from graspkit.hand_search import HandSearchResult as HandSearchResult  # re-exported
+from graspkit.hand_search import hand_search as hand_search  # re-exported
 from graspkit.statics import quality
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.grasp import Grasp

@@ -119,6 +119,27 @@ def pose(rotation: NDArray[np.float64], position: NDArray[np.float64]) -> NDArra
     return out
 
 
+def rotation_about(axis: NDArray[np.float64], angle: float) -> NDArray[np.float64]:
+    r"""The rotation by ``angle`` about the unit ``axis`` (Rodrigues' formula).
+
+    .. math:: R = I + \sin\theta\, \hat\omega + (1 - \cos\theta)\, \hat\omega^2
+
+    Parameters
+    ----------
+    axis : ndarray, shape (3,)
+        A unit vector.
+    angle : float
+        The angle (rad), right-handed about ``axis``.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+
+    """
+    omega = hat(np.asarray(axis, dtype=float))
+    return np.eye(3) + np.sin(angle) * omega + (1.0 - np.cos(angle)) * (omega @ omega)
+
+
 def wrap_angle(angles: NDArray[np.float64]) -> NDArray[np.float64]:
     """Angles wrapped into ``[−π, π)``: ``(a + π) mod 2π − π``."""
     return (np.asarray(angles, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi

@@ -1,0 +1,242 @@
+r"""Hand-level grasp search: palm poses around an object, closed, scored, refined (§13).
+
+Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
+inward normal ``n``: the palm's approach axis ``a`` (from the palm to its fingertips' centroid
+at the opening posture) is turned onto ``n``, a random roll about it is drawn, and the palm
+backs off along ``−n`` until the open hand clears the object by :data:`CLEARANCE` (a
+bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close` then closes the hand and
+:func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0 where not force closure. A
+grasp that penetrates deeper than ``max_penetration`` or whose hold torques exceed the file's
+limits is rejected (score −inf, never among the results).
+
+Refinement is the **cross-entropy method** on the palm pose: after the random phase, each
+generation draws new poses around the elite ones (Gaussian position steps, rotations about
+random axes with Gaussian angles), keeps the best, and shrinks its spreads. CEM suits this
+score: closing makes it discontinuous in the pose (a finger finds or misses the object) and
+flat in places (ε = 0 for every non-closure), so gradients are useless, while a population
+that refits to its elites spends the budget where closures are, and each generation is a
+batch that could be evaluated in parallel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit import defaults
+from graspkit.errors import InputError
+from graspkit.geometry.spatial import rotation_about
+from graspkit.scene import Scene, evaluate
+from graspkit.statics.contact import ContactModel, HardFinger
+from graspkit.validation import check_positive_int, check_seed
+
+__all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
+
+CLEARANCE = 5e-3
+"""Gap (m) between the open hand and the object at the start of closing."""
+
+RANDOM_SHARE = 0.5
+"""Share of the budget spent on random palm poses before the cross-entropy refinement."""
+
+ELITE = 5
+"""Elite poses a refinement generation draws around."""
+
+GENERATION = 10
+"""Poses per refinement generation."""
+
+SHRINK = 0.7
+"""Factor on the position and angle spreads after each generation."""
+
+BISECTIONS = 12
+"""Halvings of the stand-off bracket when backing the palm off."""
+
+
+@dataclass(frozen=True)
+class HandSearchResult:
+    """The best hand grasps found, best first.
+
+    Attributes
+    ----------
+    palm_poses : ndarray, shape (m, 4, 4)
+        Palm poses in the object frame.
+    thetas : ndarray, shape (m, N)
+        The closed postures.
+    scores : ndarray, shape (m,)
+        ε (L1, exact cones) of each.
+    grasps : list of HandGrasp
+        The hand grasps (contacts as the scene detects them).
+    evaluations : int
+        Close-and-score evaluations spent.
+    closure : ndarray of bool, shape (m,)
+        Which are force closure (exact cones).
+    penetration : ndarray, shape (m,)
+        Deepest penetration of each (m).
+
+    """
+
+    palm_poses: NDArray[np.float64]
+    thetas: NDArray[np.float64]
+    scores: NDArray[np.float64]
+    grasps: list
+    evaluations: int
+    closure: NDArray[np.bool_]
+    penetration: NDArray[np.float64]
+
+
+def _approach_axis(scene: Scene, theta0: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Unit vector from the palm to the fingertips' centroid, in palm coordinates."""
+    hand = scene.hand
+    tips = hand.fingertip_poses(theta0)[:, :3, 3]
+    palm = hand.base
+    local = (tips - palm[:3, 3]) @ palm[:3, :3]
+    axis = local.mean(axis=0)
+    length = np.linalg.norm(axis)
+    if not length > 0:
+        raise InputError("theta0: the fingertips' centroid is at the palm: no approach axis")
+    return axis / length
+
+
+def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.float64]:
+    """A rotation taking the palm's approach ``axis`` onto the inward ``normal``, then ``roll``."""
+    cross = np.cross(axis, normal)
+    sine, cosine = np.linalg.norm(cross), float(axis @ normal)
+    if sine < 1e-12:
+        turn = np.eye(3) if cosine > 0 else rotation_about(_perpendicular(axis), np.pi)
+    else:
+        turn = rotation_about(cross / sine, float(np.arctan2(sine, cosine)))
+    return rotation_about(normal, roll) @ turn
+
+
+def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
+    other = np.eye(3)[int(np.argmin(np.abs(vector)))]
+    out = np.cross(vector, other)
+    return out / np.linalg.norm(out)
+
+
+def _backed_off(scene: Scene, theta0, rotation, point, normal) -> NDArray[np.float64]:
+    """The palm pose on ``−normal`` from ``point`` where the open hand just clears the object."""
+    pose = np.eye(4)
+    pose[:3, :3] = rotation
+
+    def clear(standoff: float) -> bool:
+        pose[:3, 3] = point - standoff * normal
+        return all(c.distance > CLEARANCE for c in scene.contacts(theta0, pose))
+
+    near, far = 0.0, 2.0 * scene.object.max_radius + _reach(scene, theta0)
+    if not clear(far):
+        far *= 2.0
+    for _ in range(BISECTIONS):
+        middle = 0.5 * (near + far)
+        near, far = (near, middle) if clear(middle) else (middle, far)
+    pose[:3, 3] = point - far * normal
+    return pose.copy()
+
+
+def _reach(scene: Scene, theta0) -> float:
+    hand = scene.hand
+    tips = hand.fingertip_poses(theta0)[:, :3, 3]
+    return float(np.max(np.linalg.norm(tips - hand.base[:3, 3], axis=1)))
+
+
+def hand_search(
+    scene: Scene,
+    budget: int = 200,
+    seed: int = defaults.SEED,
+    top: int = 10,
+    models: ContactModel | None = None,
+    theta0: NDArray[np.float64] | None = None,
+    max_penetration: float = 1e-3,
+    mass: float = 0.1,
+) -> HandSearchResult:
+    """Search palm poses around the object for the best hand grasps (module docstring).
+
+    Parameters
+    ----------
+    scene : Scene
+        The hand and the object.
+    budget : int
+        Close-and-score evaluations to spend.
+    seed : int
+        Seed of every random choice; the same seed gives the same result.
+    top : int
+        How many grasps to return.
+    models : ContactModel, optional
+        The contacts' model (default a hard finger with μ = :data:`~graspkit.defaults.MU`).
+    theta0 : ndarray, shape (N,), optional
+        The opening posture (default ``hand.neutral_theta()``).
+    max_penetration : float
+        Deepest penetration (m) a kept grasp may have.
+    mass : float
+        The object's mass (kg) for the hold against gravity (−z of the object frame).
+
+    Returns
+    -------
+    HandSearchResult
+        Up to ``top`` grasps that were not rejected, best first.
+
+    Raises
+    ------
+    InputError
+        For a budget, top or seed out of range.
+
+    """
+    budget = check_positive_int(budget, "budget")
+    top = check_positive_int(top, "top")
+    rng = np.random.default_rng(check_seed(seed))
+    model = HardFinger(defaults.MU) if models is None else models
+    hand = scene.hand
+    opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0)
+    axis = _approach_axis(scene, opening)
+    found: list[tuple[float, NDArray, object]] = []
+
+    def run(pose: NDArray) -> None:
+        closed = scene.close(opening, pose, max_penetration=max_penetration)
+        if not closed.contacts or closed.penetration > max_penetration:
+            return
+        try:
+            result = evaluate(scene, closed.theta, pose, model, mass=mass)
+        except InputError:  # no link touches
+            return
+        if result.penetration > max_penetration or not result.holds:
+            return
+        score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
+        found.append((score, pose, result))
+
+    random_count = max(1, round(RANDOM_SHARE * budget))
+    points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
+    for point, normal in zip(points, normals, strict=True):
+        rotation = _palm_rotation(axis, normal, float(rng.uniform(-np.pi, np.pi)))
+        run(_backed_off(scene, opening, rotation, point, normal))
+    spread, angle = 0.2 * scene.object.max_radius, 0.3
+    spent = random_count
+    while spent < budget:
+        elite = sorted(found, key=lambda item: -item[0])[:ELITE]
+        if not elite:
+            points, normals = scene.object.sample_surface(1, seed=int(rng.integers(2**31)))
+            rotation = _palm_rotation(axis, normals[0], float(rng.uniform(-np.pi, np.pi)))
+            run(_backed_off(scene, opening, rotation, points[0], normals[0]))
+            spent += 1
+            continue
+        for _ in range(min(GENERATION, budget - spent)):
+            _, base, _ = elite[int(rng.integers(len(elite)))]
+            direction = rng.normal(size=3)
+            direction /= np.linalg.norm(direction)
+            pose = base.copy()
+            pose[:3, :3] = rotation_about(direction, float(rng.normal(0.0, angle))) @ base[:3, :3]
+            pose[:3, 3] = base[:3, 3] + rng.normal(0.0, spread, size=3)
+            run(pose)
+            spent += 1
+        spread, angle = spread * SHRINK, angle * SHRINK
+    best = sorted(found, key=lambda item: -item[0])[:top]
+    p = hand.num_joints
+    return HandSearchResult(
+        palm_poses=np.array([pose for _, pose, _ in best]).reshape(-1, 4, 4),
+        thetas=np.array([r.grasp.theta for _, _, r in best]).reshape(-1, p),
+        scores=np.array([score for score, _, _ in best]),
+        grasps=[r.grasp for _, _, r in best],
+        evaluations=spent,
+        closure=np.array([bool(r.closure.is_closure) for _, _, r in best], dtype=bool),
+        penetration=np.array([r.penetration for _, _, r in best]),
+    )
