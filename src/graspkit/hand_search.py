@@ -7,7 +7,8 @@ backs off along ``−n`` until the open hand clears the object by :data:`CLEARAN
 bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close` then closes the hand and
 :func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0 where not force closure. A
 grasp that penetrates deeper than ``max_penetration`` or whose hold torques exceed the file's
-limits is rejected (score −inf, never among the results).
+limits is rejected (never among the results); one that cannot hold the object at all stays,
+with ε = 0 unless it is force closure.
 
 Refinement is the **cross-entropy method** on the palm pose: after the random phase, each
 generation draws new poses around the elite ones (Gaussian position steps, rotations about
@@ -199,8 +200,10 @@ def hand_search(
             result = evaluate(scene, closed.theta, pose, model, mass=mass)
         except InputError:  # no link touches
             return
-        if result.penetration > max_penetration or not result.holds:
+        if result.penetration > max_penetration:
             return
+        if result.hold.feasible and not np.all(result.within_limits):
+            return  # holding it would need more torque than the joints have
         score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
         found.append((score, pose, result))
 

@@ -65,8 +65,9 @@ TOUCH_DISTANCE = 2e-4
 MERGE_DISTANCE = 5e-3
 """Contacts of one link closer than this (m) are one contact (the deepest is kept)."""
 
-CLOSE_STEP = 0.02
-"""Largest joint motion (rad, or m for a slide joint) of one closing step."""
+CLOSE_STEP = 0.05
+"""Largest joint motion (rad, or m for a slide joint) of one closing step (halved near the
+object, so it bounds the speed of closing, not its precision)."""
 
 CLOSE_STEPS = 400
 """Closing steps at most."""
@@ -485,19 +486,40 @@ class Scene:
         return step * (CLOSE_STEP / size)
 
     def _advance(self, theta, pose, finger, step, lower, upper, max_penetration) -> str | None:
-        """Move ``finger`` by ``step`` (halved while too deep); its stop reason or None."""
+        """Move ``finger`` by ``step`` (halved while too deep); its stop reason or None.
+
+        A step that the limits clip to nothing, or after which the fingertip comes no closer
+        to the object's centre (by :data:`PROGRESS_TOL`), ends the finger: ``"joint limit"``
+        where one of the joints it moves sits at a limit, ``"no progress"`` otherwise.
+        """
+        before = self._tip_gap(theta, pose, finger)
         for _ in range(HALVINGS):
             trial = np.clip(theta + step, lower, upper)
-            if np.max(np.abs(trial - theta)) < PROGRESS_TOL:
+            moved = np.abs(trial - theta) >= PROGRESS_TOL
+            if not moved.any():
                 return "joint limit"
             deepest = min(
                 [np.inf] + [c.distance for c in self.contacts(trial, pose) if c.finger == finger]
             )
             if deepest >= -max_penetration:
                 theta[:] = trial
-                return "contact" if deepest <= TOUCH_DISTANCE else None
+                if deepest <= TOUCH_DISTANCE:
+                    return "contact"
+                if self._tip_gap(theta, pose, finger) > before - PROGRESS_TOL:
+                    moving = step != 0
+                    stuck = (theta[moving] <= lower[moving]) | (theta[moving] >= upper[moving])
+                    return "joint limit" if stuck.any() else "no progress"
+                return None
             step = step / 2.0
         return "contact"
+
+    def _tip_gap(self, theta, pose, finger) -> float:
+        """Distance from ``finger``'s tip to the object's centre of mass (m)."""
+        tip = self.hand.fingertip_poses(theta)[finger][:3, 3]
+        world_centre = (
+            self.hand.base @ inverse_transform(pose) @ np.r_[self.object.center_of_mass, 1]
+        )
+        return float(np.linalg.norm(tip - world_centre[:3]))
 
     def touching(self, theta: ArrayLike, palm_pose: ArrayLike) -> list[Contact]:
         """The contacts at most :data:`TOUCH_DISTANCE` apart (those a grasp is made of).

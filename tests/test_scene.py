@@ -1,0 +1,232 @@
+"""A hand grasps an object: contacts, closing, J_h per link, evaluation, search."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+import trimesh
+
+import graspkit as gk
+from graspkit import hand, objects, scene, synthesis
+
+try:
+    import gymnasium_robotics
+
+    GYM = Path(os.path.dirname(gymnasium_robotics.__file__)) / "envs" / "assets"
+except ImportError:  # pragma: no cover - in the test extra
+    GYM = None
+
+needs_gym = pytest.mark.skipif(GYM is None, reason="gymnasium-robotics (test extra)")
+
+
+def below(distance: float) -> np.ndarray:
+    """The palm ``distance`` below the object's origin, its z axis (the fingers) up."""
+    pose = np.eye(4)
+    pose[2, 3] = -distance
+    return pose
+
+
+@pytest.fixture(scope="module")
+def three_finger():
+    return hand.models.load("three_finger")
+
+
+@pytest.fixture(scope="module")
+def ball_scene(three_finger):
+    return scene.Scene(three_finger, objects.Sphere(0.03))
+
+
+def test_the_closed_hand_touches_a_sphere_on_its_surface(ball_scene) -> None:
+    closed = ball_scene.close(ball_scene.hand.neutral_theta(), below(0.06))
+    assert closed.reasons == ["contact"] * 3
+    assert closed.contacts
+    for contact in closed.contacts:
+        # Closed form: the sphere's surface and its inward normal.
+        assert abs(np.linalg.norm(contact.position) - 0.03) <= 1e-9
+        np.testing.assert_allclose(contact.normal, -contact.position / 0.03, atol=1e-9)
+        assert contact.finger in (0, 1, 2) and contact.depth >= 1
+        assert -1e-3 <= contact.distance <= scene.TOUCH_DISTANCE
+    assert closed.penetration <= 1e-3
+
+
+def test_contacts_on_a_mesh_match_trimesh_signed_distance_and_face_normals(three_finger) -> None:
+    box = trimesh.creation.box(extents=[0.05, 0.05, 0.05])
+    obj = objects.from_trimesh(box)
+    in_scene = scene.Scene(three_finger, obj)
+    closed = in_scene.close(three_finger.neutral_theta(), below(0.06))
+    assert closed.contacts
+    points = np.array([c.position for c in closed.contacts])
+    distance = trimesh.proximity.signed_distance(box, points)
+    assert np.max(np.abs(distance)) <= 1e-4
+    _, _, faces = trimesh.proximity.closest_point(box, points)
+    for contact, face in zip(closed.contacts, faces, strict=True):
+        np.testing.assert_allclose(contact.normal, -box.face_normals[face], atol=1e-6)
+
+
+@pytest.mark.parametrize("height", [0.045, 0.06, 0.075])
+@pytest.mark.parametrize("limit", [1e-3, 2e-4])
+def test_close_never_ends_deeper_than_the_limit(ball_scene, height, limit) -> None:
+    closed = ball_scene.close(
+        ball_scene.hand.neutral_theta(), below(height), max_penetration=limit
+    )
+    assert closed.penetration <= limit + 1e-12
+    assert set(closed.reasons) <= {"contact", "joint limit", "no progress"}
+
+
+def test_fingers_that_cannot_reach_stop_at_a_limit_or_for_want_of_progress(three_finger) -> None:
+    far = scene.Scene(three_finger, objects.Sphere(0.01))
+    # Straight above: each finger straightens toward the ball and can come no closer.
+    closed = far.close(three_finger.neutral_theta(), below(0.5))
+    assert closed.contacts == [] and set(closed.reasons) == {"no progress"}
+    # Far to the side of finger 0: it bends toward the ball until its flexion limit.
+    pose = np.eye(4)
+    pose[:3, 3] = [-0.5, 0.0, -0.02]
+    closed = far.close(three_finger.neutral_theta(), pose)
+    assert closed.contacts == [] and closed.reasons[0] == "joint limit"
+    assert np.any(np.isclose(closed.theta[:3], three_finger.joint_limits[:3, 1], atol=0.05))
+
+
+def material_point_velocity(in_scene, theta, pose, body: str, point_world, h=1e-6):
+    """Finite differences of a point fixed on a link, through MuJoCo's own kinematics."""
+    model, data = in_scene.model, in_scene.data
+    identifier = model.body(body).id
+
+    def body_pose(values):
+        in_scene.contacts(values, pose)  # places the joints and the object, runs mj_fwdPosition
+        return data.xpos[identifier].copy(), data.xmat[identifier].reshape(3, 3).copy()
+
+    position, rotation = body_pose(theta)
+    local = rotation.T @ (point_world - position)
+    columns = []
+    for j in range(theta.size):
+        step = np.zeros_like(theta)
+        step[j] = h
+        plus_p, plus_r = body_pose(theta + step)
+        minus_p, minus_r = body_pose(theta - step)
+        columns.append(((plus_p + plus_r @ local) - (minus_p + minus_r @ local)) / (2 * h))
+    return np.array(columns).T  # (3, N), world frame
+
+
+def test_hand_jacobian_rows_of_a_mid_link_contact_are_the_links_point_velocity(
+    ball_scene,
+) -> None:
+    hand_model = ball_scene.hand
+    pose = below(0.06)
+    closed = ball_scene.close(hand_model.neutral_theta(), pose)
+    grasp = gk.HandGrasp.from_scene(ball_scene, closed.theta, pose, gk.HardFinger(0.5))
+    middle = [
+        i for i, (finger, depth) in enumerate(grasp.links) if depth < 3 and finger is not None
+    ]
+    assert middle, "expected a contact on a proximal link"
+    for index in middle:
+        contact = grasp.contact_poses[index]
+        body = grasp.scene_contacts[index].body
+        velocity = material_point_velocity(ball_scene, closed.theta, pose, body, contact[:3, 3])
+        expected = contact[:3, :3].T @ velocity  # in the contact frame: the hard finger's rows
+        rows = grasp.J_h[3 * index : 3 * index + 3]
+        np.testing.assert_allclose(rows, expected, atol=1e-7)
+
+
+def test_power_grasp_and_pinch_agree_with_force_closure_on_the_same_contacts(ball_scene) -> None:
+    """Three fingers wrap a ball; two fingertips of the planar gripper pinch a smaller one."""
+    pincher = scene.Scene(hand.models.load("planar_two_finger"), objects.Sphere(0.02))
+    cases = [(ball_scene, below(0.06)), (pincher, below(0.09))]
+    for model in (gk.HardFinger(0.5), gk.SoftFinger(0.5, 0.005)):
+        answers = []
+        for in_scene, pose in cases:
+            closed = in_scene.close(in_scene.hand.neutral_theta(), pose)
+            assert set(closed.reasons) == {"contact"}
+            result = scene.evaluate(in_scene, closed.theta, pose, model)
+            touching = in_scene.touching(closed.theta, pose)
+            direct = gk.Grasp.from_normals(
+                np.array([c.position for c in touching]),
+                np.array([c.normal for c in touching]),
+                model,
+            )
+            reference = gk.force_closure(direct)
+            assert result.closure.status == reference.status
+            assert result.closure.verify()
+            answers.append(result.closure.is_closure)
+        assert answers[0]  # three fingers around a ball close it
+    fingers = {c.finger for c in pincher.touching(closed.theta, below(0.09))}
+    assert fingers == {0, 1}
+
+
+def test_evaluation_holds_against_gravity_within_unbounded_limits(ball_scene) -> None:
+    pose = below(0.06)
+    closed = ball_scene.close(ball_scene.hand.neutral_theta(), pose)
+    result = scene.evaluate(ball_scene, closed.theta, pose, gk.HardFinger(0.5), mass=0.2)
+    assert result.holds and result.epsilon > 0
+    forces = result.hold.forces
+    # The forces balance the weight: G x = −w.
+    weight = np.r_[0, 0, -9.81 * 0.2, 0, 0, 0]
+    np.testing.assert_allclose(result.grasp.grasp.G @ forces.forces, -weight, atol=1e-6)
+    np.testing.assert_allclose(result.hold.torques, result.grasp.J_h.T @ forces.forces)
+    assert np.all(np.isinf(result.torque_limits))  # the shipped model has no actuators
+
+
+def test_search_finds_force_closure_grasps_best_first_and_is_deterministic(ball_scene) -> None:
+    found = synthesis.hand_search(ball_scene, budget=16, seed=3, top=5)
+    again = synthesis.hand_search(ball_scene, budget=16, seed=3, top=5)
+    assert found.evaluations == 16 and len(found.scores) >= 1
+    assert np.all(np.diff(found.scores) <= 0)
+    assert np.all(found.closure) and np.all(found.penetration <= 1e-3)
+    np.testing.assert_allclose(found.scores, again.scores)
+    for grasp, score in zip(found.grasps, found.scores, strict=True):
+        assert gk.quality.epsilon(grasp.grasp, cone="exact") == pytest.approx(score, rel=1e-6)
+
+
+def test_a_non_convex_mesh_is_decomposed_once_and_cached(three_finger, tmp_path, monkeypatch):
+    monkeypatch.setenv("GRASPKIT_CACHE", str(tmp_path))
+    ell = trimesh.creation.annulus(r_min=0.015, r_max=0.03, height=0.02)
+    mesh = objects.from_trimesh(ell)
+    pieces = scene.convex_pieces(mesh)
+    assert len(pieces) > 1
+    for vertices, faces in pieces:
+        piece = trimesh.Trimesh(vertices, faces)
+        assert piece.is_convex or trimesh.convex.is_convex(piece.convex_hull)
+    cached = list((tmp_path / "coacd").iterdir())
+    assert len(cached) == 1
+
+    def fail(*args, **kwargs):
+        raise AssertionError("CoACD ran again instead of reading the cache")
+
+    import coacd
+
+    monkeypatch.setattr(coacd, "run_coacd", fail)
+    again = scene.convex_pieces(mesh)
+    assert len(again) == len(pieces)
+    in_scene = scene.Scene(three_finger, mesh)
+    assert len(in_scene._object_geoms) == len(pieces)
+
+
+@needs_gym
+def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
+    shadow = hand.load(GYM / "hand" / "reach.xml")
+    in_scene = scene.Scene(shadow, objects.Sphere(0.035))
+    model = mujoco.MjModel.from_xml_path(str(GYM / "hand" / "reach.xml"))
+    limits = scene.torque_limits(in_scene)
+    for index, name in enumerate(shadow.joint_names):
+        joint = model.joint(name).id
+        direct = [
+            a
+            for a in range(model.nu)
+            if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+            and model.actuator_trnid[a, 0] == joint
+            and model.actuator_forcelimited[a]
+        ]
+        if direct:
+            span = sum(model.actuator_gear[a, 0] * model.actuator_forcerange[a] for a in direct)
+            np.testing.assert_allclose(limits[index], [span.min(), span.max()])
+    # Searched grasps: every contact on the ball's surface, none deeper than the limit.
+    found = synthesis.hand_search(in_scene, budget=4, seed=0, top=3)
+    assert found.grasps and np.all(found.penetration <= 1e-3)
+    for grasp in found.grasps:
+        assert {c.finger for c in grasp.scene_contacts} - {None}  # fingers, not only the palm
+        for contact in grasp.scene_contacts:
+            assert abs(np.linalg.norm(contact.position) - 0.035) <= 1e-9
+            assert contact.distance >= -1e-3
