@@ -1,7 +1,7 @@
 r"""A hand and an object in one MuJoCo model: contacts from geometry, and closing the hand.
 
 ``Scene(h, obj)`` compiles, through :class:`mujoco.MjSpec` (no XML strings), the hand's own
-file (``h.source``) with the object added on a mocap body (docs/conventions.md §13). The object
+file (``h.source``) with the object added on a mocap body (docs/conventions.md §12). The object
 frame is the reference frame of every result: for a palm pose ``g_op`` (the palm in the object
 frame) the object sits at ``g_wo = g_wp · g_op⁻¹`` in the file's world, where ``g_wp = h.base``
 is the palm at the hand's base-joint values, and the hand's joints take ``θ``.
