@@ -1,4 +1,6 @@
-r"""Hand-level grasp search: palm poses around an object, closed, scored, refined (docs/conventions.md §12).
+r"""Hand-level grasp search: palm poses around an object, closed, scored and refined.
+
+The frames and rules are those of docs/conventions.md §12.
 
 Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
 inward normal ``n``: the palm's approach axis ``a`` (from the palm to its fingertips' centroid
