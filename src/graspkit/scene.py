@@ -275,6 +275,15 @@ class Scene:
             if self.model.geom_contype[g] == 1 and g not in self._object_geoms
         }
         self._links = self._link_table()
+        self._tips = [
+            ("site", int(self.model.site(f.tip).id))
+            if _has(self.model, "site", f.tip)
+            else (
+                "body",
+                int(self.model.body(f.tip if _has(self.model, "body", f.tip) else f.name).id),
+            )
+            for f in hand.fingers
+        ]
         self._qpos = {
             name: int(self.model.joint(name).qposadr[0])
             for name in [*hand.joints.file_joints, *hand.base_joints]
@@ -435,7 +444,8 @@ class Scene:
         owned = self._finger_columns()
         count = len(hand.fingers)
         reasons: list[str | None] = [None] * count
-        centre = self.object.center_of_mass
+        world = hand.base @ inverse_transform(pose)  # the object in the file's world
+        centre = (world @ np.r_[self.object.center_of_mass, 1.0])[:3]
         contacts = self.contacts(theta, pose)
         for _ in range(CLOSE_STEPS):
             for finger in range(count):
@@ -444,15 +454,16 @@ class Scene:
             moving = [f for f in range(count) if reasons[f] is None]
             if not moving:
                 break
-            steps = {
-                f: self._closing_step(theta, pose, f, owned[f], given, centre) for f in moving
-            }
-            for finger, step in steps.items():
+            tips, jacobians = hand.kinematics(theta)
+            for finger in moving:
+                tip = tips[finger][:3, 3]
+                step = _closing_step(theta, tip, jacobians[finger], owned[finger], given, centre)
                 if step is None:
                     reasons[finger] = "no progress"
                     continue
+                gap = float(np.linalg.norm(tip - centre))
                 reasons[finger] = self._advance(
-                    theta, pose, finger, step, lower, upper, max_penetration
+                    theta, pose, finger, step, lower, upper, max_penetration, gap, centre
                 )
             contacts = self.contacts(theta, pose)
         final = [r or "no progress" for r in reasons]
@@ -464,35 +475,15 @@ class Scene:
         jacobians = hand.spatial_jacobians(hand.neutral_theta())
         return [np.flatnonzero(np.any(np.abs(j) > 0, axis=0)) for j in jacobians]
 
-    def _closing_step(self, theta, pose, finger, columns, given, centre):
-        """The joint motion of one step of ``finger`` (None when it would not move)."""
-        step = np.zeros_like(theta)
-        if given is not None:
-            step[columns] = given[columns]
-        else:
-            tips, jacobians = self.hand.kinematics(theta)
-            tip_object = inverse_transform(self.hand.base @ inverse_transform(pose)) @ tips[finger]
-            target = centre - tip_object[:3, 3]
-            # Linear velocity of the tip point: v = v_s + ω × p, in the world; then the object
-            # frame (the rotation of g_ow).
-            world_tip = tips[finger][:3, 3]
-            linear = jacobians[finger][:3] - np.cross(world_tip, jacobians[finger][3:].T).T
-            rotation = inverse_transform(self.hand.base @ inverse_transform(pose))[:3, :3]
-            linear = rotation @ linear[:, columns]
-            step[columns] = np.linalg.pinv(linear) @ target
-        size = np.max(np.abs(step))
-        if not size > 0:
-            return None
-        return step * (CLOSE_STEP / size)
-
-    def _advance(self, theta, pose, finger, step, lower, upper, max_penetration) -> str | None:
+    def _advance(
+        self, theta, pose, finger, step, lower, upper, max_penetration, before, centre
+    ) -> str | None:
         """Move ``finger`` by ``step`` (halved while too deep); its stop reason or None.
 
         A step that the limits clip to nothing, or after which the fingertip comes no closer
         to the object's centre (by :data:`PROGRESS_TOL`), ends the finger: ``"joint limit"``
         where one of the joints it moves sits at a limit, ``"no progress"`` otherwise.
         """
-        before = self._tip_gap(theta, pose, finger)
         for _ in range(HALVINGS):
             trial = np.clip(theta + step, lower, upper)
             moved = np.abs(trial - theta) >= PROGRESS_TOL
@@ -505,7 +496,7 @@ class Scene:
                 theta[:] = trial
                 if deepest <= TOUCH_DISTANCE:
                     return "contact"
-                if self._tip_gap(theta, pose, finger) > before - PROGRESS_TOL:
+                if self._tip_gap(finger, centre) > before - PROGRESS_TOL:
                     moving = step != 0
                     stuck = (theta[moving] <= lower[moving]) | (theta[moving] >= upper[moving])
                     return "joint limit" if stuck.any() else "no progress"
@@ -513,13 +504,11 @@ class Scene:
             step = step / 2.0
         return "contact"
 
-    def _tip_gap(self, theta, pose, finger) -> float:
-        """Distance from ``finger``'s tip to the object's centre of mass (m)."""
-        tip = self.hand.fingertip_poses(theta)[finger][:3, 3]
-        world_centre = (
-            self.hand.base @ inverse_transform(pose) @ np.r_[self.object.center_of_mass, 1]
-        )
-        return float(np.linalg.norm(tip - world_centre[:3]))
+    def _tip_gap(self, finger: int, centre: NDArray[np.float64]) -> float:
+        """Distance (m) from ``finger``'s tip, as MuJoCo last placed it, to ``centre`` (world)."""
+        kind, identifier = self._tips[finger]
+        tip = self.data.site_xpos[identifier] if kind == "site" else self.data.xpos[identifier]
+        return float(np.linalg.norm(tip - centre))
 
     def touching(self, theta: ArrayLike, palm_pose: ArrayLike) -> list[Contact]:
         """The contacts at most :data:`TOUCH_DISTANCE` apart (those a grasp is made of).
@@ -686,6 +675,24 @@ def evaluate(
         within_limits=inside,
         penetration=deepest,
     )
+
+
+def _closing_step(theta, tip, jacobian, columns, given, centre):
+    """One finger's closing motion, scaled to :data:`CLOSE_STEP` (None when it is zero).
+
+    By default the least-norm joint motion moving the tip point toward ``centre``: the tip's
+    velocity is ``v = v_s + ω × p`` from its world spatial Jacobian (docs/conventions.md §12).
+    """
+    step = np.zeros_like(theta)
+    if given is not None:
+        step[columns] = given[columns]
+    else:
+        linear = jacobian[:3] - np.cross(tip, jacobian[3:].T).T
+        step[columns] = np.linalg.pinv(linear[:, columns]) @ (centre - tip)
+    size = np.max(np.abs(step))
+    if not size > 0:
+        return None
+    return step * (CLOSE_STEP / size)
 
 
 def _touching(contacts: list[Contact], finger: int) -> bool:
