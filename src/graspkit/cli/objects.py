@@ -4,11 +4,49 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from typing import TYPE_CHECKING
 
 from graspkit.cli.common import batches, check_plot, plot, progress_bar, warn_not_computable
 
 SAMPLE_BATCH = 200
 """Most grasps scored per batched call of ``graspkit sample``."""
+
+if TYPE_CHECKING:
+    from graspkit.geometry.objects import MeshObject
+
+
+def load_mesh(path: str) -> MeshObject:
+    """Load ``path`` with ``repair=True``; say each repair or estimate on standard error.
+
+    Parameters
+    ----------
+    path : str
+        The mesh file.
+
+    Returns
+    -------
+    MeshObject
+        The mesh, an open one mended by trimesh's repairs or with a convex-hull estimate of
+        its mass properties (``graspkit.geometry.objects``, "Repairing open meshes").
+
+    """
+    import warnings
+
+    from graspkit.errors import MeshRepairWarning
+    from graspkit.geometry.objects import load
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", MeshRepairWarning)
+        obj = load(path, repair=True)
+    for warning in caught:
+        if issubclass(warning.category, MeshRepairWarning):
+            print(f"graspkit: warning: {warning.message}", file=sys.stderr)
+        else:
+            warnings.warn_explicit(
+                warning.message, warning.category, warning.filename, warning.lineno
+            )
+    return obj
 
 
 def sample(args: argparse.Namespace) -> int:
@@ -29,7 +67,6 @@ def sample(args: argparse.Namespace) -> int:
     import numpy as np
 
     from graspkit import synthesis
-    from graspkit.geometry.objects import load
     from graspkit.io.format import json_number, number
     from graspkit.io.tables import check_output, grasp_columns, write_table
     from graspkit.statics import quality
@@ -37,7 +74,7 @@ def sample(args: argparse.Namespace) -> int:
     from graspkit.statics.grasp import Grasp
 
     check_output(args.out)
-    obj = load(args.mesh)
+    obj = load_mesh(args.mesh)
     model = contact_model("hard", args.mu, where="--mu")
     if args.fingers == 2:
         pairs = synthesis.antipodal(
@@ -112,7 +149,6 @@ def search(args: argparse.Namespace) -> int:
     import numpy as np
 
     from graspkit import synthesis
-    from graspkit.geometry.objects import load
     from graspkit.io.format import json_number
     from graspkit.io.report import search_table
     from graspkit.io.tables import check_output, grasp_columns, write_table
@@ -121,7 +157,7 @@ def search(args: argparse.Namespace) -> int:
     if args.out:
         check_output(args.out)
     check_plot(args.plot)
-    obj = load(args.mesh)
+    obj = load_mesh(args.mesh)
     with progress_bar(args.budget, "searching") as bar:
         result = synthesis.search(
             obj,
