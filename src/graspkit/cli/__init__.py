@@ -288,6 +288,10 @@ def _parser() -> argparse.ArgumentParser:
     roll.add_argument("--out", help=f"write the trajectory: {TABLES}")
     roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
+
+    from graspkit.cli import grasp
+
+    grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
     return parser
 
 
@@ -336,7 +340,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop
         return exc.code if isinstance(exc.code, int) else 0
-    from graspkit.cli import kinematics, objects, statics
+    from graspkit.cli import grasp, kinematics, objects, statics
 
     command = {
         "analyze": statics.analyze,
@@ -345,6 +349,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "hand": kinematics.hand,
         "sample": objects.sample,
         "search": objects.search,
+        "grasp": grasp.grasp,
     }[args.command]
     try:
         return command(args)

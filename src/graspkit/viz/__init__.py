@@ -9,7 +9,7 @@ as it was. Without matplotlib or plotly, rendering raises
 :class:`~graspkit.errors.MissingExtraError` naming the ``viz`` extra.
 """
 
-from graspkit.viz.figures import grasp, hand, rolling, wrench_space
+from graspkit.viz.figures import grasp, hand, hand_grasp, rolling, wrench_space
 from graspkit.viz.render import save, to_matplotlib, to_plotly
 from graspkit.viz.scene import OKABE_ITO, Figure
 
@@ -18,6 +18,7 @@ __all__ = [
     "Figure",
     "grasp",
     "hand",
+    "hand_grasp",
     "rolling",
     "save",
     "to_matplotlib",

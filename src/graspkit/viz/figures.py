@@ -387,3 +387,126 @@ def rolling(traj) -> Figure:
         ),
     ]
     return Figure("Rolling contact", panels)
+
+
+LINK_SUBDIVISIONS = 2
+"""Subdivisions of the icospheres that draw a hand's sphere geoms (and capsule ends)."""
+
+LINK_SECTIONS = 16
+"""Facets around a drawn capsule or cylinder geom of a hand."""
+
+LINK_OPACITY = 0.45
+"""Opacity of a hand's drawn link geoms."""
+
+
+def _geom_mesh(model, geom: int):
+    """The trimesh of MuJoCo geom ``geom`` in its own frame (None for a type not drawn)."""
+    import mujoco
+    import trimesh
+
+    kind, size = int(model.geom_type[geom]), np.asarray(model.geom_size[geom], dtype=float)
+    types = mujoco.mjtGeom
+    if kind == types.mjGEOM_SPHERE:
+        return trimesh.creation.icosphere(LINK_SUBDIVISIONS, size[0])
+    if kind == types.mjGEOM_CAPSULE:
+        return trimesh.creation.capsule(2 * size[1], size[0], count=[LINK_SECTIONS] * 2)
+    if kind == types.mjGEOM_CYLINDER:
+        return trimesh.creation.cylinder(size[0], 2 * size[1], sections=LINK_SECTIONS)
+    if kind == types.mjGEOM_BOX:
+        return trimesh.creation.box(2 * size)
+    if kind == types.mjGEOM_ELLIPSOID:
+        ball = trimesh.creation.icosphere(LINK_SUBDIVISIONS, 1.0)
+        return trimesh.Trimesh(ball.vertices * size, ball.faces, process=False)
+    if kind == types.mjGEOM_MESH:
+        mesh = int(model.geom_dataid[geom])
+        start, count = int(model.mesh_vertadr[mesh]), int(model.mesh_vertnum[mesh])
+        first, faces = int(model.mesh_faceadr[mesh]), int(model.mesh_facenum[mesh])
+        return trimesh.Trimesh(
+            model.mesh_vert[start : start + count],
+            model.mesh_face[first : first + faces],
+            process=False,
+        )
+    return None  # planes, height fields, SDFs: not part of a hand's links
+
+
+def _hand_links(scene, palm_pose: NDArray) -> Mesh | None:
+    """The hand's collision geoms where ``scene.contacts`` placed them, in the object frame."""
+    from graspkit.geometry.spatial import inverse_transform
+    from graspkit.scene import OBJECT_BODY
+
+    model, data = scene.model, scene.data
+    to_object = inverse_transform(scene.hand.base @ inverse_transform(palm_pose))
+    holder = int(model.body(OBJECT_BODY).id)
+    vertices, faces, count = [], [], 0
+    for geom in range(model.ngeom):
+        if model.geom_bodyid[geom] == holder or model.geom_contype[geom] == 0:
+            continue  # the object, or a geom that takes no part (visual, a floor)
+        mesh = _geom_mesh(model, geom)
+        if mesh is None:
+            continue
+        placed = np.eye(4)
+        placed[:3, :3] = np.asarray(data.geom_xmat[geom]).reshape(3, 3)
+        placed[:3, 3] = data.geom_xpos[geom]
+        placed = to_object @ placed
+        points = np.asarray(mesh.vertices) @ placed[:3, :3].T + placed[:3, 3]
+        vertices.append(points)
+        faces.append(np.asarray(mesh.faces) + count)
+        count += len(points)
+    if not vertices:
+        return None
+    return Mesh(np.vstack(vertices), np.vstack(faces), C["orange"], "hand links", LINK_OPACITY)
+
+
+def hand_grasp(hg, scene, hold=None, edges: int = defaults.EDGES) -> Figure:
+    """Draw a hand grasping an object in a scene: links, object, cones and hold forces.
+
+    Everything is drawn in the object frame: the hand's collision geoms (spheres, capsules,
+    cylinders, boxes, ellipsoids and meshes of the scene's MuJoCo model) at the grasp's
+    posture and palm pose, the object (translucent), the contacts with their friction-cone
+    edges opening outwards (as in :func:`grasp`), and one arrow per contact for the contact
+    force of the hold against gravity, pointing into the object, lengths ∝ magnitude.
+
+    Parameters
+    ----------
+    hg : HandGrasp
+        A grasp from :meth:`graspkit.HandGrasp.from_scene` on ``scene``.
+    scene : graspkit.scene.Scene
+        The hand and the object (placed by this call at the grasp's posture).
+    hold : HoldResult or ForceResult or array_like, optional
+        The hold forces to draw (contact frames, stacked). By default those of
+        :func:`graspkit.scene.evaluate` (object mass 0.1 kg, gravity along −z of the object
+        frame); where they do not exist (no hold is feasible), none are drawn.
+    edges : int
+        Edges drawn per friction cone.
+
+    Returns
+    -------
+    graspkit.viz.Figure
+
+    Raises
+    ------
+    InputError
+        If ``hg`` does not come from a scene (no ``scene_contacts``) or has no contacts.
+
+    """
+    from graspkit.geometry.spatial import inverse_transform
+    from graspkit.scene import evaluate
+
+    if getattr(hg, "scene_contacts", None) is None:
+        raise InputError("hg: a HandGrasp from HandGrasp.from_scene (it has scene_contacts)")
+    palm_pose = inverse_transform(hg.object_pose) @ scene.hand.base
+    if hold is None:
+        hold = evaluate(scene, hg.theta, palm_pose, list(hg.grasp.models)).hold
+    forces = getattr(hold, "forces", hold)  # HoldResult -> ForceResult -> the stacked array
+    forces = getattr(forces, "forces", forces)
+    scene.contacts(hg.theta, palm_pose)  # places the model at the grasp
+    picture = grasp(hg.grasp, scene.object, forces, edges)
+    items = picture.panels[0].items
+    for item in items:
+        if isinstance(item, Segments) and item.label == "contact forces":
+            item.label = "hold forces (against gravity)"
+    links = _hand_links(scene, palm_pose)
+    if links is not None:
+        items.insert(1, links)
+    title = f"{hg.grasp.num_contacts} contacts on {len({c.body for c in hg.scene_contacts})} links"
+    return Figure("Hand grasp", [Panel(title, items)])

@@ -1,0 +1,460 @@
+"""``graspkit grasp HAND OBJECT``: a hand closes on an object; its contacts and Ω judged.
+
+The hand (a shipped model name or a MuJoCo/URDF file, as for ``graspkit hand``) and the object
+(a mesh file, or a primitive ``sphere:R``, ``box:X,Y,Z``, ``cylinder:R,H``) are put in one
+:class:`graspkit.scene.Scene`. The palm sits at ``--palm-pose`` (by default
+:func:`default_palm_pose`), the hand starts at ``--theta`` (default: mid-range) and, unless
+``--no-close``, closes on the object (:meth:`~graspkit.scene.Scene.close`). The grasp it makes
+is evaluated by :func:`graspkit.scene.evaluate`; ``--search`` instead asks
+:func:`graspkit.synthesis.hand_search` for the best palm poses and reports the best one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from graspkit import defaults
+from graspkit.cli.common import check_plot, numbers, plot, warn_not_computable
+from graspkit.errors import InputError
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+STANDOFF = 0.03
+"""Default gap (m) between the palm and the object's lowest point along the object's z."""
+
+MASS = 0.1
+"""Default mass (kg) of the object the hold resists gravity for."""
+
+GRAVITY = (0.0, 0.0, -9.81)
+"""Gravity in the object frame (m/s²): along −z, the palm approaching from below."""
+
+PRIMITIVES = {"sphere": ("R", 1), "box": ("X,Y,Z", 3), "cylinder": ("R,H", 2)}
+"""Primitive object specs: kind → (what follows the colon, how many numbers)."""
+
+_PRIMITIVE = re.compile(r"^(sphere|box|cylinder):(.*)$", re.IGNORECASE)
+
+QUATERNION_ATOL = 1e-9
+"""A ``--palm-pose`` quaternion shorter than this cannot be normalised."""
+
+
+def add_parser(
+    commands: Any, command: Any, integer: Any, real: Any, tables: str, pictures: str
+) -> None:
+    """Add ``graspkit grasp`` to the subcommands.
+
+    Parameters
+    ----------
+    commands : argparse subparsers action
+        Where commands are added.
+    command : callable
+        ``graspkit.cli._command`` (subparsers, name, help, description → parser).
+    integer, real : callable
+        ``graspkit.cli.integer`` and ``graspkit.cli.real``, the argparse number types.
+    tables, pictures : str
+        The suffixes ``--out`` and ``--plot`` take, for the help.
+
+    """
+    from graspkit.statics.contact import MODEL_NAMES
+
+    parser = command(
+        commands,
+        "grasp",
+        "close a hand on an object and judge the grasp: contacts per link, closure, "
+        "epsilon, hold torques vs limits, penetration",
+        "Put a hand (a shipped model name or a .xml/.urdf file) and an object (a mesh file, "
+        "or sphere:R, box:X,Y,Z (side lengths), cylinder:R,H (axis z), in metres) in one "
+        "MuJoCo scene. The palm sits at --palm-pose in the object frame (default: approaching "
+        f"from below along +z, its axes the object's, {STANDOFF:g} m below the object's "
+        "lowest point, centred under its centre of mass); the hand starts at --theta "
+        "(default: mid-range) and by default closes on the object until each finger touches "
+        "(--no-close: judge --theta as it is). Reports the contacts per link, force closure "
+        "with its certificate, epsilon (L1, exact cones), the joint torques holding the "
+        "object against gravity against the file's torque limits, and the deepest "
+        "penetration. --search looks for the best palm poses instead.",
+    )
+    parser.add_argument("hand", metavar="HAND", help="shipped model name or .urdf/.xml file")
+    parser.add_argument(
+        "object",
+        metavar="OBJECT",
+        help="mesh file (STL, OBJ, PLY) or sphere:R, box:X,Y,Z, cylinder:R,H (m)",
+    )
+    parser.add_argument(
+        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
+    )
+    parser.add_argument(
+        "--palm-pose",
+        nargs=7,
+        type=real(),
+        metavar=("X", "Y", "Z", "QW", "QX", "QY", "QZ"),
+        help="the palm in the object frame: position (m) and unit quaternion (w, x, y, z) "
+        f"(default: {STANDOFF:g} m below the object, approaching along +z)",
+    )
+    parser.add_argument(
+        "--theta",
+        help="independent joint values in `graspkit hand --list-joints` order, comma "
+        "separated (default: mid-range); the opening posture when closing",
+    )
+    parser.add_argument(
+        "--close",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="close the fingers on the object first (the default; --no-close: judge --theta)",
+    )
+    parser.add_argument(
+        "--max-penetration",
+        type=real(0.0),
+        default=1e-3,
+        help="deepest penetration (m) a closing step may reach",
+    )
+    parser.add_argument(
+        "--model", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
+    )
+    parser.add_argument(
+        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
+    )
+    parser.add_argument(
+        "--gamma",
+        type=real(0.0),
+        default=defaults.GAMMA,
+        help="torsional friction (m, >= 0; soft and elliptic)",
+    )
+    parser.add_argument(
+        "--mass",
+        type=real(0.0),
+        default=MASS,
+        help="object mass (kg) held against gravity (along -z of the object frame)",
+    )
+    parser.add_argument(
+        "--search",
+        action="store_true",
+        help="search palm poses (graspkit.synthesis.hand_search) and report the best",
+    )
+    parser.add_argument(
+        "--budget",
+        type=integer(1),
+        help="close-and-score evaluations of the search (with --search; default: hand_search's)",
+    )
+    parser.add_argument(
+        "--top",
+        type=integer(1),
+        help="grasps the search reports (with --search; default: hand_search's)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=integer(0),
+        default=defaults.SEED,
+        help="seed of the search's random choices (with --search)",
+    )
+    parser.add_argument("--out", help=f"also write the contacts table: {tables}")
+    parser.add_argument("--plot", help=f"also draw the hand grasp: {pictures}")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def parse_object(text: str):
+    """The object of ``OBJECT``: a primitive spec or a mesh file.
+
+    Parameters
+    ----------
+    text : str
+        ``sphere:R``, ``box:X,Y,Z`` (side lengths), ``cylinder:R,H`` (radius and height,
+        axis z), in metres; anything else is a mesh file.
+
+    Returns
+    -------
+    GraspObject
+
+    Raises
+    ------
+    InputError
+        Naming ``OBJECT``, for a primitive whose numbers are wrong, or a name that is neither
+        a primitive spec nor an existing file.
+
+    """
+    from graspkit.geometry import objects
+
+    match = _PRIMITIVE.match(text.strip())
+    if match:
+        kind = match.group(1).lower()
+        shape, count = PRIMITIVES[kind]
+        values = numbers(match.group(2), f"OBJECT {kind}:{shape}", count)
+        if min(values) <= 0:
+            raise InputError(f"OBJECT {kind}:{shape}: every size must be > 0, got {text!r}")
+        if kind == "sphere":
+            return objects.Sphere(values[0])
+        if kind == "box":
+            return objects.Box(values)
+        return objects.Cylinder(values[0], values[1])
+    if not Path(text).is_file():
+        spec = ", ".join(f"{kind}:{shape}" for kind, (shape, _) in PRIMITIVES.items())
+        raise InputError(f"OBJECT: {text!r} is neither a primitive ({spec}) nor a mesh file")
+    from graspkit.cli.objects import load_mesh
+
+    return load_mesh(text)
+
+
+def lowest_point(obj: Any) -> float:
+    """The smallest z of the object's surface in its own frame (m).
+
+    Parameters
+    ----------
+    obj : GraspObject
+
+    Returns
+    -------
+    float
+
+    """
+    import numpy as np
+
+    from graspkit.geometry import objects
+
+    if isinstance(obj, objects.Sphere):
+        return -obj.r
+    if isinstance(obj, objects.Box):
+        return -float(obj.half[2])
+    if isinstance(obj, objects.Cylinder):
+        return -obj.h / 2.0
+    return float(np.asarray(obj.mesh.bounds)[0, 2])
+
+
+def default_palm_pose(obj: Any) -> NDArray[np.float64]:
+    """The default palm pose: below the object, approaching along +z at :data:`STANDOFF`.
+
+    The palm's axes are the object's (the shipped hands' fingers point along the palm's +z),
+    its origin under the object's centre of mass, :data:`STANDOFF` below its lowest point.
+
+    Parameters
+    ----------
+    obj : GraspObject
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        The palm in the object frame.
+
+    """
+    import numpy as np
+
+    pose = np.eye(4)
+    centre = np.asarray(obj.center_of_mass, dtype=float)
+    pose[:3, 3] = [centre[0], centre[1], lowest_point(obj) - STANDOFF]
+    return pose
+
+
+def pose_from_quaternion(values: list[float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """A 4×4 pose from ``x y z qw qx qy qz``, the quaternion normalised.
+
+    Parameters
+    ----------
+    values : list of float
+        Seven numbers.
+
+    Returns
+    -------
+    pose : ndarray, shape (4, 4)
+    quaternion : ndarray, shape (4,)
+        The unit quaternion used.
+
+    Raises
+    ------
+    InputError
+        For a quaternion of (near) zero length, naming ``--palm-pose``.
+
+    """
+    import numpy as np
+
+    position, q = np.asarray(values[:3], dtype=float), np.asarray(values[3:], dtype=float)
+    length = float(np.linalg.norm(q))
+    if length < QUATERNION_ATOL:
+        raise InputError(f"--palm-pose: the quaternion (qw, qx, qy, qz) must not be zero, got {q}")
+    w, x, y, z = q / length
+    rotation = np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = rotation, position
+    return pose, q / length
+
+
+def quaternion_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The unit quaternion ``(w, x, y, z)``, w ≥ 0, of a rotation matrix (Shepperd's method).
+
+    Parameters
+    ----------
+    rotation : ndarray, shape (3, 3)
+
+    Returns
+    -------
+    ndarray, shape (4,)
+
+    """
+    import numpy as np
+
+    r = np.asarray(rotation, dtype=float)
+    trace = np.trace(r)
+    candidates = [trace, r[0, 0], r[1, 1], r[2, 2]]
+    k = int(np.argmax(candidates))
+    if k == 0:
+        s = 2.0 * np.sqrt(1.0 + trace)
+        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
+    elif k == 1:
+        s = 2.0 * np.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
+        q = [(r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s]
+    elif k == 2:
+        s = 2.0 * np.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
+        q = [(r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s]
+    else:
+        s = 2.0 * np.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
+        q = [(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s]
+    out = np.asarray(q)
+    return (out if out[0] >= 0 else -out) + 0.0
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    """Refuse options that do not go together, before any work."""
+    if args.search:
+        given = [
+            option
+            for option, value in (("--palm-pose", args.palm_pose), ("--theta", args.theta))
+            if value is not None
+        ]
+        if given:
+            raise InputError(
+                f"--search chooses the palm pose and the posture; drop {', '.join(given)}"
+            )
+        if not args.close:
+            raise InputError("--search closes every palm pose it tries; drop --no-close")
+    else:
+        given = [
+            option
+            for option, value in (("--budget", args.budget), ("--top", args.top))
+            if value is not None
+        ]
+        if given:
+            raise InputError(f"{', '.join(given)} only go with --search")
+
+
+def _search(scene: Any, args: argparse.Namespace, models: Any) -> Any:
+    """Run :func:`graspkit.synthesis.hand_search` with the command's options.
+
+    Budget and top where given; the contact models, ``--max-penetration`` and ``--mass``
+    where the search takes them.
+    """
+    import inspect
+
+    from graspkit import synthesis
+
+    search = getattr(synthesis, "hand_search", None)
+    if search is None:
+        raise InputError("--search: graspkit.synthesis.hand_search is not available")
+    options: dict[str, Any] = {"seed": args.seed}
+    if args.budget is not None:
+        options["budget"] = args.budget
+    if args.top is not None:
+        options["top"] = args.top
+    accepted = inspect.signature(search).parameters
+    wanted = {"models": models, "max_penetration": args.max_penetration, "mass": args.mass}
+    options.update({key: value for key, value in wanted.items() if key in accepted})
+    return search(scene, **options)
+
+
+def grasp(args: argparse.Namespace) -> int:
+    """``graspkit grasp HAND OBJECT``: close a hand on an object and report the grasp.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``hand``, ``object``, ``palm``, ``palm_pose``, ``theta``, ``close``,
+        ``max_penetration``, ``model``, ``mu``, ``gamma``, ``mass``, ``search``, ``budget``,
+        ``top``, ``seed``, ``out``, ``plot``, ``json``.
+
+    Returns
+    -------
+    int
+        0, or 1 when ε is not computable (the closure test was undecided).
+
+    Raises
+    ------
+    InputError
+        For a hand or object that cannot be loaded, joint values outside the limits (naming
+        the joint), a zero quaternion, options that do not go together, or a palm pose and
+        posture where no link touches the object.
+
+    """
+    import numpy as np
+
+    from graspkit import scene as scenes
+    from graspkit.cli.kinematics import _load_hand
+    from graspkit.io.grasp_report import contact_columns, hand_grasp_report, hand_search_rows
+    from graspkit.io.tables import check_output, write_table
+    from graspkit.kinematics import hand as hands
+    from graspkit.statics.contact import contact_model
+
+    _check_options(args)
+    if args.out:
+        check_output(args.out)
+    check_plot(args.plot)
+    models = contact_model(args.model, args.mu, args.gamma, where="--model")
+    loaded = _load_hand(hands, args.hand, args.palm)
+    obj = parse_object(args.object)
+    if args.palm_pose is not None:
+        pose, quaternion = pose_from_quaternion(args.palm_pose)
+    else:
+        pose = default_palm_pose(obj)
+        quaternion = quaternion_of(pose[:3, :3])
+    if args.theta is None:
+        theta = loaded.neutral_theta()
+    else:
+        theta = loaded.check_joint_limits(np.array(numbers(args.theta, "--theta")), "--theta")
+    scene = scenes.Scene(loaded, obj)
+    found, reasons = None, None
+    if args.search:
+        found = _search(scene, args, models)
+        if len(found.scores) == 0:
+            raise InputError("--search: no palm pose closed to a grasp; try a larger --budget")
+        pose = np.asarray(found.palm_poses[0], dtype=float)
+        quaternion = quaternion_of(pose[:3, :3])
+        theta = np.asarray(found.thetas[0], dtype=float)
+    elif args.close:
+        closed = scene.close(theta, pose, max_penetration=args.max_penetration)
+        theta, reasons = closed.theta, list(closed.reasons)
+    if not scene.touching(theta, pose):
+        hint = " (try without --no-close)" if not args.close and not args.search else ""
+        raise InputError(f"--palm-pose, --theta: no link of the hand touches the object{hint}")
+    gravity = np.asarray(GRAVITY)
+    evaluation = scenes.evaluate(scene, theta, pose, models, mass=args.mass, gravity=gravity)
+    report = hand_grasp_report(
+        args.hand, args.object, evaluation, pose, quaternion, reasons, args.mass, gravity
+    )
+    if found is not None:
+        report["search"] = hand_search_rows(found)
+    if args.out:
+        write_table(
+            args.out,
+            contact_columns(evaluation.grasp.scene_contacts),
+            {"hand": args.hand, "object": args.object, "epsilon": evaluation.epsilon},
+        )
+    if args.plot:
+        plot(args.plot, "hand_grasp", evaluation.grasp, scene, evaluation.hold)
+    if args.json:
+        del report["text"]
+        print(json.dumps(report, indent=2, allow_nan=False))
+    else:
+        text = report["text"]
+        if found is not None:
+            from graspkit.io.grasp_report import hand_search_table
+
+            text = hand_search_table(args.hand, args.object, found) + "\n\nBest:\n" + text
+        print(text)
+    computable = bool(np.isfinite(evaluation.epsilon))
+    return warn_not_computable(0 if computable else 1, 1, "epsilon")
