@@ -12,9 +12,11 @@ grasp that penetrates deeper than ``max_penetration`` or whose hold torques exce
 limits is rejected (never among the results); one that cannot hold the object at all stays,
 with ε = 0 unless it is force closure.
 
-Refinement is the **cross-entropy method** on the palm pose: after the random phase, each
-generation draws new poses around the elite ones (Gaussian position steps, rotations about
-random axes with Gaussian angles), keeps the best, and shrinks its spreads. CEM suits this
+Refinement is the **cross-entropy method** on the approach: after the random phase, each
+generation draws new approaches around the elite ones (the surface point moved by a Gaussian
+step and projected back onto the surface, the approach tilted off that point's normal by a
+Gaussian angle, the roll turned by another), backs each off and closes it, and shrinks the
+spreads. CEM suits this
 score: closing makes it discontinuous in the pose (a finger finds or misses the object) and
 flat in places (ε = 0 for every non-closure), so gradients are useless, while a population
 that refits to its elites spends the budget where closures are, and each generation is a
@@ -40,8 +42,11 @@ __all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
 CLEARANCE = 5e-3
 """Gap (m) between the open hand and the object at the start of closing."""
 
-RANDOM_SHARE = 0.5
-"""Share of the budget spent on random palm poses before the cross-entropy refinement."""
+REFINE = 0.5
+"""Default share of the budget spent refining (the rest goes to random palm poses first)."""
+
+TILT = 0.35
+"""Starting spread (rad) of the refinement's tilt of the approach off the surface normal."""
 
 ELITE = 5
 """Elite poses a refinement generation draws around."""
@@ -152,6 +157,7 @@ def hand_search(
     theta0: NDArray[np.float64] | None = None,
     max_penetration: float = 1e-3,
     mass: float = 0.1,
+    refine: float = REFINE,
 ) -> HandSearchResult:
     """Search palm poses around the object for the best hand grasps (module docstring).
 
@@ -173,6 +179,8 @@ def hand_search(
         Deepest penetration (m) a kept grasp may have.
     mass : float
         The object's mass (kg) for the hold against gravity (−z of the object frame).
+    refine : float
+        Share of the budget for the cross-entropy refinement, in [0, 1); 0 is random search.
 
     Returns
     -------
@@ -186,15 +194,20 @@ def hand_search(
 
     """
     budget = check_positive_int(budget, "budget")
+    if not 0.0 <= refine < 1.0:
+        raise InputError(f"refine must be in [0, 1), got {refine!r}")
     top = check_positive_int(top, "top")
     rng = np.random.default_rng(check_seed(seed))
     model = HardFinger(defaults.MU) if models is None else models
     hand = scene.hand
     opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0)
     axis = _approach_axis(scene, opening)
-    found: list[tuple[float, NDArray, object]] = []
+    found: list[tuple[float, NDArray, object, tuple]] = []
 
-    def run(pose: NDArray) -> None:
+    def run(point: NDArray, normal: NDArray, roll: float) -> None:
+        """Approach along ``normal`` at ``point``, close, score; keep it unless rejected."""
+        rotation = _palm_rotation(axis, normal, roll)
+        pose = _backed_off(scene, opening, rotation, point, normal)
         closed = scene.close(opening, pose, max_penetration=max_penetration)
         if not closed.contacts or closed.penetration > max_penetration:
             return
@@ -207,41 +220,38 @@ def hand_search(
         if result.hold.feasible and not np.all(result.within_limits):
             return  # holding it would need more torque than the joints have
         score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
-        found.append((score, pose, result))
+        found.append((score, pose, result, (point, normal, roll)))
 
-    random_count = max(1, round(RANDOM_SHARE * budget))
+    random_count = max(1, round((1.0 - refine) * budget))
     points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
     for point, normal in zip(points, normals, strict=True):
-        rotation = _palm_rotation(axis, normal, float(rng.uniform(-np.pi, np.pi)))
-        run(_backed_off(scene, opening, rotation, point, normal))
-    spread, angle = 0.2 * scene.object.max_radius, 0.3
+        run(point, normal, float(rng.uniform(-np.pi, np.pi)))
+    spread, tilt, turn = 0.2 * scene.object.max_radius, TILT, np.pi / 2
     spent = random_count
     while spent < budget:
         elite = sorted(found, key=lambda item: -item[0])[:ELITE]
-        if not elite:
+        if not elite:  # nothing kept yet: keep sampling at random
             points, normals = scene.object.sample_surface(1, seed=int(rng.integers(2**31)))
-            rotation = _palm_rotation(axis, normals[0], float(rng.uniform(-np.pi, np.pi)))
-            run(_backed_off(scene, opening, rotation, points[0], normals[0]))
+            run(points[0], normals[0], float(rng.uniform(-np.pi, np.pi)))
             spent += 1
             continue
         for _ in range(min(GENERATION, budget - spent)):
-            _, base, _ = elite[int(rng.integers(len(elite)))]
-            direction = rng.normal(size=3)
-            direction /= np.linalg.norm(direction)
-            pose = base.copy()
-            pose[:3, :3] = rotation_about(direction, float(rng.normal(0.0, angle))) @ base[:3, :3]
-            pose[:3, 3] = base[:3, 3] + rng.normal(0.0, spread, size=3)
-            run(pose)
+            point, normal, roll = elite[int(rng.integers(len(elite)))][3]
+            moved, surface_normal = scene.object.closest(point + rng.normal(0.0, spread, 3))
+            side = np.cross(surface_normal, rng.normal(size=3))
+            side /= np.linalg.norm(side)
+            approach = rotation_about(side, float(rng.normal(0.0, tilt))) @ surface_normal
+            run(moved, approach, roll + float(rng.normal(0.0, turn)))
             spent += 1
-        spread, angle = spread * SHRINK, angle * SHRINK
+        spread, tilt, turn = spread * SHRINK, tilt * SHRINK, turn * SHRINK
     best = sorted(found, key=lambda item: -item[0])[:top]
     p = hand.num_joints
     return HandSearchResult(
-        palm_poses=np.array([pose for _, pose, _ in best]).reshape(-1, 4, 4),
-        thetas=np.array([r.grasp.theta for _, _, r in best]).reshape(-1, p),
-        scores=np.array([score for score, _, _ in best]),
-        grasps=[r.grasp for _, _, r in best],
+        palm_poses=np.array([pose for _, pose, _, _ in best]).reshape(-1, 4, 4),
+        thetas=np.array([r.grasp.theta for _, _, r, _ in best]).reshape(-1, p),
+        scores=np.array([score for score, _, _, _ in best]),
+        grasps=[r.grasp for _, _, r, _ in best],
         evaluations=spent,
-        closure=np.array([bool(r.closure.is_closure) for _, _, r in best], dtype=bool),
-        penetration=np.array([r.penetration for _, _, r in best]),
+        closure=np.array([bool(r.closure.is_closure) for _, _, r, _ in best], dtype=bool),
+        penetration=np.array([r.penetration for _, _, r, _ in best]),
     )

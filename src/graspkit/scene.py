@@ -1,7 +1,7 @@
 r"""A hand and an object in one MuJoCo model: contacts from geometry, and closing the hand.
 
 ``Scene(h, obj)`` compiles, through :class:`mujoco.MjSpec` (no XML strings), the hand's own
-file (``h.source``) with the object added on a mocap body (docs/conventions.md §12). The object
+file (``h.source``) with the object added on a free body (docs/conventions.md §12). The object
 frame is the reference frame of every result: for a palm pose ``g_op`` (the palm in the object
 frame) the object sits at ``g_wo = g_wp · g_op⁻¹`` in the file's world, where ``g_wp = h.base``
 is the palm at the hand's base-joint values, and the hand's joints take ``θ``.
@@ -82,7 +82,9 @@ COACD_THRESHOLD = 0.05
 """CoACD's concavity threshold: smaller splits finer (more pieces, slower)."""
 
 OBJECT_BODY = "graspkit_object"
-"""Name of the mocap body that carries the object in the scene's model."""
+"""Name of the body that carries the object in the scene's model. It hangs from a free joint,
+not from the world (a mocap body): MuJoCo never collides two bodies welded to the world, so a
+palm without joints would pass through a mocap object unseen."""
 
 
 @dataclass(frozen=True)
@@ -203,8 +205,9 @@ def convex_pieces(obj: MeshObject, threshold: float = COACD_THRESHOLD) -> list[A
 
 
 def _add_object(spec: Any, mujoco: Any, obj: GraspObject) -> None:
-    """The object as geoms of a mocap body, colliding with the hand's geoms only."""
-    body = spec.worldbody.add_body(name=OBJECT_BODY, mocap=True)
+    """The object as geoms of a free body, colliding with the hand's geoms only."""
+    body = spec.worldbody.add_body(name=OBJECT_BODY)
+    body.add_freejoint(name=OBJECT_BODY)
 
     def geom(**kwargs: Any) -> None:
         body.add_geom(contype=0, conaffinity=1, margin=CONTACT_MARGIN, **kwargs)
@@ -335,11 +338,9 @@ class Scene:
         for name, value in {**self.hand.base_joints, **values}.items():
             data.qpos[self._qpos[name]] = value
         object_pose = self.hand.base @ inverse_transform(pose)
-        mocap = int(model.body_mocapid[self._object_body])
-        data.mocap_pos[mocap] = object_pose[:3, 3]
-        quaternion = np.empty(4)
-        mj.mju_mat2Quat(quaternion, object_pose[:3, :3].ravel())
-        data.mocap_quat[mocap] = quaternion
+        start = int(model.joint(OBJECT_BODY).qposadr[0])
+        data.qpos[start : start + 3] = object_pose[:3, 3]
+        mj.mju_mat2Quat(data.qpos[start + 3 : start + 7], object_pose[:3, :3].ravel())
         mj.mj_fwdPosition(model, data)
         return object_pose
 
