@@ -374,8 +374,8 @@ def search(
     Parameters
     ----------
     o : GraspObject
-        The object (a mesh needs a centre of mass: watertight, or loaded with ``repair=True``, which
-        mends it or estimates it and says so).
+        The object (a mesh needs a centre of mass: watertight, or loaded with
+        ``repair=True``, which mends it or estimates it and says so).
     fingers : int
         Contacts per grasp (at least 2).
     model : ContactModel, optional
