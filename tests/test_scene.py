@@ -101,13 +101,18 @@ def material_point_velocity(in_scene, theta, pose, body: str, point_world, h=1e-
 
     position, rotation = body_pose(theta)
     local = rotation.T @ (point_world - position)
+    limits = in_scene.hand.joint_limits
     columns = []
     for j in range(theta.size):
-        step = np.zeros_like(theta)
-        step[j] = h
-        plus_p, plus_r = body_pose(theta + step)
-        minus_p, minus_r = body_pose(theta - step)
-        columns.append(((plus_p + plus_r @ local) - (minus_p + minus_r @ local)) / (2 * h))
+        # Central differences; one-sided at a joint limit (the posture may sit on one).
+        up = h if theta[j] + h <= limits[j, 1] else 0.0
+        down = h if theta[j] - h >= limits[j, 0] else 0.0
+        plus, minus = theta.copy(), theta.copy()
+        plus[j] += up
+        minus[j] -= down
+        plus_p, plus_r = body_pose(plus)
+        minus_p, minus_r = body_pose(minus)
+        columns.append(((plus_p + plus_r @ local) - (minus_p + minus_r @ local)) / (up + down))
     return np.array(columns).T  # (3, N), world frame
 
 
@@ -230,3 +235,11 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
         for contact in grasp.scene_contacts:
             assert abs(np.linalg.norm(contact.position) - 0.035) <= 1e-9
             assert contact.distance >= -1e-3
+    # J_h of the real hand (coupled distal joints included) against MuJoCo finite differences.
+    grasp, pose = found.grasps[0], found.palm_poses[0]
+    for index, contact in enumerate(grasp.scene_contacts):
+        velocity = material_point_velocity(
+            in_scene, grasp.theta, pose, contact.body, grasp.contact_poses[index][:3, 3]
+        )
+        expected = grasp.contact_poses[index][:3, :3].T @ velocity
+        np.testing.assert_allclose(grasp.J_h[3 * index : 3 * index + 3], expected, atol=1e-6)
