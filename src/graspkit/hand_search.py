@@ -3,11 +3,13 @@ r"""Hand-level grasp search: palm poses around an object, closed, scored and ref
 The frames and rules are those of docs/conventions.md §12.
 
 Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
-inward normal ``n``: the palm's approach axis ``a`` (from the palm to its fingertips' centroid
-at the opening posture) is turned onto ``n``, a random roll about it is drawn, and the palm
-backs off along ``−n`` until the open hand clears the object by :data:`CLEARANCE` (a
-bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close` then closes the hand and
-:func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0 where not force closure. A
+inward normal ``n``: the palm's approach axis ``a`` (given per hand, as GraspIt! does, or from
+the palm to its grasp centre, the fingertips' centroid at the opening posture) is turned onto
+``n``, a random roll about it is drawn, the grasp centre is put on the line through ``p`` along
+``n``, and the palm backs off along ``−n`` until the open hand clears the object by
+:data:`CLEARANCE` (a bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close`
+then closes the hand and :func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0
+where not force closure. A
 grasp that penetrates deeper than ``max_penetration`` or whose hold torques exceed the file's
 limits is rejected (never among the results); one that cannot hold the object at all stays,
 with ε = 0 unless it is force closure.
@@ -93,17 +95,11 @@ class HandSearchResult:
     penetration: NDArray[np.float64]
 
 
-def _approach_axis(scene: Scene, theta0: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Unit vector from the palm to the fingertips' centroid, in palm coordinates."""
+def _grasp_centre(scene: Scene, theta0: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The fingertips' centroid at ``theta0``, in palm coordinates."""
     hand = scene.hand
     tips = hand.fingertip_poses(theta0)[:, :3, 3]
-    palm = hand.base
-    local = (tips - palm[:3, 3]) @ palm[:3, :3]
-    axis = local.mean(axis=0)
-    length = np.linalg.norm(axis)
-    if not length > 0:
-        raise InputError("theta0: the fingertips' centroid is at the palm: no approach axis")
-    return axis / length
+    return ((tips - hand.base[:3, 3]) @ hand.base[:3, :3]).mean(axis=0)
 
 
 def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.float64]:
@@ -123,22 +119,27 @@ def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
     return out / np.linalg.norm(out)
 
 
-def _backed_off(scene: Scene, theta0, rotation, point, normal) -> NDArray[np.float64]:
-    """The palm pose on ``−normal`` from ``point`` where the open hand just clears the object."""
+def _backed_off(scene: Scene, theta0, rotation, centre, point, normal) -> NDArray[np.float64]:
+    """The palm pose with its grasp centre on the line ``point − s·normal``.
+
+    ``s`` is the least stand-off (by bisection) at which the open hand clears the object.
+    """
     pose = np.eye(4)
     pose[:3, :3] = rotation
+    offset = rotation @ centre
 
     def clear(standoff: float) -> bool:
-        pose[:3, 3] = point - standoff * normal
-        return all(c.distance > CLEARANCE for c in scene.contacts(theta0, pose))
+        pose[:3, 3] = point - standoff * normal - offset
+        return all(d > CLEARANCE for d in scene.finger_distances(theta0, pose).values())
 
-    near, far = 0.0, 2.0 * scene.object.max_radius + _reach(scene, theta0)
+    size = 2.0 * scene.object.max_radius + _reach(scene, theta0)
+    near, far = -size, size
     if not clear(far):
         far *= 2.0
     for _ in range(BISECTIONS):
         middle = 0.5 * (near + far)
         near, far = (near, middle) if clear(middle) else (middle, far)
-    pose[:3, 3] = point - far * normal
+    pose[:3, 3] = point - far * normal - offset
     return pose.copy()
 
 
@@ -155,6 +156,7 @@ def hand_search(
     top: int = 10,
     models: ContactModel | None = None,
     theta0: NDArray[np.float64] | None = None,
+    approach: NDArray[np.float64] | None = None,
     max_penetration: float = 1e-3,
     mass: float = 0.1,
     refine: float = REFINE,
@@ -174,7 +176,10 @@ def hand_search(
     models : ContactModel, optional
         The contacts' model (default a hard finger with μ = :data:`~graspkit.defaults.MU`).
     theta0 : ndarray, shape (N,), optional
-        The opening posture (default ``hand.neutral_theta()``).
+        The opening posture (default ``hand.neutral_theta()``, each joint mid-range).
+    approach : array_like, shape (3,), optional
+        The palm's approach axis in palm coordinates (GraspIt!'s per-hand approach
+        direction); by default from the palm to the fingertips' centroid at ``theta0``.
     max_penetration : float
         Deepest penetration (m) a kept grasp may have.
     mass : float
@@ -200,14 +205,23 @@ def hand_search(
     rng = np.random.default_rng(check_seed(seed))
     model = HardFinger(defaults.MU) if models is None else models
     hand = scene.hand
-    opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0)
-    axis = _approach_axis(scene, opening)
+    opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0, "theta0")
+    centre = _grasp_centre(scene, opening)
+    if approach is None:
+        if not np.linalg.norm(centre) > 0:
+            raise InputError("theta0: the fingertips' centroid is at the palm: give approach")
+        axis = centre / np.linalg.norm(centre)
+    else:
+        axis = np.asarray(approach, dtype=float)
+        if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
+            raise InputError(f"approach must be a non-zero 3-vector, got {approach!r}")
+        axis = axis / np.linalg.norm(axis)
     found: list[tuple[float, NDArray, object, tuple]] = []
 
     def run(point: NDArray, normal: NDArray, roll: float) -> None:
         """Approach along ``normal`` at ``point``, close, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
-        pose = _backed_off(scene, opening, rotation, point, normal)
+        pose = _backed_off(scene, opening, rotation, centre, point, normal)
         closed = scene.close(opening, pose, max_penetration=max_penetration)
         if not closed.contacts or closed.penetration > max_penetration:
             return

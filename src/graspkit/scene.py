@@ -17,11 +17,12 @@ is the palm at the hand's base-joint values, and the hand's joints take ``θ``.
   (negative: penetration). Contacts of one link closer than :data:`MERGE_DISTANCE` are merged
   (the deepest kept).
 
-``close`` is GraspIt!'s auto-grasp: every finger not yet touching moves its joints along a
-closing direction — given, or by default ``J⁺ (c − p)``, the least-norm joint motion that
-carries its fingertip toward the object's centre — in steps of at most :data:`CLOSE_STEP`
-radians, clipped to the joint limits; a step that would penetrate more than
-``max_penetration`` is halved until it does not, and the finger stops on contact.
+``close`` is GraspIt!'s auto-grasp: every finger whose last link does not touch yet moves the
+joints beyond its deepest touching link (those before it are held, so a finger wraps around
+the object) along a closing direction — given, or by default ``J⁺ (c − p)``, the least-norm
+motion of those joints that carries its fingertip toward the object's centre — in steps of at
+most :data:`CLOSE_STEP` radians, clipped to the joint limits; a step that would penetrate more
+than ``max_penetration`` is halved until it does not.
 """
 
 from __future__ import annotations
@@ -368,18 +369,7 @@ class Scene:
         object_pose = self._place(theta, palm_pose)
         to_object = inverse_transform(object_pose)
         found: dict[int, list[tuple[float, NDArray, NDArray]]] = {}
-        data = self.data
-        for index in range(data.ncon):
-            contact = data.contact[index]
-            pair = (int(contact.geom1), int(contact.geom2))
-            if pair[0] in self._object_geoms:
-                hand_geom, sign = pair[1], -1.0
-            elif pair[1] in self._object_geoms:
-                hand_geom, sign = pair[0], 1.0
-            else:
-                continue
-            if hand_geom not in self._collision_geoms or contact.dist > CONTACT_MARGIN:
-                continue
+        for contact, hand_geom, sign in self._raw_contacts():
             normal = sign * np.asarray(contact.frame[:3])  # from the hand into the object
             point = np.asarray(contact.pos) + 0.5 * float(contact.dist) * normal
             body = int(self.model.geom_bodyid[hand_geom])
@@ -397,6 +387,44 @@ class Scene:
             for distance, point, _ in kept:
                 surface, inward = self.object.closest(point)
                 out.append(Contact(surface, inward, distance, name, finger, depth))
+        return out
+
+    def _raw_contacts(self):
+        """MuJoCo's hand-object contacts within the margin: (contact, hand geom, sign)."""
+        data = self.data
+        for index in range(data.ncon):
+            contact = data.contact[index]
+            first, second = int(contact.geom1), int(contact.geom2)
+            if first in self._object_geoms:
+                hand_geom, sign = second, -1.0
+            elif second in self._object_geoms:
+                hand_geom, sign = first, 1.0
+            else:
+                continue
+            if hand_geom in self._collision_geoms and contact.dist <= CONTACT_MARGIN:
+                yield contact, hand_geom, sign
+
+    def finger_distances(self, theta: ArrayLike, palm_pose: ArrayLike) -> dict[int | None, float]:
+        """The least signed distance (m) of each finger's links (None: the palm) to the object.
+
+        The fast query closing and searching use: MuJoCo's distances only, no projection onto
+        the surface; a finger with no link within :data:`CONTACT_MARGIN` is absent.
+
+        Parameters
+        ----------
+        theta, palm_pose
+            As for :meth:`contacts`.
+
+        Returns
+        -------
+        dict of finger index (or None) to distance
+
+        """
+        self._place(theta, palm_pose)
+        out: dict[int | None, float] = {}
+        for contact, hand_geom, _ in self._raw_contacts():
+            finger = self._links.get(int(self.model.geom_bodyid[hand_geom]), (None, 0))[0]
+            out[finger] = min(out.get(finger, np.inf), float(contact.dist))
         return out
 
     def close(
@@ -442,39 +470,57 @@ class Scene:
             if given.shape != theta.shape or not np.all(np.isfinite(given)):
                 raise InputError(f"direction must be {theta.shape} finite joint velocities")
         lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
-        owned = self._finger_columns()
+        columns = self._depth_columns()
         count = len(hand.fingers)
         reasons: list[str | None] = [None] * count
+        held = [0] * count  # per finger, the joints (palm side) held still by a touching link
         world = hand.base @ inverse_transform(pose)  # the object in the file's world
         centre = (world @ np.r_[self.object.center_of_mass, 1.0])[:3]
-        contacts = self.contacts(theta, pose)
         for _ in range(CLOSE_STEPS):
+            touched = self._touched_depths(theta, pose)
             for finger in range(count):
-                if reasons[finger] is None and _touching(contacts, finger):
-                    reasons[finger] = "contact"
+                held[finger] = max(held[finger], touched.get(finger, 0))
+                if reasons[finger] is None and held[finger] >= len(columns[finger]) - 1:
+                    reasons[finger] = "contact"  # its last link touches
             moving = [f for f in range(count) if reasons[f] is None]
             if not moving:
                 break
             tips, jacobians = hand.kinematics(theta)
             for finger in moving:
+                free = np.setdiff1d(columns[finger][-1], columns[finger][held[finger]])
                 tip = tips[finger][:3, 3]
-                step = _closing_step(theta, tip, jacobians[finger], owned[finger], given, centre)
+                step = _closing_step(theta, tip, jacobians[finger], free, given, centre)
                 if step is None:
-                    reasons[finger] = "no progress"
+                    reasons[finger] = "contact" if held[finger] else "no progress"
                     continue
                 gap = float(np.linalg.norm(tip - centre))
                 reasons[finger] = self._advance(
                     theta, pose, finger, step, lower, upper, max_penetration, gap, centre
                 )
-            contacts = self.contacts(theta, pose)
         final = [r or "no progress" for r in reasons]
-        return CloseResult(theta, contacts, final)
+        return CloseResult(theta, self.contacts(theta, pose), final)
 
-    def _finger_columns(self) -> list[NDArray[np.intp]]:
-        """The independent joints each finger's chain depends on."""
+    def _depth_columns(self) -> list[list[NDArray[np.intp]]]:
+        """Per finger and depth d, the independent joints that its first d joints move."""
         hand = self.hand
-        jacobians = hand.spatial_jacobians(hand.neutral_theta())
-        return [np.flatnonzero(np.any(np.abs(j) > 0, axis=0)) for j in jacobians]
+        theta = hand.neutral_theta()
+        out = []
+        for finger, chain in enumerate(hand.finger_joints):
+            links = [(finger, depth) for depth in range(len(chain) + 1)]
+            jacobians = hand.link_jacobians(theta, links)
+            out.append([np.flatnonzero(np.any(np.abs(j) > 0, axis=0)) for j in jacobians])
+        return out
+
+    def _touched_depths(self, theta, pose) -> dict[int, int]:
+        """Per finger, the depth of its deepest link within :data:`TOUCH_DISTANCE`."""
+        self._place(theta, pose)
+        out: dict[int, int] = {}
+        for contact, hand_geom, _ in self._raw_contacts():
+            if contact.dist <= TOUCH_DISTANCE:
+                finger, depth = self._links.get(int(self.model.geom_bodyid[hand_geom]), (None, 0))
+                if finger is not None:
+                    out[finger] = max(out.get(finger, 0), depth)
+        return out
 
     def _advance(
         self, theta, pose, finger, step, lower, upper, max_penetration, before, centre
@@ -490,13 +536,11 @@ class Scene:
             moved = np.abs(trial - theta) >= PROGRESS_TOL
             if not moved.any():
                 return "joint limit"
-            deepest = min(
-                [np.inf] + [c.distance for c in self.contacts(trial, pose) if c.finger == finger]
-            )
+            deepest = self.finger_distances(trial, pose).get(finger, np.inf)
             if deepest >= -max_penetration:
                 theta[:] = trial
                 if deepest <= TOUCH_DISTANCE:
-                    return "contact"
+                    return None  # a link touches: the closing loop holds the joints behind it
                 if self._tip_gap(finger, centre) > before - PROGRESS_TOL:
                     moving = step != 0
                     stuck = (theta[moving] <= lower[moving]) | (theta[moving] >= upper[moving])
@@ -694,10 +738,6 @@ def _closing_step(theta, tip, jacobian, columns, given, centre):
     if not size > 0:
         return None
     return step * (CLOSE_STEP / size)
-
-
-def _touching(contacts: list[Contact], finger: int) -> bool:
-    return any(c.finger == finger and c.distance <= TOUCH_DISTANCE for c in contacts)
 
 
 def _has(model: Any, kind: str, name: str) -> bool:
