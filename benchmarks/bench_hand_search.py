@@ -26,19 +26,34 @@ OBJECTS = ("013_apple", "025_mug", "006_mustard_bottle", "011_banana", "055_base
 """Five YCB objects of different shapes (a sphere-like, a handle, a bottle, a banana, a ball)."""
 
 
+SHADOW_PREGRASP = {"robot0:THJ4": -1.0, "robot0:THJ3": 1.2}
+"""The Shadow hand's opening posture: fingers straight (0), the thumb turned to oppose them;
+with the palm facing along its −y axis (SHADOW_APPROACH). GraspIt! keeps such a pre-grasp and
+approach direction per hand; graspkit takes them as arguments."""
+
+SHADOW_APPROACH = (0.0, -1.0, 0.0)
+
+
 def load_hand(name: str):
+    """The hand and its (theta0, approach) for the search; None means graspkit's defaults."""
     if name == "three_finger":
-        return hand.models.load("three_finger")
+        return hand.models.load("three_finger"), None, None
     import gymnasium_robotics
 
     assets = Path(os.path.dirname(gymnasium_robotics.__file__)) / "envs" / "assets"
-    return hand.load(assets / "hand" / "reach.xml")
+    shadow = hand.load(assets / "hand" / "reach.xml")
+    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
+    for joint, value in SHADOW_PREGRASP.items():
+        opening[shadow.joint_names.index(joint)] = value
+    return shadow, opening, SHADOW_APPROACH
 
 
-def run(in_scene, budget: int, seed: int, random_only: bool):
+def run(in_scene, budget: int, seed: int, random_only: bool, opening, approach):
     start = time.perf_counter()
     refine = 0.0 if random_only else hand_search.REFINE
-    found = synthesis.hand_search(in_scene, budget=budget, seed=seed, top=10, refine=refine)
+    found = synthesis.hand_search(
+        in_scene, budget, seed, 10, theta0=opening, approach=approach, refine=refine
+    )
     return found, time.perf_counter() - start
 
 
@@ -49,7 +64,7 @@ def main() -> None:
     parser.add_argument("--objects", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    grasping = load_hand(args.hand)
+    grasping, opening, approach = load_hand(args.hand)
     names = [n for n in OBJECTS if n in objects.ycb_names()][: args.objects]
     print(f"hand {grasping!r}; budget {args.budget} evaluations per method and object")
     header = f"{'object':<22}{'method':<8}{'best eps':>10}{'closure/10':>12}{'max pen (mm)':>14}"
@@ -60,7 +75,7 @@ def main() -> None:
         in_scene = scene.Scene(grasping, obj)
         rows = {}
         for method, random_only in (("search", False), ("random", True)):
-            found, elapsed = run(in_scene, args.budget, args.seed, random_only)
+            found, elapsed = run(in_scene, args.budget, args.seed, random_only, opening, approach)
             best = float(found.scores[0]) if len(found.scores) else float("nan")
             closed = int(np.sum(found.closure))
             deepest = float(np.max(found.penetration, initial=0.0)) * 1e3

@@ -4,7 +4,7 @@ The frames and rules are those of docs/conventions.md §12.
 
 Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
 inward normal ``n``: the palm's approach axis ``a`` (given per hand, as GraspIt! does, or from
-the palm to its grasp centre, the fingertips' centroid at the opening posture) is turned onto
+the palm to its grasp centre, the fingertips' centroid with every joint mid-range) is turned onto
 ``n``, a random roll about it is drawn, the grasp centre is put on the line through ``p`` along
 ``n``, and the palm backs off along ``−n`` until the open hand clears the object by
 :data:`CLEARANCE` (a bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close`
@@ -179,7 +179,8 @@ def hand_search(
         The opening posture (default ``hand.neutral_theta()``, each joint mid-range).
     approach : array_like, shape (3,), optional
         The palm's approach axis in palm coordinates (GraspIt!'s per-hand approach
-        direction); by default from the palm to the fingertips' centroid at ``theta0``.
+        direction); by default from the palm to the grasp centre, the fingertips' centroid
+        with every joint mid-range.
     max_penetration : float
         Deepest penetration (m) a kept grasp may have.
     mass : float
@@ -206,7 +207,7 @@ def hand_search(
     model = HardFinger(defaults.MU) if models is None else models
     hand = scene.hand
     opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0, "theta0")
-    centre = _grasp_centre(scene, opening)
+    centre = _grasp_centre(scene, hand.neutral_theta())
     if approach is None:
         if not np.linalg.norm(centre) > 0:
             raise InputError("theta0: the fingertips' centroid is at the palm: give approach")
