@@ -227,9 +227,15 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
         if direct:
             span = sum(model.actuator_gear[a, 0] * model.actuator_forcerange[a] for a in direct)
             np.testing.assert_allclose(limits[index], [span.min(), span.max()])
-    # Searched grasps: every contact on the ball's surface, none deeper than the limit.
-    found = synthesis.hand_search(in_scene, budget=4, seed=0, top=3)
-    assert found.grasps and np.all(found.penetration <= 1e-3)
+    # Searched grasps from the Shadow hand's pre-grasp (open fingers, opposed thumb, palm normal
+    # −y): force closure, every contact on the ball's surface, none deeper than the limit.
+    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
+    opening[shadow.joint_names.index("robot0:THJ4")] = -1.0
+    opening[shadow.joint_names.index("robot0:THJ3")] = 1.2
+    found = synthesis.hand_search(
+        in_scene, budget=3, seed=0, top=3, theta0=opening, approach=(0.0, -1.0, 0.0)
+    )
+    assert found.grasps and np.all(found.closure) and np.all(found.penetration <= 1e-3)
     for grasp in found.grasps:
         assert {c.finger for c in grasp.scene_contacts} - {None}  # fingers, not only the palm
         for contact in grasp.scene_contacts:
