@@ -62,10 +62,11 @@ def main() -> None:
     parser.add_argument("--hand", default="shadow", choices=("shadow", "three_finger"))
     parser.add_argument("--budget", type=int, default=40)
     parser.add_argument("--objects", type=int, default=5)
+    parser.add_argument("--only", nargs="*", help="YCB names to run instead of the five")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     grasping, opening, approach = load_hand(args.hand)
-    names = [n for n in OBJECTS if n in objects.ycb_names()][: args.objects]
+    names = [n for n in (args.only or OBJECTS) if n in objects.ycb_names()][: args.objects]
     print(f"hand {grasping!r}; budget {args.budget} evaluations per method and object")
     header = f"{'object':<22}{'method':<8}{'best eps':>10}{'closure/10':>12}{'max pen (mm)':>14}"
     print(header + f"{'evals/s':>10}")
