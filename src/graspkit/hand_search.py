@@ -5,7 +5,9 @@ The frames and rules are those of docs/conventions.md §12.
 Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
 inward normal ``n``: the palm's approach axis ``a`` (given per hand, as GraspIt! does, or from
 the palm to its grasp centre, the fingertips' centroid with every joint mid-range) is turned onto
-``n``, a random roll about it is drawn, the grasp centre is put on the line through ``p`` along
+``n``, a roll about it is drawn (every other draw lays the fingers across the object's longest
+principal axis, so that they wrap it; the others at random), the grasp centre is put on the line
+through ``p`` along
 ``n``, and the palm backs off along ``−n`` until the open hand clears the object by
 :data:`CLEARANCE` (a bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close`
 then closes the hand and :func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0
@@ -111,6 +113,30 @@ def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.fl
     else:
         turn = rotation_about(cross / sine, float(np.arctan2(sine, cosine)))
     return rotation_about(normal, roll) @ turn
+
+
+def _long_axis(scene: Scene) -> NDArray[np.float64]:
+    """The object's longest principal direction (of surface samples), a unit vector."""
+    points, _ = scene.object.sample_surface(512, seed=0)
+    centred = points - points.mean(axis=0)
+    _, vectors = np.linalg.eigh(centred.T @ centred)
+    return vectors[:, -1]
+
+
+def _wrapping_roll(axis, fingers, normal, long_axis, fallback: float) -> float:
+    """The roll about ``normal`` that lays the fingers across ``long_axis`` (so they wrap it).
+
+    ``fallback`` where the approach runs along the long axis or the hand has no finger
+    direction (fingers all around the approach axis).
+    """
+    across = long_axis - (long_axis @ normal) * normal
+    if np.linalg.norm(across) < 0.3 or np.linalg.norm(fingers) < 1e-9:
+        return fallback
+    start = _palm_rotation(axis, normal, 0.0) @ (fingers / np.linalg.norm(fingers))
+    target = np.cross(normal, across / np.linalg.norm(across))  # in the plane, ⟂ the long axis
+    if fallback < 0:
+        target = -target
+    return float(np.arctan2(np.cross(start, target) @ normal, start @ target))
 
 
 def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
@@ -239,8 +265,13 @@ def hand_search(
 
     random_count = max(1, round((1.0 - refine) * budget))
     points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
-    for point, normal in zip(points, normals, strict=True):
-        run(point, normal, float(rng.uniform(-np.pi, np.pi)))
+    fingers = centre - (centre @ axis) * axis  # the fingers' direction across the palm
+    long_axis = _long_axis(scene)
+    for index, (point, normal) in enumerate(zip(points, normals, strict=True)):
+        roll = float(rng.uniform(-np.pi, np.pi))
+        if index % 2 == 0:  # every other draw wraps the fingers around the object's long axis
+            roll = _wrapping_roll(axis, fingers, normal, long_axis, roll)
+        run(point, normal, roll)
     spread, tilt, turn = 0.2 * scene.object.max_radius, TILT, np.pi / 2
     spent = random_count
     while spent < budget:
