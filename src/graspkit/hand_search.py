@@ -46,19 +46,25 @@ __all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
 CLEARANCE = 5e-3
 """Gap (m) between the open hand and the object at the start of closing."""
 
-REFINE = 0.5
+REFINE = 0.6
 """Default share of the budget spent refining (the rest goes to random palm poses first)."""
 
-TILT = 0.35
+SPREAD = 0.08
+"""Starting spread of the refinement's surface-point steps, in object radii."""
+
+TILT = 0.15
 """Starting spread (rad) of the refinement's tilt of the approach off the surface normal."""
 
-ELITE = 5
-"""Elite poses a refinement generation draws around."""
+TURN = 0.4
+"""Starting spread (rad) of the refinement's turn of the roll."""
 
-GENERATION = 10
+ELITE = 2
+"""Elite approaches a refinement generation draws around (a local search around the best)."""
+
+GENERATION = 5
 """Poses per refinement generation."""
 
-SHRINK = 0.7
+SHRINK = 0.85
 """Factor on the position and angle spreads after each generation."""
 
 BISECTIONS = 12
@@ -272,7 +278,7 @@ def hand_search(
         if index % 2 == 0:  # every other draw wraps the fingers around the object's long axis
             roll = _wrapping_roll(axis, fingers, normal, long_axis, roll)
         run(point, normal, roll)
-    spread, tilt, turn = 0.2 * scene.object.max_radius, TILT, np.pi / 2
+    spread, tilt, turn = SPREAD * scene.object.max_radius, TILT, TURN
     spent = random_count
     while spent < budget:
         elite = sorted(found, key=lambda item: -item[0])[:ELITE]
