@@ -16,15 +16,14 @@ grasp that penetrates deeper than ``max_penetration`` or whose hold torques exce
 limits is rejected (never among the results); one that cannot hold the object at all stays,
 with ε = 0 unless it is force closure.
 
-Refinement is the **cross-entropy method** on the approach: after the random phase, each
-generation draws new approaches around the elite ones (the surface point moved by a Gaussian
-step and projected back onto the surface, the approach tilted off that point's normal by a
-Gaussian angle, the roll turned by another), backs each off and closes it, and shrinks the
-spreads. CEM suits this
-score: closing makes it discontinuous in the pose (a finger finds or misses the object) and
-flat in places (ε = 0 for every non-closure), so gradients are useless, while a population
-that refits to its elites spends the budget where closures are, and each generation is a
-batch that could be evaluated in parallel.
+Refinement is an elitist **cross-entropy method** on the approach: after the random phase,
+each generation draws new approaches around the :data:`ELITE` best so far (the surface point
+moved by a Gaussian step and projected back onto the surface, the approach tilted off that
+point's normal by a Gaussian angle, the roll turned by another), backs each off and closes it,
+and shrinks the spreads. It suits this score: closing makes it discontinuous in the pose (a
+finger finds or misses the object) and flat in places (ε = 0 for every non-closure), so
+gradients are useless, while a population refitted to its elites spends the budget where
+closures are, and each generation is a batch that could be evaluated in parallel.
 """
 
 from __future__ import annotations
