@@ -216,7 +216,8 @@ def test_a_model_file_and_its_torque_limits(capsys, tmp_path: Path):
         (["three_finger", "sphere:0.03", "--mu", "-1"], "--mu"),
         (["three_finger", "sphere:0.03", "--model", "sticky"], "--model"),
         (["three_finger", "sphere:0.03", "--budget", "5"], "--budget"),
-        (["three_finger", "sphere:0.03", "--search", "--theta", "0"], "--theta"),
+        (["three_finger", "sphere:0.03", "--approach", "0", "0", "1"], "--approach"),
+        (["three_finger", "sphere:0.03", "--search", "--approach", "0", "0", "0"], "approach"),
         (["three_finger", "sphere:0.03", "--out", "table.txt"], "--out"),
         (["three_finger", "sphere:0.03", "--plot", "no/such/dir/a.png"], "--plot"),
         (["three_finger", "sphere:0.03", "--palm", "palm"], "--palm"),
@@ -260,3 +261,16 @@ def test_search_reports_the_best_grasp_of_hand_search(capsys, tmp_path: Path):
     )  # fmt: skip
     assert status == 0, err
     assert "Best" in out and "after 12 evaluations" in out
+
+
+def test_search_takes_the_opening_posture_and_the_approach(capsys):
+    h = hand.models.load("three_finger")
+    opening = np.clip(h.neutral_theta() - 0.2, h.joint_limits[:, 0], h.joint_limits[:, 1])
+    report = run_json(
+        capsys, "grasp", "three_finger", "sphere:0.03", "--search", "--budget", "6", "--top",
+        "2", "--theta", ",".join(f"{v:.17g}" for v in opening), "--approach", "0", "0", "1",
+    )  # fmt: skip
+    s = scene.Scene(h, objects.Sphere(0.03))
+    found = synthesis.hand_search(s, budget=6, top=2, theta0=opening, approach=(0, 0, 1))
+    assert [r["score"] for r in report["search"]] == pytest.approx(list(found.scores))
+    assert np.allclose(report["palm_pose"], found.palm_poses[0])

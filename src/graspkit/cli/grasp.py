@@ -151,6 +151,14 @@ def add_parser(
         default=defaults.SEED,
         help="seed of the search's random choices (with --search)",
     )
+    parser.add_argument(
+        "--approach",
+        type=float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="the palm's approach axis in palm coordinates (with --search; default: from the "
+        "palm to the fingertips' centroid); --theta is then the opening posture",
+    )
     parser.add_argument("--out", help=f"also write the contacts table: {tables}")
     parser.add_argument("--plot", help=f"also draw the hand grasp: {pictures}")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -323,49 +331,45 @@ def quaternion_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
 def _check_options(args: argparse.Namespace) -> None:
     """Refuse options that do not go together, before any work."""
     if args.search:
-        given = [
-            option
-            for option, value in (("--palm-pose", args.palm_pose), ("--theta", args.theta))
-            if value is not None
-        ]
-        if given:
-            raise InputError(
-                f"--search chooses the palm pose and the posture; drop {', '.join(given)}"
-            )
+        if args.palm_pose is not None:
+            raise InputError("--search chooses the palm pose; drop --palm-pose")
         if not args.close:
             raise InputError("--search closes every palm pose it tries; drop --no-close")
     else:
         given = [
             option
-            for option, value in (("--budget", args.budget), ("--top", args.top))
+            for option, value in (
+                ("--budget", args.budget),
+                ("--top", args.top),
+                ("--approach", args.approach),
+            )
             if value is not None
         ]
         if given:
             raise InputError(f"{', '.join(given)} only go with --search")
 
 
-def _search(scene: Any, args: argparse.Namespace, models: Any) -> Any:
+def _search(scene: Any, args: argparse.Namespace, models: Any, theta: Any) -> Any:
     """Run :func:`graspkit.synthesis.hand_search` with the command's options.
 
-    Budget and top where given; the contact models, ``--max-penetration`` and ``--mass``
-    where the search takes them.
+    ``--theta`` is the opening posture and ``--approach`` the palm's approach axis.
     """
-    import inspect
-
     from graspkit import synthesis
 
-    search = getattr(synthesis, "hand_search", None)
-    if search is None:
-        raise InputError("--search: graspkit.synthesis.hand_search is not available")
     options: dict[str, Any] = {"seed": args.seed}
     if args.budget is not None:
         options["budget"] = args.budget
     if args.top is not None:
         options["top"] = args.top
-    accepted = inspect.signature(search).parameters
-    wanted = {"models": models, "max_penetration": args.max_penetration, "mass": args.mass}
-    options.update({key: value for key, value in wanted.items() if key in accepted})
-    return search(scene, **options)
+    return synthesis.hand_search(
+        scene,
+        models=models,
+        theta0=theta,
+        approach=args.approach,
+        max_penetration=args.max_penetration,
+        mass=args.mass,
+        **options,
+    )
 
 
 def grasp(args: argparse.Namespace) -> int:
@@ -419,7 +423,7 @@ def grasp(args: argparse.Namespace) -> int:
     scene = scenes.Scene(loaded, obj)
     found, reasons = None, None
     if args.search:
-        found = _search(scene, args, models)
+        found = _search(scene, args, models, theta)
         if len(found.scores) == 0:
             raise InputError("--search: no palm pose closed to a grasp; try a larger --budget")
         pose = np.asarray(found.palm_poses[0], dtype=float)
