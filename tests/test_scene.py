@@ -249,3 +249,25 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
         )
         expected = grasp.contact_poses[index][:3, :3].T @ velocity
         np.testing.assert_allclose(grasp.J_h[3 * index : 3 * index + 3], expected, atol=1e-6)
+
+
+def test_bad_scene_input_is_refused_by_name(three_finger, ball_scene) -> None:
+    unsourced = hand.Hand(three_finger.fingers)  # built in code: no file to put in a scene
+    with pytest.raises(gk.InputError, match="hand"):
+        scene.Scene(unsourced, objects.Sphere(0.03))
+    with pytest.raises(gk.InputError, match="obj"):
+        scene.Scene(three_finger, "sphere")
+    with pytest.raises(gk.InputError, match="no link of the hand touches"):
+        gk.HandGrasp.from_scene(
+            ball_scene, three_finger.neutral_theta(), below(0.5), gk.HardFinger(0.5)
+        )
+    with pytest.raises(gk.InputError, match="theta"):
+        ball_scene.contacts(np.full(three_finger.num_joints, 9.0), below(0.06))
+    with pytest.raises(gk.InputError, match="palm_pose"):
+        ball_scene.contacts(three_finger.neutral_theta(), np.ones((4, 4)))
+    with pytest.raises(gk.InputError, match="max_penetration"):
+        ball_scene.close(three_finger.neutral_theta(), below(0.06), max_penetration=-1.0)
+    with pytest.raises(gk.InputError, match="direction"):
+        ball_scene.close(three_finger.neutral_theta(), below(0.06), direction=np.ones(2))
+    with pytest.raises(gk.InputError, match="refine"):
+        synthesis.hand_search(ball_scene, budget=2, refine=1.0)
