@@ -51,18 +51,19 @@ def mixed_grasps(seed: int, count: int) -> gk.Grasp:
 
 @pytest.mark.parametrize("norm", ["L1", "Linf"])
 def test_linearised_epsilon_equals_qhull_on_random_grasps(norm) -> None:
-    grasps = random_sphere_grasps(seed=3, count=120, contacts=4, model=gk.HardFinger(0.5))
+    count = 120 if norm == "L1" else 40  # an L∞ hull of 625 points takes qhull ~0.1 s
+    grasps = random_sphere_grasps(seed=3, count=count, contacts=4, model=gk.HardFinger(0.5))
     edges = 8 if norm == "L1" else 4
     values = q.epsilon(grasps, norm, edges=edges, torque_scale=1.0)
     closure = gk.force_closure(grasps, "linear", edges).is_closure
-    for i in range(120):
+    for i in range(count):
         if norm == "L1":
             points = grasps[i].primitive_wrenches(edges, 1.0).T
         else:
             points = minkowski_points(grasps[i], edges, 1.0)
         expected = qhull_epsilon(points) if closure[i] else 0.0
         assert values[i] == pytest.approx(expected, abs=1e-10)
-    assert 20 < np.sum(values > 0) < 110
+    assert 0.15 * count < np.sum(values > 0) < 0.9 * count
 
 
 def test_mixed_models_and_the_hull_oracle_agree() -> None:
