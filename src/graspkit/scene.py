@@ -31,7 +31,7 @@ import hashlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -42,6 +42,11 @@ from graspkit.geometry.spatial import inverse_transform
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.hand.loader import BOUND_INERTIA, BOUND_MASS
 from graspkit.validation import check_transform
+
+if TYPE_CHECKING:  # for annotations only: the evaluation imports them when it runs
+    from graspkit.kinematics.handgrasp import HandGrasp, HoldResult
+    from graspkit.statics.closure import ClosureResult
+    from graspkit.statics.contact import ContactModel
 
 __all__ = [
     "CLOSE_STEP",
@@ -594,10 +599,10 @@ class Evaluation:
 
     """
 
-    grasp: Any
-    closure: Any
+    grasp: HandGrasp
+    closure: ClosureResult
     epsilon: float
-    hold: Any
+    hold: HoldResult
     torque_limits: NDArray[np.float64]
     within_limits: NDArray[np.bool_]
     penetration: float
@@ -665,7 +670,7 @@ def evaluate(
     scene: Scene,
     theta: ArrayLike,
     palm_pose: ArrayLike,
-    models: Any,
+    models: ContactModel | list[ContactModel],
     mass: float = 0.1,
     gravity: ArrayLike = (0.0, 0.0, -9.81),
 ) -> Evaluation:
