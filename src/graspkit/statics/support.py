@@ -143,10 +143,21 @@ def wrench_support(
     WrenchSupport
 
     """
-    p = grasp.wrench_dim
+    return _support_of_maps(grasp, norm, cone, edges, _scaled_maps(grasp, cone, edges, scales))
+
+
+def _scaled_maps(grasp: Grasp, cone: str, edges: int, scales: NDArray[np.float64]) -> NDArray:
+    """``M = G̃ · to_forces`` per grasp, torques divided by λ, flat ``(count, p, n)``."""
     layout = cone_layout(grasp, cone, edges)
     maps = divide_torques(grasp, grasp.G @ layout.to_forces, scales)
-    maps = np.ascontiguousarray(maps.reshape(-1, *maps.shape[-2:]))
+    return np.ascontiguousarray(maps.reshape(-1, *maps.shape[-2:]))
+
+
+def _support_of_maps(
+    grasp: Grasp, norm: str, cone: str, edges: int, maps: NDArray[np.float64]
+) -> WrenchSupport:
+    """:func:`wrench_support` from the scaled maps (:func:`_scaled_maps`)."""
+    p = grasp.wrench_dim
     count = maps.shape[0]
     if cone == "linear":
         owners = np.asarray(grasp.generator_contacts(edges))
@@ -309,9 +320,8 @@ def boundary_distance(
 
     """
     layout = cone_layout(grasp, cone, edges)
-    support = wrench_support(grasp, norm, cone, edges, scales)
-    maps = divide_torques(grasp, grasp.G @ layout.to_forces, scales)
-    maps = maps.reshape(-1, *maps.shape[-2:])
+    maps = _scaled_maps(grasp, cone, edges, scales)
+    support = _support_of_maps(grasp, norm, cone, edges, maps)
     count, p = maps.shape[0], grasp.wrench_dim
     lower = np.full(count, np.nan)
     upper = np.full(count, np.nan)
