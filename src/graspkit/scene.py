@@ -333,17 +333,39 @@ class Scene:
                     break
         return table
 
+    def object_pose(self, palm_pose: ArrayLike) -> NDArray[np.float64]:
+        """Where the object sits in the hand file's world for a palm pose in the object frame.
+
+        ``g_wo = g_wp g_op⁻¹`` with ``g_wp = hand.base`` (docs/conventions.md §12).
+
+        Parameters
+        ----------
+        palm_pose : array_like, shape (4, 4)
+            The palm in the object frame.
+
+        Returns
+        -------
+        ndarray, shape (4, 4)
+
+        Raises
+        ------
+        InputError
+            If ``palm_pose`` is not one rigid transform.
+
+        """
+        pose = check_transform(palm_pose, "palm_pose")
+        if pose.shape != (4, 4):
+            raise InputError(f"palm_pose must be one 4x4 transform, got shape {pose.shape}")
+        return self.hand.base @ inverse_transform(pose)
+
     def _place(self, theta: ArrayLike, palm_pose: ArrayLike) -> NDArray[np.float64]:
         """Set the joints and the object's pose; run kinematics and collision. Returns g_wo."""
         mj, model, data = self._mj, self.model, self.data
         values = self.hand.file_positions(self.hand.check_joint_limits(theta))
-        pose = check_transform(palm_pose, "palm_pose")
-        if pose.shape != (4, 4):
-            raise InputError(f"palm_pose must be one 4x4 transform, got shape {pose.shape}")
+        object_pose = self.object_pose(palm_pose)
         data.qpos[:] = model.qpos0
         for name, value in {**self.hand.base_joints, **values}.items():
             data.qpos[self._qpos[name]] = value
-        object_pose = self.hand.base @ inverse_transform(pose)
         start = int(model.joint(OBJECT_BODY).qposadr[0])
         data.qpos[start : start + 3] = object_pose[:3, 3]
         mj.mju_mat2Quat(data.qpos[start + 3 : start + 7], object_pose[:3, :3].ravel())
@@ -479,8 +501,7 @@ class Scene:
         count = len(hand.fingers)
         reasons: list[str | None] = [None] * count
         held = [0] * count  # per finger, the joints (palm side) held still by a touching link
-        world = hand.base @ inverse_transform(pose)  # the object in the file's world
-        centre = (world @ np.r_[self.object.center_of_mass, 1.0])[:3]
+        centre = (self.object_pose(pose) @ np.r_[self.object.center_of_mass, 1.0])[:3]
         for _ in range(CLOSE_STEPS):
             touched = self._touched_depths(theta, pose)
             for finger in range(count):

@@ -153,7 +153,7 @@ class HandGrasp:
         if not found:
             raise InputError("theta, palm_pose: no link of the hand touches the object")
         hand = scene.hand
-        object_pose = hand.base @ inverse_transform(_single_transform(palm_pose, "palm_pose"))
+        object_pose = scene.object_pose(palm_pose)
         self = cls.__new__(cls)  # the contacts are not one per fingertip: fill the fields here
         self.hand = hand
         self.theta = hand.check_theta(theta)

@@ -435,7 +435,7 @@ def _hand_links(scene, palm_pose: NDArray) -> Mesh | None:
     from graspkit.scene import OBJECT_BODY
 
     model, data = scene.model, scene.data
-    to_object = inverse_transform(scene.hand.base @ inverse_transform(palm_pose))
+    to_object = inverse_transform(scene.object_pose(palm_pose))
     holder = int(model.body(OBJECT_BODY).id)
     vertices, faces, count = [], [], 0
     for geom in range(model.ngeom):
