@@ -102,11 +102,11 @@ class HandSearchResult:
     penetration: NDArray[np.float64]
 
 
-def _grasp_centre(scene: Scene, theta0: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The fingertips' centroid at ``theta0``, in palm coordinates."""
+def _tips_in_palm(scene: Scene, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The fingertips' positions at ``theta`` in palm coordinates, ``(k, 3)``."""
     hand = scene.hand
-    tips = hand.fingertip_poses(theta0)[:, :3, 3]
-    return ((tips - hand.base[:3, 3]) @ hand.base[:3, :3]).mean(axis=0)
+    tips = hand.fingertip_poses(theta)[:, :3, 3]
+    return (tips - hand.base[:3, 3]) @ hand.base[:3, :3]
 
 
 def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.float64]:
@@ -150,7 +150,9 @@ def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
     return out / np.linalg.norm(out)
 
 
-def _backed_off(scene: Scene, theta0, rotation, centre, point, normal) -> NDArray[np.float64]:
+def _backed_off(
+    scene: Scene, theta0, rotation, centre, reach: float, point, normal
+) -> NDArray[np.float64]:
     """The palm pose with its grasp centre on the line ``point − s·normal``.
 
     ``s`` is the least stand-off (by bisection) at which the open hand clears the object.
@@ -163,7 +165,7 @@ def _backed_off(scene: Scene, theta0, rotation, centre, point, normal) -> NDArra
         pose[:3, 3] = point - standoff * normal - offset
         return all(d > CLEARANCE for d in scene.finger_distances(theta0, pose).values())
 
-    size = 2.0 * scene.object.max_radius + _reach(scene, theta0)
+    size = 2.0 * scene.object.max_radius + reach
     near, far = -size, size
     if not clear(far):
         far *= 2.0
@@ -172,12 +174,6 @@ def _backed_off(scene: Scene, theta0, rotation, centre, point, normal) -> NDArra
         near, far = (near, middle) if clear(middle) else (middle, far)
     pose[:3, 3] = point - far * normal - offset
     return pose.copy()
-
-
-def _reach(scene: Scene, theta0) -> float:
-    hand = scene.hand
-    tips = hand.fingertip_poses(theta0)[:, :3, 3]
-    return float(np.max(np.linalg.norm(tips - hand.base[:3, 3], axis=1)))
 
 
 def hand_search(
@@ -238,7 +234,8 @@ def hand_search(
     model = HardFinger(defaults.MU) if models is None else models
     hand = scene.hand
     opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0, "theta0")
-    centre = _grasp_centre(scene, hand.neutral_theta())
+    centre = _tips_in_palm(scene, hand.neutral_theta()).mean(axis=0)
+    reach = float(np.max(np.linalg.norm(_tips_in_palm(scene, opening), axis=1)))
     if approach is None:
         if not np.linalg.norm(centre) > 0:
             raise InputError("theta0: the fingertips' centroid is at the palm: give approach")
@@ -253,7 +250,7 @@ def hand_search(
     def run(point: NDArray, normal: NDArray, roll: float) -> None:
         """Approach along ``normal`` at ``point``, close, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
-        pose = _backed_off(scene, opening, rotation, centre, point, normal)
+        pose = _backed_off(scene, opening, rotation, centre, reach, point, normal)
         closed = scene.close(opening, pose, max_penetration=max_penetration)
         if not closed.contacts or closed.penetration > max_penetration:
             return
