@@ -699,16 +699,7 @@ def task_epsilon(
         raise InputError(f"task_wrenches must have shape (m, {p}), got {tasks.shape}")
     scales = torque_scales(grasp, torque_scale)
     index = _task_index(grasp, tasks, edges, scales, _closure(grasp, edges))
-    batch = grasp.batch_shape
-    value = _shape(index.values, batch)
-    if not return_details:
-        return value
-    return QualityResult(
-        value=value,
-        torque_scale=_shape(scales.reshape(-1), batch),
-        status=_shape(index.status, batch),
-        index="task epsilon",
-    )
+    return _pack(grasp, index, scales, "task epsilon", return_details)
 
 
 # -- resistance --------------------------------------------------------------------------------
