@@ -6,10 +6,9 @@ Each candidate is a palm pose in the object frame. It is made from a surface poi
 inward normal ``n``: the palm's approach axis ``a`` (given per hand, as GraspIt! does, or from
 the palm to its grasp centre, the fingertips' centroid with every joint mid-range) is turned onto
 ``n``, a roll about it is drawn (every other draw lays the fingers across the object's longest
-principal axis, so that they wrap it; the others at random), the grasp centre is put on the line
-through ``p`` along
-``n``, and the palm backs off along ``−n`` until the open hand clears the object by
-:data:`CLEARANCE` (a bisection on the stand-off, GraspIt!'s approach). :meth:`Scene.close`
+principal axis, so that they wrap it; the others at random), the grasp centre is put on the
+line through ``p`` along ``n``, and the open hand comes in along that line from far out until
+a link is within :data:`CLEARANCE` of the object (GraspIt!'s approach). :meth:`Scene.close`
 then closes the hand and :func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0
 where not force closure. A
 grasp that penetrates deeper than ``max_penetration`` or whose hold torques exceed the file's
@@ -36,14 +35,19 @@ from numpy.typing import NDArray
 from graspkit import defaults
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import rotation_about
-from graspkit.scene import Scene, evaluate
+from graspkit.scene import CONTACT_MARGIN, Scene, evaluate
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.validation import check_positive_int, check_seed
 
 __all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
 
-CLEARANCE = 5e-3
-"""Gap (m) between the open hand and the object at the start of closing."""
+CLEARANCE = CONTACT_MARGIN
+"""Gap (m) between the open hand and the object at the start of closing (the scene's contact
+margin: a link nearer than this is a contact)."""
+
+APPROACH_STEP = 5e-3
+"""Step (m) of the open hand's approach along the normal: thinner than any link of a hand, so
+the approach cannot step over an object."""
 
 REFINE = 0.6
 """Default share of the budget spent refining (the rest goes to random palm poses first)."""
@@ -66,8 +70,8 @@ GENERATION = 5
 SHRINK = 0.85
 """Factor on the position and angle spreads after each generation."""
 
-BISECTIONS = 12
-"""Halvings of the stand-off bracket when backing the palm off."""
+BISECTIONS = 8
+"""Halvings of the last approach step (to 20 µm)."""
 
 
 @dataclass(frozen=True)
@@ -152,10 +156,14 @@ def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
 
 def _backed_off(
     scene: Scene, theta0, rotation, centre, reach: float, point, normal
-) -> NDArray[np.float64]:
-    """The palm pose with its grasp centre on the line ``point − s·normal``.
+) -> NDArray[np.float64] | None:
+    """The palm pose with its grasp centre on the line ``point − s·normal``, or None.
 
-    ``s`` is the least stand-off (by bisection) at which the open hand clears the object.
+    GraspIt!'s approach: the open hand starts far out (``s`` beyond the object and the hand's
+    reach) and moves in along ``normal`` in steps of :data:`APPROACH_STEP` until a link comes
+    within :data:`CLEARANCE`; the last clear stand-off is then refined by bisection. None when
+    the hand passes the whole object without meeting it. (A bisection over the whole line
+    would not do: a hand moved through a thin object clears it again on the far side.)
     """
     pose = np.eye(4)
     pose[:3, :3] = rotation
@@ -163,12 +171,17 @@ def _backed_off(
 
     def clear(standoff: float) -> bool:
         pose[:3, 3] = point - standoff * normal - offset
-        return all(d > CLEARANCE for d in scene.finger_distances(theta0, pose).values())
+        return not scene.finger_distances(theta0, pose)
 
     size = 2.0 * scene.object.max_radius + reach
-    near, far = -size, size
-    if not clear(far):
+    far = size
+    while not clear(far):
         far *= 2.0
+    near = far - APPROACH_STEP
+    while clear(near):
+        if near < -size:
+            return None
+        far, near = near, near - APPROACH_STEP
     for _ in range(BISECTIONS):
         middle = 0.5 * (near + far)
         near, far = (near, middle) if clear(middle) else (middle, far)
@@ -251,6 +264,8 @@ def hand_search(
         """Approach along ``normal`` at ``point``, close, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
         pose = _backed_off(scene, opening, rotation, centre, reach, point, normal)
+        if pose is None:
+            return
         closed = scene.close(opening, pose, max_penetration=max_penetration)
         if not closed.contacts or closed.penetration > max_penetration:
             return
