@@ -11,7 +11,7 @@ import pytest
 import trimesh
 
 import graspkit as gk
-from graspkit import hand, objects, scene, synthesis
+from graspkit import hand, hand_search, objects, scene, synthesis
 
 try:
     import gymnasium_robotics
@@ -183,6 +183,32 @@ def test_search_finds_force_closure_grasps_best_first_and_is_deterministic(ball_
     np.testing.assert_allclose(found.scores, again.scores)
     for grasp, score in zip(found.grasps, found.scores, strict=True):
         assert gk.quality.epsilon(grasp.grasp, cone="exact") == pytest.approx(score, rel=1e-6)
+
+
+def test_the_open_hand_stops_on_the_near_side_of_a_thin_rod(three_finger) -> None:
+    # The open fingers straddle an 8 mm rod without touching it, so a bisection over the
+    # whole approach line finds the hand clear beyond it, on the far side (as the first
+    # version did). The approach must stop where a link first comes within the clearance,
+    # with the hand clear all the way back out.
+    rod = scene.Scene(three_finger, objects.Box([0.008, 0.2, 0.008]))
+    opening = three_finger.neutral_theta()
+    tips = hand_search._tips_in_palm(rod, opening)
+    centre, reach = tips.mean(axis=0), float(np.max(np.linalg.norm(tips, axis=1)))
+    axis = centre / np.linalg.norm(centre)
+    point, normal = np.array([0.0, 0.0, -0.004]), np.array([0.0, 0.0, 1.0])
+    for roll in (0.0, 1.0, 2.5):
+        rotation = hand_search._palm_rotation(axis, normal, roll)
+        pose = hand_search._backed_off(rod, opening, rotation, centre, reach, point, normal)
+        assert pose is not None
+        for back in np.arange(0.0, 0.3, hand_search.APPROACH_STEP / 2):
+            out = pose.copy()
+            out[:3, 3] -= back * normal
+            assert not rod.finger_distances(opening, out), back  # clear on the way out
+        closer = pose.copy()
+        closer[:3, 3] += 1e-3 * normal
+        assert rod.finger_distances(opening, closer)  # 1 mm further in meets the rod
+        grasp_centre = pose[:3, :3] @ centre + pose[:3, 3]  # on the approach line
+        assert np.linalg.norm(np.cross(grasp_centre - point, normal)) < 1e-9
 
 
 def test_a_non_convex_mesh_is_decomposed_once_and_cached(three_finger, tmp_path, monkeypatch):

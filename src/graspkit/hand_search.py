@@ -15,14 +15,18 @@ grasp that penetrates deeper than ``max_penetration`` or whose hold torques exce
 limits is rejected (never among the results); one that cannot hold the object at all stays,
 with ε = 0 unless it is force closure.
 
-Refinement is an elitist **cross-entropy method** on the approach: after the random phase,
-each generation draws new approaches around the :data:`ELITE` best so far (the surface point
-moved by a Gaussian step and projected back onto the surface, the approach tilted off that
-point's normal by a Gaussian angle, the roll turned by another), backs each off and closes it,
-and shrinks the spreads. It suits this score: closing makes it discontinuous in the pose (a
-finger finds or misses the object) and flat in places (ε = 0 for every non-closure), so
-gradients are useless, while a population refitted to its elites spends the budget where
-closures are, and each generation is a batch that could be evaluated in parallel.
+Refinement is an elitist **cross-entropy method** on the approach: after the random phase, each
+generation draws new approaches around the :data:`ELITE` best so far (the surface point moved
+by a Gaussian step and projected back onto the surface, the approach tilted off that point's
+normal by a Gaussian angle, the roll turned by another, and the opening posture changed by a
+Gaussian share of each joint's range, :data:`POSTURE`, so that the search also finds the
+pre-grasp that suits the object), approaches and closes each, and shrinks the spreads. It suits
+this score: closing makes it discontinuous in the pose (a finger finds or misses the object)
+and flat in places (ε = 0 for every non-closure), so gradients are useless, while a population
+refitted to its elites spends the budget where closures are, and each generation is a batch
+that could be evaluated in parallel. Grasps of equal ε (every non-closure has 0) rank by the
+least friction coefficient that would make them closure (:func:`~graspkit.min_friction`, to
+:data:`MISS_TOL`), so that before the first closure the elites are the nearest misses.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ from graspkit.errors import InputError
 from graspkit.geometry.spatial import rotation_about
 from graspkit.scene import CONTACT_MARGIN, Scene, evaluate
 from graspkit.statics.contact import ContactModel, HardFinger
+from graspkit.statics.friction import min_friction
 from graspkit.validation import check_positive_int, check_seed
 
 __all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
@@ -61,6 +66,10 @@ TILT = 0.15
 TURN = 0.4
 """Starting spread (rad) of the refinement's turn of the roll."""
 
+POSTURE = 0.1
+"""Starting spread of the refinement's change of the opening posture, per joint, as a share of
+that joint's range."""
+
 ELITE = 2
 """Elite approaches a refinement generation draws around (a local search around the best)."""
 
@@ -69,6 +78,9 @@ GENERATION = 5
 
 SHRINK = 0.85
 """Factor on the position and angle spreads after each generation."""
+
+MISS_TOL = 0.05
+"""Relative precision of the least closing μ that ranks the non-closure grasps."""
 
 BISECTIONS = 8
 """Halvings of the last approach step (to 20 µm)."""
@@ -104,6 +116,12 @@ class HandSearchResult:
     evaluations: int
     closure: NDArray[np.bool_]
     penetration: NDArray[np.float64]
+
+
+def _least_friction(grasp) -> float:
+    """The least μ that makes ``grasp`` closure (inf if none; a miss's distance to closure)."""
+    value = float(min_friction(grasp, tol=MISS_TOL))
+    return value if np.isfinite(value) else np.inf
 
 
 def _tips_in_palm(scene: Scene, theta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -173,7 +191,7 @@ def _backed_off(
         pose[:3, 3] = point - standoff * normal - offset
         return not scene.finger_distances(theta0, pose)
 
-    size = 2.0 * scene.object.max_radius + reach
+    size = 2.0 * (scene.object.max_radius + reach)  # every link is within 2·reach of the centre
     far = size
     while not clear(far):
         far *= 2.0
@@ -249,6 +267,8 @@ def hand_search(
     opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0, "theta0")
     centre = _tips_in_palm(scene, hand.neutral_theta()).mean(axis=0)
     reach = float(np.max(np.linalg.norm(_tips_in_palm(scene, opening), axis=1)))
+    lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
+    span = np.where(np.isfinite(upper - lower), upper - lower, 2.0 * np.pi)
     if approach is None:
         if not np.linalg.norm(centre) > 0:
             raise InputError("theta0: the fingertips' centroid is at the palm: give approach")
@@ -258,15 +278,15 @@ def hand_search(
         if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
             raise InputError(f"approach must be a non-zero 3-vector, got {approach!r}")
         axis = axis / np.linalg.norm(axis)
-    found: list[tuple[float, NDArray, object, tuple]] = []
+    found: list[tuple[tuple[float, float], NDArray, object, tuple]] = []  # ε, −μ*
 
-    def run(point: NDArray, normal: NDArray, roll: float) -> None:
+    def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
         """Approach along ``normal`` at ``point``, close, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
-        pose = _backed_off(scene, opening, rotation, centre, reach, point, normal)
+        pose = _backed_off(scene, posture, rotation, centre, reach, point, normal)
         if pose is None:
             return
-        closed = scene.close(opening, pose, max_penetration=max_penetration)
+        closed = scene.close(posture, pose, max_penetration=max_penetration)
         if not closed.contacts or closed.penetration > max_penetration:
             return
         try:
@@ -278,7 +298,8 @@ def hand_search(
         if result.hold.feasible and not np.all(result.within_limits):
             return  # holding it would need more torque than the joints have
         score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
-        found.append((score, pose, result, (point, normal, roll)))
+        miss = 0.0 if result.closure.is_closure else _least_friction(result.grasp.grasp)
+        found.append(((score, -miss), pose, result, (point, normal, roll, posture)))
 
     random_count = max(1, round((1.0 - refine) * budget))
     points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
@@ -288,31 +309,32 @@ def hand_search(
         roll = float(rng.uniform(-np.pi, np.pi))
         if index % 2 == 0:  # every other draw wraps the fingers around the object's long axis
             roll = _wrapping_roll(axis, fingers, normal, long_axis, roll)
-        run(point, normal, roll)
-    spread, tilt, turn = SPREAD * scene.object.max_radius, TILT, TURN
+        run(point, normal, roll, opening)
+    spread, tilt, turn, bend = SPREAD * scene.object.max_radius, TILT, TURN, POSTURE
     spent = random_count
     while spent < budget:
-        elite = sorted(found, key=lambda item: -item[0])[:ELITE]
+        elite = sorted(found, key=lambda item: item[0], reverse=True)[:ELITE]
         if not elite:  # nothing kept yet: keep sampling at random
             points, normals = scene.object.sample_surface(1, seed=int(rng.integers(2**31)))
-            run(points[0], normals[0], float(rng.uniform(-np.pi, np.pi)))
+            run(points[0], normals[0], float(rng.uniform(-np.pi, np.pi)), opening)
             spent += 1
             continue
         for _ in range(min(GENERATION, budget - spent)):
-            point, normal, roll = elite[int(rng.integers(len(elite)))][3]
+            point, normal, roll, posture = elite[int(rng.integers(len(elite)))][3]
             moved, surface_normal = scene.object.closest(point + rng.normal(0.0, spread, 3))
             side = np.cross(surface_normal, rng.normal(size=3))
             side /= np.linalg.norm(side)
             approach = rotation_about(side, float(rng.normal(0.0, tilt))) @ surface_normal
-            run(moved, approach, roll + float(rng.normal(0.0, turn)))
+            bent = np.clip(posture + rng.normal(0.0, bend, len(posture)) * span, lower, upper)
+            run(moved, approach, roll + float(rng.normal(0.0, turn)), bent)
             spent += 1
-        spread, tilt, turn = spread * SHRINK, tilt * SHRINK, turn * SHRINK
-    best = sorted(found, key=lambda item: -item[0])[:top]
+        spread, tilt, turn, bend = (value * SHRINK for value in (spread, tilt, turn, bend))
+    best = sorted(found, key=lambda item: item[0], reverse=True)[:top]
     p = hand.num_joints
     return HandSearchResult(
         palm_poses=np.array([pose for _, pose, _, _ in best]).reshape(-1, 4, 4),
         thetas=np.array([r.grasp.theta for _, _, r, _ in best]).reshape(-1, p),
-        scores=np.array([score for score, _, _, _ in best]),
+        scores=np.array([rank[0] for rank, _, _, _ in best]),
         grasps=[r.grasp for _, _, r, _ in best],
         evaluations=spent,
         closure=np.array([bool(r.closure.is_closure) for _, _, r, _ in best], dtype=bool),
