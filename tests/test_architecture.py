@@ -29,6 +29,7 @@ LAYERS = {
     "graspkit.kinematics": 4,
     "graspkit.scene": 5,
     "graspkit.hand_search": 6,
+    "graspkit.sim": 6,
     "graspkit.synthesis": 7,
     "graspkit.io": 8,
     "graspkit.viz": 8,

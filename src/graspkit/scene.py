@@ -56,7 +56,10 @@ __all__ = [
     "Contact",
     "Evaluation",
     "Scene",
+    "add_object",
+    "build_spec",
     "cache_directory",
+    "compile_spec",
     "convex_pieces",
     "evaluate",
     "torque_limits",
@@ -210,12 +213,35 @@ def convex_pieces(obj: MeshObject, threshold: float = COACD_THRESHOLD) -> list[A
     return pieces
 
 
-def _add_object(spec: Any, mujoco: Any, obj: GraspObject) -> None:
-    """The object as geoms of a free body, colliding with the hand's geoms only."""
+def add_object(spec: Any, obj: GraspObject) -> Any:
+    """Add the object to a spec as geoms of a free body :data:`OBJECT_BODY`; return the body.
+
+    Its geoms collide with the hand's marked geoms only (``contype`` 0, ``conaffinity`` 1)
+    and report contacts up to :data:`CONTACT_MARGIN`.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+    obj : GraspObject
+        A primitive or a mesh (decomposed by :func:`convex_pieces` unless convex).
+
+    Returns
+    -------
+    mujoco.MjsBody
+
+    Raises
+    ------
+    InputError
+        For an object of an unknown kind.
+
+    """
+    import mujoco
+
     body = spec.worldbody.add_body(name=OBJECT_BODY)
     body.add_freejoint(name=OBJECT_BODY)
 
     def geom(**kwargs: Any) -> None:
+        kwargs.setdefault("name", f"{OBJECT_BODY}_geom")
         body.add_geom(contype=0, conaffinity=1, margin=CONTACT_MARGIN, **kwargs)
 
     if isinstance(obj, Sphere):
@@ -232,9 +258,67 @@ def _add_object(spec: Any, mujoco: Any, obj: GraspObject) -> None:
                 uservert=np.asarray(vertices, dtype=float).ravel().tolist(),
                 userface=np.asarray(faces, dtype=int).ravel().tolist(),
             )
-            geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name)
+            geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=name, name=name)
     else:
         raise InputError(f"obj: a Sphere, Box, Cylinder or MeshObject, got {type(obj).__name__}")
+    return body
+
+
+def build_spec(hand: Hand, obj: GraspObject) -> Any:
+    """The :class:`mujoco.MjSpec` of a scene: the hand's file, its collision geoms marked, the
+    object on its free body :data:`OBJECT_BODY` (module docstring).
+
+    Parameters
+    ----------
+    hand : Hand
+        Loaded from a file (``hand.source``).
+    obj : GraspObject
+        A primitive or a mesh.
+
+    Returns
+    -------
+    mujoco.MjSpec
+        Not compiled, so that a caller (the simulator) can add to it.
+
+    Raises
+    ------
+    InputError
+        If the hand has no source file or the object is of an unknown kind.
+
+    """
+    import mujoco
+
+    if not isinstance(hand, Hand) or hand.source is None:
+        raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
+    if not isinstance(obj, GraspObject):
+        raise InputError(f"obj: a graspkit object, got {type(obj).__name__}")
+    spec = mujoco.MjSpec.from_file(str(hand.source))
+    spec.compiler.balanceinertia = True
+    spec.compiler.boundmass = BOUND_MASS
+    spec.compiler.boundinertia = BOUND_INERTIA
+    _mark_hand_collision_geoms(spec, hand.palm)
+    add_object(spec, obj)
+    return spec
+
+
+def compile_spec(spec: Any, hand: Hand) -> Any:
+    """Compile a scene's spec, a compiler error becoming an :class:`InputError` on the file.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+    hand : Hand
+        Whose ``source`` the error names.
+
+    Returns
+    -------
+    mujoco.MjModel
+
+    """
+    try:
+        return spec.compile()
+    except ValueError as error:
+        raise InputError(f"{hand.source}: the scene does not compile: {error}") from error
 
 
 class Scene:
@@ -259,22 +343,9 @@ class Scene:
     def __init__(self, hand: Hand, obj: GraspObject) -> None:
         import mujoco
 
-        if not isinstance(hand, Hand) or hand.source is None:
-            raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
-        if not isinstance(obj, GraspObject):
-            raise InputError(f"obj: a graspkit object, got {type(obj).__name__}")
         self.hand, self.object = hand, obj
         self._mj = mujoco
-        spec = mujoco.MjSpec.from_file(str(hand.source))
-        spec.compiler.balanceinertia = True
-        spec.compiler.boundmass = BOUND_MASS
-        spec.compiler.boundinertia = BOUND_INERTIA
-        _mark_hand_collision_geoms(spec, hand.palm)
-        _add_object(spec, mujoco, obj)
-        try:
-            self.model = spec.compile()
-        except ValueError as error:
-            raise InputError(f"{hand.source}: the scene does not compile: {error}") from error
+        self.model = compile_spec(build_spec(hand, obj), hand)
         self.data = mujoco.MjData(self.model)
         bodies = self.model.geom_bodyid
         self._object_geoms = {g for g in range(self.model.ngeom) if bodies[g] == self._object_body}

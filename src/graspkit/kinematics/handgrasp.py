@@ -95,6 +95,7 @@ class HandGrasp:
         models: ContactModel | Sequence[ContactModel],
     ) -> None:
         self.hand = hand
+        self.scene, self.palm_pose = None, None  # set by from_scene
         self.theta = hand.check_theta(theta)
         if self.theta.shape != (hand.num_joints,):
             raise InputError(f"theta must have shape ({hand.num_joints},), got {self.theta.shape}")
@@ -141,7 +142,8 @@ class HandGrasp:
         -------
         HandGrasp
             ``contacts`` holds each contact frame relative to its link's finger tip frame;
-            ``scene_contacts`` the scene's :class:`~graspkit.scene.Contact` records.
+            ``scene_contacts`` the scene's :class:`~graspkit.scene.Contact` records;
+            ``scene`` and ``palm_pose`` where it came from (None for other hand grasps).
 
         Raises
         ------
@@ -165,6 +167,7 @@ class HandGrasp:
         self.contact_poses = object_pose @ local
         self.links = [(c.finger, c.depth) for c in found]
         self.scene_contacts = list(found)
+        self.scene, self.palm_pose = scene, check_transform(palm_pose, "palm_pose")
         tips = hand.fingertip_poses(self.theta)
         self.contacts = [
             inverse_transform(tips[c.finger] if c.finger is not None else hand.base) @ pose

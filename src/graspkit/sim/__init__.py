@@ -1,0 +1,11 @@
+"""Simulated validation: does a grasp hold in MuJoCo? (docs/conventions.md §13).
+
+``sim.evaluate(grasp, obj=None, protocol=None, seed=0)`` replays hand grasps (from a scene) or
+point-contact grasps under DexGraspBench's protocol (:class:`DexGraspBench`) and returns a
+:class:`SimResult`.
+"""
+
+from graspkit.sim.evaluate import evaluate
+from graspkit.sim.protocol import AXIS_FORCES, DexGraspBench, SimResult
+
+__all__ = ["AXIS_FORCES", "DexGraspBench", "SimResult", "evaluate"]

@@ -1,0 +1,272 @@
+"""``sim.evaluate``: does a grasp hold in MuJoCo under the protocol? (docs/conventions.md §13).
+
+A hand grasp (:meth:`HandGrasp.from_scene`) is replayed by its hand: the pre-grasp posture moves
+each contact back by ``pregrasp_distance`` along its normal (the least-norm joint motion whose
+contact points' normal velocities are all ``−1``, from the contacts' link Jacobians, scaled),
+the grasp posture is the grasp's own, and the squeeze is ``grasp + squeeze · (grasp −
+pregrasp)`` (BODex's rule), each clipped to the joint limits. A grasp of point contacts on an
+object becomes spheres that start ``pregrasp_distance`` out along each normal, touch at the
+contact, and then press with the contact forces of an internal force (``contact_forces`` with
+zero load and ``max_margin`` over linearised cones, scaled so that the largest normal force is
+``grip_force``; equal normal pushes of ``grip_force`` where no internal force exists): each
+sphere's servo target moves by ``f_i / finger_stiffness``.
+
+Every grasp is replayed once per disturbance from a fresh reset. Batches run in a pool of
+processes (``concurrent.futures``, one world per distinct object or hand per process, reused);
+the result does not depend on how many workers there are.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.errors import InputError
+from graspkit.geometry.objects import GraspObject
+from graspkit.kinematics.handgrasp import HandGrasp
+from graspkit.sim.protocol import DexGraspBench, SimResult
+from graspkit.sim.worlds import HandWorld, PointWorld, trial
+from graspkit.statics.forces import contact_forces
+from graspkit.statics.grasp import Grasp
+from graspkit.validation import check_seed
+
+__all__ = ["evaluate"]
+
+_WORLDS: dict[int, Any] = {}
+"""Per process: the worlds built so far, by recipe index."""
+
+_RECIPES: list[tuple] = []
+"""Per process: how to build each world (set by the pool's initializer)."""
+
+
+def _install(recipes: list[tuple]) -> None:
+    """The pool's initializer: the recipes of the worlds this batch needs."""
+    _RECIPES[:] = recipes
+    _WORLDS.clear()
+
+
+def _world(index: int, protocol: DexGraspBench) -> Any:
+    if index not in _WORLDS:
+        kind, *parts = _RECIPES[index]
+        _WORLDS[index] = HandWorld(*parts, protocol) if kind == "hand" else PointWorld(*parts, protocol)
+    return _WORLDS[index]
+
+
+def _run(task: tuple) -> tuple[NDArray, NDArray, float]:
+    """Replay one grasp under every disturbance: (displacements, rotations, penetration)."""
+    index, protocol, postures, object_pose = task
+    world = _world(index, protocol)
+    count = len(protocol.disturbances)
+    if isinstance(world, HandWorld):
+        configurations = [world.qpos(theta, object_pose) for theta in postures]
+        targets = [world.controls(q) for q in configurations]
+        start, touching = configurations[0], configurations[1]
+    else:
+        start = world.qpos(postures[0], object_pose)
+        touching = world.qpos(postures[1], object_pose)
+        targets = [p.ravel() for p in postures]
+    penetration = world.penetration(touching)
+    if penetration > protocol.max_penetration:
+        return np.full(count, np.nan), np.full(count, np.nan), penetration
+    rotation = object_pose[:3, :3]
+    moved, turned = np.empty(count), np.empty(count)
+    for k, wrench in enumerate(protocol.wrenches):
+        world_wrench = np.r_[rotation @ wrench[:3], rotation @ wrench[3:]]
+        moved[k], turned[k] = trial(world, start, targets, world_wrench)
+    return moved, turned, penetration
+
+
+def _noise(protocol: DexGraspBench, seed: int, count: int) -> NDArray[np.float64]:
+    """Per grasp, the random shift (m) of the object's start."""
+    if protocol.pose_noise == 0:
+        return np.zeros((count, 3))
+    return np.random.default_rng(seed).normal(0.0, protocol.pose_noise, (count, 3))
+
+
+def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArray):
+    recipes: list[tuple] = []
+    keys: dict[int, int] = {}
+    tasks = []
+    for grasp, shift in zip(grasps, shifts, strict=True):
+        scene = grasp.scene
+        if id(scene) not in keys:
+            keys[id(scene)] = len(recipes)
+            recipes.append(("hand", scene.hand, scene.object))
+        object_pose = scene.object_pose(grasp.palm_pose)
+        pre = _pregrasp(grasp, object_pose, protocol.pregrasp_distance)
+        squeeze = _clip(grasp.hand, grasp.theta + protocol.squeeze * (grasp.theta - pre))
+        placed = object_pose.copy()
+        placed[:3, 3] += shift
+        tasks.append((keys[id(scene)], protocol, [pre, grasp.theta, squeeze], placed))
+    return recipes, tasks
+
+
+def _clip(hand, theta: NDArray) -> NDArray[np.float64]:
+    return np.clip(theta, hand.joint_limits[:, 0], hand.joint_limits[:, 1])
+
+
+def _pregrasp(grasp: HandGrasp, object_pose: NDArray, distance: float) -> NDArray[np.float64]:
+    """The posture whose contacts are ``distance`` back along their normals (module docstring).
+
+    Row ``i`` is ``n_iᵀ (J_v − [p_i]× J_ω)``: the normal speed of contact ``i``'s material
+    point for its link's world spatial Jacobian (docs/conventions.md §12).
+    """
+    points = np.array([c.position for c in grasp.scene_contacts])
+    normals = np.array([c.normal for c in grasp.scene_contacts])
+    points = points @ object_pose[:3, :3].T + object_pose[:3, 3]
+    normals = normals @ object_pose[:3, :3].T
+    jacobians = grasp.hand.link_jacobians(grasp.theta, grasp.links)
+    rows = np.array(
+        [
+            n @ (j[:3] - np.cross(p, j[3:].T).T)
+            for n, p, j in zip(normals, points, jacobians, strict=True)
+        ]
+    )
+    if not np.any(np.abs(rows) > 0):
+        return grasp.theta.copy()  # palm contacts only: nothing to open
+    step = np.linalg.pinv(rows) @ np.full(len(rows), -1.0)
+    speeds = rows @ step
+    moving = speeds < -1e-9
+    scale = distance / float(np.max(-speeds[moving])) if moving.any() else 0.0
+    return _clip(grasp.hand, grasp.theta + scale * step)
+
+
+def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts: NDArray):
+    positions = np.asarray(grasp.positions).reshape(-1, grasp.num_contacts, 3)
+    rotations = np.asarray(grasp.rotations).reshape(-1, grasp.num_contacts, 3, 3)
+    forces = _pressing_forces(grasp, rotations, protocol)
+    recipes = [("point", obj, tuple(grasp.models))]
+    tasks = []
+    radius, back = protocol.finger_radius, protocol.pregrasp_distance
+    for points, frames, pushes, shift in zip(positions, rotations, forces, shifts, strict=True):
+        normals = frames[:, :, 2]
+        touching = points - radius * normals
+        pose = np.eye(4)
+        pose[:3, 3] = shift
+        postures = [
+            touching - back * normals,
+            touching,
+            touching + pushes / protocol.finger_stiffness,
+        ]
+        tasks.append((0, protocol, postures, pose))
+    return recipes, tasks
+
+
+def _pressing_forces(grasp: Grasp, rotations: NDArray, protocol: DexGraspBench) -> NDArray:
+    """Per grasp and contact, the force (world, N) its sphere presses with (module docstring)."""
+    count, k = rotations.shape[:2]
+    found = contact_forces(grasp, np.zeros(grasp.wrench_dim), objective="max_margin", cone="linear")
+    forces = np.asarray(found.forces).reshape(count, -1) if found.forces is not None else None
+    out = np.zeros((count, k, 3))
+    for b in range(count):
+        local = np.zeros((k, 3))
+        if forces is not None and np.all(np.isfinite(forces[b])):
+            column = 0
+            for i, model in enumerate(grasp.models):
+                for component in model.columns(False):
+                    if component < 3:
+                        local[i, component] = forces[b, column]
+                    column += 1
+        largest = float(np.max(local[:, 2]))
+        if not largest > 1e-9:
+            local = np.zeros((k, 3))
+            local[:, 2] = 1.0  # no internal force: equal normal pushes
+            largest = 1.0
+        out[b] = np.einsum("kij,kj->ki", rotations[b], local * (protocol.grip_force / largest))
+    return out
+
+
+def evaluate(
+    grasp: HandGrasp | Sequence[HandGrasp] | Grasp,
+    obj: GraspObject | None = None,
+    protocol: DexGraspBench | None = None,
+    seed: int = 0,
+    workers: int | None = None,
+) -> SimResult:
+    """Whether grasps hold in MuJoCo under the protocol's disturbances (module docstring).
+
+    Parameters
+    ----------
+    grasp : HandGrasp, sequence of HandGrasp, or Grasp
+        Hand grasps made by :meth:`HandGrasp.from_scene` (the object is their scene's), or a
+        grasp (or batch) of point contacts on ``obj``.
+    obj : GraspObject, optional
+        The object of a point-contact grasp, in the grasp's object frame.
+    protocol : DexGraspBench, optional
+        The parameters (default ``DexGraspBench()``).
+    seed : int
+        Seed of the protocol's random start (``pose_noise``); the result is deterministic.
+    workers : int, optional
+        Processes for a batch (default: one per core, at most one per grasp; 1 runs here).
+
+    Returns
+    -------
+    SimResult
+        ``success`` of the batch shape (``()`` for one grasp; ``(m,)`` for m hand grasps),
+        ``displacement`` and ``rotation`` with a last axis of one entry per disturbance (NaN
+        for a grasp refused for its initial penetration).
+
+    Raises
+    ------
+    InputError
+        For a hand grasp not made from a scene, a point grasp without its object, a planar
+        grasp, or invalid arguments.
+
+    """
+    protocol = DexGraspBench() if protocol is None else protocol
+    if not isinstance(protocol, DexGraspBench):
+        raise InputError(f"protocol: a sim.DexGraspBench, got {type(protocol).__name__}")
+    seed = check_seed(seed)
+    if isinstance(grasp, Grasp):
+        if not isinstance(obj, GraspObject):
+            raise InputError("obj: a point-contact grasp needs its object (an objects object)")
+        if grasp.planar:
+            raise InputError("grasp: a planar grasp cannot be simulated in 3-D")
+        shape = grasp.batch_shape
+        count = int(np.prod(shape)) if shape else 1
+        recipes, tasks = _point_tasks(grasp, obj, protocol, _noise(protocol, seed, count))
+    else:
+        single = isinstance(grasp, HandGrasp)
+        grasps = [grasp] if single else list(grasp)
+        for index, item in enumerate(grasps):
+            if not isinstance(item, HandGrasp) or item.scene is None:
+                raise InputError(
+                    f"grasp[{index}]: a HandGrasp made by HandGrasp.from_scene, or a Grasp"
+                )
+        if obj is not None:
+            raise InputError("obj: a hand grasp's object is its scene's; leave obj out")
+        if not grasps:
+            raise InputError("grasp: an empty sequence of hand grasps")
+        shape = () if single else (len(grasps),)
+        recipes, tasks = _hand_tasks(grasps, protocol, _noise(protocol, seed, len(grasps)))
+    outcomes = _map(recipes, tasks, workers)
+    moved = np.array([o[0] for o in outcomes]).reshape(*shape, -1)
+    turned = np.array([o[1] for o in outcomes]).reshape(*shape, -1)
+    penetration = np.array([o[2] for o in outcomes]).reshape(shape)
+    with np.errstate(invalid="ignore"):
+        held = (moved < protocol.max_displacement) & (turned < protocol.max_rotation)
+    success = np.all(held, axis=-1) & (penetration <= protocol.max_penetration)
+    return SimResult(success, moved, turned, penetration)
+
+
+def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[tuple]:
+    """Run the tasks here (one worker, or one task) or in a pool of processes, in order."""
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise InputError(f"workers must be a positive integer, got {workers!r}")
+    count = min(workers or os.cpu_count() or 1, len(tasks))
+    if count <= 1:
+        _install(recipes)
+        try:
+            return [_run(task) for task in tasks]
+        finally:
+            _install([])
+    with ProcessPoolExecutor(
+        count, mp_context=get_context("spawn"), initializer=_install, initargs=(recipes,)
+    ) as pool:
+        return list(pool.map(_run, tasks, chunksize=max(1, len(tasks) // (4 * count))))

@@ -1,0 +1,198 @@
+"""The simulated validation protocol and its result (docs/conventions.md §13).
+
+:class:`DexGraspBench` holds the parameters of the protocol that DexGraspBench (the benchmark of
+BODex, ICRA 2025) runs in MuJoCo, with its values as defaults; :class:`SimResult` is what
+:func:`graspkit.sim.evaluate` returns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.errors import InputError
+
+__all__ = ["AXIS_FORCES", "DexGraspBench", "SimResult"]
+
+AXIS_FORCES = tuple(
+    tuple(float(sign) if k == axis else 0.0 for k in range(6))
+    for axis in range(3)
+    for sign in (-1, 1)
+)
+"""Unit forces along −x, +x, −y, +y, −z, +z (no torque): DexGraspBench's six disturbances."""
+
+_POSITIVE = (
+    "mass",
+    "friction",
+    "force_scale",
+    "hold_time",
+    "timestep",
+    "max_displacement",
+    "max_rotation",
+    "max_penetration",
+    "kp",
+    "impratio",
+    "finger_radius",
+    "finger_stiffness",
+    "grip_force",
+)
+_NON_NEGATIVE = ("torsional_friction", "kv", "pregrasp_distance", "squeeze", "pose_noise")
+_COUNTS = ("check_every", "waypoints", "steps_per_waypoint")
+
+
+@dataclass(frozen=True)
+class DexGraspBench:
+    """DexGraspBench's simulated validation, every parameter an argument with its default.
+
+    A grasp is replayed from a fresh reset once per disturbance: the hand (position servos; for
+    point contacts, spheres on sliding joints) goes from the pre-grasp to the grasp and then to
+    the squeeze targets, each stage in ``waypoints`` linear steps of ``steps_per_waypoint``
+    simulation steps; then the disturbance acts on the object for ``hold_time`` seconds. The
+    grasp succeeds when under every disturbance the object stays within ``max_displacement``
+    and ``max_rotation`` of its initial pose (checked every ``check_every`` steps), and it
+    fails outright when it starts deeper than ``max_penetration`` in the object.
+
+    Parameters
+    ----------
+    mass : float
+        Object mass (kg); inertia from its shape at uniform density.
+    friction, torsional_friction : float
+        Sliding and torsional (m) friction of the hand's contacts. Point contacts use their
+        own models' μ and γ instead.
+    force_scale : float
+        Each default disturbance is ``force_scale × mass`` newtons (about the weight).
+    disturbances : tuple of 6-tuples, optional
+        Unit wrenches ``(f, τ)`` in the object's initial frame, scaled by ``force_scale ×
+        mass`` (torques in N m per N). Default :data:`AXIS_FORCES`.
+    hold_time : float
+        Seconds each disturbance is held.
+    check_every : int
+        Steps between the checks of the object's motion.
+    timestep : float
+        Simulation step (s).
+    waypoints, steps_per_waypoint : int
+        The staging of pre-grasp → grasp → squeeze.
+    max_displacement : float
+        Largest motion of the object's centre (m) of a success.
+    max_rotation : float
+        Largest turn of the object (degrees) of a success.
+    max_penetration : float
+        A grasp starting deeper than this (m) fails.
+    kp, kv : float
+        Gain (N m/rad) and damping of the position servos added to joints the hand's file does
+        not actuate (a file's own actuators are kept).
+    cone : {"elliptic", "pyramidal"}
+        MuJoCo's friction cones.
+    impratio : float
+        MuJoCo's frictional-to-normal impedance ratio.
+    noslip_iterations : int
+        MuJoCo's no-slip solver iterations.
+    pregrasp_distance : float
+        The pre-grasp: each contact backed off this far (m) along its normal.
+    squeeze : float
+        The squeeze targets are ``grasp + squeeze · (grasp − pregrasp)`` (BODex's rule).
+    finger_radius : float
+        Radius (m) of the sphere that stands in for a point contact.
+    finger_stiffness : float
+        Stiffness (N/m) of a point contact's position servo.
+    grip_force : float
+        Largest normal force (N) a point contact presses with.
+    pose_noise : float
+        Standard deviation (m) of a random shift of the object's start (0: none; the seed
+        draws it).
+
+    """
+
+    mass: float = 0.1
+    friction: float = 0.6
+    torsional_friction: float = 0.02
+    force_scale: float = 10.0
+    disturbances: tuple[tuple[float, ...], ...] = field(default=AXIS_FORCES)
+    hold_time: float = 2.0
+    check_every: int = 50
+    timestep: float = 0.004
+    waypoints: int = 10
+    steps_per_waypoint: int = 10
+    max_displacement: float = 0.05
+    max_rotation: float = 15.0
+    max_penetration: float = 0.01
+    kp: float = 5.0
+    kv: float = 0.05
+    cone: str = "elliptic"
+    impratio: float = 10.0
+    noslip_iterations: int = 2
+    pregrasp_distance: float = 0.01
+    squeeze: float = 1.0
+    finger_radius: float = 0.005
+    finger_stiffness: float = 100.0
+    grip_force: float = 2.0
+    pose_noise: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in _POSITIVE:
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+                raise InputError(f"protocol.{name} must be a positive number, got {value!r}")
+        for name in _NON_NEGATIVE:
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and np.isfinite(value) and value >= 0):
+                raise InputError(f"protocol.{name} must be a number >= 0, got {value!r}")
+        for name in _COUNTS:
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise InputError(f"protocol.{name} must be a positive integer, got {value!r}")
+        if not (isinstance(self.noslip_iterations, int) and self.noslip_iterations >= 0):
+            raise InputError(f"protocol.noslip_iterations must be >= 0, got {self.noslip_iterations!r}")
+        if self.cone not in ("elliptic", "pyramidal"):
+            raise InputError(f"protocol.cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
+        wrenches = np.asarray(self.disturbances, dtype=float)
+        if wrenches.ndim != 2 or wrenches.shape[1] != 6 or len(wrenches) == 0:
+            raise InputError("protocol.disturbances must be a sequence of 6-vectors (f, τ)")
+        if not np.all(np.isfinite(wrenches)):
+            raise InputError("protocol.disturbances must be finite")
+        object.__setattr__(self, "disturbances", tuple(map(tuple, wrenches.tolist())))
+
+    @property
+    def wrenches(self) -> NDArray[np.float64]:
+        """The disturbances in newtons and newton-metres, ``(k, 6)``."""
+        return self.force_scale * self.mass * np.asarray(self.disturbances, dtype=float)
+
+    @property
+    def hold_steps(self) -> int:
+        """Simulation steps each disturbance is held."""
+        return max(1, round(self.hold_time / self.timestep))
+
+    def describe(self) -> dict[str, object]:
+        """The parameters as a plain dictionary (for reports and manifests)."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Whether grasps held in simulation, and how far the object moved.
+
+    Attributes
+    ----------
+    success : ndarray of bool, batch shape
+        Held under every disturbance (and started within the penetration limit).
+    displacement : ndarray, batch shape + (k,)
+        Per disturbance, the largest motion (m) of the object's centre seen at a check (up to
+        the first failing check).
+    rotation : ndarray, batch shape + (k,)
+        Per disturbance, the largest turn (degrees) of the object seen likewise.
+    initial_penetration : ndarray, batch shape
+        The deepest penetration (m, ≥ 0) of the hand in the object at the grasp posture.
+
+    """
+
+    success: NDArray[np.bool_]
+    displacement: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+    initial_penetration: NDArray[np.float64]
+
+    def __repr__(self) -> str:
+        count = self.success.size
+        held = int(np.sum(self.success))
+        return f"SimResult({held} of {count} grasps held, {self.displacement.shape[-1]} disturbances)"

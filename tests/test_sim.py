@@ -1,0 +1,206 @@
+"""Simulated validation in MuJoCo: the protocol, point contacts, hand grasps."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+import trimesh
+
+import graspkit as gk
+from graspkit import hand, objects, scene, sim
+from graspkit.errors import InputError
+from graspkit.sim import worlds
+
+BALL = objects.Sphere(0.03)
+
+
+def equator(count: int, model, radius: float = 0.03) -> gk.Grasp:
+    """``count`` contacts evenly spaced on the sphere's equator, normals inward."""
+    angles = 2 * np.pi * np.arange(count) / count
+    points = radius * np.stack([np.cos(angles), np.sin(angles), 0 * angles], axis=1)
+    return gk.Grasp.from_normals(points, -points / radius, model)
+
+
+def about_x(torque: float) -> sim.DexGraspBench:
+    """A protocol whose disturbances are torques of ``torque`` N m about ±x."""
+    scale = torque / (10.0 * 0.1)
+    return sim.DexGraspBench(disturbances=((0, 0, 0, scale, 0, 0), (0, 0, 0, -scale, 0, 0)))
+
+
+def test_three_hard_fingers_at_120_degrees_hold_a_sphere() -> None:
+    result = sim.evaluate(equator(3, gk.HardFinger(0.5)), BALL)
+    assert result.success.shape == () and bool(result.success)
+    assert result.displacement.shape == (6,) and result.rotation.shape == (6,)
+    assert np.all(result.displacement < 0.01) and np.all(result.rotation < 2.0)
+    assert result.initial_penetration < 1e-6  # the spheres start touching
+
+
+def test_two_antipodal_hard_fingers_let_it_spin_about_their_axis_soft_fingers_do_not() -> None:
+    hard = sim.evaluate(equator(2, gk.HardFinger(0.5)), BALL, about_x(0.01))
+    soft = sim.evaluate(equator(2, gk.SoftFinger(0.5, 0.01)), BALL, about_x(0.01))
+    # Closure agrees: no hard pair resists a torque about the line between them.
+    assert not gk.force_closure(equator(2, gk.HardFinger(0.5))).is_closure
+    assert not bool(hard.success) and np.all(hard.rotation >= 15.0)
+    assert np.all(hard.displacement < 1e-3)  # it turns in place
+    # Soft fingers: |τ| ≤ γ f_n = 0.01 m × 2 N = 0.02 N m > 0.01 N m.
+    assert bool(soft.success) and np.all(soft.rotation < 1.0)
+
+
+def test_frictionless_fingers_let_a_sphere_turn() -> None:
+    result = sim.evaluate(equator(3, gk.Frictionless()), BALL, about_x(0.005))
+    assert not bool(result.success) and np.all(result.rotation >= 15.0)
+
+
+def test_a_grasp_predicted_not_to_resist_a_load_drops_it_and_one_predicted_to_holds() -> None:
+    grasp = equator(3, gk.Frictionless())  # normals in the equator: nothing resists along z
+    up = (0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+    assert not gk.contact_forces(grasp, np.r_[0.0, 0.0, -1.0, 0, 0, 0]).feasible
+    dropped = sim.evaluate(grasp, BALL, sim.DexGraspBench(disturbances=(up,)))
+    assert not bool(dropped.success) and dropped.displacement[0] >= 0.05
+    # With friction the same contacts resist the same load, and the object stays.
+    rough = equator(3, gk.HardFinger(0.5))
+    assert gk.contact_forces(rough, np.r_[0.0, 0.0, -1.0, 0, 0, 0]).feasible
+    held = sim.evaluate(rough, BALL, sim.DexGraspBench(disturbances=(up,)))
+    assert bool(held.success) and held.displacement[0] < 0.01
+
+
+def test_contact_dimension_and_friction_follow_the_contact_model() -> None:
+    models = (gk.Frictionless(), gk.HardFinger(0.4), gk.SoftFinger(0.3, 0.02))
+    world = worlds.PointWorld(BALL, models, sim.DexGraspBench())
+    np.testing.assert_array_equal(world.model.pair_dim, [1, 3, 4])
+    np.testing.assert_allclose(world.model.pair_friction[1, :3], [0.4, 0.4, 0.0])
+    np.testing.assert_allclose(world.model.pair_friction[2, :3], [0.3, 0.3, 0.02])
+    assert world.model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    pyramids = worlds.PointWorld(BALL, models, sim.DexGraspBench(cone="pyramidal"))
+    assert pyramids.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL
+    assert np.all(world.model.opt.gravity == 0)
+
+
+def test_batches_have_the_batch_shape_and_do_not_depend_on_the_workers() -> None:
+    good, bad = equator(3, gk.HardFinger(0.5)), equator(3, gk.Frictionless())
+    batch = gk.Grasp(
+        np.stack([good.positions, bad.positions]),
+        np.stack([good.rotations, bad.rotations]),
+        gk.HardFinger(0.5),
+    )
+    here = sim.evaluate(batch, BALL, workers=1)
+    pooled = sim.evaluate(batch, BALL, workers=2)
+    assert here.success.shape == (2,) and here.displacement.shape == (2, 6)
+    np.testing.assert_array_equal(here.displacement, pooled.displacement)
+    np.testing.assert_array_equal(here.rotation, pooled.rotation)
+
+
+def test_the_seed_draws_the_start_noise_reproducibly() -> None:
+    noisy = sim.DexGraspBench(pose_noise=2e-3, disturbances=(sim.AXIS_FORCES[0],))
+    grasp = equator(3, gk.HardFinger(0.5))
+    first = sim.evaluate(grasp, BALL, noisy, seed=1)
+    again = sim.evaluate(grasp, BALL, noisy, seed=1)
+    other = sim.evaluate(grasp, BALL, noisy, seed=2)
+    np.testing.assert_array_equal(first.displacement, again.displacement)
+    assert not np.array_equal(first.displacement, other.displacement)
+
+
+@pytest.fixture(scope="module")
+def power_grasp():
+    three = hand.models.load("three_finger")
+    ball = scene.Scene(three, BALL)
+    palm = np.eye(4)
+    palm[2, 3] = -0.06
+    closed = ball.close(three.neutral_theta(), palm)
+    return gk.HandGrasp.from_scene(ball, closed.theta, palm, gk.HardFinger(0.5))
+
+
+def test_a_three_finger_power_grasp_of_a_sphere_holds(power_grasp) -> None:
+    assert gk.force_closure(power_grasp.grasp, cone="exact").is_closure
+    result = sim.evaluate(power_grasp)
+    assert bool(result.success)
+    assert np.all(result.displacement < 5e-3)
+    deepest = max([0.0] + [-c.distance for c in power_grasp.scene_contacts])
+    assert result.initial_penetration == pytest.approx(deepest, abs=2e-4)
+
+
+def test_a_grasp_starting_too_deep_fails_unsimulated(power_grasp) -> None:
+    bigger = scene.Scene(power_grasp.hand, objects.Sphere(0.031))  # 1 mm more: fingers sink
+    sunk = gk.HandGrasp.from_scene(
+        bigger, power_grasp.theta, power_grasp.palm_pose, gk.HardFinger(0.5)
+    )
+    deepest = max(-c.distance for c in sunk.scene_contacts)
+    assert deepest > 5e-4
+    result = sim.evaluate([sunk, power_grasp], protocol=sim.DexGraspBench(max_penetration=4e-4))
+    assert result.success.shape == (2,) and not result.success[0] and result.success[1]
+    assert result.initial_penetration[0] == pytest.approx(deepest, abs=2e-4)
+    assert np.all(np.isnan(result.displacement[0])) and np.all(np.isfinite(result.displacement[1]))
+
+
+def test_the_pregrasp_backs_each_contact_off_along_its_normal(power_grasp) -> None:
+    from graspkit.sim.evaluate import _pregrasp
+
+    in_scene, grasp = power_grasp.scene, power_grasp
+    object_pose = in_scene.object_pose(grasp.palm_pose)
+    opened = _pregrasp(grasp, object_pose, 1e-3)
+
+    def link_frames(theta):  # MuJoCo's own kinematics, not graspkit's Jacobians
+        in_scene._place(theta, grasp.palm_pose)
+        ids = [in_scene.model.body(c.body).id for c in grasp.scene_contacts]
+        data = in_scene.data
+        return [(data.xmat[b].reshape(3, 3).copy(), data.xpos[b].copy()) for b in ids]
+
+    for contact, (r0, x0), (r1, x1) in zip(
+        grasp.scene_contacts, link_frames(grasp.theta), link_frames(opened), strict=True
+    ):
+        start = object_pose[:3, :3] @ contact.position + object_pose[:3, 3]
+        local = r0.T @ (start - x0)  # the contact's material point on its link
+        normal = object_pose[:3, :3] @ contact.normal
+        assert (r1 @ local + x1 - start) @ normal == pytest.approx(-1e-3, abs=1e-4)
+
+
+@pytest.mark.parametrize(
+    "obj",
+    [objects.Sphere(0.02), objects.Box([0.02, 0.04, 0.06]), objects.Cylinder(0.015, 0.05)],
+    ids=["sphere", "box", "cylinder"],
+)
+def test_object_inertia_matches_mujocos_own_from_the_geometry(obj) -> None:
+    # MuJoCo computes a primitive geom's inertia from its density; at the same mass the
+    # closed forms must agree.
+    spec = mujoco.MjSpec()
+    scene.add_object(spec, obj)
+    model = spec.compile()
+    body = model.body(scene.OBJECT_BODY)
+    mass = float(body.mass[0])
+    centre, moments, _ = worlds.object_inertia(obj, mass)
+    np.testing.assert_allclose(np.sort(moments), np.sort(body.inertia), rtol=1e-9)
+    np.testing.assert_allclose(centre, body.ipos, atol=1e-12)
+
+
+def test_mesh_inertia_matches_trimesh_at_uniform_density() -> None:
+    box = objects.from_trimesh(trimesh.creation.box(extents=[0.02, 0.04, 0.06]))
+    _, moments, _ = worlds.object_inertia(box, 0.1)
+    _, closed, _ = worlds.object_inertia(objects.Box([0.02, 0.04, 0.06]), 0.1)
+    np.testing.assert_allclose(np.sort(moments), np.sort(closed), rtol=1e-9)
+
+
+def test_bad_input_is_refused_by_name(power_grasp) -> None:
+    with pytest.raises(InputError, match="obj"):
+        sim.evaluate(equator(3, gk.HardFinger(0.5)))
+    with pytest.raises(InputError, match="obj"):
+        sim.evaluate(power_grasp, BALL)
+    at_tips = gk.HandGrasp.at_fingertips(
+        power_grasp.hand, power_grasp.theta, gk.HardFinger(0.5)
+    )
+    with pytest.raises(InputError, match="from_scene"):
+        sim.evaluate(at_tips)
+    with pytest.raises(InputError, match="protocol.mass"):
+        sim.DexGraspBench(mass=0.0)
+    with pytest.raises(InputError, match="protocol.cone"):
+        sim.DexGraspBench(cone="round")
+    with pytest.raises(InputError, match="protocol.disturbances"):
+        sim.DexGraspBench(disturbances=((1.0, 0.0),))
+    with pytest.raises(InputError, match="workers"):
+        sim.evaluate(equator(3, gk.HardFinger(0.5)), BALL, workers=0)
+    with pytest.raises(InputError, match="planar"):
+        planar = gk.Grasp.from_normals(
+            np.array([[0.03, 0.0], [-0.03, 0.0]]), np.array([[-1.0, 0.0], [1.0, 0.0]]),
+            gk.HardFinger(0.5),
+        )
+        sim.evaluate(planar, BALL)
