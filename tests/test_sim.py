@@ -185,22 +185,21 @@ def test_bad_input_is_refused_by_name(power_grasp) -> None:
         sim.evaluate(equator(3, gk.HardFinger(0.5)))
     with pytest.raises(InputError, match="obj"):
         sim.evaluate(power_grasp, BALL)
-    at_tips = gk.HandGrasp.at_fingertips(
-        power_grasp.hand, power_grasp.theta, gk.HardFinger(0.5)
-    )
+    at_tips = gk.HandGrasp.at_fingertips(power_grasp.hand, power_grasp.theta, gk.HardFinger(0.5))
     with pytest.raises(InputError, match="from_scene"):
         sim.evaluate(at_tips)
-    with pytest.raises(InputError, match="protocol.mass"):
+    with pytest.raises(InputError, match=r"protocol\.mass"):
         sim.DexGraspBench(mass=0.0)
-    with pytest.raises(InputError, match="protocol.cone"):
+    with pytest.raises(InputError, match=r"protocol\.cone"):
         sim.DexGraspBench(cone="round")
-    with pytest.raises(InputError, match="protocol.disturbances"):
+    with pytest.raises(InputError, match=r"protocol\.disturbances"):
         sim.DexGraspBench(disturbances=((1.0, 0.0),))
     with pytest.raises(InputError, match="workers"):
         sim.evaluate(equator(3, gk.HardFinger(0.5)), BALL, workers=0)
     with pytest.raises(InputError, match="planar"):
         planar = gk.Grasp.from_normals(
-            np.array([[0.03, 0.0], [-0.03, 0.0]]), np.array([[-1.0, 0.0], [1.0, 0.0]]),
+            np.array([[0.03, 0.0], [-0.03, 0.0]]),
+            np.array([[-1.0, 0.0], [1.0, 0.0]]),
             gk.HardFinger(0.5),
         )
         sim.evaluate(planar, BALL)

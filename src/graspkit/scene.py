@@ -265,8 +265,10 @@ def add_object(spec: Any, obj: GraspObject) -> Any:
 
 
 def build_spec(hand: Hand, obj: GraspObject) -> Any:
-    """The :class:`mujoco.MjSpec` of a scene: the hand's file, its collision geoms marked, the
-    object on its free body :data:`OBJECT_BODY` (module docstring).
+    """The :class:`mujoco.MjSpec` of a scene, not compiled (module docstring).
+
+    The hand's file with its collision geoms marked, and the object on its free body
+    :data:`OBJECT_BODY`.
 
     Parameters
     ----------

@@ -54,7 +54,8 @@ def _install(recipes: list[tuple]) -> None:
 def _world(index: int, protocol: DexGraspBench) -> Any:
     if index not in _WORLDS:
         kind, *parts = _RECIPES[index]
-        _WORLDS[index] = HandWorld(*parts, protocol) if kind == "hand" else PointWorld(*parts, protocol)
+        kind_of_world = HandWorld if kind == "hand" else PointWorld
+        _WORLDS[index] = kind_of_world(*parts, protocol)
     return _WORLDS[index]
 
 
@@ -161,7 +162,8 @@ def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts
 def _pressing_forces(grasp: Grasp, rotations: NDArray, protocol: DexGraspBench) -> NDArray:
     """Per grasp and contact, the force (world, N) its sphere presses with (module docstring)."""
     count, k = rotations.shape[:2]
-    found = contact_forces(grasp, np.zeros(grasp.wrench_dim), objective="max_margin", cone="linear")
+    unloaded = np.zeros(grasp.wrench_dim)
+    found = contact_forces(grasp, unloaded, objective="max_margin", cone="linear")
     forces = np.asarray(found.forces).reshape(count, -1) if found.forces is not None else None
     out = np.zeros((count, k, 3))
     for b in range(count):

@@ -144,7 +144,8 @@ class DexGraspBench:
             if not (isinstance(value, int) and value >= 1):
                 raise InputError(f"protocol.{name} must be a positive integer, got {value!r}")
         if not (isinstance(self.noslip_iterations, int) and self.noslip_iterations >= 0):
-            raise InputError(f"protocol.noslip_iterations must be >= 0, got {self.noslip_iterations!r}")
+            value = self.noslip_iterations
+            raise InputError(f"protocol.noslip_iterations must be an integer >= 0, got {value!r}")
         if self.cone not in ("elliptic", "pyramidal"):
             raise InputError(f"protocol.cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
         wrenches = np.asarray(self.disturbances, dtype=float)
@@ -195,4 +196,5 @@ class SimResult:
     def __repr__(self) -> str:
         count = self.success.size
         held = int(np.sum(self.success))
-        return f"SimResult({held} of {count} grasps held, {self.displacement.shape[-1]} disturbances)"
+        loads = self.displacement.shape[-1]
+        return f"SimResult({held} of {count} grasps held, {loads} disturbances)"

@@ -20,6 +20,7 @@ turns a grasp into a start (``qpos``) and three control targets (pre-grasp, gras
 
 from __future__ import annotations
 
+import itertools
 from typing import Any
 
 import numpy as np
@@ -185,7 +186,7 @@ def trial(
     mj.mj_forward(model, data)
     centre = data.xipos[world.body].copy()
     quat = data.xquat[world.body].copy()
-    for before, after in zip(targets[:-1], targets[1:], strict=True):
+    for before, after in itertools.pairwise(targets):
         for step in range(1, protocol.waypoints + 1):
             data.ctrl[:] = before + (after - before) * (step / protocol.waypoints)
             for _ in range(protocol.steps_per_waypoint):
@@ -252,9 +253,9 @@ class HandWorld(_World):
             name = model.joint(joint).name
             kind = model.jnt_type[joint]
             if kind in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
-                value = self.hand.base_joints.get(name, float(model.qpos0[model.jnt_qposadr[joint]]))
-                data = np.zeros(11)
-                data[0] = value - float(model.qpos0[model.jnt_qposadr[joint]])
+                reference = float(model.qpos0[model.jnt_qposadr[joint]])
+                data = np.zeros(11)  # joint = reference + data[0]: held at its base value
+                data[0] = self.hand.base_joints.get(name, reference) - reference
                 spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=name, data=data)
             else:
                 spec.add_equality(
@@ -353,7 +354,8 @@ class PointWorld(_World):
             finger = spec.worldbody.add_body(name=f"graspkit_finger{index}")
             for axis in range(3):
                 joint = f"graspkit_finger{index}_{'xyz'[axis]}"
-                finger.add_joint(type=mujoco.mjtJoint.mjJNT_SLIDE, name=joint, axis=np.eye(3)[axis])
+                slide = mujoco.mjtJoint.mjJNT_SLIDE
+                finger.add_joint(type=slide, name=joint, axis=np.eye(3)[axis])
                 servo = spec.add_actuator(target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
                 servo.set_to_position(kp=stiffness, kv=damping)
             sphere = f"graspkit_finger{index}_sphere"
