@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -207,9 +208,11 @@ def convex_pieces(obj: MeshObject, threshold: float = COACD_THRESHOLD) -> list[A
     path.parent.mkdir(parents=True, exist_ok=True)
     arrays = {f"v{i}": v for i, (v, _) in enumerate(pieces)}
     arrays.update({f"f{i}": f for i, (_, f) in enumerate(pieces)})
-    temporary = path.with_suffix(".tmp.npz")
-    np.savez(temporary, count=len(pieces), **arrays)
-    temporary.replace(path)
+    # A name of its own per writer: processes decomposing the same mesh at once each write
+    # whole files and the last rename wins (same content).
+    with tempfile.NamedTemporaryFile(dir=path.parent, suffix=".npz", delete=False) as handle:
+        np.savez(handle, count=len(pieces), **arrays)
+    Path(handle.name).replace(path)
     return pieces
 
 

@@ -28,8 +28,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
-from graspkit.geometry.objects import GraspObject
+from graspkit.geometry.objects import GraspObject, MeshObject
 from graspkit.kinematics.handgrasp import HandGrasp
+from graspkit.scene import convex_pieces
 from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.sim.worlds import HandWorld, PointWorld, trial
 from graspkit.statics.forces import contact_forces
@@ -53,9 +54,11 @@ def _install(recipes: list[tuple]) -> None:
 
 def _world(index: int, protocol: DexGraspBench) -> Any:
     if index not in _WORLDS:
-        kind, *parts = _RECIPES[index]
-        kind_of_world = HandWorld if kind == "hand" else PointWorld
-        _WORLDS[index] = kind_of_world(*parts, protocol)
+        kind, target, other = _RECIPES[index]  # other: the hand, or the contact models
+        if kind == "hand":
+            _WORLDS[index] = HandWorld(other, target, protocol)
+        else:
+            _WORLDS[index] = PointWorld(target, other, protocol)
     return _WORLDS[index]
 
 
@@ -98,7 +101,7 @@ def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArra
         scene = grasp.scene
         if id(scene) not in keys:
             keys[id(scene)] = len(recipes)
-            recipes.append(("hand", scene.hand, scene.object))
+            recipes.append(("hand", scene.object, scene.hand))
         object_pose = scene.object_pose(grasp.palm_pose)
         pre = _pregrasp(grasp, object_pose, protocol.pregrasp_distance)
         squeeze = _clip(grasp.hand, grasp.theta + protocol.squeeze * (grasp.theta - pre))
@@ -247,6 +250,9 @@ def evaluate(
             raise InputError("grasp: an empty sequence of hand grasps")
         shape = () if single else (len(grasps),)
         recipes, tasks = _hand_tasks(grasps, protocol, _noise(protocol, seed, len(grasps)))
+    for _, target, _ in recipes:  # decompose meshes here once: the workers read the cache
+        if isinstance(target, MeshObject):
+            convex_pieces(target)
     outcomes = _map(recipes, tasks, workers)
     moved = np.array([o[0] for o in outcomes]).reshape(*shape, -1)
     turned = np.array([o[1] for o in outcomes]).reshape(*shape, -1)
