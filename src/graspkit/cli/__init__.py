@@ -6,8 +6,10 @@ argument, a spec file or its field, an output path, a missing extra), which prin
 ``graspkit: error: ...`` on standard error and never a traceback.
 
 Commands live in :mod:`~graspkit.cli.statics` (analyze, rank), :mod:`~graspkit.cli.kinematics`
-(roll, hand) and :mod:`~graspkit.cli.objects` (sample, search); each imports what it needs when
-it runs, so ``graspkit --help`` loads no solver, mesh or physics library. Defaults come from
+(roll, hand), :mod:`~graspkit.cli.objects` (sample, search), :mod:`~graspkit.cli.grasp` (grasp)
+and :mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`);
+each imports what it needs when it runs, so ``graspkit --help`` loads no solver, mesh or
+physics library. Defaults come from
 :mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
 
 Progress bars (tqdm, on standard error) show on long runs when standard error is a terminal;
@@ -289,9 +291,10 @@ def _parser() -> argparse.ArgumentParser:
     roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
 
-    from graspkit.cli import grasp
+    from graspkit.cli import grasp, validate
 
     grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
+    validate.add_parser(commands, _command, integer, real, TABLES)
     return parser
 
 
@@ -340,7 +343,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop
         return exc.code if isinstance(exc.code, int) else 0
-    from graspkit.cli import grasp, kinematics, objects, statics
+    from graspkit.cli import grasp, kinematics, objects, statics, validate
 
     command = {
         "analyze": statics.analyze,
@@ -350,6 +353,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "sample": objects.sample,
         "search": objects.search,
         "grasp": grasp.grasp,
+        "validate": validate.validate,
     }[args.command]
     try:
         return command(args)

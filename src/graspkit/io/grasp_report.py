@@ -16,6 +16,7 @@ import numpy as np
 from graspkit.io.format import NOT_COMPUTABLE, json_array, json_number, number, vector
 from graspkit.io.report import closure_reason, json_report
 from graspkit.statics.closure import ClosureStatus
+from graspkit.statics.contact import EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.statics.forces import ForceStatus
 from graspkit.tolerances import DISPLAY_NOISE_RTOL
 
@@ -25,6 +26,41 @@ VERDICTS = {
     ClosureStatus.INCONCLUSIVE: "inconclusive",
 }
 """How a closure status reads in the text report."""
+
+
+MODEL_NAMES_OF = {
+    Frictionless: "frictionless",
+    HardFinger: "hard",
+    SoftFinger: "soft",
+    EllipticSoftFinger: "elliptic",
+}
+"""The name :func:`graspkit.statics.contact.contact_model` knows each contact model by."""
+
+
+def contact_model_json(models: Any) -> dict[str, Any] | list[dict[str, Any]]:
+    """The contact model(s) of a grasp as ``contact_model(model, mu, gamma)`` rebuilds them.
+
+    Parameters
+    ----------
+    models : sequence of ContactModel
+        One per contact.
+
+    Returns
+    -------
+    dict or list of dict
+        ``{"model", "mu", "gamma"}`` (None where the model has no such coefficient), one
+        mapping when every contact shares the model, else one per contact.
+
+    """
+    rows = [
+        {
+            "model": MODEL_NAMES_OF.get(type(m), type(m).__name__),
+            "mu": json_number(getattr(m, "mu", None)),
+            "gamma": json_number(getattr(m, "gamma", None)),
+        }
+        for m in models
+    ]
+    return rows[0] if rows and all(row == rows[0] for row in rows) else rows
 
 
 def _finger(value: int | None) -> str:
@@ -120,12 +156,13 @@ def hand_grasp_report(
     dict
         JSON-ready (not computable values as null): ``hand``, ``object``, ``palm_pose``
         (4 × 4), ``palm_position``, ``palm_quaternion``, ``theta``, ``joint_names``,
-        ``closing`` (per finger, or null), ``contacts`` (``body``, ``finger``, ``depth``,
-        ``distance``, ``position``, ``normal``), ``links`` (contacts per link), ``closure``
-        (as in :func:`graspkit.io.report.json_report`), ``epsilon``, ``hold`` (``feasible``,
-        ``status``, ``mass``, ``gravity``, ``forces``, ``torques``, ``certificate``,
-        ``joints``: per joint ``name``, ``torque``, ``lower``, ``upper``, ``within``),
-        ``holds``, ``penetration``; and ``text``, the readable report.
+        ``closing`` (per finger, or null), ``contact_model`` (:func:`contact_model_json`:
+        what ``graspkit validate`` rebuilds the grasp with), ``contacts`` (``body``,
+        ``finger``, ``depth``, ``distance``, ``position``, ``normal``), ``links`` (contacts
+        per link), ``closure`` (as in :func:`graspkit.io.report.json_report`), ``epsilon``,
+        ``hold`` (``feasible``, ``status``, ``mass``, ``gravity``, ``forces``, ``torques``,
+        ``certificate``, ``joints``: per joint ``name``, ``torque``, ``lower``, ``upper``,
+        ``within``), ``holds``, ``penetration``; and ``text``, the readable report.
 
     """
     grasp = evaluation.grasp
@@ -155,6 +192,7 @@ def hand_grasp_report(
         "theta": json_array(grasp.theta),
         "joint_names": names,
         "closing": None if reasons is None else list(reasons),
+        "contact_model": contact_model_json(grasp.grasp.models),
         "contacts": [_contact_json(c) for c in contacts],
         "links": dict(per_link),
         "closure": json_report(grasp.grasp, closure, None)["closure"],

@@ -1,0 +1,575 @@
+"""``graspkit validate FILE``: do the grasps of a file hold in MuJoCo? (:mod:`graspkit.sim`).
+
+``FILE`` is either a grasp spec of point contacts, as ``graspkit analyze`` and ``graspkit
+rank`` read it (one grasp or a ``grasps:`` list), on the object ``--object`` (a mesh file, or
+``sphere:R``, ``box:X,Y,Z``, ``cylinder:R,H``, as for ``graspkit grasp``); or the JSON report of
+a hand grasp that ``graspkit grasp HAND OBJECT --json`` prints (with ``--search``, every grasp
+of its ``search`` list). A report records its hand, object and contact model; ``--hand`` and
+``--object`` override them. The hand grasp is rebuilt in a :class:`graspkit.scene.Scene` by
+:meth:`graspkit.HandGrasp.from_scene` and every grasp is replayed by :func:`graspkit.sim.evaluate`
+under :class:`graspkit.sim.DexGraspBench`, whose defaults the protocol options keep (``--help``
+shows them). One row per grasp, then how many held.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+from graspkit import defaults
+from graspkit.errors import InputError
+
+PROTOCOL_OPTIONS = {
+    "mass": "--mass",
+    "friction": "--friction",
+    "torsional_friction": "--torsional-friction",
+    "force_scale": "--force-scale",
+    "hold_time": "--hold-time",
+    "cone": "--cone",
+    "pose_noise": "--pose-noise",
+}
+"""The :class:`~graspkit.sim.DexGraspBench` fields the command line sets, and their options."""
+
+AXIS_LABELS = ("-x", "+x", "-y", "+y", "-z", "+z")
+"""Names of the default disturbances (:data:`graspkit.sim.AXIS_FORCES`), in order."""
+
+CHUNK_PER_WORKER = 16
+"""Grasps per worker in each call of :func:`graspkit.sim.evaluate` while a progress bar shows."""
+
+
+class ProtocolDefault:
+    """The default of a protocol option: :class:`~graspkit.sim.DexGraspBench`'s own value.
+
+    Read only when ``--help`` prints it, so that building the parser imports no physics; an
+    option left at it is left out of the protocol, which then keeps its own default.
+
+    Parameters
+    ----------
+    name : str
+        The :class:`~graspkit.sim.DexGraspBench` field.
+
+    """
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def __str__(self) -> str:
+        from graspkit.sim import DexGraspBench
+
+        return str(getattr(DexGraspBench(), self.name))
+
+    __repr__ = __str__
+
+
+def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str) -> None:
+    """Add ``graspkit validate`` to the subcommands.
+
+    Parameters
+    ----------
+    commands : argparse subparsers action
+        Where commands are added.
+    command : callable
+        ``graspkit.cli._command`` (subparsers, name, help, description → parser).
+    integer, real : callable
+        ``graspkit.cli.integer`` and ``graspkit.cli.real``, the argparse number types.
+    tables : str
+        The suffixes ``--out`` takes, for the help.
+
+    """
+    parser = command(
+        commands,
+        "validate",
+        "replay grasps in MuJoCo under DexGraspBench's protocol: do they hold?",
+        "Replay each grasp of FILE in MuJoCo (graspkit.sim.evaluate) under DexGraspBench's "
+        "protocol: the hand goes from a pre-grasp to the grasp and squeezes, then a force of "
+        "force-scale x mass newtons pushes the object along -x, +x, -y, +y, -z, +z in turn, "
+        "each from a fresh start, for --hold-time seconds. A grasp holds when under every "
+        "push the object moves less than 5 cm and turns less than 15 degrees; one starting "
+        "more than 1 cm deep in the object is refused. FILE is a grasp spec of point "
+        "contacts (as for `graspkit analyze`; give --object), or the JSON report of "
+        "`graspkit grasp HAND OBJECT --json` (every grasp of its list with --search), which "
+        "records its hand, object and contact model (--hand and --object override them). "
+        "Prints one row per grasp and how many held.",
+    )
+    parser.add_argument(
+        "file",
+        metavar="FILE",
+        help="grasp spec (.yaml, .yml, .json) or the JSON of `graspkit grasp ... --json`",
+    )
+    parser.add_argument(
+        "--hand",
+        metavar="HAND",
+        help="shipped model name or .urdf/.xml file: FILE holds hand grasps (default: the "
+        "hand a `graspkit grasp` report records)",
+    )
+    parser.add_argument(
+        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
+    )
+    parser.add_argument(
+        "--object",
+        metavar="OBJECT",
+        help="mesh file (STL, OBJ, PLY) or sphere:R, box:X,Y,Z, cylinder:R,H (m); required "
+        "for a spec of point contacts (default for hand grasps: the report's object)",
+    )
+    parser.add_argument(
+        "--mass", type=real(0.0), default=ProtocolDefault("mass"), help="object mass (kg)"
+    )
+    parser.add_argument(
+        "--friction",
+        type=real(0.0),
+        default=ProtocolDefault("friction"),
+        help="sliding friction of the hand's contacts (point contacts use their models' mu)",
+    )
+    parser.add_argument(
+        "--torsional-friction",
+        type=real(0.0),
+        default=ProtocolDefault("torsional_friction"),
+        help="torsional friction (m) of the hand's contacts (point contacts: their gamma)",
+    )
+    parser.add_argument(
+        "--force-scale",
+        type=real(0.0),
+        default=ProtocolDefault("force_scale"),
+        help="each push is force-scale x mass newtons",
+    )
+    parser.add_argument(
+        "--hold-time",
+        type=real(0.0),
+        default=ProtocolDefault("hold_time"),
+        help="seconds each push is held",
+    )
+    parser.add_argument(
+        "--cone",
+        choices=("elliptic", "pyramidal"),
+        default=ProtocolDefault("cone"),
+        help="MuJoCo's friction cones",
+    )
+    parser.add_argument(
+        "--pose-noise",
+        type=real(0.0),
+        default=ProtocolDefault("pose_noise"),
+        help="standard deviation (m) of a random shift of the object's start (drawn by --seed)",
+    )
+    parser.add_argument(
+        "--seed",
+        type=integer(0),
+        default=defaults.SEED,
+        help="seed of the random start (--pose-noise); the same seed, the same result",
+    )
+    parser.add_argument(
+        "--workers",
+        type=integer(1),
+        metavar="N",
+        help="processes simulating (default: one per core, at most one per grasp)",
+    )
+    parser.add_argument("--out", help=f"also write the table: {tables}")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _protocol(args: argparse.Namespace) -> Any:
+    """The protocol of the options given (the others at DexGraspBench's defaults)."""
+    from graspkit import sim
+
+    given = {
+        name: getattr(args, name)
+        for name in PROTOCOL_OPTIONS
+        if not isinstance(getattr(args, name), ProtocolDefault)
+    }
+    try:
+        return sim.DexGraspBench(**given)
+    except InputError as exc:
+        message = str(exc)
+        for name, option in PROTOCOL_OPTIONS.items():
+            message = message.replace(f"protocol.{name} ", f"{option} ")
+        raise InputError(message) from exc
+
+
+def _is_hand_report(data: dict) -> bool:
+    """Whether a file's mapping is what ``graspkit grasp --json`` prints."""
+    return "theta" in data and "palm_pose" in data
+
+
+def _load_object(text: str, where: str) -> Any:
+    """The object of ``text`` (:func:`graspkit.cli.grasp.parse_object`); errors name ``where``."""
+    from graspkit.cli.grasp import parse_object
+
+    try:
+        return parse_object(text)
+    except InputError as exc:
+        if where == "--object":
+            raise InputError(str(exc).replace("OBJECT", "--object", 1)) from exc
+        raise InputError(f"{where}: {exc} (give --object)") from exc
+
+
+def _report_models(file: Path, data: dict) -> Any:
+    """The contact model(s) a report records (a hard finger of the default μ if none)."""
+    from graspkit.statics.contact import contact_model
+
+    recorded = data.get("contact_model")
+    if recorded is None:
+        return contact_model(defaults.CONTACT_MODEL, defaults.MU, defaults.GAMMA)
+    rows = recorded if isinstance(recorded, list) else [recorded]
+    models = []
+    for i, row in enumerate(rows):
+        where = f"{file}: contact_model" + (f"[{i}]" if isinstance(recorded, list) else "")
+        if not isinstance(row, dict):
+            raise InputError(f"{where}: expected a mapping of model, mu, gamma")
+        models.append(contact_model(row.get("model"), row.get("mu"), row.get("gamma"), where))
+    return models[0] if not isinstance(recorded, list) else models
+
+
+def _array(value: Any, shape: tuple[int, ...], where: str) -> Any:
+    """A finite float array of ``shape`` (``-1``: any length) from a report's field."""
+    import numpy as np
+
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{where}: expected numbers") from exc
+    fits = array.ndim == len(shape) and all(
+        want in (-1, got) for want, got in zip(shape, array.shape, strict=True)
+    )
+    if not fits or not np.all(np.isfinite(array)):
+        described = " x ".join("N" if n == -1 else str(n) for n in shape)
+        raise InputError(f"{where}: expected finite numbers, {described}")
+    return array
+
+
+def _hand_grasps(args: argparse.Namespace, file: Path, data: dict) -> tuple[dict, list, list]:
+    """The hand grasps of a ``graspkit grasp --json`` report: (what, labels, HandGrasps)."""
+    from graspkit import scene as scenes
+    from graspkit.cli.common import blame
+    from graspkit.cli.kinematics import _load_hand
+    from graspkit.kinematics import hand as hands
+    from graspkit.kinematics.handgrasp import HandGrasp
+
+    if not _is_hand_report(data):
+        raise InputError(
+            f"{file}: not a hand grasp report (`graspkit grasp HAND OBJECT --json`): it has "
+            "no `theta` and `palm_pose`; drop --hand for a spec of point contacts"
+        )
+    hand_name = args.hand if args.hand is not None else data.get("hand")
+    if not isinstance(hand_name, str):
+        raise InputError(f"{file}: the report names no hand; give --hand")
+    object_name = args.object if args.object is not None else data.get("object")
+    if not isinstance(object_name, str):
+        raise InputError(f"{file}: the report names no object; give --object")
+    where = "--object" if args.object is not None else f"{file}: object {object_name!r}"
+    obj = _load_object(object_name, where)
+    loaded = _load_hand(hands, hand_name, args.palm)
+    models = _report_models(file, data)
+    search = data.get("search")
+    if search is not None and not (isinstance(search, list) and search):
+        raise InputError(f"{file}: search: expected a list of grasps")
+    rows = [(f"{file}", data, "grasp")] if search is None else []
+    for i, row in enumerate(search or []):
+        if not isinstance(row, dict):
+            raise InputError(f"{file}: search[{i}]: expected a mapping")
+        rows.append((f"{file}: search[{i}]", row, f"rank {row.get('rank', i + 1)}"))
+    scene = scenes.Scene(loaded, obj)
+    labels, grasps = [], []
+    for source, row, label in rows:
+        pose = _array(row.get("palm_pose"), (4, 4), f"{source}: palm_pose")
+        theta = _array(row.get("theta"), (-1,), f"{source}: theta")
+        with blame(source):
+            grasps.append(HandGrasp.from_scene(scene, theta, pose, models))
+        labels.append(label)
+    return {"hand": hand_name, "object": object_name}, labels, grasps
+
+
+def _point_groups(args: argparse.Namespace, file: Path) -> tuple[dict, list, Any, list]:
+    """A spec's point grasps: (what, labels, object, [(indices, batched Grasp, source)])."""
+    import numpy as np
+
+    from graspkit.io.spec import build_grasp, load_specs
+    from graspkit.statics.grasp import Grasp
+
+    specs = load_specs(file)
+    if args.object is None:
+        raise InputError(
+            f"{file}: a spec of point contacts needs its object: give --object (a mesh file, "
+            "sphere:R, box:X,Y,Z or cylinder:R,H)"
+        )
+    obj = _load_object(args.object, "--object")
+    labels, built = [], []
+    for i, spec in enumerate(specs):
+        labels.append(spec.name or (f"grasps[{i}]" if len(specs) > 1 else "grasp"))
+        built.append((spec.source, build_grasp(spec)))
+    groups: dict[tuple, list[int]] = {}
+    for index, (_, grasp) in enumerate(built):
+        groups.setdefault((grasp.models, grasp.planar), []).append(index)
+    batches = []
+    for (models, _), members in groups.items():
+        batch = Grasp(
+            np.stack([built[i][1].positions for i in members]),
+            np.stack([built[i][1].rotations for i in members]),
+            models,
+            np.stack([built[i][1].center for i in members]),
+        )
+        batches.append((members, batch, built[members[0]][0]))
+    return {"object": args.object}, labels, obj, batches
+
+
+def _simulate(run: Any, count: int, workers: int | None, chunked: bool, bar: Any) -> tuple:
+    """Call ``run(start, stop)`` over ``count`` grasps; the results joined along the batch.
+
+    In chunks (the bar moving after each) only where ``chunked``: the protocol draws no random
+    start, so the chunks give what one call would.
+    """
+    import os
+
+    import numpy as np
+
+    size = count
+    if chunked and not bar.disable:
+        size = CHUNK_PER_WORKER * (workers or os.cpu_count() or 1)
+    parts = []
+    for start in range(0, count, size):
+        stop = min(count, start + size)
+        parts.append(run(start, stop))
+        bar.update(stop - start)
+    loads = np.shape(parts[0].displacement)[-1]
+    return (
+        np.concatenate([np.reshape(p.success, -1) for p in parts]),
+        np.concatenate([np.reshape(p.displacement, (-1, loads)) for p in parts]),
+        np.concatenate([np.reshape(p.rotation, (-1, loads)) for p in parts]),
+        np.concatenate([np.reshape(p.initial_penetration, -1) for p in parts]),
+    )
+
+
+def disturbance_labels(disturbances: Any) -> list[str]:
+    """Names of the disturbances: ``-x`` … ``+z`` for the default six, else ``d0``, ``d1`` ….
+
+    Parameters
+    ----------
+    disturbances : sequence of 6-tuples
+        :attr:`graspkit.sim.DexGraspBench.disturbances`.
+
+    Returns
+    -------
+    list of str
+
+    """
+    from graspkit.sim import AXIS_FORCES
+
+    if tuple(map(tuple, disturbances)) == AXIS_FORCES:
+        return list(AXIS_LABELS)
+    return [f"d{k}" for k in range(len(disturbances))]
+
+
+def result_columns(labels: list[str], outcome: tuple, names: list[str]) -> dict[str, list]:
+    """The table: one row per grasp, in millimetres and degrees.
+
+    Parameters
+    ----------
+    labels : list of str
+        Each grasp's name (its spec's name, ``grasp``, ``grasps[i]`` or ``rank r``).
+    outcome : tuple of ndarray
+        ``success (n,)``, ``displacement (n, k)`` (m), ``rotation (n, k)`` (degrees) and
+        ``initial_penetration (n,)`` (m).
+    names : list of str
+        The disturbances' names (:func:`disturbance_labels`).
+
+    Returns
+    -------
+    dict of str to list
+        ``grasp`` (index), ``source``, ``success``, ``max_displacement_mm``,
+        ``max_rotation_deg``, ``initial_penetration_mm``, then ``displacement_{d}_mm`` and
+        ``rotation_{d}_deg`` per disturbance; NaN where a grasp was refused for its initial
+        penetration.
+
+    """
+    import numpy as np
+
+    success, moved, turned, depth = outcome
+    columns: dict[str, list] = {
+        "grasp": list(range(len(labels))),
+        "source": list(labels),
+        "success": [bool(s) for s in success],
+        "max_displacement_mm": (1000.0 * np.max(moved, axis=-1)).tolist(),
+        "max_rotation_deg": np.max(turned, axis=-1).tolist(),
+        "initial_penetration_mm": (1000.0 * depth).tolist(),
+    }
+    for k, name in enumerate(names):
+        columns[f"displacement_{name}_mm"] = (1000.0 * moved[:, k]).tolist()
+    for k, name in enumerate(names):
+        columns[f"rotation_{name}_deg"] = turned[:, k].tolist()
+    return columns
+
+
+def _summary(columns: dict[str, list], disturbances: int, seconds: float) -> dict[str, Any]:
+    count = len(columns["grasp"])
+    held = sum(columns["success"])
+    simulated = sum(not math.isnan(d) for d in columns["max_displacement_mm"])
+    trials = simulated * disturbances
+    return {
+        "held": held,
+        "count": count,
+        "success_rate": held / count,
+        "refused": count - simulated,
+        "simulations": trials,
+        "seconds": seconds,
+        "simulations_per_second": trials / seconds if seconds > 0 else None,
+    }
+
+
+def _text(what: dict, protocol: Any, columns: dict[str, list], summary: dict) -> str:
+    from graspkit.io.format import number
+
+    subject = f"hand {what['hand']!r} on {what['object']}" if "hand" in what else what["object"]
+    weight = protocol.force_scale * protocol.mass
+    lines = [
+        f"Simulated validation of {summary['count']} grasp(s), {subject} (DexGraspBench: "
+        f"mass {number(protocol.mass, 4)} kg, friction {number(protocol.friction, 4)}, "
+        f"{len(protocol.disturbances)} pushes of {number(weight, 4)} N for "
+        f"{number(protocol.hold_time, 4)} s, {protocol.cone} cones):",
+    ]
+    width = max([6] + [len(s) for s in columns["source"]])
+    lines.append(
+        f"  {'#':>3}  {'grasp':<{width}}  {'held':<7}  {'max displacement (mm)':>21}  "
+        f"{'max rotation (deg)':>18}  {'initial penetration (mm)':>24}"
+    )
+    for i, label in enumerate(columns["source"]):
+        moved = columns["max_displacement_mm"][i]
+        refused = math.isnan(moved)
+        held = "refused" if refused else ("yes" if columns["success"][i] else "no")
+        shown_moved = "-" if refused else number(moved, 4)
+        turned = "-" if refused else number(columns["max_rotation_deg"][i], 4)
+        depth = number(columns["initial_penetration_mm"][i], 4)
+        lines.append(
+            f"  {i:>3}  {label:<{width}}  {held:<7}  {shown_moved:>21}  {turned:>18}  {depth:>24}"
+        )
+    rate = f"{100.0 * summary['success_rate']:.4g} %"
+    speed = summary["simulations_per_second"]
+    pace = f" ({speed:.3g} per second)" if speed is not None else ""
+    refused = f", {summary['refused']} refused for their initial penetration"
+    lines.append(
+        f"Held {summary['held']} of {summary['count']} (success rate {rate})"
+        f"{refused if summary['refused'] else ''}; {summary['simulations']} simulations in "
+        f"{summary['seconds']:.3g} s{pace}"
+    )
+    return "\n".join(lines)
+
+
+def _json_protocol(protocol: Any) -> dict[str, Any]:
+    described = protocol.describe()
+    described["disturbances"] = [list(d) for d in described["disturbances"]]
+    return described
+
+
+def validate(args: argparse.Namespace) -> int:
+    """``graspkit validate FILE``: replay every grasp of a file in MuJoCo and report.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        ``file``, ``hand``, ``palm``, ``object``, the protocol options (``mass``,
+        ``friction``, ``torsional_friction``, ``force_scale``, ``hold_time``, ``cone``,
+        ``pose_noise``), ``seed``, ``workers``, ``out``, ``json``.
+
+    Returns
+    -------
+    int
+        0: it ran (whether or not the grasps held).
+
+    Raises
+    ------
+    InputError
+        For a file that is neither a spec nor a hand grasp report, a spec without
+        ``--object``, a hand or object that cannot be loaded, a grasp whose hand touches
+        nothing, or a protocol option out of range (naming the option).
+
+    """
+    import numpy as np
+
+    from graspkit import sim
+    from graspkit.cli.common import blame, progress_bar
+    from graspkit.io.format import json_number
+    from graspkit.io.spec import read_mapping
+    from graspkit.io.tables import check_output, write_table
+
+    if args.out:
+        check_output(args.out)
+    protocol = _protocol(args)
+    file, data = read_mapping(args.file)
+    options = {"protocol": protocol, "seed": args.seed, "workers": args.workers}
+    chunked = protocol.pose_noise == 0
+    if args.hand is not None or _is_hand_report(data):
+        what, labels, grasps = _hand_grasps(args, file, data)
+        began = time.perf_counter()
+        with progress_bar(len(grasps), "simulating") as bar:
+            outcome = _simulate(
+                lambda a, b: sim.evaluate(grasps[a:b], **options),
+                len(grasps),
+                args.workers,
+                chunked,
+                bar,
+            )
+        seconds = time.perf_counter() - began
+    else:
+        what, labels, obj, batches = _point_groups(args, file)
+        k = len(protocol.disturbances)
+        outcome = (
+            np.zeros(len(labels), dtype=bool),
+            np.full((len(labels), k), np.nan),
+            np.full((len(labels), k), np.nan),
+            np.full(len(labels), np.nan),
+        )
+        began = time.perf_counter()
+        with progress_bar(len(labels), "simulating") as bar:
+            for members, batch, source in batches:
+
+                def run(a: int, b: int, batch: Any = batch) -> Any:
+                    from graspkit.statics.grasp import Grasp
+
+                    part = Grasp(
+                        batch.positions[a:b], batch.rotations[a:b], batch.models, batch.center[a:b]
+                    )
+                    return sim.evaluate(part, obj, **options)
+
+                with blame(source):
+                    found = _simulate(run, len(members), args.workers, chunked, bar)
+                for array, values in zip(outcome, found, strict=True):
+                    array[members] = values
+        seconds = time.perf_counter() - began
+    what = {"file": str(file), **what}
+    names = disturbance_labels(protocol.disturbances)
+    columns = result_columns(labels, outcome, names)
+    summary = _summary(columns, len(names), seconds)
+    if args.out:
+        scalars = {
+            key: value
+            for key, value in protocol.describe().items()
+            if isinstance(value, int | float | str)
+        }
+        write_table(
+            args.out,
+            columns,
+            {**what, **scalars, "seed": args.seed, "held": summary["held"], "count": len(labels)},
+        )
+    if args.json:
+        rows = [
+            {
+                name: json_number(values[i]) if isinstance(values[i], float) else values[i]
+                for name, values in columns.items()
+            }
+            for i in range(len(labels))
+        ]
+        document = {
+            **what,
+            "protocol": _json_protocol(protocol),
+            "seed": args.seed,
+            "disturbances": names,
+            "grasps": rows,
+            "summary": {
+                key: json_number(v) if isinstance(v, float) else v for key, v in summary.items()
+            },
+        }
+        print(json.dumps(document, indent=2, allow_nan=False))
+    else:
+        print(_text(what, protocol, columns, summary))
+    return 0

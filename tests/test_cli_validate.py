@@ -1,0 +1,205 @@
+"""``graspkit validate FILE``: grasps replayed in MuJoCo; the numbers are ``sim.evaluate``'s."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspkit as gk
+from graspkit import hand, objects, scene, sim
+from graspkit.cli import main
+
+ANGLES = 2 * np.pi * np.arange(3) / 3
+
+
+def spec_file(tmp_path: Path, model: str, name: str = "three fingers") -> Path:
+    """Three contacts at 120° on the equator of a sphere of radius 3 cm, normals inward."""
+    points = 0.03 * np.stack([np.cos(ANGLES), np.sin(ANGLES), 0 * ANGLES], axis=1)
+    spec = {
+        "name": name,
+        "model": model,
+        "mu": 0.5,
+        "contacts": [{"position": p.tolist(), "normal": (-p / 0.03).tolist()} for p in points],
+    }
+    path = tmp_path / f"{model}.json"
+    path.write_text(json.dumps(spec))
+    return path
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    status = main(list(argv))
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def run_json(capsys, *argv: str) -> dict:
+    status, out, err = run(capsys, *argv, "--json")
+    assert status == 0, err
+    return json.loads(out)
+
+
+@pytest.fixture(scope="module")
+def grasp_report(tmp_path_factory) -> Path:
+    """What ``graspkit grasp three_finger sphere:0.03 --json`` prints, in a file."""
+    path = tmp_path_factory.mktemp("grasp") / "g.json"
+    import contextlib
+    import io
+
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        assert main(["grasp", "three_finger", "sphere:0.03", "--json"]) == 0
+    path.write_text(printed.getvalue())
+    return path
+
+
+def test_three_hard_fingers_hold_a_sphere_and_frictionless_ones_do_not(capsys, tmp_path):
+    hard = spec_file(tmp_path, "hard")
+    report = run_json(capsys, "validate", str(hard), "--object", "sphere:0.03", "--workers", "1")
+    (row,) = report["grasps"]
+    assert row["success"] is True and row["source"] == "three fingers"
+    assert report["summary"]["held"] == 1 and report["summary"]["success_rate"] == 1.0
+    assert report["disturbances"] == ["-x", "+x", "-y", "+y", "-z", "+z"]
+    # The numbers are the library's.
+    points = 0.03 * np.stack([np.cos(ANGLES), np.sin(ANGLES), 0 * ANGLES], axis=1)
+    grasp = gk.Grasp.from_normals(points, -points / 0.03, gk.HardFinger(0.5))
+    library = sim.evaluate(grasp, objects.Sphere(0.03), workers=1)
+    moved = [row[f"displacement_{d}_mm"] for d in report["disturbances"]]
+    assert np.allclose(moved, 1000 * library.displacement, rtol=1e-6, atol=1e-9)
+    assert row["max_displacement_mm"] == pytest.approx(1000 * library.displacement.max())
+
+    frictionless = spec_file(tmp_path, "frictionless")
+    status, out, err = run(
+        capsys, "validate", str(frictionless), "--object", "sphere:0.03", "--workers", "1"
+    )
+    assert status == 0, err
+    assert "three fingers  no " in out
+    assert "Held 0 of 1 (success rate 0 %)" in out
+
+
+def test_a_many_grasp_spec_gives_a_row_per_grasp_in_order(capsys, tmp_path):
+    hard = json.loads(spec_file(tmp_path, "hard").read_text())
+    loose = dict(hard, name="loose", model="frictionless")
+    many = tmp_path / "many.json"
+    many.write_text(json.dumps({"grasps": [loose, hard, loose]}))
+    report = run_json(capsys, "validate", str(many), "--object", "sphere:0.03", "--workers", "1")
+    assert [r["success"] for r in report["grasps"]] == [False, True, False]
+    assert [r["grasp"] for r in report["grasps"]] == [0, 1, 2]
+    assert report["summary"]["held"] == 1 and report["summary"]["count"] == 3
+
+
+def test_a_grasp_report_round_trips_into_validate(capsys, grasp_report):
+    recorded = json.loads(grasp_report.read_text())
+    assert recorded["contact_model"] == {"model": "hard", "mu": 0.5, "gamma": None}
+    # The report names its hand and object; --hand and --object may repeat them.
+    report = run_json(capsys, "validate", str(grasp_report), "--workers", "1")
+    again = run_json(
+        capsys, "validate", str(grasp_report), "--hand", "three_finger", "--object",
+        "sphere:0.03", "--workers", "1",
+    )  # fmt: skip
+    assert report["grasps"] == again["grasps"]
+    assert report["hand"] == "three_finger" and report["object"] == "sphere:0.03"
+    (row,) = report["grasps"]
+    assert row["success"] is True
+    # The numbers are those of sim.evaluate on the library's grasp.
+    three = hand.models.load("three_finger")
+    ball = scene.Scene(three, objects.Sphere(0.03))
+    palm = np.asarray(recorded["palm_pose"])
+    grasp = gk.HandGrasp.from_scene(ball, recorded["theta"], palm, gk.HardFinger(0.5))
+    library = sim.evaluate(grasp, workers=1)
+    moved = [row[f"displacement_{d}_mm"] for d in report["disturbances"]]
+    assert np.allclose(moved, 1000 * library.displacement, rtol=1e-6, atol=1e-9)
+    assert row["initial_penetration_mm"] == pytest.approx(1000 * library.initial_penetration)
+
+
+def test_the_protocol_options_reach_the_simulator(capsys, grasp_report):
+    report = run_json(
+        capsys, "validate", str(grasp_report), "--mass", "0.2", "--friction", "0.3",
+        "--hold-time", "0.5", "--cone", "pyramidal", "--workers", "1",
+    )  # fmt: skip
+    protocol = report["protocol"]
+    assert protocol == {
+        **sim.DexGraspBench().describe(),
+        "disturbances": [list(d) for d in sim.AXIS_FORCES],
+        "mass": 0.2,
+        "friction": 0.3,
+        "hold_time": 0.5,
+        "cone": "pyramidal",
+    }
+
+
+def test_a_bigger_object_sinks_the_fingers_and_the_grasp_is_refused(capsys, grasp_report):
+    status, out, err = run(
+        capsys, "validate", str(grasp_report), "--object", "sphere:0.05", "--workers", "1"
+    )
+    assert status == 0, err
+    assert "refused" in out and "1 refused for their initial penetration" in out
+
+
+def test_every_grasp_of_a_search_is_validated(capsys, tmp_path):
+    found = run_json(
+        capsys, "grasp", "three_finger", "sphere:0.03", "--search", "--budget", "6", "--top", "2"
+    )
+    path = tmp_path / "search.json"
+    path.write_text(json.dumps(found))
+    report = run_json(capsys, "validate", str(path), "--hand", "three_finger", "--workers", "1")
+    assert [r["source"] for r in report["grasps"]] == [
+        f"rank {r['rank']}" for r in found["search"]
+    ]
+
+
+def test_out_writes_the_table_as_csv(capsys, tmp_path, grasp_report):
+    out = tmp_path / "held.csv"
+    status, text, err = run(
+        capsys, "validate", str(grasp_report), "--out", str(out), "--workers", "1"
+    )
+    assert status == 0, err
+    assert "Held 1 of 1 (success rate 100 %)" in text
+    with out.open(newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    assert len(rows) == 1 and rows[0]["success"] == "True"
+    for name in ("grasp", "max_displacement_mm", "max_rotation_deg", "initial_penetration_mm"):
+        assert name in rows[0]
+    for axis in ("-x", "+x", "-y", "+y", "-z", "+z"):
+        assert float(rows[0][f"displacement_{axis}_mm"]) >= 0
+        assert float(rows[0][f"rotation_{axis}_deg"]) >= 0
+
+
+def test_help_shows_the_protocols_defaults(capsys):
+    status, out, _ = run(capsys, "validate", "--help")
+    assert status == 0
+    flat = " ".join(out.split())
+    defaults = sim.DexGraspBench()
+    assert f"(default: {defaults.mass})" in flat
+    assert f"(default: {defaults.hold_time})" in flat
+    assert f"(default: {defaults.cone})" in flat
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["{spec}"], "--object"),
+        (["{spec}", "--object", "sphere:0.03", "--cone", "round"], "--cone"),
+        (["{missing}", "--object", "sphere:0.03"], "missing.json"),
+        (["{spec}", "--object", "sphere:-1"], "--object"),
+        (["{spec}", "--object", "sphere:0.03", "--mass", "0"], "--mass"),
+        (["{spec}", "--hand", "three_finger"], "hand grasp report"),
+        (["{report}", "--object", "sphere:0.01"], "touches"),
+        (["{spec}", "--object", "sphere:0.03", "--out", "{tmp}/table.txt"], "--out"),
+    ],
+)
+def test_bad_input_is_one_line_and_status_2(capsys, tmp_path, grasp_report, argv, words):
+    names = {
+        "spec": str(spec_file(tmp_path, "hard")),
+        "missing": str(tmp_path / "missing.json"),
+        "report": str(grasp_report),
+        "tmp": str(tmp_path),
+    }
+    status, out, err = run(capsys, "validate", *(a.format(**names) for a in argv))
+    assert status == 2
+    assert out == ""
+    assert err.count("\n") == 1 and err.startswith("graspkit: error: ")
+    assert words in err and "Traceback" not in err
