@@ -12,13 +12,16 @@ zero load and ``max_margin`` over linearised cones, scaled so that the largest n
 sphere's servo target moves by ``f_i / finger_stiffness``.
 
 Every grasp is replayed once per disturbance from a fresh reset. Batches run in a pool of
-processes (``concurrent.futures``, one world per distinct object or hand per process, reused);
-the result does not depend on how many workers there are.
+processes (``concurrent.futures``, started once and kept; each process builds a world once per
+object, hand and protocol and reuses it, one MjData each); the result does not depend on how
+many workers there are.
 """
 
 from __future__ import annotations
 
+import hashlib
 import os
+import pickle
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
@@ -39,33 +42,38 @@ from graspkit.validation import check_seed
 
 __all__ = ["evaluate"]
 
-_WORLDS: dict[int, Any] = {}
-"""Per process: the worlds built so far, by recipe index."""
+WORLD_CACHE = 8
+"""Worlds a process keeps (the most recently used), so that repeated calls reuse them."""
 
-_RECIPES: list[tuple] = []
-"""Per process: how to build each world (set by the pool's initializer)."""
+_WORLDS: dict[str, Any] = {}
+"""Per process: the worlds built so far, by the digest of their recipe."""
 
-
-def _install(recipes: list[tuple]) -> None:
-    """The pool's initializer: the recipes of the worlds this batch needs."""
-    _RECIPES[:] = recipes
-    _WORLDS.clear()
+_POOL: list = []
+"""The pool of worker processes, kept between calls: ``[(size, executor)]`` or empty."""
 
 
-def _world(index: int, protocol: DexGraspBench) -> Any:
-    if index not in _WORLDS:
-        kind, target, other = _RECIPES[index]  # other: the hand, or the contact models
+def _world(key: str, recipe: tuple, protocol: DexGraspBench) -> Any:
+    """The world of ``recipe`` (kind, object, hand or contact models), built once per process."""
+    if key not in _WORLDS:
+        kind, target, other = recipe
         if kind == "hand":
-            _WORLDS[index] = HandWorld(other, target, protocol)
+            _WORLDS[key] = HandWorld(other, target, protocol)
         else:
-            _WORLDS[index] = PointWorld(target, other, protocol)
-    return _WORLDS[index]
+            _WORLDS[key] = PointWorld(target, other, protocol)
+        while len(_WORLDS) > WORLD_CACHE:
+            _WORLDS.pop(next(iter(_WORLDS)))
+    _WORLDS[key] = _WORLDS.pop(key)  # the most recently used last
+    return _WORLDS[key]
 
 
-def _run(task: tuple) -> tuple[NDArray, NDArray, float]:
+def _run_job(key: str, recipe: tuple, tasks: list[tuple]) -> list[tuple]:
+    """Replay a chunk of grasps that share one world."""
+    return [_run(_world(key, recipe, task[1]), task) for task in tasks]
+
+
+def _run(world: Any, task: tuple) -> tuple[NDArray, NDArray, float]:
     """Replay one grasp under every disturbance: (displacements, rotations, penetration)."""
-    index, protocol, postures, object_pose = task
-    world = _world(index, protocol)
+    _, protocol, postures, object_pose = task
     count = len(protocol.disturbances)
     if isinstance(world, HandWorld):
         configurations = [world.qpos(theta, object_pose) for theta in postures]
@@ -264,17 +272,33 @@ def evaluate(
 
 
 def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[tuple]:
-    """Run the tasks here (one worker, or one task) or in a pool of processes, in order."""
+    """Run the tasks here (one worker, or one task) or in the pool of processes, in order.
+
+    The tasks of one world go in chunks (a few per worker), each with its recipe and the
+    recipe's digest, so that a worker builds a world once and keeps it (:data:`WORLD_CACHE`);
+    the pool itself stays up between calls.
+    """
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise InputError(f"workers must be a positive integer, got {workers!r}")
-    count = min(workers or os.cpu_count() or 1, len(tasks))
-    if count <= 1:
-        _install(recipes)
-        try:
-            return [_run(task) for task in tasks]
-        finally:
-            _install([])
-    with ProcessPoolExecutor(
-        count, mp_context=get_context("spawn"), initializer=_install, initargs=(recipes,)
-    ) as pool:
-        return list(pool.map(_run, tasks, chunksize=max(1, len(tasks) // (4 * count))))
+    size = min(workers or os.cpu_count() or 1, len(tasks))
+    keys = [hashlib.sha256(pickle.dumps((r, tasks[0][1]))).hexdigest() for r in recipes]
+    if size <= 1:
+        return [_run(_world(keys[t[0]], recipes[t[0]], t[1]), t) for t in tasks]
+    if not _POOL or _POOL[0][0] != size:
+        if _POOL:
+            _POOL.pop()[1].shutdown()
+        _POOL.append((size, ProcessPoolExecutor(size, mp_context=get_context("spawn"))))
+    pool = _POOL[0][1]
+    jobs = []
+    for index, recipe in enumerate(recipes):
+        mine = [position for position, task in enumerate(tasks) if task[0] == index]
+        step = max(1, -(-len(mine) // (2 * size)))
+        for start in range(0, len(mine), step):
+            chunk = mine[start : start + step]
+            future = pool.submit(_run_job, keys[index], recipe, [tasks[p] for p in chunk])
+            jobs.append((chunk, future))
+    out: list[tuple] = [()] * len(tasks)
+    for chunk, future in jobs:
+        for position, outcome in zip(chunk, future.result(), strict=True):
+            out[position] = outcome
+    return out
