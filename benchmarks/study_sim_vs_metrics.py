@@ -1,0 +1,266 @@
+"""How well do graspkit's analytic metrics predict whether a grasp holds in MuJoCo?
+
+    python benchmarks/study_sim_vs_metrics.py [--per-object 40] [--workers 2] [--out FILE]
+
+Grasps (random and searched; point contacts and hand grasps; shipped meshes, primitives and
+YCB objects) are simulated under DexGraspBench's protocol (``graspkit.sim``), and each analytic
+metric is scored as a predictor of the simulated success by its ROC AUC (the Mann–Whitney
+statistic, from scipy):
+
+* closure (exact cones), ε L1 with exact and with linearised (8-edge) cones, ε L∞;
+* the least peak normal force resisting the six loads (``contact_forces`` with
+  ``min_max_normal`` against each disturbance, the largest over the six; lower is better,
+  infinite when some load cannot be resisted), and for hand grasps the same with the joint
+  torques held within the file's limits;
+* isotropy (σ_min / σ_max of the scaled grasp map).
+
+The contacts are judged with the models the simulator uses: hand grasps with elliptic soft
+fingers of μ = 0.6 and γ = 0.02 (MuJoCo's condim 4 with elliptic cones), point contacts with
+their own models. Every disagreement between "resists the six loads" and the simulation is put
+in a category by a test on that grasp (printed with its rule). Prints the success rates, the AUC
+table, the categories and simulated evaluations per second.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import mannwhitneyu
+
+import graspkit as gk
+from graspkit import hand, objects, scene, sim, synthesis
+from graspkit.sim import DexGraspBench
+
+REPO = Path(__file__).resolve().parents[1]
+SHIPPED = ("cup", "l_bracket", "cone", "torus")
+YCB = ("013_apple", "025_mug", "006_mustard_bottle", "011_banana", "055_baseball")
+HAND_MODEL = gk.EllipticSoftFinger(0.6, 0.02)
+"""The hand contacts as MuJoCo's condim-4 elliptic cones with the protocol's friction."""
+
+SHADOW_PREGRASP = {"robot0:THJ4": -1.0, "robot0:THJ3": 1.2}
+SHADOW_APPROACH = (0.0, -1.0, 0.0)
+
+
+def auc(score: np.ndarray, success: np.ndarray) -> float:
+    """ROC AUC of ``score`` for ``success``: U / (n₁ n₀) of the Mann–Whitney test (ties ½)."""
+    positive, negative = score[success], score[~success]
+    if len(positive) == 0 or len(negative) == 0:
+        return float("nan")
+    u = mannwhitneyu(positive, negative, alternative="two-sided").statistic
+    return float(u) / (len(positive) * len(negative))
+
+
+def loads(grasp: gk.Grasp, centre: np.ndarray, protocol: DexGraspBench) -> np.ndarray:
+    """The wrenches the contacts must apply to balance each disturbance, ``(k, ..., 6)``.
+
+    A disturbance ``(f, τ)`` acts at the centre of mass ``c``; about the grasp's centre ``o``
+    it is ``(f, τ + (c − o) × f)``, and the contacts must apply its negative.
+    """
+    arm = centre - np.asarray(grasp.center)  # (..., 3)
+    out = []
+    for wrench in protocol.wrenches:
+        force = np.broadcast_to(wrench[:3], arm.shape)
+        out.append(-np.concatenate([force, wrench[3:] + np.cross(arm, force)], axis=-1))
+    return np.array(out)
+
+
+def point_metrics(grasp: gk.Grasp, centre: np.ndarray, protocol: DexGraspBench) -> dict:
+    """Every metric of a batch of point-contact grasps on an object whose centre of mass is
+    ``centre``."""
+    least = np.zeros(grasp.batch_shape)
+    for wrench in loads(grasp, centre, protocol):
+        found = gk.contact_forces(grasp, wrench, objective="min_max_normal")
+        peak = np.where(
+            found.feasible, np.max(np.nan_to_num(found.normal_forces, nan=np.inf), axis=-1), np.inf
+        )
+        least = np.maximum(least, peak)
+    return {
+        "closure": np.asarray(gk.force_closure(grasp, cone="exact").is_closure, dtype=float),
+        "eps_exact": np.asarray(gk.quality.epsilon(grasp, cone="exact"), dtype=float),
+        "eps_linear": np.asarray(gk.quality.epsilon(grasp), dtype=float),
+        "eps_linf": np.asarray(gk.quality.epsilon(grasp, norm="Linf"), dtype=float),
+        "least_normal": least,
+        "least_normal_limits": np.array(least, dtype=float),  # no joints: the same
+        "isotropy": np.asarray(gk.quality.isotropy(grasp), dtype=float),
+    }
+
+
+def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]:
+    """Every metric of a list of hand grasps (their contacts re-modelled as HAND_MODEL)."""
+    rows = {
+        k: []
+        for k in (
+            "closure",
+            "eps_exact",
+            "eps_linear",
+            "eps_linf",
+            "least_normal",
+            "least_normal_limits",
+            "isotropy",
+        )
+    }
+    for item in grasps:
+        judged = gk.HandGrasp.from_scene(item.scene, item.theta, item.palm_pose, HAND_MODEL)
+        centre = item.scene.object.center_of_mass
+        metrics = point_metrics(judged.grasp, centre, protocol)
+        limits = scene.torque_limits(item.scene)
+        limited = 0.0
+        for wrench in loads(judged.grasp, centre, protocol):
+            held = judged.hold(-wrench)  # hold() takes the external wrench
+            inside = held.feasible and np.all(
+                (held.torques >= limits[:, 0] - 1e-12) & (held.torques <= limits[:, 1] + 1e-12)
+            )
+            if not inside:
+                limited = np.inf
+                break
+        metrics["least_normal_limits"] = np.maximum(metrics["least_normal"], limited)
+        for key in rows:
+            rows[key].append(float(metrics[key]))
+    return {k: np.array(v) for k, v in rows.items()}
+
+
+def point_sets(per_object: int, seed: int):
+    """(name, object, grasp batch) for random and searched point grasps on each object."""
+    shipped = [(n, objects.load(REPO / "examples" / "objects" / f"{n}.stl")) for n in SHIPPED]
+    ycb = [(n, objects.load_ycb(n)) for n in YCB if n in objects.ycb_names()]
+    for name, obj in shipped + ycb:
+        for fingers, model in ((3, gk.HardFinger(0.6)), (4, gk.EllipticSoftFinger(0.6, 0.005))):
+            points, normals = synthesis.random_grasps(obj, fingers, per_object // 2, seed)
+            yield f"{name}/random{fingers}", obj, gk.Grasp.from_normals(points, normals, model)
+            found = synthesis.search(
+                obj, fingers, model, budget=400, seed=seed, top=per_object // 4
+            )
+            yield f"{name}/search{fingers}", obj, found.grasps
+
+
+def hand_sets(per_object: int, seed: int):
+    """(name, hand grasps) from the hand search (every kept grasp, random phase included)."""
+    three = hand.models.load("three_finger")
+    for label, obj in (
+        ("sphere", objects.Sphere(0.03)),
+        ("box", objects.Box([0.05, 0.04, 0.06])),
+        ("cylinder", objects.Cylinder(0.025, 0.08)),
+    ):
+        found = synthesis.hand_search(
+            scene.Scene(three, obj), per_object, seed, top=per_object, models=HAND_MODEL
+        )
+        yield f"three_finger/{label}", found.grasps
+    try:
+        import gymnasium_robotics
+    except ImportError:
+        return
+    assets = Path(os.path.dirname(gymnasium_robotics.__file__)) / "envs" / "assets"
+    shadow = hand.load(assets / "hand" / "reach.xml")
+    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
+    for joint, value in SHADOW_PREGRASP.items():
+        opening[shadow.joint_names.index(joint)] = value
+    for name in YCB[:3]:
+        in_scene = scene.Scene(shadow, objects.load_ycb(name))
+        found = synthesis.hand_search(
+            in_scene,
+            per_object,
+            seed,
+            top=per_object,
+            models=HAND_MODEL,
+            theta0=opening,
+            approach=SHADOW_APPROACH,
+        )
+        yield f"shadow/{name}", found.grasps
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--per-object", type=int, default=40)
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--out", type=Path, help="write every grasp's metrics and outcome (.parquet)"
+    )
+    args = parser.parse_args()
+    protocol = DexGraspBench()
+    records: list[dict] = []
+    simulated, sim_time = 0, 0.0
+
+    def add(kind: str, name: str, metrics: dict, result: sim.SimResult) -> None:
+        for i in range(result.success.size):
+            row = {"kind": kind, "set": name, "success": bool(result.success.reshape(-1)[i])}
+            row.update({k: float(np.reshape(v, -1)[i]) for k, v in metrics.items()})
+            row["displacement"] = float(np.nanmax(result.displacement.reshape(-1, 6)[i]))
+            row["rotation"] = float(np.nanmax(result.rotation.reshape(-1, 6)[i]))
+            row["penetration"] = float(result.initial_penetration.reshape(-1)[i])
+            records.append(row)
+
+    for name, obj, grasp in point_sets(args.per_object, args.seed):
+        metrics = point_metrics(grasp, obj.center_of_mass, protocol)
+        start = time.perf_counter()
+        result = sim.evaluate(grasp, obj, protocol, workers=args.workers)
+        sim_time += time.perf_counter() - start
+        simulated += result.success.size
+        add("point", name, metrics, result)
+        print(f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held")
+    for name, grasps in hand_sets(args.per_object, args.seed):
+        if not grasps:
+            continue
+        metrics = hand_metrics(grasps, protocol)
+        start = time.perf_counter()
+        result = sim.evaluate(grasps, protocol=protocol, workers=args.workers)
+        sim_time += time.perf_counter() - start
+        simulated += result.success.size
+        add("hand", name, metrics, result)
+        print(f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held")
+    report(records, simulated, sim_time, args.workers)
+    if args.out:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        pq.write_table(pa.Table.from_pylist(records), args.out)
+
+
+METRICS = (
+    ("closure (exact cones)", "closure", 1.0),
+    ("eps L1, exact cones", "eps_exact", 1.0),
+    ("eps L1, 8-edge cones", "eps_linear", 1.0),
+    ("eps Linf, 8-edge cones", "eps_linf", 1.0),
+    ("least normal force, six loads", "least_normal", -1.0),
+    ("same, joint torques within limits", "least_normal_limits", -1.0),
+    ("isotropy", "isotropy", 1.0),
+)
+"""(label, column, sign): the score is sign × column, higher predicting success."""
+
+
+def report(records: list[dict], simulated: int, seconds: float, workers: int) -> None:
+    success = np.array([r["success"] for r in records])
+    kinds = np.array([r["kind"] for r in records])
+    print(f"\n{len(records)} grasps, {np.mean(success):.1%} held in simulation")
+    print(
+        f"simulated {simulated} grasps × 6 disturbances in {seconds:.1f} s on {workers} workers: "
+        f"{simulated / seconds:.2f} grasps/s"
+    )
+    header = f"{'metric':<36}{'AUC all':>9}{'point':>9}{'hand':>9}"
+    print("\n" + header)
+    for label, column, sign in METRICS:
+        values = np.array([r[column] for r in records])
+        score = sign * np.nan_to_num(values, nan=-np.inf if sign > 0 else np.inf, posinf=np.inf)
+        score = np.where(np.isinf(score), np.sign(score) * 1e300, score)
+        row = [auc(score, success)]
+        for kind in ("point", "hand"):
+            pick = kinds == kind
+            row.append(auc(score[pick], success[pick]))
+        print(f"{label:<36}" + "".join(f"{v:>9.3f}" for v in row))
+    resists = np.array([np.isfinite(r["least_normal_limits"]) for r in records])
+    print("\n'resists the six loads' (torques within limits for hands) vs simulation:")
+    for predicted in (True, False):
+        for held in (True, False):
+            count = int(np.sum((resists == predicted) & (success == held)))
+            print(
+                f"  predicted {'resists' if predicted else 'fails  '}  simulated "
+                f"{'held' if held else 'lost'}: {count}"
+            )
+
+
+if __name__ == "__main__":
+    main()
