@@ -134,7 +134,7 @@ def test_a_grasp_starting_too_deep_fails_unsimulated(power_grasp) -> None:
 
 
 def test_the_pregrasp_backs_each_contact_off_along_its_normal(power_grasp) -> None:
-    from graspkit.sim.evaluate import _pregrasp
+    from graspkit.sim.replay import _pregrasp
 
     in_scene, grasp = power_grasp.scene, power_grasp
     object_pose = in_scene.object_pose(grasp.palm_pose)

@@ -5,7 +5,7 @@ point-contact grasps under DexGraspBench's protocol (:class:`DexGraspBench`) and
 :class:`SimResult`.
 """
 
-from graspkit.sim.evaluate import evaluate
 from graspkit.sim.protocol import AXIS_FORCES, DexGraspBench, SimResult
+from graspkit.sim.replay import evaluate
 
 __all__ = ["AXIS_FORCES", "DexGraspBench", "SimResult", "evaluate"]

@@ -38,7 +38,7 @@ _POSITIVE = (
     "finger_stiffness",
     "grip_force",
 )
-_NON_NEGATIVE = ("torsional_friction", "kv", "pregrasp_distance", "squeeze", "pose_noise")
+_NON_NEGATIVE = ("torsional_friction", "kv", "pregrasp_distance", "pose_noise")
 _COUNTS = ("check_every", "waypoints", "steps_per_waypoint")
 
 
@@ -91,14 +91,13 @@ class DexGraspBench:
         MuJoCo's no-slip solver iterations.
     pregrasp_distance : float
         The pre-grasp: each contact backed off this far (m) along its normal.
-    squeeze : float
-        The squeeze targets are ``grasp + squeeze · (grasp − pregrasp)`` (BODex's rule).
     finger_radius : float
         Radius (m) of the sphere that stands in for a point contact.
     finger_stiffness : float
         Stiffness (N/m) of a point contact's position servo.
     grip_force : float
-        Largest normal force (N) a point contact presses with.
+        Largest normal force (N) of the internal force the contacts press with at the squeeze
+        (hand grasps and point contacts alike).
     pose_noise : float
         Standard deviation (m) of a random shift of the object's start (0: none; the seed
         draws it).
@@ -124,7 +123,6 @@ class DexGraspBench:
     impratio: float = 10.0
     noslip_iterations: int = 2
     pregrasp_distance: float = 0.01
-    squeeze: float = 1.0
     finger_radius: float = 0.005
     finger_stiffness: float = 100.0
     grip_force: float = 2.0

@@ -239,6 +239,9 @@ class HandWorld(_World):
             name: int(model.joint(name).qposadr[0])
             for name in [*hand.joints.file_joints, *hand.base_joints]
         }
+        self._finger_dofs = np.array(
+            [int(model.joint(name).dofadr[0]) for name in hand.joints.file_joints], dtype=int
+        )
 
     def _hold_palm(self, spec: Any, mujoco: Any, model: Any) -> None:
         """Joint equalities at the base joints' values; welds for free or ball joints above."""
@@ -303,6 +306,57 @@ class HandWorld(_World):
             qpos[self._qpos[name]] = value
         self._place_object(qpos, object_pose)
         return qpos
+
+    def squeeze(
+        self, qpos: NDArray, bodies: list[str], points: NDArray, forces: NDArray
+    ) -> NDArray[np.float64]:
+        """Servo targets that press with ``forces`` (world, N) at ``points`` on ``bodies``.
+
+        To apply ``f_i`` to the object at ``p_i`` the servos must make the generalised force
+        ``τ = Σ J_iᵀ f_i`` on the finger joints (``J_i`` MuJoCo's translational Jacobian of
+        ``p_i`` on its link). A servo's force is linear in its command, so ``τ = B δ`` with
+        ``B`` the change of ``qfrc_actuator`` per unit command (by differences); the targets
+        are the holding commands plus the least-squares ``δ``.
+
+        Parameters
+        ----------
+        qpos : ndarray
+            The grasp configuration.
+        bodies : list of str
+            Each contact's link.
+        points, forces : ndarray, shape (k, 3)
+            Contact points and the forces on the object, world frame.
+
+        Returns
+        -------
+        ndarray, shape (nu,)
+
+        """
+        mj, model, data = self._mj, self.model, self.data
+        base = self.controls(qpos)  # also places qpos and runs the kinematics
+        mj.mj_forward(model, data)
+        wanted = np.zeros(model.nv)
+        jacobian = np.zeros((3, model.nv))
+        for body, point, force in zip(bodies, points, forces, strict=True):
+            mj.mj_jac(model, data, jacobian, None, point, model.body(body).id)
+            wanted += jacobian.T @ force
+        dofs = self._finger_dofs
+        delta = 1e-6
+        data.ctrl[:] = data.actuator_length
+        mj.mj_fwdActuation(model, data)
+        holding = data.qfrc_actuator[dofs].copy()
+        gains = np.empty((len(dofs), model.nu))
+        for actuator in range(model.nu):
+            data.ctrl[actuator] += delta
+            mj.mj_fwdActuation(model, data)
+            gains[:, actuator] = (data.qfrc_actuator[dofs] - holding) / delta
+            data.ctrl[actuator] -= delta
+        step = np.linalg.lstsq(gains, wanted[dofs], rcond=None)[0]
+        ctrl = base + step
+        limited = model.actuator_ctrllimited.astype(bool)
+        ranges = model.actuator_ctrlrange
+        ctrl[limited] = np.clip(ctrl[limited], ranges[limited, 0], ranges[limited, 1])
+        return ctrl
 
     def controls(self, qpos: NDArray) -> NDArray[np.float64]:
         """The servo targets that hold ``qpos``: each actuator's length there."""

@@ -1,15 +1,19 @@
 """``sim.evaluate``: does a grasp hold in MuJoCo under the protocol? (docs/conventions.md §13).
 
-A hand grasp (:meth:`HandGrasp.from_scene`) is replayed by its hand: the pre-grasp posture moves
-each contact back by ``pregrasp_distance`` along its normal (the least-norm joint motion whose
-contact points' normal velocities are all ``−1``, from the contacts' link Jacobians, scaled),
-the grasp posture is the grasp's own, and the squeeze is ``grasp + squeeze · (grasp −
-pregrasp)`` (BODex's rule), each clipped to the joint limits. A grasp of point contacts on an
-object becomes spheres that start ``pregrasp_distance`` out along each normal, touch at the
-contact, and then press with the contact forces of an internal force (``contact_forces`` with
-zero load and ``max_margin`` over linearised cones, scaled so that the largest normal force is
-``grip_force``; equal normal pushes of ``grip_force`` where no internal force exists): each
-sphere's servo target moves by ``f_i / finger_stiffness``.
+Both kinds of grasp press with an internal force: the contact forces ``x`` of ``G x = 0``
+(``contact_forces`` with zero load and ``max_margin`` over linearised cones), scaled so that
+the largest normal force is ``grip_force`` (equal normal pushes of ``grip_force`` where no
+internal force exists).
+
+A hand grasp (:meth:`HandGrasp.from_scene`) is replayed by its hand: the pre-grasp posture
+moves each contact back by ``pregrasp_distance`` along its normal (the least-norm joint motion
+whose contact points' normal speeds are all ``−1``, from the contacts' link Jacobians, scaled,
+and clipped to the joint limits; halved while any link penetrates the object); the grasp
+targets are the grasp's own posture; the squeeze targets add the servo commands whose
+generalised forces apply those contact forces at the contact points (``Σ J_iᵀ f_i``, least
+squares over the servos: :meth:`HandWorld.squeeze`). A grasp of point contacts on an object
+becomes spheres that start ``pregrasp_distance`` out along each normal, touch at the contact,
+and then press: each sphere's servo target moves by ``f_i / finger_stiffness``.
 
 Every grasp is replayed once per disturbance from a fresh reset. Batches run in a pool of
 processes (``concurrent.futures``, started once and kept; each process builds a world once per
@@ -42,6 +46,16 @@ from graspkit.validation import check_seed
 
 __all__ = ["evaluate"]
 
+PREGRASP_RCOND = 1e-3
+"""Relative cut-off of the pseudo-inverse that opens the hand (nearly dependent contact rows
+would otherwise swing joints far for a centimetre of opening)."""
+
+PREGRASP_DEPTH = 1e-4
+"""Deepest penetration (m) of any link allowed at the pre-grasp."""
+
+PREGRASP_HALVINGS = 8
+"""Halvings of the opening step while a link penetrates; then the pre-grasp is the grasp."""
+
 WORLD_CACHE = 8
 """Worlds a process keeps (the most recently used), so that repeated calls reuse them."""
 
@@ -73,12 +87,12 @@ def _run_job(key: str, recipe: tuple, tasks: list[tuple]) -> list[tuple]:
 
 def _run(world: Any, task: tuple) -> tuple[NDArray, NDArray, float]:
     """Replay one grasp under every disturbance: (displacements, rotations, penetration)."""
-    _, protocol, postures, object_pose = task
+    _, protocol, postures, object_pose, press = task
     count = len(protocol.disturbances)
     if isinstance(world, HandWorld):
-        configurations = [world.qpos(theta, object_pose) for theta in postures]
-        targets = [world.controls(q) for q in configurations]
-        start, touching = configurations[0], configurations[1]
+        start, touching = (world.qpos(theta, object_pose) for theta in postures)
+        squeezing = world.squeeze(touching, *press)
+        targets = [world.controls(start), world.controls(touching), squeezing]
     else:
         start = world.qpos(postures[0], object_pose)
         touching = world.qpos(postures[1], object_pose)
@@ -98,7 +112,9 @@ def _noise(protocol: DexGraspBench, seed: int, count: int) -> NDArray[np.float64
     """Per grasp, the random shift (m) of the object's start."""
     if protocol.pose_noise == 0:
         return np.zeros((count, 3))
-    return np.random.default_rng(seed).normal(0.0, protocol.pose_noise, (count, 3))
+    # One stream per grasp: a grasp's shift does not depend on the size of its batch.
+    streams = (np.random.default_rng([seed, index]) for index in range(count))
+    return np.array([stream.normal(0.0, protocol.pose_noise, 3) for stream in streams])
 
 
 def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArray):
@@ -112,10 +128,17 @@ def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArra
             recipes.append(("hand", scene.object, scene.hand))
         object_pose = scene.object_pose(grasp.palm_pose)
         pre = _pregrasp(grasp, object_pose, protocol.pregrasp_distance)
-        squeeze = _clip(grasp.hand, grasp.theta + protocol.squeeze * (grasp.theta - pre))
+        rotations = np.asarray(grasp.grasp.rotations)[None]
+        forces = _pressing_forces(grasp.grasp, rotations, protocol)[0]
+        points = np.array([c.position for c in grasp.scene_contacts])
+        press = (
+            [c.body for c in grasp.scene_contacts],
+            points @ object_pose[:3, :3].T + object_pose[:3, 3],
+            forces @ object_pose[:3, :3].T,
+        )
         placed = object_pose.copy()
         placed[:3, 3] += shift
-        tasks.append((keys[id(scene)], protocol, [pre, grasp.theta, squeeze], placed))
+        tasks.append((keys[id(scene)], protocol, [pre, grasp.theta], placed, press))
     return recipes, tasks
 
 
@@ -142,11 +165,18 @@ def _pregrasp(grasp: HandGrasp, object_pose: NDArray, distance: float) -> NDArra
     )
     if not np.any(np.abs(rows) > 0):
         return grasp.theta.copy()  # palm contacts only: nothing to open
-    step = np.linalg.pinv(rows) @ np.full(len(rows), -1.0)
+    step = np.linalg.pinv(rows, rcond=PREGRASP_RCOND) @ np.full(len(rows), -1.0)
     speeds = rows @ step
     moving = speeds < -1e-9
     scale = distance / float(np.max(-speeds[moving])) if moving.any() else 0.0
-    return _clip(grasp.hand, grasp.theta + scale * step)
+    scene = grasp.scene
+    for _ in range(PREGRASP_HALVINGS):  # a link the linear step swings into the object
+        opened = _clip(grasp.hand, grasp.theta + scale * step)
+        deepest = min(scene.finger_distances(opened, grasp.palm_pose).values(), default=np.inf)
+        if deepest >= -PREGRASP_DEPTH:
+            return opened
+        scale /= 2.0
+    return grasp.theta.copy()
 
 
 def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts: NDArray):
@@ -166,7 +196,7 @@ def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts
             touching,
             touching + pushes / protocol.finger_stiffness,
         ]
-        tasks.append((0, protocol, postures, pose))
+        tasks.append((0, protocol, postures, pose, None))
     return recipes, tasks
 
 
