@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -101,6 +102,7 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
             "least_normal",
             "least_normal_limits",
             "isotropy",
+            "squeeze_within_limits",
         )
     }
     for item in grasps:
@@ -118,9 +120,23 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
                 limited = np.inf
                 break
         metrics["least_normal_limits"] = np.maximum(metrics["least_normal"], limited)
+        torques = judged.J_h.T @ grip_forces(judged.grasp, protocol)
+        inside = (torques >= limits[:, 0] - 1e-12) & (torques <= limits[:, 1] + 1e-12)
+        metrics["squeeze_within_limits"] = float(np.all(inside))
         for key in rows:
             rows[key].append(float(metrics[key]))
     return {k: np.array(v) for k, v in rows.items()}
+
+
+def grip_forces(grasp: gk.Grasp, protocol: DexGraspBench) -> np.ndarray:
+    """The squeeze's contact forces (contact frames), as the simulator makes them."""
+    found = gk.contact_forces(
+        grasp, np.zeros(grasp.wrench_dim), objective="max_margin", cone="linear"
+    )
+    normal = np.nan_to_num(np.asarray(found.normal_forces, dtype=float)) if found.feasible else 0
+    if not np.max(normal, initial=0.0) > 1e-9:
+        return np.zeros(sum(grasp.sizes))
+    return np.asarray(found.forces) * protocol.grip_force / np.max(normal)
 
 
 def point_sets(per_object: int, seed: int):
@@ -183,6 +199,7 @@ def main() -> None:
     args = parser.parse_args()
     protocol = DexGraspBench()
     records: list[dict] = []
+    items: list[tuple] = []  # per record: (object or None, the grasp) for the categories
     simulated, sim_time = 0, 0.0
 
     def add(kind: str, name: str, metrics: dict, result: sim.SimResult) -> None:
@@ -201,6 +218,7 @@ def main() -> None:
         sim_time += time.perf_counter() - start
         simulated += result.success.size
         add("point", name, metrics, result)
+        items.extend((obj, grasp[i]) for i in range(result.success.size))
         print(f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held")
     for name, grasps in hand_sets(args.per_object, args.seed):
         if not grasps:
@@ -211,8 +229,10 @@ def main() -> None:
         sim_time += time.perf_counter() - start
         simulated += result.success.size
         add("hand", name, metrics, result)
+        items.extend((None, g) for g in grasps)
         print(f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held")
     report(records, simulated, sim_time, args.workers)
+    categories(records, items, protocol, args.workers)
     if args.out:
         import pyarrow as pa
         import pyarrow.parquet as pq
@@ -260,6 +280,61 @@ def report(records: list[dict], simulated: int, seconds: float, workers: int) ->
                 f"  predicted {'resists' if predicted else 'fails  '}  simulated "
                 f"{'held' if held else 'lost'}: {count}"
             )
+
+
+CALM = (0.0,) * 6
+"""A disturbance of nothing: does the closing alone lose the object?"""
+
+
+def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench, workers: int):
+    """Put each disagreement between "resists the six loads" and the simulation in a category.
+
+    Predicted to resist but lost, tested in this order:
+
+    * penetration: it starts more than 1 mm deep (MuJoCo pushes the overlap apart);
+    * torque limits: the squeeze's joint torques exceed the file's limits (hand grasps);
+    * grip: the loads need a larger normal force than the squeeze's ``grip_force``;
+    * closing: the object is lost with no disturbance at all (the staging pushes it away);
+    * softness: it holds when replayed at a 1 ms step with 4× stiffer servos (finger
+      compliance and MuJoCo's soft contacts let the contacts move until they slip);
+    * otherwise unexplained.
+
+    Predicted not to resist but held: the object moved less than the limits in the 2 s (no
+    static equilibrium needed to stay within 5 cm and 15°).
+    """
+    calm = replace(protocol, disturbances=(CALM,))
+    stiff = replace(
+        protocol,
+        timestep=0.001,
+        steps_per_waypoint=4 * protocol.steps_per_waypoint,
+        check_every=4 * protocol.check_every,
+        finger_stiffness=4 * protocol.finger_stiffness,
+        kp=4 * protocol.kp,
+    )
+    counts: dict[str, int] = {}
+    for record, (obj, grasp) in zip(records, items, strict=True):
+        resists = np.isfinite(record["least_normal_limits"])
+        if resists == record["success"]:
+            continue
+        if not resists:
+            label = "held without static equilibrium (moved less than the limits)"
+        elif record["penetration"] > 1e-3:
+            label = "penetration: starts deeper than 1 mm"
+        elif record["kind"] == "hand" and not record["squeeze_within_limits"]:
+            label = "torque limits: the squeeze needs more than the file allows"
+        elif record["least_normal"] > protocol.grip_force:
+            label = "grip: the loads need more normal force than the squeeze"
+        elif not bool(sim.evaluate(grasp, obj, calm, workers=1).success):
+            label = "closing: lost with no disturbance"
+        elif bool(sim.evaluate(grasp, obj, stiff, workers=1).success):
+            label = "softness: holds at 1 ms with 4x stiffer servos"
+        else:
+            label = "unexplained"
+        record["category"] = label
+        counts[label] = counts.get(label, 0) + 1
+    print("\ndisagreements by category:")
+    for label, count in sorted(counts.items(), key=lambda item: -item[1]):
+        print(f"  {count:>4}  {label}")
 
 
 if __name__ == "__main__":

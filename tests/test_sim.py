@@ -43,7 +43,7 @@ def test_two_antipodal_hard_fingers_let_it_spin_about_their_axis_soft_fingers_do
     assert not gk.force_closure(equator(2, gk.HardFinger(0.5))).is_closure
     assert not bool(hard.success) and np.all(hard.rotation >= 15.0)
     assert np.all(hard.displacement < 1e-3)  # it turns in place
-    # Soft fingers: |τ| ≤ γ f_n = 0.01 m × 2 N = 0.02 N m > 0.01 N m.
+    # Soft fingers: |τ| ≤ γ f_n = 0.01 m × 5 N (the grip) = 0.05 N m > 0.01 N m.
     assert bool(soft.success) and np.all(soft.rotation < 1.0)
 
 

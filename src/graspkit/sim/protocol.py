@@ -94,10 +94,12 @@ class DexGraspBench:
     finger_radius : float
         Radius (m) of the sphere that stands in for a point contact.
     finger_stiffness : float
-        Stiffness (N/m) of a point contact's position servo.
+        Stiffness (N/m) of a point contact's position servo: the stiffest that stays stable at
+        the 4 ms step (a sweep of 100–3000 N/m on the study's grasps: 1000 N/m and more go
+        unstable; 500 N/m agreed best with the statics).
     grip_force : float
         Largest normal force (N) of the internal force the contacts press with at the squeeze
-        (hand grasps and point contacts alike).
+        (hand grasps and point contacts alike): five times the default disturbance.
     pose_noise : float
         Standard deviation (m) of a random shift of the object's start (0: none; the seed
         draws it).
@@ -124,8 +126,8 @@ class DexGraspBench:
     noslip_iterations: int = 2
     pregrasp_distance: float = 0.01
     finger_radius: float = 0.005
-    finger_stiffness: float = 100.0
-    grip_force: float = 2.0
+    finger_stiffness: float = 500.0
+    grip_force: float = 5.0
     pose_noise: float = 0.0
 
     def __post_init__(self) -> None:
