@@ -237,7 +237,9 @@ def main() -> None:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        pq.write_table(pa.Table.from_pylist(records), args.out)
+        columns = {key for record in records for key in record}
+        rows = [{key: record.get(key) for key in sorted(columns)} for record in records]
+        pq.write_table(pa.Table.from_pylist(rows), args.out)
 
 
 METRICS = (

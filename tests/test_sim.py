@@ -11,6 +11,7 @@ import graspkit as gk
 from graspkit import hand, objects, scene, sim
 from graspkit.errors import InputError
 from graspkit.sim import worlds
+from tests.test_scene import GYM, needs_gym
 
 BALL = objects.Sphere(0.03)
 
@@ -203,3 +204,42 @@ def test_bad_input_is_refused_by_name(power_grasp) -> None:
             gk.HardFinger(0.5),
         )
         sim.evaluate(planar, BALL)
+
+
+def test_the_hand_world_has_the_protocols_physics_and_servos_on_every_finger_joint() -> None:
+    three = hand.models.load("three_finger")  # its file has no actuators
+    protocol = sim.DexGraspBench()
+    world = worlds.HandWorld(three, BALL, protocol)
+    model = world.model
+    assert model.nu == three.num_joints  # one added servo per finger joint
+    np.testing.assert_allclose(model.actuator_gainprm[:, 0], protocol.kp)
+    body = model.body(scene.OBJECT_BODY)
+    assert float(body.mass[0]) == pytest.approx(protocol.mass)
+    np.testing.assert_allclose(body.inertia, 0.4 * protocol.mass * 0.03**2)
+    geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body.id]
+    for geom in geoms:
+        np.testing.assert_allclose(model.geom_friction[geom], [0.6, 0.02, worlds.ROLLING])
+        assert model.geom_condim[geom] == 4 and model.geom_priority[geom] == 1
+    assert model.opt.timestep == protocol.timestep and np.all(model.opt.gravity == 0)
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # The servo targets of a posture are the actuator lengths there: the joint values.
+    theta = three.neutral_theta()
+    np.testing.assert_allclose(world.controls(world.qpos(theta, np.eye(4))), theta)
+
+
+@needs_gym
+def test_a_hand_file_keeps_its_own_position_actuators() -> None:
+    shadow = hand.load(GYM / "hand" / "reach.xml")
+    world = worlds.HandWorld(shadow, BALL, sim.DexGraspBench())
+    original = mujoco.MjModel.from_xml_path(str(GYM / "hand" / "reach.xml"))
+    names = {world.model.actuator(a).name for a in range(world.model.nu)}
+    kept = {original.actuator(a).name for a in range(original.nu)}
+    assert kept <= names  # every file actuator is a position servo and stays
+    added = names - kept
+    driven = {
+        original.joint(int(original.actuator_trnid[a][0])).name
+        for a in range(original.nu)
+        if original.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+    }
+    assert all(name.removeprefix("graspkit_servo_") not in driven for name in added)
+    assert world.model.neq >= len(shadow.base_joints)  # the wrist held by joint equalities
