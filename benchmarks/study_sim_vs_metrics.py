@@ -297,6 +297,8 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
     * torque limits: the squeeze's joint torques exceed the file's limits (hand grasps);
     * grip: the loads need a larger normal force than the squeeze's ``grip_force``;
     * closing: the object is lost with no disturbance at all (the staging pushes it away);
+    * grip margin: it holds with twice the grip (the compliant servos need headroom above the
+      static least force: under a load the contacts must move before the force grows);
     * softness: it holds when replayed at a 1 ms step with 4× stiffer servos (finger
       compliance and MuJoCo's soft contacts let the contacts move until they slip);
     * otherwise unexplained.
@@ -313,6 +315,7 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
         finger_stiffness=4 * protocol.finger_stiffness,
         kp=4 * protocol.kp,
     )
+    firmer = replace(protocol, grip_force=2 * protocol.grip_force)
     counts: dict[str, int] = {}
     for record, (obj, grasp) in zip(records, items, strict=True):
         resists = np.isfinite(record["least_normal_limits"])
@@ -328,6 +331,8 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             label = "grip: the loads need more normal force than the squeeze"
         elif not bool(sim.evaluate(grasp, obj, calm, workers=1).success):
             label = "closing: lost with no disturbance"
+        elif bool(sim.evaluate(grasp, obj, firmer, workers=1).success):
+            label = "grip margin: holds with twice the grip"
         elif bool(sim.evaluate(grasp, obj, stiff, workers=1).success):
             label = "softness: holds at 1 ms with 4x stiffer servos"
         else:

@@ -65,6 +65,24 @@ class ProtocolDefault:
     __repr__ = __str__
 
 
+NUMERIC_OPTIONS = (
+    ("--mass", "mass", "object mass (kg)"),
+    (
+        "--friction",
+        "friction",
+        "sliding friction of the hand's contacts (point contacts use their models' mu)",
+    ),
+    (
+        "--torsional-friction",
+        "torsional_friction",
+        "torsional friction (m) of the hand's contacts (point contacts: their gamma)",
+    ),
+    ("--force-scale", "force_scale", "each push is force-scale x mass newtons"),
+    ("--hold-time", "hold_time", "seconds each push is held"),
+)
+"""The protocol's numeric options: (option, :class:`~graspkit.sim.DexGraspBench` field, help)."""
+
+
 def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str) -> None:
     """Add ``graspkit validate`` to the subcommands.
 
@@ -115,33 +133,8 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str
         help="mesh file (STL, OBJ, PLY) or sphere:R, box:X,Y,Z, cylinder:R,H (m); required "
         "for a spec of point contacts (default for hand grasps: the report's object)",
     )
-    parser.add_argument(
-        "--mass", type=real(0.0), default=ProtocolDefault("mass"), help="object mass (kg)"
-    )
-    parser.add_argument(
-        "--friction",
-        type=real(0.0),
-        default=ProtocolDefault("friction"),
-        help="sliding friction of the hand's contacts (point contacts use their models' mu)",
-    )
-    parser.add_argument(
-        "--torsional-friction",
-        type=real(0.0),
-        default=ProtocolDefault("torsional_friction"),
-        help="torsional friction (m) of the hand's contacts (point contacts: their gamma)",
-    )
-    parser.add_argument(
-        "--force-scale",
-        type=real(0.0),
-        default=ProtocolDefault("force_scale"),
-        help="each push is force-scale x mass newtons",
-    )
-    parser.add_argument(
-        "--hold-time",
-        type=real(0.0),
-        default=ProtocolDefault("hold_time"),
-        help="seconds each push is held",
-    )
+    for option, field, text in NUMERIC_OPTIONS:
+        parser.add_argument(option, type=real(0.0), default=ProtocolDefault(field), help=text)
     parser.add_argument(
         "--cone",
         choices=("elliptic", "pyramidal"),
