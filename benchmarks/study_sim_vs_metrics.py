@@ -288,6 +288,60 @@ CALM = (0.0,) * 6
 """A disturbance of nothing: does the closing alone lose the object?"""
 
 
+def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
+    """The statics of the contacts MuJoCo settles on after the squeeze (no load).
+
+    Replays the staging alone, reads MuJoCo's contacts on the object (points and inward
+    normals in the object's frame as it now lies, normal forces) and returns the least peak
+    normal force with which those contacts resist the six loads (inf: they cannot) and the
+    peak normal force MuJoCo realises.
+    """
+    import mujoco
+
+    from graspkit.sim import replay, worlds
+
+    brief = replace(protocol, hold_time=protocol.timestep)
+    if obj is None:
+        recipes, tasks = replay._hand_tasks([grasp], brief, np.zeros((1, 3)))
+        world = worlds.HandWorld(recipes[0][2], recipes[0][1], brief)
+        _, _, postures, pose, press = tasks[0]
+        start, touching = (world.qpos(theta, pose) for theta in postures)
+        squeezing = world.squeeze(touching, *press)
+        targets = [world.controls(start), world.controls(touching), squeezing]
+        centre, models = grasp.scene.object.center_of_mass, None
+    else:
+        recipes, tasks = replay._point_tasks(grasp, obj, brief, np.zeros((1, 3)))
+        world = worlds.PointWorld(obj, recipes[0][2], brief)
+        _, _, postures, pose, _ = tasks[0]
+        start = world.qpos(postures[0], pose)
+        targets = [p.ravel() for p in postures]
+        centre, models = obj.center_of_mass, grasp.models
+    worlds.trial(world, start, targets, np.zeros(6))
+    model, data = world.model, world.data
+    rotation = data.xmat[world.body].reshape(3, 3)
+    origin = data.xpos[world.body]
+    points, normals, chosen, pushes = [], [], [], []
+    force = np.zeros(6)
+    for index in range(data.ncon):
+        contact = data.contact[index]
+        first, second = model.geom_bodyid[contact.geom1], model.geom_bodyid[contact.geom2]
+        if world.body not in (first, second):
+            continue
+        mujoco.mj_contactForce(model, data, index, force)
+        inward = contact.frame[:3] if second == world.body else -contact.frame[:3]
+        points.append(rotation.T @ (contact.pos - origin))
+        normals.append(rotation.T @ inward)
+        other = model.body(first if second == world.body else second).name
+        finger = int(other.removeprefix("graspkit_finger")) if models is not None else 0
+        chosen.append(HAND_MODEL if models is None else models[finger])
+        pushes.append(force[0])
+    if not points:
+        return np.inf, 0.0
+    settled = gk.Grasp.from_normals(np.array(points), np.array(normals), chosen)
+    need = float(point_metrics(settled, centre, protocol)["least_normal"])
+    return need, float(max(pushes))
+
+
 def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench, workers: int):
     """Put each disagreement between "resists the six loads" and the simulation in a category.
 
@@ -297,6 +351,10 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
     * torque limits: the squeeze's joint torques exceed the file's limits (hand grasps);
     * grip: the loads need a larger normal force than the squeeze's ``grip_force``;
     * closing: the object is lost with no disturbance at all (the staging pushes it away);
+    * settled contacts: the contacts MuJoCo settles on after the squeeze (no load) cannot
+      resist the loads (:func:`realised`: the same static test on MuJoCo's own contacts);
+    * settled squeeze: they can, but with a larger peak normal force than MuJoCo's squeeze
+      makes;
     * grip margin: it holds with twice the grip (the compliant servos need headroom above the
       static least force: under a load the contacts must move before the force grows);
     * softness: it holds when replayed at a 1 ms step with 4× stiffer servos (finger
@@ -331,6 +389,10 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             label = "grip: the loads need more normal force than the squeeze"
         elif not bool(sim.evaluate(grasp, obj, calm, workers=1).success):
             label = "closing: lost with no disturbance"
+        elif not np.isfinite((settled := realised(grasp, obj, protocol))[0]):
+            label = "settled contacts: those MuJoCo settles on cannot resist the loads"
+        elif settled[0] > settled[1]:  # the force they need against the peak MuJoCo makes
+            label = "settled squeeze: MuJoCo's squeeze is weaker than the loads need"
         elif bool(sim.evaluate(grasp, obj, firmer, workers=1).success):
             label = "grip margin: holds with twice the grip"
         elif bool(sim.evaluate(grasp, obj, stiff, workers=1).success):
