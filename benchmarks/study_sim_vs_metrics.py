@@ -304,18 +304,12 @@ def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
     if obj is None:
         recipes, tasks = replay._hand_tasks([grasp], brief, np.zeros((1, 3)))
         world = worlds.HandWorld(recipes[0][2], recipes[0][1], brief)
-        _, _, postures, pose, press = tasks[0]
-        start, touching = (world.qpos(theta, pose) for theta in postures)
-        squeezing = world.squeeze(touching, *press)
-        targets = [world.controls(start), world.controls(touching), squeezing]
         centre, models = grasp.scene.object.center_of_mass, None
     else:
         recipes, tasks = replay._point_tasks(grasp, obj, brief, np.zeros((1, 3)))
         world = worlds.PointWorld(obj, recipes[0][2], brief)
-        _, _, postures, pose, _ = tasks[0]
-        start = world.qpos(postures[0], pose)
-        targets = [p.ravel() for p in postures]
         centre, models = obj.center_of_mass, grasp.models
+    start, _, targets = replay._staging(world, tasks[0])
     worlds.trial(world, start, targets, np.zeros(6))
     model, data = world.model, world.data
     rotation = data.xmat[world.body].reshape(3, 3)

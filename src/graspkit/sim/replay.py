@@ -85,18 +85,23 @@ def _run_job(key: str, recipe: tuple, tasks: list[tuple]) -> list[tuple]:
     return [_run(_world(key, recipe, task[1]), task) for task in tasks]
 
 
-def _run(world: Any, task: tuple) -> tuple[NDArray, NDArray, float]:
-    """Replay one grasp under every disturbance: (displacements, rotations, penetration)."""
-    _, protocol, postures, object_pose, press = task
-    count = len(protocol.disturbances)
+def _staging(world: Any, task: tuple) -> tuple[NDArray, NDArray, list[NDArray]]:
+    """A task's start (``qpos`` at the pre-grasp), its grasp ``qpos`` and the stage targets."""
+    _, _, postures, object_pose, press = task
     if isinstance(world, HandWorld):
         start, touching = (world.qpos(theta, object_pose) for theta in postures)
         squeezing = world.squeeze(touching, *press)
-        targets = [world.controls(start), world.controls(touching), squeezing]
-    else:
-        start = world.qpos(postures[0], object_pose)
-        touching = world.qpos(postures[1], object_pose)
-        targets = [p.ravel() for p in postures]
+        return start, touching, [world.controls(start), world.controls(touching), squeezing]
+    start = world.qpos(postures[0], object_pose)
+    touching = world.qpos(postures[1], object_pose)
+    return start, touching, [p.ravel() for p in postures]
+
+
+def _run(world: Any, task: tuple) -> tuple[NDArray, NDArray, float]:
+    """Replay one grasp under every disturbance: (displacements, rotations, penetration)."""
+    protocol, object_pose = task[1], task[3]
+    count = len(protocol.disturbances)
+    start, touching, targets = _staging(world, task)
     penetration = world.penetration(touching)
     if penetration > protocol.max_penetration:
         return np.full(count, np.nan), np.full(count, np.nan), penetration
