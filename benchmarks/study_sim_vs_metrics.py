@@ -351,8 +351,8 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
       makes;
     * grip margin: it holds with twice the grip (the compliant servos need headroom above the
       static least force: under a load the contacts must move before the force grows);
-    * softness: it holds when replayed at a 1 ms step with 4× stiffer servos (finger
-      compliance and MuJoCo's soft contacts let the contacts move until they slip);
+    * softness: it holds when replayed at a 1 ms step with 4× stiffer servos, the hand file's
+      own included (finger compliance lets the contacts move until they slip);
     * otherwise unexplained.
 
     Predicted not to resist but held: the object moved less than the limits in the 2 s (no
@@ -365,7 +365,7 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
         steps_per_waypoint=4 * protocol.steps_per_waypoint,
         check_every=4 * protocol.check_every,
         finger_stiffness=4 * protocol.finger_stiffness,
-        kp=4 * protocol.kp,
+        servo_scale=4 * protocol.servo_scale,
     )
     firmer = replace(protocol, grip_force=2 * protocol.grip_force)
     counts: dict[str, int] = {}

@@ -213,6 +213,9 @@ def test_the_hand_world_has_the_protocols_physics_and_servos_on_every_finger_joi
     model = world.model
     assert model.nu == three.num_joints  # one added servo per finger joint
     np.testing.assert_allclose(model.actuator_gainprm[:, 0], protocol.kp)
+    firmer = worlds.HandWorld(three, BALL, sim.DexGraspBench(servo_scale=2.0)).model
+    np.testing.assert_allclose(firmer.actuator_gainprm[:, 0], 2 * protocol.kp)
+    np.testing.assert_allclose(firmer.actuator_biasprm[:, 1:3], 2 * model.actuator_biasprm[:, 1:3])
     body = model.body(scene.OBJECT_BODY)
     assert float(body.mass[0]) == pytest.approx(protocol.mass)
     np.testing.assert_allclose(body.inertia, 0.4 * protocol.mass * 0.03**2)

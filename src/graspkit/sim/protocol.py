@@ -33,6 +33,7 @@ _POSITIVE = (
     "max_rotation",
     "max_penetration",
     "kp",
+    "servo_scale",
     "impratio",
     "finger_radius",
     "finger_stiffness",
@@ -83,6 +84,8 @@ class DexGraspBench:
     kp, kv : float
         Gain (N m/rad) and damping of the position servos added to joints the hand's file does
         not actuate (a file's own actuators are kept).
+    servo_scale : float
+        Factor on the gain and damping of every hand servo, the file's own included.
     cone : {"elliptic", "pyramidal"}
         MuJoCo's friction cones.
     impratio : float
@@ -121,6 +124,7 @@ class DexGraspBench:
     max_penetration: float = 0.01
     kp: float = 5.0
     kv: float = 0.05
+    servo_scale: float = 1.0
     cone: str = "elliptic"
     impratio: float = 10.0
     noslip_iterations: int = 2

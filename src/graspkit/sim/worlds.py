@@ -234,6 +234,9 @@ class HandWorld(_World):
         self._hold_palm(spec, mujoco, first)
         self._servo_fingers(spec, mujoco, first, protocol)
         super().__init__(compile_spec(spec, hand), protocol)
+        # Every servo is a position servo (gain kp, bias −kp·length − kv·velocity): scale both.
+        self.model.actuator_gainprm[:, 0] *= protocol.servo_scale
+        self.model.actuator_biasprm[:, 1:3] *= protocol.servo_scale
         model = self.model
         self._qpos = {
             name: int(model.joint(name).qposadr[0])
