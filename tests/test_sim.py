@@ -44,7 +44,7 @@ def test_two_antipodal_hard_fingers_let_it_spin_about_their_axis_soft_fingers_do
     assert not gk.force_closure(equator(2, gk.HardFinger(0.5))).is_closure
     assert not bool(hard.success) and np.all(hard.rotation >= 15.0)
     assert np.all(hard.displacement < 1e-3)  # it turns in place
-    # Soft fingers: |τ| ≤ γ f_n = 0.01 m × 5 N (the grip) = 0.05 N m > 0.01 N m.
+    # Soft fingers: |τ| ≤ Σ γ f_n = 2 × 0.01 m × 5 N (the grip) = 0.1 N m > 0.01 N m.
     assert bool(soft.success) and np.all(soft.rotation < 1.0)
 
 
@@ -53,16 +53,28 @@ def test_frictionless_fingers_let_a_sphere_turn() -> None:
     assert not bool(result.success) and np.all(result.rotation >= 15.0)
 
 
-def test_a_grasp_predicted_not_to_resist_a_load_drops_it_and_one_predicted_to_holds() -> None:
-    grasp = equator(3, gk.Frictionless())  # normals in the equator: nothing resists along z
+def test_a_grasp_predicted_not_to_resist_a_load_loses_the_object_and_one_predicted_to_holds():
+    # Two antipodal hard fingers: statics says no contact forces balance a torque about the
+    # line between them. With no load the grasp is calm; under that torque the object turns
+    # out of the grasp. The same load on three hard fingers at 120°, predicted resisted, holds.
+    pair = equator(2, gk.HardFinger(0.5))
+    twist = np.r_[0.0, 0.0, 0.0, -0.01, 0.0, 0.0]  # what the contacts must apply
+    assert not gk.contact_forces(pair, twist).feasible
+    calm = sim.evaluate(pair, BALL, sim.DexGraspBench(disturbances=((0.0,) * 6,)))
+    assert bool(calm.success) and calm.displacement[0] < 1e-3 and calm.rotation[0] < 1.0
+    lost = sim.evaluate(pair, BALL, about_x(0.01))
+    assert not bool(lost.success) and np.all(lost.rotation >= 15.0)
+    tripod = equator(3, gk.HardFinger(0.5))
+    assert gk.contact_forces(tripod, twist).feasible
+    assert bool(sim.evaluate(tripod, BALL, about_x(0.01)).success)
+    # A force along z: frictionless contacts in the equator cannot resist it, hard ones can.
     up = (0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
-    assert not gk.contact_forces(grasp, np.r_[0.0, 0.0, -1.0, 0, 0, 0]).feasible
-    dropped = sim.evaluate(grasp, BALL, sim.DexGraspBench(disturbances=(up,)))
+    slippery = equator(3, gk.Frictionless())
+    assert not gk.contact_forces(slippery, np.r_[0.0, 0.0, -1.0, 0, 0, 0]).feasible
+    dropped = sim.evaluate(slippery, BALL, sim.DexGraspBench(disturbances=(up,)))
     assert not bool(dropped.success) and dropped.displacement[0] >= 0.05
-    # With friction the same contacts resist the same load, and the object stays.
-    rough = equator(3, gk.HardFinger(0.5))
-    assert gk.contact_forces(rough, np.r_[0.0, 0.0, -1.0, 0, 0, 0]).feasible
-    held = sim.evaluate(rough, BALL, sim.DexGraspBench(disturbances=(up,)))
+    assert gk.contact_forces(tripod, np.r_[0.0, 0.0, -1.0, 0, 0, 0]).feasible
+    held = sim.evaluate(tripod, BALL, sim.DexGraspBench(disturbances=(up,)))
     assert bool(held.success) and held.displacement[0] < 0.01
 
 
@@ -79,17 +91,48 @@ def test_contact_dimension_and_friction_follow_the_contact_model() -> None:
 
 
 def test_batches_have_the_batch_shape_and_do_not_depend_on_the_workers() -> None:
-    good, bad = equator(3, gk.HardFinger(0.5)), equator(3, gk.Frictionless())
+    good = equator(3, gk.HardFinger(0.5))
+    # Three contacts crowded on one side of the ball: no force closure, the pushes lose it.
+    angles = np.array([0.0, 0.4, -0.4])
+    crowd = 0.03 * np.stack([np.cos(angles), np.sin(angles), 0 * angles], axis=1)
+    bad = gk.Grasp.from_normals(crowd, -crowd / 0.03, gk.HardFinger(0.5))
+    assert not gk.force_closure(bad).is_closure
     batch = gk.Grasp(
-        np.stack([good.positions, bad.positions]),
-        np.stack([good.rotations, bad.rotations]),
+        np.stack([good.positions, bad.positions]).reshape(2, 1, 3, 3),
+        np.stack([good.rotations, bad.rotations]).reshape(2, 1, 3, 3, 3),
         gk.HardFinger(0.5),
     )
     here = sim.evaluate(batch, BALL, workers=1)
     pooled = sim.evaluate(batch, BALL, workers=2)
-    assert here.success.shape == (2,) and here.displacement.shape == (2, 6)
+    assert here.success.shape == (2, 1) and here.displacement.shape == (2, 1, 6)
+    np.testing.assert_array_equal(here.success[:, 0], [True, False])
     np.testing.assert_array_equal(here.displacement, pooled.displacement)
     np.testing.assert_array_equal(here.rotation, pooled.rotation)
+    alone = sim.evaluate(bad, BALL)  # the same grasp alone: the same replay
+    np.testing.assert_array_equal(alone.displacement, here.displacement[1, 0])
+
+
+def test_a_diverging_simulation_is_a_failure_not_a_hold() -> None:
+    # MuJoCo resets a diverged state to qpos0 and carries on: without the check the ball
+    # would read as never having moved.
+    huge = sim.DexGraspBench(force_scale=1e30, disturbances=(sim.AXIS_FORCES[0],))
+    result = sim.evaluate(equator(3, gk.HardFinger(0.5)), BALL, huge)
+    assert not bool(result.success) and np.isinf(result.displacement[0])
+
+
+def test_the_contacts_take_the_protocols_stiffness(power_grasp) -> None:
+    bigger = objects.Sphere(0.031)  # 1 mm more than the grasp's ball: the fingers sink in
+    world = worlds.HandWorld(power_grasp.hand, bigger, sim.DexGraspBench())
+    object_pose = power_grasp.scene.object_pose(power_grasp.palm_pose)
+    qpos = world.qpos(power_grasp.theta, object_pose)
+    world.penetration(qpos)  # places the hand and the ball and finds the contacts
+    assert world.data.ncon > 0
+    for index in range(world.data.ncon):
+        contact = world.data.contact[index]
+        np.testing.assert_allclose(contact.solref, worlds.SOLREF)
+        np.testing.assert_allclose(contact.solimp[:3], worlds.SOLIMP)
+        np.testing.assert_allclose(contact.friction[:3], [0.6, 0.6, 0.02])
+        assert contact.dim == 4
 
 
 def test_the_seed_draws_the_start_noise_reproducibly() -> None:
@@ -169,16 +212,25 @@ def test_object_inertia_matches_mujocos_own_from_the_geometry(obj) -> None:
     model = spec.compile()
     body = model.body(scene.OBJECT_BODY)
     mass = float(body.mass[0])
-    centre, moments, _ = worlds.object_inertia(obj, mass)
-    np.testing.assert_allclose(np.sort(moments), np.sort(body.inertia), rtol=1e-9)
+    centre, moments, axes = worlds.object_inertia(obj, mass)
+    frame = np.zeros(9)
+    mujoco.mju_quat2Mat(frame, body.iquat)
+    theirs = frame.reshape(3, 3) @ np.diag(body.inertia) @ frame.reshape(3, 3).T
+    ours = axes @ np.diag(moments) @ axes.T  # the full tensors, axes included
+    np.testing.assert_allclose(ours, theirs, rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(centre, body.ipos, atol=1e-12)
 
 
 def test_mesh_inertia_matches_trimesh_at_uniform_density() -> None:
     box = objects.from_trimesh(trimesh.creation.box(extents=[0.02, 0.04, 0.06]))
-    _, moments, _ = worlds.object_inertia(box, 0.1)
-    _, closed, _ = worlds.object_inertia(objects.Box([0.02, 0.04, 0.06]), 0.1)
-    np.testing.assert_allclose(np.sort(moments), np.sort(closed), rtol=1e-9)
+    _, moments, axes = worlds.object_inertia(box, 0.1)
+    _, closed, closed_axes = worlds.object_inertia(objects.Box([0.02, 0.04, 0.06]), 0.1)
+    np.testing.assert_allclose(
+        axes @ np.diag(moments) @ axes.T,
+        closed_axes @ np.diag(closed) @ closed_axes.T,
+        rtol=1e-9,
+        atol=1e-15,
+    )
 
 
 def test_bad_input_is_refused_by_name(power_grasp) -> None:

@@ -53,7 +53,8 @@ class DexGraspBench:
     simulation steps; then the disturbance acts on the object for ``hold_time`` seconds. The
     grasp succeeds when under every disturbance the object stays within ``max_displacement``
     and ``max_rotation`` of its initial pose (checked every ``check_every`` steps), and it
-    fails outright when it starts deeper than ``max_penetration`` in the object.
+    fails outright when the hand (or the spheres) at the grasp posture lies deeper than
+    ``max_penetration`` in the object. A simulation that diverges is a failure.
 
     Parameters
     ----------
@@ -65,8 +66,9 @@ class DexGraspBench:
     force_scale : float
         Each default disturbance is ``force_scale × mass`` newtons (about the weight).
     disturbances : tuple of 6-tuples, optional
-        Unit wrenches ``(f, τ)`` in the object's initial frame, scaled by ``force_scale ×
-        mass`` (torques in N m per N). Default :data:`AXIS_FORCES`.
+        Unit wrenches ``(f, τ)`` in the object's initial frame, acting at its centre of mass,
+        scaled by ``force_scale × mass`` (torques in N m per N). Default
+        :data:`AXIS_FORCES`.
     hold_time : float
         Seconds each disturbance is held.
     check_every : int
@@ -82,8 +84,8 @@ class DexGraspBench:
     max_penetration : float
         A grasp starting deeper than this (m) fails.
     kp, kv : float
-        Gain (N m/rad) and damping of the position servos added to joints the hand's file does
-        not actuate (a file's own actuators are kept).
+        Gain (N m/rad; N/m on a slide joint) and damping of the position servos added to joints
+        the hand's file does not actuate (a file's own actuators are kept).
     servo_scale : float
         Factor on the gain and damping of every hand servo, the file's own included.
     cone : {"elliptic", "pyramidal"}

@@ -122,8 +122,25 @@ def _object_inertial(spec: Any, mujoco: Any, obj: GraspObject, mass: float) -> A
 
 
 def _quat_angle(q0: NDArray, q1: NDArray) -> float:
-    """The angle (degrees) of the rotation between two unit quaternions."""
-    return float(np.degrees(2.0 * np.arccos(min(1.0, abs(float(np.dot(q0, q1)))))))
+    """The angle (degrees) of the rotation between two unit quaternions (inf if not finite)."""
+    cosine = abs(float(np.dot(q0, q1)))
+    if not np.isfinite(cosine):
+        return np.inf
+    return float(np.degrees(2.0 * np.arccos(min(1.0, cosine))))
+
+
+def _diverged(mujoco: Any, data: Any) -> bool:
+    """Whether MuJoCo met a bad acceleration, velocity or position since the last reset.
+
+    MuJoCo then resets the data to ``qpos0`` and carries on, so the state alone would look
+    calm.
+    """
+    bad = (
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+    )
+    return any(data.warning[int(kind)].number > 0 for kind in bad)
 
 
 class _World:
@@ -174,9 +191,10 @@ def trial(
     Returns
     -------
     displacement : float
-        Largest motion (m) of the object's centre of mass from its start seen at a check.
+        Largest motion (m) of the object's centre of mass from its start seen at a check;
+        inf when the simulation diverged (a failure, never a hold).
     rotation : float
-        Largest turn (degrees) from its start seen at a check.
+        Largest turn (degrees) from its start seen at a check; inf likewise.
 
     """
     mj, model, data, protocol = world._mj, world.model, world.data, world.protocol
@@ -191,16 +209,18 @@ def trial(
             data.ctrl[:] = before + (after - before) * (step / protocol.waypoints)
             for _ in range(protocol.steps_per_waypoint):
                 mj.mj_step(model, data)
+    if _diverged(mj, data):
+        return np.inf, np.inf
     data.xfrc_applied[world.body] = wrench
     moved = turned = 0.0
     for step in range(1, protocol.hold_steps + 1):
         mj.mj_step(model, data)
         if step % protocol.check_every == 0 or step == protocol.hold_steps:
+            if _diverged(mj, data):
+                return np.inf, np.inf
             moved = max(moved, float(np.linalg.norm(data.xipos[world.body] - centre)))
             turned = max(turned, _quat_angle(quat, data.xquat[world.body]))
-            if not np.isfinite(moved) or moved >= protocol.max_displacement:
-                break
-            if turned >= protocol.max_rotation:
+            if moved >= protocol.max_displacement or turned >= protocol.max_rotation:
                 break
     return moved, turned
 
@@ -224,9 +244,10 @@ class HandWorld(_World):
         spec = build_spec(hand, obj)
         _physics(spec, mujoco, protocol)
         body = _object_inertial(spec, mujoco, obj, protocol.mass)
-        for geom in body.geoms:
+        for geom in body.geoms:  # priority 1: its parameters are the contact's (MuJoCo)
             geom.friction = [protocol.friction, protocol.torsional_friction, ROLLING]
             geom.condim, geom.priority, geom.margin = 4, 1, 0.0
+            geom.solref, geom.solimp[:3] = SOLREF, SOLIMP
         for geom in spec.geoms:
             if geom.contype == 1:  # the hand's collision geoms (build_spec marks them)
                 geom.solref, geom.solimp[:3], geom.margin = SOLREF, SOLIMP, 0.0
