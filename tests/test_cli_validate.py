@@ -163,9 +163,20 @@ def test_out_writes_the_table_as_csv(capsys, tmp_path, grasp_report):
     assert len(rows) == 1 and rows[0]["success"] == "True"
     for name in ("grasp", "max_displacement_mm", "max_rotation_deg", "initial_penetration_mm"):
         assert name in rows[0]
-    for axis in ("-x", "+x", "-y", "+y", "-z", "+z"):
-        assert float(rows[0][f"displacement_{axis}_mm"]) >= 0
-        assert float(rows[0][f"rotation_{axis}_deg"]) >= 0
+    # The same replay straight from the library, pushed along each axis.
+    recorded = json.loads(grasp_report.read_text())
+    three = hand.models.load("three_finger")
+    ball = scene.Scene(three, objects.Sphere(0.03))
+    palm = np.asarray(recorded["palm_pose"], dtype=float)
+    theta = np.asarray(recorded["theta"], dtype=float)
+    direct = sim.evaluate(gk.HandGrasp.from_scene(ball, theta, palm, gk.HardFinger(0.5)))
+    for k, axis in enumerate(("-x", "+x", "-y", "+y", "-z", "+z")):
+        assert float(rows[0][f"displacement_{axis}_mm"]) == pytest.approx(
+            1e3 * direct.displacement[k], rel=1e-9, abs=1e-12
+        )
+        assert float(rows[0][f"rotation_{axis}_deg"]) == pytest.approx(
+            direct.rotation[k], rel=1e-9, abs=1e-12
+        )
 
 
 def test_help_shows_the_protocols_defaults(capsys):
