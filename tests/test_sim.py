@@ -112,9 +112,10 @@ def test_batches_have_the_batch_shape_and_do_not_depend_on_the_workers() -> None
     np.testing.assert_array_equal(alone.displacement, here.displacement[1, 0])
 
 
-def test_a_diverging_simulation_is_a_failure_not_a_hold() -> None:
+def test_a_diverging_simulation_is_a_failure_not_a_hold(tmp_path, monkeypatch) -> None:
     # MuJoCo resets a diverged state to qpos0 and carries on: without the check the ball
     # would read as never having moved.
+    monkeypatch.chdir(tmp_path)  # MuJoCo logs its warning to MUJOCO_LOG.TXT in the cwd
     huge = sim.DexGraspBench(force_scale=1e30, disturbances=(sim.AXIS_FORCES[0],))
     result = sim.evaluate(equator(3, gk.HardFinger(0.5)), BALL, huge)
     assert not bool(result.success) and np.isinf(result.displacement[0])
