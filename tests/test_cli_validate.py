@@ -12,6 +12,7 @@ import pytest
 import graspkit as gk
 from graspkit import hand, objects, scene, sim
 from graspkit.cli import main
+from tests.test_cli_grasp import run, run_json
 
 ANGLES = 2 * np.pi * np.arange(3) / 3
 
@@ -28,18 +29,6 @@ def spec_file(tmp_path: Path, model: str, name: str = "three fingers") -> Path:
     path = tmp_path / f"{model}.json"
     path.write_text(json.dumps(spec))
     return path
-
-
-def run(capsys, *argv: str) -> tuple[int, str, str]:
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def run_json(capsys, *argv: str) -> dict:
-    status, out, err = run(capsys, *argv, "--json")
-    assert status == 0, err
-    return json.loads(out)
 
 
 @pytest.fixture(scope="module")
