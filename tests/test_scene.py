@@ -277,6 +277,28 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
         np.testing.assert_allclose(grasp.J_h[3 * index : 3 * index + 3], expected, atol=1e-6)
 
 
+@needs_gym
+def test_shadow_hand_contacts_on_a_mesh_match_trimesh() -> None:
+    # The real hand on a mesh: every contact of its searched grasps lies on the mesh (trimesh's
+    # signed distance) with the face's inward normal.
+    shadow = hand.load(GYM / "hand" / "reach.xml")
+    box = trimesh.creation.box(extents=[0.06, 0.05, 0.07])
+    in_scene = scene.Scene(shadow, objects.from_trimesh(box))
+    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
+    opening[shadow.joint_names.index("robot0:THJ4")] = -1.0
+    opening[shadow.joint_names.index("robot0:THJ3")] = 1.2
+    found = synthesis.hand_search(
+        in_scene, budget=3, seed=0, top=3, theta0=opening, approach=(0.0, -1.0, 0.0)
+    )
+    contacts = [c for grasp in found.grasps for c in grasp.scene_contacts]
+    assert len(contacts) >= 3 and {c.finger for c in contacts} - {None}
+    points = np.array([c.position for c in contacts])
+    assert np.max(np.abs(trimesh.proximity.signed_distance(box, points))) <= 1e-4
+    _, _, faces = trimesh.proximity.closest_point(box, points)
+    for contact, face in zip(contacts, faces, strict=True):
+        np.testing.assert_allclose(contact.normal, -box.face_normals[face], atol=1e-6)
+
+
 def test_bad_scene_input_is_refused_by_name(three_finger, ball_scene) -> None:
     unsourced = hand.Hand(three_finger.fingers)  # built in code: no file to put in a scene
     with pytest.raises(gk.InputError, match="hand"):
