@@ -351,9 +351,6 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
       makes;
     * grip margin: it holds with twice the grip (the compliant servos need headroom above the
       static least force: under a load the contacts must move before the force grows);
-    * over-squeeze: it holds with a fifth of the grip (the servos' squeeze is not the planned
-      internal force where the contact forces are statically indeterminate, and more of it
-      pushes the object);
     * softness: it holds when replayed at a 1 ms step with 4× stiffer servos, the hand file's
       own included (finger compliance lets the contacts move until they slip);
     * otherwise unexplained.
@@ -371,7 +368,6 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
         servo_scale=4 * protocol.servo_scale,
     )
     firmer = replace(protocol, grip_force=2 * protocol.grip_force)
-    gentler = replace(protocol, grip_force=protocol.grip_force / 5)
     counts: dict[str, int] = {}
     for record, (obj, grasp) in zip(records, items, strict=True):
         resists = np.isfinite(record["least_normal_limits"])
@@ -393,8 +389,6 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             label = "settled squeeze: MuJoCo's squeeze is weaker than the loads need"
         elif bool(sim.evaluate(grasp, obj, firmer, workers=1).success):
             label = "grip margin: holds with twice the grip"
-        elif bool(sim.evaluate(grasp, obj, gentler, workers=1).success):
-            label = "over-squeeze: holds with a fifth of the grip"
         elif bool(sim.evaluate(grasp, obj, stiff, workers=1).success):
             label = "softness: holds at 1 ms with 4x stiffer servos"
         else:
