@@ -86,6 +86,7 @@ def point_metrics(grasp: gk.Grasp, centre: np.ndarray, protocol: DexGraspBench) 
         "eps_linf": np.asarray(gk.quality.epsilon(grasp, norm="Linf"), dtype=float),
         "least_normal": least,
         "least_normal_limits": np.array(least, dtype=float),  # no joints: the same
+        "actuated": np.asarray(np.isfinite(least), dtype=float),  # no actuators: the same
         "isotropy": np.asarray(gk.quality.isotropy(grasp), dtype=float),
     }
 
@@ -103,8 +104,10 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
             "least_normal_limits",
             "isotropy",
             "squeeze_within_limits",
+            "actuated",
         )
     }
+    worlds_by_scene: dict[int, object] = {}
     for item in grasps:
         judged = gk.HandGrasp.from_scene(item.scene, item.theta, item.palm_pose, HAND_MODEL)
         centre = item.scene.object.center_of_mass
@@ -123,9 +126,82 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
         torques = judged.J_h.T @ grip_forces(judged.grasp, protocol)
         inside = (torques >= limits[:, 0] - 1e-12) & (torques <= limits[:, 1] + 1e-12)
         metrics["squeeze_within_limits"] = float(np.all(inside))
+        if id(item.scene) not in worlds_by_scene:
+            from graspkit.sim import worlds
+
+            worlds_by_scene[id(item.scene)] = worlds.HandWorld(
+                item.scene.hand, item.scene.object, protocol
+            )
+        metrics["actuated"] = float(
+            actuated(worlds_by_scene[id(item.scene)], judged, centre, protocol)
+        )
         for key in rows:
             rows[key].append(float(metrics[key]))
     return {k: np.array(v) for k, v in rows.items()}
+
+
+def actuated(world, judged: gk.HandGrasp, centre: np.ndarray, protocol: DexGraspBench) -> bool:
+    """Whether the hand's own actuators, within their ranges, can resist each of the six loads.
+
+    The statics with the actuation written out (linearised cones, HiGHS): contact forces
+    ``x = S λ`` (``λ ≥ 0``) with ``G x = −w`` and joint torques ``J_hᵀ x = Lᵀ u``, where
+    ``L = ∂ length/∂θ`` are the actuators' moment arms (MuJoCo's lengths by differences) and
+    each actuator force ``u_a`` lies within its force range and, for a position servo, within
+    ``kp (ctrl − length)`` over its control range. An under-actuated hand (the Shadow hand
+    drives J1 + J0 of each finger through one tendon) may have contact forces in the cones
+    whose torques no actuator command makes.
+    """
+    import mujoco
+    from scipy.optimize import linprog
+
+    model, data = world.model, world.data
+    object_pose = judged.scene.object_pose(judged.palm_pose)
+
+    def lengths(theta):
+        data.qpos[:] = world.qpos(theta, object_pose)
+        mujoco.mj_fwdPosition(model, data)
+        return data.actuator_length.copy()
+
+    here = lengths(judged.theta)
+    step = 1e-6
+    arms = np.array(
+        [
+            (lengths(judged.theta + step * np.eye(len(judged.theta))[j]) - here) / step
+            for j in range(len(judged.theta))
+        ]
+    )  # (n, nu): τ_θ = arms @ u
+    gain = model.actuator_gainprm[:, 0]
+    low = np.where(model.actuator_forcelimited, model.actuator_forcerange[:, 0], -np.inf)
+    high = np.where(model.actuator_forcelimited, model.actuator_forcerange[:, 1], np.inf)
+    limited = model.actuator_ctrllimited.astype(bool)
+    low = np.where(limited, np.maximum(low, gain * (model.actuator_ctrlrange[:, 0] - here)), low)
+    high = np.where(
+        limited, np.minimum(high, gain * (model.actuator_ctrlrange[:, 1] - here)), high
+    )
+    generators = judged.grasp.generator_matrix(8)
+    grasp_map, jacobian = judged.grasp.G, judged.J_h
+    g, nu = generators.shape[1], model.nu
+    equal = np.vstack(
+        [
+            np.hstack([grasp_map @ generators, np.zeros((6, nu))]),
+            np.hstack([jacobian.T @ generators, -arms]),
+        ]
+    )
+    bounds = [(0, None)] * g + [
+        (None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
+        for a, b in zip(low, high, strict=True)
+    ]
+    for wrench in loads(judged.grasp, centre, protocol):
+        found = linprog(
+            np.zeros(g + nu),
+            A_eq=equal,
+            b_eq=np.r_[wrench, np.zeros(len(judged.theta))],
+            bounds=bounds,
+            method="highs",
+        )
+        if found.status != 0:
+            return False
+    return True
 
 
 def grip_forces(grasp: gk.Grasp, protocol: DexGraspBench) -> np.ndarray:
@@ -249,6 +325,7 @@ METRICS = (
     ("eps Linf, 8-edge cones", "eps_linf", 1.0),
     ("least normal force, six loads", "least_normal", -1.0),
     ("same, joint torques within limits", "least_normal_limits", -1.0),
+    ("resists the six loads through the actuators", "actuated", 1.0),
     ("isotropy", "isotropy", 1.0),
 )
 """(label, column, sign): the score is sign × column, higher predicting success."""
@@ -343,6 +420,8 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
 
     * penetration: it starts more than 1 mm deep (MuJoCo pushes the overlap apart);
     * torque limits: the squeeze's joint torques exceed the file's limits (hand grasps);
+    * under-actuation: no contact forces resisting the loads are made by the hand's own
+      actuators within their ranges (:func:`actuated`);
     * grip: the loads need a larger normal force than the squeeze's ``grip_force``;
     * closing: the object is lost with no disturbance at all (the staging pushes it away);
     * settled contacts: the contacts MuJoCo settles on after the squeeze (no load) cannot
@@ -379,6 +458,8 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             label = "penetration: starts deeper than 1 mm"
         elif record["kind"] == "hand" and not record["squeeze_within_limits"]:
             label = "torque limits: the squeeze needs more than the file allows"
+        elif record["kind"] == "hand" and not record["actuated"]:
+            label = "under-actuation: the hand's actuators cannot make the forces the loads need"
         elif record["least_normal"] > protocol.grip_force:
             label = "grip: the loads need more normal force than the squeeze"
         elif not bool(sim.evaluate(grasp, obj, calm, workers=1).success):
