@@ -23,17 +23,6 @@ from typing import Any
 from graspkit import defaults
 from graspkit.errors import InputError
 
-PROTOCOL_OPTIONS = {
-    "mass": "--mass",
-    "friction": "--friction",
-    "torsional_friction": "--torsional-friction",
-    "force_scale": "--force-scale",
-    "hold_time": "--hold-time",
-    "cone": "--cone",
-    "pose_noise": "--pose-noise",
-}
-"""The :class:`~graspkit.sim.DexGraspBench` fields the command line sets, and their options."""
-
 AXIS_LABELS = ("-x", "+x", "-y", "+y", "-z", "+z")
 """Names of the default disturbances (:data:`graspkit.sim.AXIS_FORCES`), in order."""
 
@@ -79,8 +68,16 @@ NUMERIC_OPTIONS = (
     ),
     ("--force-scale", "force_scale", "each push is force-scale x mass newtons"),
     ("--hold-time", "hold_time", "seconds each push is held"),
+    (
+        "--pose-noise",
+        "pose_noise",
+        "standard deviation (m) of a random shift of the object's start (drawn by --seed)",
+    ),
 )
 """The protocol's numeric options: (option, :class:`~graspkit.sim.DexGraspBench` field, help)."""
+
+PROTOCOL_OPTIONS = {field: option for option, field, _ in NUMERIC_OPTIONS} | {"cone": "--cone"}
+"""The :class:`~graspkit.sim.DexGraspBench` fields the command line sets, and their options."""
 
 
 def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str) -> None:
@@ -140,12 +137,6 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str
         choices=("elliptic", "pyramidal"),
         default=ProtocolDefault("cone"),
         help="MuJoCo's friction cones",
-    )
-    parser.add_argument(
-        "--pose-noise",
-        type=real(0.0),
-        default=ProtocolDefault("pose_noise"),
-        help="standard deviation (m) of a random shift of the object's start (drawn by --seed)",
     )
     parser.add_argument(
         "--seed",
