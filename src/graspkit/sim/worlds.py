@@ -376,17 +376,16 @@ class HandWorld(_World):
             gains[:, actuator] = (data.qfrc_actuator[dofs] - holding) / delta
             data.ctrl[actuator] -= delta
         step = np.linalg.lstsq(gains, wanted[dofs], rcond=None)[0]
-        ctrl = base + step
-        limited = model.actuator_ctrllimited.astype(bool)
-        ranges = model.actuator_ctrlrange
-        ctrl[limited] = np.clip(ctrl[limited], ranges[limited, 0], ranges[limited, 1])
-        return ctrl
+        return self._within_control_range(base + step)
 
     def controls(self, qpos: NDArray) -> NDArray[np.float64]:
         """The servo targets that hold ``qpos``: each actuator's length there."""
         self.data.qpos[:] = qpos
         self._mj.mj_fwdPosition(self.model, self.data)
-        ctrl = self.data.actuator_length.copy()
+        return self._within_control_range(self.data.actuator_length.copy())
+
+    def _within_control_range(self, ctrl: NDArray) -> NDArray[np.float64]:
+        """``ctrl`` clipped to the control range of each control-limited actuator."""
         limited = self.model.actuator_ctrllimited.astype(bool)
         ranges = self.model.actuator_ctrlrange
         ctrl[limited] = np.clip(ctrl[limited], ranges[limited, 0], ranges[limited, 1])
