@@ -33,17 +33,15 @@ import numpy as np
 from scipy.stats import mannwhitneyu
 
 import graspkit as gk
+from bench_hand_search import load_hand  # the Shadow hand with its pre-grasp and approach
 from graspkit import hand, objects, scene, sim, synthesis
-from graspkit.sim import DexGraspBench
+from graspkit.sim import DexGraspBench, replay, worlds
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = ("cup", "l_bracket", "cone", "torus")
 YCB = ("013_apple", "025_mug", "006_mustard_bottle", "011_banana", "055_baseball")
 HAND_MODEL = gk.EllipticSoftFinger(0.6, 0.02)
 """The hand contacts as MuJoCo's condim-4 elliptic cones with the protocol's friction."""
-
-SHADOW_PREGRASP = {"robot0:THJ4": -1.0, "robot0:THJ3": 1.2}
-SHADOW_APPROACH = (0.0, -1.0, 0.0)
 
 
 def auc(score: np.ndarray, success: np.ndarray) -> float:
@@ -123,12 +121,10 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
                 limited = np.inf
                 break
         metrics["least_normal_limits"] = np.maximum(metrics["least_normal"], limited)
-        torques = judged.J_h.T @ grip_forces(judged.grasp, protocol)
+        torques = judged.J_h.T @ replay.squeeze_forces(judged.grasp, protocol)[0]
         inside = (torques >= limits[:, 0] - 1e-12) & (torques <= limits[:, 1] + 1e-12)
         metrics["squeeze_within_limits"] = float(np.all(inside))
         if id(item.scene) not in worlds_by_scene:
-            from graspkit.sim import worlds
-
             worlds_by_scene[id(item.scene)] = worlds.HandWorld(
                 item.scene.hand, item.scene.object, protocol
             )
@@ -204,17 +200,6 @@ def actuated(world, judged: gk.HandGrasp, centre: np.ndarray, protocol: DexGrasp
     return True
 
 
-def grip_forces(grasp: gk.Grasp, protocol: DexGraspBench) -> np.ndarray:
-    """The squeeze's contact forces (contact frames), as the simulator makes them."""
-    found = gk.contact_forces(
-        grasp, np.zeros(grasp.wrench_dim), objective="max_margin", cone="linear"
-    )
-    normal = np.nan_to_num(np.asarray(found.normal_forces, dtype=float)) if found.feasible else 0
-    if not np.max(normal, initial=0.0) > 1e-9:
-        return np.zeros(sum(grasp.sizes))
-    return np.asarray(found.forces) * protocol.grip_force / np.max(normal)
-
-
 def point_sets(per_object: int, seed: int):
     """(name, object, grasp batch) for random and searched point grasps on each object."""
     shipped = [(n, objects.load(REPO / "examples" / "objects" / f"{n}.stl")) for n in SHIPPED]
@@ -242,14 +227,9 @@ def hand_sets(per_object: int, seed: int):
         )
         yield f"three_finger/{label}", found.grasps
     try:
-        import gymnasium_robotics
-    except ImportError:
+        shadow, opening, approach = load_hand("shadow")
+    except ImportError:  # gymnasium-robotics (test extra)
         return
-    assets = Path(os.path.dirname(gymnasium_robotics.__file__)) / "envs" / "assets"
-    shadow = hand.load(assets / "hand" / "reach.xml")
-    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
-    for joint, value in SHADOW_PREGRASP.items():
-        opening[shadow.joint_names.index(joint)] = value
     for name in YCB[:3]:
         in_scene = scene.Scene(shadow, objects.load_ycb(name))
         found = synthesis.hand_search(
@@ -259,7 +239,7 @@ def hand_sets(per_object: int, seed: int):
             top=per_object,
             models=HAND_MODEL,
             theta0=opening,
-            approach=SHADOW_APPROACH,
+            approach=approach,
         )
         yield f"shadow/{name}", found.grasps
 
@@ -374,8 +354,6 @@ def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
     peak normal force MuJoCo realises.
     """
     import mujoco
-
-    from graspkit.sim import replay, worlds
 
     brief = replace(protocol, hold_time=protocol.timestep)
     if obj is None:

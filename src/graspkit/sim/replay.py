@@ -205,29 +205,51 @@ def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts
     return recipes, tasks
 
 
+def squeeze_forces(grasp: Grasp, protocol: DexGraspBench) -> NDArray[np.float64]:
+    """The squeeze's contact forces, contact frames, ``(m, Σ m_i)`` for ``m`` grasps.
+
+    The internal force of ``contact_forces`` (zero load, ``max_margin``, linearised cones)
+    scaled to a peak normal force of ``grip_force``; equal normal pushes where none exists.
+    Torsional components are zero: no servo turns a contact about its normal (module
+    docstring).
+    """
+    unloaded = np.zeros(grasp.wrench_dim)
+    found = contact_forces(grasp, unloaded, objective="max_margin", cone="linear")
+    size = int(np.sum(grasp.sizes))
+    forces = np.zeros((int(np.prod(grasp.batch_shape)), size))
+    if found.forces is not None:
+        forces[:] = np.asarray(found.forces).reshape(-1, size)
+    solved = np.all(np.isfinite(forces), axis=1)  # a grasp without forces: equal pushes
+    normal = np.zeros(size, dtype=bool)
+    normal[np.asarray(grasp.normal_components)] = True
+    column = 0
+    for model in grasp.models:
+        for component in model.columns(False):
+            if component >= 3:
+                forces[:, column] = 0.0
+            column += 1
+    for row, ok in zip(forces, solved, strict=True):
+        largest = float(np.max(row[normal])) if ok else 0.0
+        if largest > 1e-9:
+            row *= protocol.grip_force / largest
+        else:
+            row[:] = 0.0
+            row[normal] = protocol.grip_force
+    return forces
+
+
 def _pressing_forces(grasp: Grasp, rotations: NDArray, protocol: DexGraspBench) -> NDArray:
     """Per grasp and contact, the force (world, N) its sphere presses with (module docstring)."""
     count, k = rotations.shape[:2]
-    unloaded = np.zeros(grasp.wrench_dim)
-    found = contact_forces(grasp, unloaded, objective="max_margin", cone="linear")
-    forces = np.asarray(found.forces).reshape(count, -1) if found.forces is not None else None
-    out = np.zeros((count, k, 3))
-    for b in range(count):
-        local = np.zeros((k, 3))
-        if forces is not None and np.all(np.isfinite(forces[b])):
-            column = 0
-            for i, model in enumerate(grasp.models):
-                for component in model.columns(False):
-                    if component < 3:
-                        local[i, component] = forces[b, column]
-                    column += 1
-        largest = float(np.max(local[:, 2]))
-        if not largest > 1e-9:
-            local = np.zeros((k, 3))
-            local[:, 2] = 1.0  # no internal force: equal normal pushes
-            largest = 1.0
-        out[b] = np.einsum("kij,kj->ki", rotations[b], local * (protocol.grip_force / largest))
-    return out
+    forces = squeeze_forces(grasp, protocol)
+    local = np.zeros((count, k, 3))
+    column = 0
+    for i, model in enumerate(grasp.models):
+        for component in model.columns(False):
+            if component < 3:
+                local[:, i, component] = forces[:, column]
+            column += 1
+    return np.einsum("bkij,bkj->bki", rotations, local)
 
 
 def evaluate(
