@@ -30,6 +30,14 @@ def below(distance: float) -> np.ndarray:
     return pose
 
 
+def shadow_pregrasp(shadow) -> np.ndarray:
+    """The Shadow hand's opening posture: fingers straight, the thumb turned to oppose them."""
+    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
+    opening[shadow.joint_names.index("robot0:THJ4")] = -1.0
+    opening[shadow.joint_names.index("robot0:THJ3")] = 1.2
+    return opening
+
+
 @pytest.fixture(scope="module")
 def three_finger():
     return hand.models.load("three_finger")
@@ -255,9 +263,7 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
             np.testing.assert_allclose(limits[index], [span.min(), span.max()])
     # Searched grasps from the Shadow hand's pre-grasp (open fingers, opposed thumb, palm normal
     # −y): force closure, every contact on the ball's surface, none deeper than the limit.
-    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
-    opening[shadow.joint_names.index("robot0:THJ4")] = -1.0
-    opening[shadow.joint_names.index("robot0:THJ3")] = 1.2
+    opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
         in_scene, budget=3, seed=0, top=3, theta0=opening, approach=(0.0, -1.0, 0.0)
     )
@@ -284,9 +290,7 @@ def test_shadow_hand_contacts_on_a_mesh_match_trimesh() -> None:
     shadow = hand.load(GYM / "hand" / "reach.xml")
     box = trimesh.creation.box(extents=[0.06, 0.05, 0.07])
     in_scene = scene.Scene(shadow, objects.from_trimesh(box))
-    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
-    opening[shadow.joint_names.index("robot0:THJ4")] = -1.0
-    opening[shadow.joint_names.index("robot0:THJ3")] = 1.2
+    opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
         in_scene, budget=3, seed=0, top=3, theta0=opening, approach=(0.0, -1.0, 0.0)
     )
