@@ -44,7 +44,7 @@ from graspkit.statics.forces import contact_forces
 from graspkit.statics.grasp import Grasp
 from graspkit.validation import check_seed
 
-__all__ = ["evaluate"]
+__all__ = ["evaluate", "squeeze_forces"]
 
 PREGRASP_RCOND = 1e-3
 """Relative cut-off of the pseudo-inverse that opens the hand (nearly dependent contact rows
