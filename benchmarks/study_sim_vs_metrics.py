@@ -36,6 +36,7 @@ import graspkit as gk
 from bench_hand_search import load_hand  # the Shadow hand with its pre-grasp and approach
 from graspkit import hand, objects, scene, sim, synthesis
 from graspkit.sim import DexGraspBench, replay, worlds
+from graspkit.sim.linear import step_response
 
 REPO = Path(__file__).resolve().parents[1]
 SHIPPED = ("cup", "l_bracket", "cone", "torus")
@@ -345,13 +346,12 @@ CALM = (0.0,) * 6
 """A disturbance of nothing: does the closing alone lose the object?"""
 
 
-def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
-    """The statics of the contacts MuJoCo settles on after the squeeze (no load).
+def settled_contacts(grasp, obj, protocol: DexGraspBench):
+    """The contacts MuJoCo settles on after the squeeze (no load), in the object's frame.
 
-    Replays the staging alone, reads MuJoCo's contacts on the object (points and inward
-    normals in the object's frame as it now lies, normal forces) and returns the least peak
-    normal force with which those contacts resist the six loads (inf: they cannot) and the
-    peak normal force MuJoCo realises.
+    Replays the staging alone and reads MuJoCo's contacts on the object: per contact its
+    point, inward normal and force on the object (``mj_contactForce``), the finger (point
+    grasps; 0 for a hand) and its model. Returns those and the object's centre of mass.
     """
     import mujoco
 
@@ -369,26 +369,71 @@ def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
     model, data = world.model, world.data
     rotation = data.xmat[world.body].reshape(3, 3)
     origin = data.xpos[world.body]
-    points, normals, chosen, pushes = [], [], [], []
-    force = np.zeros(6)
+    found = {"points": [], "normals": [], "forces": [], "fingers": [], "models": []}
+    local = np.zeros(6)
     for index in range(data.ncon):
         contact = data.contact[index]
         first, second = model.geom_bodyid[contact.geom1], model.geom_bodyid[contact.geom2]
         if world.body not in (first, second):
             continue
-        mujoco.mj_contactForce(model, data, index, force)
-        inward = contact.frame[:3] if second == world.body else -contact.frame[:3]
-        points.append(rotation.T @ (contact.pos - origin))
-        normals.append(rotation.T @ inward)
+        mujoco.mj_contactForce(model, data, index, local)
+        frame = contact.frame.reshape(3, 3)  # rows: normal (geom1 → geom2), tangents
+        sign = 1.0 if second == world.body else -1.0  # the force on geom2 is +frame.T f
         other = model.body(first if second == world.body else second).name
         finger = int(other.removeprefix("graspkit_finger")) if models is not None else 0
-        chosen.append(HAND_MODEL if models is None else models[finger])
-        pushes.append(force[0])
-    if not points:
+        found["points"].append(rotation.T @ (contact.pos - origin))
+        found["normals"].append(rotation.T @ (sign * frame[0]))
+        found["forces"].append(rotation.T @ (sign * frame.T @ local[:3]))
+        found["fingers"].append(finger)
+        found["models"].append(HAND_MODEL if models is None else models[finger])
+    return {k: v if k == "models" else np.array(v) for k, v in found.items()}, centre
+
+
+def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
+    """The statics of the contacts MuJoCo settles on after the squeeze (no load).
+
+    Returns the least peak normal force with which those contacts resist the six loads (inf:
+    they cannot) and the peak normal force MuJoCo realises.
+    """
+    found, centre = settled_contacts(grasp, obj, protocol)
+    if len(found["points"]) == 0:
         return np.inf, 0.0
-    settled = gk.Grasp.from_normals(np.array(points), np.array(normals), chosen)
+    settled = gk.Grasp.from_normals(found["points"], found["normals"], found["models"])
     need = float(point_metrics(settled, centre, protocol)["least_normal"])
-    return need, float(max(pushes))
+    pushes = np.einsum("ki,ki->k", found["forces"], found["normals"])
+    return need, float(pushes.max())
+
+
+def step_margin(grasp, obj: objects.GraspObject, protocol: DexGraspBench) -> float:
+    """The least friction margin (N) of the settled point contacts' step response.
+
+    The linear model of the point world (:func:`graspkit.sim.linear.step_response`: sticking
+    contacts, the finger servos as springs and dampers) from MuJoCo's settled contacts and
+    forces, under each of the six loads applied suddenly; negative when a contact slips or
+    lifts off on the way to the new equilibrium. A finger touching two convex pieces counts
+    as one contact: the pieces' forces summed, at their force-weighted point, along their
+    summed normal force.
+    """
+    found, centre = settled_contacts(grasp, obj, protocol)
+    fingers = sorted(set(found["fingers"].tolist()))
+    if len(fingers) < 2:
+        return -np.inf
+    points, normals, forces = [], [], []
+    for finger in fingers:
+        mine = found["fingers"] == finger
+        push = np.einsum("ki,ki->k", found["forces"][mine], found["normals"][mine])
+        weights = push / push.sum() if push.sum() > 0 else np.full(mine.sum(), 1 / mine.sum())
+        normal = (found["normals"][mine] * push[:, None]).sum(axis=0)
+        points.append(weights @ found["points"][mine])
+        normals.append(normal / np.linalg.norm(normal))
+        forces.append(found["forces"][mine].sum(axis=0))
+    mu = [grasp.models[finger].mu for finger in fingers]
+    _, moments, axes = worlds.object_inertia(obj, protocol.mass)
+    inertia = axes @ np.diag(moments) @ axes.T
+    return min(
+        step_response(points, normals, forces, mu, wrench, centre, inertia, protocol).margin
+        for wrench in protocol.wrenches
+    )
 
 
 def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench, workers: int):
@@ -406,6 +451,10 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
       resist the loads (:func:`realised`: the same static test on MuJoCo's own contacts);
     * settled squeeze: they can, but with a larger peak normal force than MuJoCo's squeeze
       makes;
+    * step response (point grasps): the loads come on suddenly, and the finger springs' linear
+      response from the settled contacts (:func:`step_margin`) pulls a contact out of its
+      friction cone while the object swings into its new equilibrium (the overshoot a static
+      test does not see);
     * grip margin: it holds with twice the grip (the compliant servos need headroom above the
       static least force: under a load the contacts must move before the force grows);
     * softness: it holds when replayed at a 1 ms step with 4× stiffer servos, the hand file's
@@ -446,6 +495,8 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             label = "settled contacts: those MuJoCo settles on cannot resist the loads"
         elif settled[0] > settled[1]:  # the force they need against the peak MuJoCo makes
             label = "settled squeeze: MuJoCo's squeeze is weaker than the loads need"
+        elif record["kind"] == "point" and step_margin(grasp, obj, protocol) < 0:
+            label = "step response: the springs' overshoot slips a contact (linear model)"
         elif bool(sim.evaluate(grasp, obj, firmer, workers=1).success):
             label = "grip margin: holds with twice the grip"
         elif bool(sim.evaluate(grasp, obj, stiff, workers=1).success):

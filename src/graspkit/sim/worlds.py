@@ -33,7 +33,7 @@ from graspkit.scene import OBJECT_BODY, add_object, build_spec, compile_spec
 from graspkit.sim.protocol import DexGraspBench
 from graspkit.statics.contact import ContactModel, EllipticSoftFinger, Frictionless, SoftFinger
 
-__all__ = ["HandWorld", "PointWorld", "object_inertia", "trial"]
+__all__ = ["HandWorld", "PointWorld", "finger_damping", "object_inertia", "trial"]
 
 SOLREF = (0.005, 1.0)
 """Contact stiffness (time constant s, damping ratio) of the hand's geoms, DexGraspBench's."""
@@ -392,6 +392,11 @@ class HandWorld(_World):
         return ctrl
 
 
+def finger_damping(protocol: DexGraspBench, mass: float = FINGER_MASS) -> float:
+    """The point fingers' servo damping ``c = 2√(K m_f)``: critical for a finger alone."""
+    return 2.0 * float(np.sqrt(protocol.finger_stiffness * mass))
+
+
 def _pair_terms(model: ContactModel) -> tuple[int, list[float]]:
     """MuJoCo's contact dimension and friction ``(μ, μ, γ, 0, 0)`` for a contact model."""
     if isinstance(model, Frictionless):
@@ -425,8 +430,7 @@ class PointWorld(_World):
             geom.name = geom.name or f"{OBJECT_BODY}_geom{index}"
             geom.contype, geom.conaffinity, geom.margin = 0, 0, 0.0
             object_geoms.append(geom.name)
-        stiffness = protocol.finger_stiffness
-        damping = 2.0 * np.sqrt(stiffness * FINGER_MASS)  # critically damped
+        stiffness, damping = protocol.finger_stiffness, finger_damping(protocol)
         for index, model in enumerate(models):
             finger = spec.worldbody.add_body(name=f"graspkit_finger{index}")
             for axis in range(3):
