@@ -155,7 +155,9 @@ def step_response(
 def _shaped(value: NDArray, name: str, shape: tuple[int, ...]) -> NDArray[np.float64]:
     """``value`` as a finite float array of ``shape`` (−1: any length), or an error naming it."""
     array = check_finite_array(value, name)
-    if array.ndim != len(shape) or any(s not in (-1, n) for s, n in zip(shape, array.shape)):
+    if array.ndim != len(shape) or any(
+        s not in (-1, n) for s, n in zip(shape, array.shape, strict=True)
+    ):
         wanted = ", ".join("k" if s == -1 else str(s) for s in shape)
         raise InputError(f"{name} must have shape ({wanted}), got {array.shape}")
     return array
