@@ -2,10 +2,19 @@
 
 ``sim.evaluate(grasp, obj=None, protocol=None, seed=0)`` replays hand grasps (from a scene) or
 point-contact grasps under DexGraspBench's protocol (:class:`DexGraspBench`) and returns a
-:class:`SimResult`.
+:class:`SimResult`. :func:`step_response` is the point world's linear model, a second model
+that explains what static tests miss.
 """
 
+from graspkit.sim.linear import StepResponse, step_response
 from graspkit.sim.protocol import AXIS_FORCES, DexGraspBench, SimResult
 from graspkit.sim.replay import evaluate
 
-__all__ = ["AXIS_FORCES", "DexGraspBench", "SimResult", "evaluate"]
+__all__ = [
+    "AXIS_FORCES",
+    "DexGraspBench",
+    "SimResult",
+    "StepResponse",
+    "evaluate",
+    "step_response",
+]

@@ -1,6 +1,7 @@
 """The point-finger world linearised: the step response of sticking, servoed fingers.
 
-A second model of :class:`~graspkit.sim.worlds.PointWorld` (docs/conventions.md §13): the
+A second model of :class:`~graspkit.sim.worlds.PointWorld` (docs/conventions.md §13, "The
+linear model of the point world"): the
 contacts stick, each finger is a point mass ``m_f`` on a spring ``K`` and damper ``c`` to its
 fixed servo target, and the object is rigid with mass ``m`` and inertia ``I_c`` about its
 centre of mass ``c``. Its small motion ``q = (d, φ)`` (translation of the centre of mass,
