@@ -28,3 +28,9 @@ SEARCH_BUDGET = 2000
 
 SEED = 0
 """Seed of every random choice (sampling, search); the same seed gives the same result."""
+
+DATASET_PER_OBJECT = 10_000
+"""Grasps per object of a dataset (:func:`graspkit.dataset.generate`, ``graspkit dataset``)."""
+
+DATASET_CHUNK = 1000
+"""Grasps per partition of a dataset: the unit of work, of storage and of resuming."""
