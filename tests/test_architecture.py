@@ -32,6 +32,7 @@ LAYERS = {
     "graspkit.sim": 6,
     "graspkit.synthesis": 7,
     "graspkit.io": 8,
+    "graspkit.dataset": 8,
     "graspkit.viz": 8,
     "graspkit.cli": 9,
 }

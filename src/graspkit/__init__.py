@@ -65,6 +65,7 @@ _MODULES = {
     "handgrasp": "graspkit.kinematics.handgrasp",
     "scene": "graspkit.scene",
     "synthesis": "graspkit.synthesis",
+    "dataset": "graspkit.dataset",
     "viz": "graspkit.viz",
     "io": "graspkit.io",
     "cli": "graspkit.cli",

@@ -7,7 +7,8 @@ argument, a spec file or its field, an output path, a missing extra), which prin
 
 Commands live in :mod:`~graspkit.cli.statics` (analyze, rank), :mod:`~graspkit.cli.kinematics`
 (roll, hand), :mod:`~graspkit.cli.objects` (sample, search), :mod:`~graspkit.cli.grasp` (grasp)
-and :mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`);
+:mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`) and
+:mod:`~graspkit.cli.dataset` (dataset, dataset-info: :mod:`graspkit.dataset`);
 each imports what it needs when it runs, so ``graspkit --help`` loads no solver, mesh or
 physics library. Defaults come from
 :mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
@@ -291,10 +292,11 @@ def _parser() -> argparse.ArgumentParser:
     roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
 
-    from graspkit.cli import grasp, validate
+    from graspkit.cli import dataset, grasp, validate
 
     grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
     validate.add_parser(commands, _command, integer, real, TABLES)
+    dataset.add_parser(commands, _command, integer, real)
     return parser
 
 
@@ -343,7 +345,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop
         return exc.code if isinstance(exc.code, int) else 0
-    from graspkit.cli import grasp, kinematics, objects, statics, validate
+    from graspkit.cli import dataset, grasp, kinematics, objects, statics, validate
 
     command = {
         "analyze": statics.analyze,
@@ -354,6 +356,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "search": objects.search,
         "grasp": grasp.grasp,
         "validate": validate.validate,
+        "dataset": dataset.dataset,
+        "dataset-info": dataset.dataset_info,
     }[args.command]
     try:
         return command(args)
