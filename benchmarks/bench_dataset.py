@@ -8,7 +8,9 @@ three-finger hard-finger grasps (μ = 0.5) of a YCB object, each index called al
 ``graspkit.dataset`` calls it; then the same dataset (the first ``--objects`` YCB objects,
 ``--per-object`` grasps each, all metrics) made in this process (``scheduler="local"``) and on a
 ``LocalCluster`` of 2 single-threaded worker processes talking over loopback TCP: grasps per
-second of each, their ratio, and the largest difference between the two datasets' rows.
+second of each, their ratio, and the largest difference between the two datasets' rows. For
+scale, the same 2-worker cluster runs a pure-Python loop twice at once against once here: the
+most two processes can gain on this machine.
 
 ``--million``: 1,000,038 three-finger hard point grasps (12,821 per object) over the 78 YCB
 objects, all metrics, on a 2-worker LocalCluster into ``--out`` (resumable: run it again to
@@ -30,6 +32,7 @@ import numpy as np
 
 import graspkit as gk
 from graspkit import dataset, objects, synthesis
+from graspkit.dataset import run
 from graspkit.dataset.partitions import metrics
 from graspkit.statics import quality
 
@@ -66,6 +69,35 @@ def metric_costs(name: str) -> None:
     print(f"  {'all':<32} {1e3 * total:9.3f} ms")
     hours = MILLION_PER_OBJECT * 78 * total / 2 / 3600
     print(f"  a million grasps at this cost on 2 cores: about {hours:.1f} h\n")
+
+
+def spin(count: int) -> float:
+    """Seconds of a pure-Python loop: what two processes on this machine's cores can do."""
+    began = time.perf_counter()
+    total = 0
+    for i in range(count):
+        total += i * i
+    return time.perf_counter() - began
+
+
+def machine_scaling() -> None:
+    from dask.distributed import Client, LocalCluster
+
+    count = 20_000_000
+    alone = spin(count)
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=run.DASHBOARD
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        client.gather([client.submit(spin, 1000, pure=False) for _ in range(4)])
+        both = client.gather([client.submit(spin, count, pure=False) for _ in range(2)])
+    print(
+        f"This machine: one pure-Python loop alone {alone:.2f} s, two at once on the 2 "
+        f"workers {max(both):.2f} s: two processes do {2 * alone / max(both):.2f}x the work "
+        "of one\n"
+    )
 
 
 def max_difference(a, b) -> float:
@@ -129,7 +161,7 @@ def million(out: Path) -> None:
     began = time.perf_counter()
     with (
         LocalCluster(
-            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=run.DASHBOARD
         ) as cluster,
         Client(cluster) as client,
     ):
@@ -163,6 +195,7 @@ def main() -> None:
         million(args.out)
         return
     metric_costs("005_tomato_soup_can")
+    machine_scaling()
     compare(args.objects, args.per_object)
 
 

@@ -39,6 +39,10 @@ from graspkit.validation import check_nonnegative, check_positive_int, check_see
 IN_PROCESS = "local"
 """The ``scheduler`` that runs every partition in this process, one after another."""
 
+DASHBOARD = "127.0.0.1:0"
+"""Where a new LocalCluster's scheduler serves HTTP: a free port on loopback (never a clash with
+another cluster on the default 8787)."""
+
 CONNECT_SECONDS = 30
 """How long to wait for an existing scheduler to answer."""
 
@@ -62,7 +66,7 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         count = workers or os.cpu_count() or 1
         with (
             distributed.LocalCluster(
-                n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=count, threads_per_worker=1, processes=True, dashboard_address=DASHBOARD
             ) as cluster,
             distributed.Client(cluster) as client,
         ):
