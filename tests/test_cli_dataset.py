@@ -42,7 +42,7 @@ def test_dataset_prints_the_summary_table(tmp_path, capsys):
     out = tmp_path / "grasps"
     assert main(["dataset", *MESHES, *OPTIONS, "--out", str(out), "--scheduler", "local"]) == 0
     text = capsys.readouterr().out
-    assert text.splitlines()[0].split()[:3] == ["object", "grasps", "closure"]
+    assert text.splitlines()[1].split()[:3] == ["object", "grasps", "closure"]
     assert "computed 4 partitions (12 grasps)" in text
     assert "grasps/s" in text
     assert dataset.read(out).num_rows == 12

@@ -206,8 +206,11 @@ def test_info_counts_the_rows(reference):
     for stats in summary.objects:
         mine = [r for r in rows if r["object"] == stats.id]
         assert stats.closure == sum(r["closure"] == "closure" for r in mine)
-        eps = np.array([r["epsilon_exact"] for r in mine])
-        assert stats.epsilon[1] == pytest.approx(np.median(eps))
+        closures = [r["epsilon_exact"] for r in mine if r["closure"] == "closure"]
+        expected = np.quantile(closures, [0.05, 0.5, 0.95]) if closures else [np.nan] * 3
+        np.testing.assert_allclose(stats.epsilon, expected)
+        assert all(e > 0 for e in closures)
+        assert all(r["epsilon_exact"] == 0 for r in mine if r["closure"] == "not_closure")
     assert summary.manifest["parameters"]["per_object"] == 10
     entry = summary.manifest["objects"][0]
     assert entry["id"] == "cone" and len(entry["sha256"]) == 64

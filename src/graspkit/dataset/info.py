@@ -36,8 +36,8 @@ class ObjectStats:
     closure, not_closure, inconclusive : int
         Rows by exact-cone closure status.
     epsilon : tuple of float
-        Quantiles :data:`QUANTILES` of ``epsilon_exact`` over the rows where it is decided
-        (NaN when none is).
+        Quantiles :data:`QUANTILES` of ``epsilon_exact`` over the force-closure rows where it
+        is decided (NaN when there are none; every other decided ε is 0).
     undecided : int
         Rows whose ``epsilon_exact`` is NaN.
 
@@ -117,13 +117,16 @@ class DatasetSummary:
         str
 
         """
-        labels = "  ".join(f"eps q{round(100 * q):02d}" for q in QUANTILES)
-        lines = [f"{'object':<28} {'grasps':>9} {'closure':>8}  {labels}  undecided"]
+        labels = "  ".join(f"{f'q{round(100 * q):02d}':>7}" for q in QUANTILES)
+        lines = [
+            f"{'':<28} {'':>9} {'':>8}  {'epsilon of the closures':<{len(labels)}}  epsilon",
+            f"{'object':<28} {'grasps':>9} {'closure':>8}  {labels}  undecided",
+        ]
         for o in self.objects:
             quantiles = "  ".join(f"{_number(v):>7}" for v in o.epsilon)
             lines.append(
                 f"{o.id:<28} {o.grasps:>9} {_percent(o.closure_rate):>8}  {quantiles}  "
-                f"{o.undecided + o.inconclusive:>9}"
+                f"{o.undecided:>9}"
             )
         lines.append(
             f"{'all':<28} {self.grasps:>9} {_percent(self.closure_rate):>8}  "
@@ -210,7 +213,7 @@ def statistics(found: dict[str, Any], complete: list[Partition]) -> list[ObjectS
     for entry in found["objects"]:
         closure = _column(complete, entry["id"], "closure")
         epsilon = _column(complete, entry["id"], "epsilon_exact")
-        decided = epsilon[~np.isnan(epsilon)]
+        decided = epsilon[(closure == "closure") & ~np.isnan(epsilon)]
         stats.append(
             ObjectStats(
                 id=entry["id"],
@@ -221,7 +224,7 @@ def statistics(found: dict[str, Any], complete: list[Partition]) -> list[ObjectS
                 epsilon=tuple(
                     float(np.quantile(decided, q)) if decided.size else math.nan for q in QUANTILES
                 ),
-                undecided=int(epsilon.size - decided.size),
+                undecided=int(np.count_nonzero(np.isnan(epsilon))),
             )
         )
     return stats
