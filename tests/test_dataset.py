@@ -191,6 +191,11 @@ def test_readable_by_pyarrow_dataset_pandas_and_dask(reference):
     same_rows(found.take(order).replace_schema_metadata(None), expected)
     frame = expected.to_pandas()
     assert list(frame["grasp"]) == list(range(10)) * 2
+    pandas = pytest.importorskip("pandas")
+    read = pandas.read_parquet(reference / "data")
+    assert sorted(zip(read["object"], read["grasp"], strict=True)) == sorted(
+        zip(frame["object"], frame["grasp"], strict=True)
+    )
     dd = pytest.importorskip("dask.dataframe")
     lazy = dd.read_parquet(str(reference / "data"))
     computed = lazy.compute()
