@@ -26,9 +26,10 @@ import sys
 from collections.abc import Sequence
 
 from graspkit import __version__, defaults
+from graspkit.cli.common import contact_options
 from graspkit.errors import InputError, MissingExtraError, SolverError
 from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
-from graspkit.statics.contact import MIN_EDGES, MODEL_NAMES
+from graspkit.statics.contact import MIN_EDGES
 
 TABLES = ".csv, .json or .parquet"
 PICTURES = ".png, .svg, .pdf or .html"
@@ -216,18 +217,7 @@ def _parser() -> argparse.ArgumentParser:
         help="independent joint values in --list-joints order, comma separated "
         "(default: mid-range)",
     )
-    hand.add_argument(
-        "--contact", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
-    )
-    hand.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
-    hand.add_argument(
-        "--gamma",
-        type=real(0.0),
-        default=defaults.GAMMA,
-        help="torsional friction (m, >= 0; soft and elliptic)",
-    )
+    contact_options(hand, real, "--contact")
     hand.add_argument("--wrench", help="external wrench fx,fy,fz,tx,ty,tz to resist (N, N m)")
     hand.add_argument(
         "--object", help="object spec: pose, contact frames per fingertip, model, wrench"

@@ -21,6 +21,36 @@ STEP_SECONDS = 0.1
 bar moves several times a second."""
 
 
+def contact_options(parser: Any, real: Any, option: str = "--model") -> None:
+    """Add the contact model options: ``option`` (a model name), ``--mu`` and ``--gamma``.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    real : callable
+        ``graspkit.cli.real``, the argparse number type.
+    option : str
+        The model option's name (``--model``; ``graspkit hand`` calls it ``--contact``).
+
+    """
+    from graspkit import defaults
+    from graspkit.statics.contact import MODEL_NAMES
+
+    parser.add_argument(
+        option, choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
+    )
+    parser.add_argument(
+        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
+    )
+    parser.add_argument(
+        "--gamma",
+        type=real(0.0),
+        default=defaults.GAMMA,
+        help="torsional friction (m, >= 0; soft and elliptic)",
+    )
+
+
 def check_plot(path: str | None) -> None:
     """Check a ``--plot`` path before any work: a picture suffix in an existing directory.
 

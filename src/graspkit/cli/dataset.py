@@ -12,7 +12,7 @@ import os
 from typing import Any
 
 from graspkit import defaults
-from graspkit.statics.contact import MODEL_NAMES
+from graspkit.cli.common import contact_options
 
 
 def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
@@ -49,18 +49,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
     make.add_argument(
         "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per point grasp"
     )
-    make.add_argument(
-        "--model", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
-    )
-    make.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
-    make.add_argument(
-        "--gamma",
-        type=real(0.0),
-        default=defaults.GAMMA,
-        help="torsional friction (m, >= 0; soft and elliptic)",
-    )
+    contact_options(make, real)
     make.add_argument(
         "--per-object",
         type=integer(1),

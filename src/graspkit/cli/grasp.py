@@ -18,7 +18,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from graspkit import defaults
-from graspkit.cli.common import check_plot, numbers, plot, warn_not_computable
+from graspkit.cli.common import (
+    check_plot,
+    contact_options,
+    numbers,
+    plot,
+    warn_not_computable,
+)
 from graspkit.errors import InputError
 
 if TYPE_CHECKING:
@@ -60,8 +66,6 @@ def add_parser(
         The suffixes ``--out`` and ``--plot`` take, for the help.
 
     """
-    from graspkit.statics.contact import MODEL_NAMES
-
     parser = command(
         commands,
         "grasp",
@@ -112,18 +116,7 @@ def add_parser(
         default=1e-3,
         help="deepest penetration (m) a closing step may reach",
     )
-    parser.add_argument(
-        "--model", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
-    )
-    parser.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
-    parser.add_argument(
-        "--gamma",
-        type=real(0.0),
-        default=defaults.GAMMA,
-        help="torsional friction (m, >= 0; soft and elliptic)",
-    )
+    contact_options(parser, real)
     parser.add_argument(
         "--mass",
         type=real(0.0),

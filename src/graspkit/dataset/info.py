@@ -152,8 +152,8 @@ def _percent(value: float) -> str:
     return "n/a" if math.isnan(value) else f"{100 * value:.1f}%"
 
 
-def open_dataset(path: str | Path) -> tuple[Path, dict[str, Any], list[Partition]]:
-    """A dataset's folder, manifest and partitions.
+def open_dataset(path: str | Path) -> tuple[Path, dict[str, Any], list[Partition], list]:
+    """A dataset's folder, manifest, partitions and those of them that are complete.
 
     Parameters
     ----------
@@ -162,7 +162,9 @@ def open_dataset(path: str | Path) -> tuple[Path, dict[str, Any], list[Partition
 
     Returns
     -------
-    folder, manifest, partitions
+    folder, manifest, partitions, complete
+        ``complete``: the partitions whose files are complete and intact
+        (:func:`~graspkit.dataset.partitions.rows_if_complete`).
 
     Raises
     ------
@@ -181,7 +183,9 @@ def open_dataset(path: str | Path) -> tuple[Path, dict[str, Any], list[Partition
         objects = [(o["id"], Path(o["source"])) for o in found["objects"]]
     except (KeyError, TypeError) as exc:
         raise InputError(f"{folder / manifests.MANIFEST}: parameters or objects: {exc}") from exc
-    return folder, found, layout(folder, objects, parameters)
+    partitions = layout(folder, objects, parameters)
+    complete = [p for p in partitions if rows_if_complete(p, parameters) is not None]
+    return folder, found, partitions, complete
 
 
 def _column(complete: list[Partition], object_id: str, name: str) -> np.ndarray:
@@ -247,9 +251,7 @@ def summarize(path: str | Path, computed: int = 0, rows: int = 0, seconds: float
     DatasetSummary
 
     """
-    folder, found, partitions = open_dataset(path)
-    parameters = Parameters(**found["parameters"])
-    complete = [p for p in partitions if rows_if_complete(p, parameters) is not None]
+    folder, found, partitions, complete = open_dataset(path)
     return DatasetSummary(
         path=folder,
         manifest=found,
@@ -305,9 +307,8 @@ def read(path: str | Path) -> Any:
         says how many; running the same ``generate`` again completes it).
 
     """
-    folder, found, partitions = open_dataset(path)
-    parameters = Parameters(**found["parameters"])
-    missing = [p.name for p in partitions if rows_if_complete(p, parameters) is None]
+    folder, _, partitions, complete = open_dataset(path)
+    missing = [p.name for p in partitions if p not in complete]
     if missing:
         raise InputError(
             f"path: {len(missing)} of {len(partitions)} partitions of {str(folder)!r} are "
@@ -343,9 +344,7 @@ def plot_epsilon(path: str | Path, out: str | Path) -> None:
         from matplotlib.figure import Figure
     except ImportError as exc:
         raise MissingExtraError("viz", "matplotlib", "--plot") from exc
-    _, found, partitions = open_dataset(path)
-    parameters = Parameters(**found["parameters"])
-    complete = [p for p in partitions if rows_if_complete(p, parameters) is not None]
+    _, found, _, complete = open_dataset(path)
     ids = [o["id"] for o in found["objects"]]
     columns = math.ceil(math.sqrt(len(ids)))
     rows = math.ceil(len(ids) / columns)
