@@ -242,6 +242,19 @@ def test_hand_grasps_on_a_tiny_budget(tmp_path):
     assert rows["sim_success"].null_count == rows.num_rows
 
 
+def test_a_changed_hand_file_is_refused(tmp_path):
+    from graspkit.kinematics import hand as hands
+
+    model = tmp_path / "three.xml"
+    shutil.copy(hands.models.path("three_finger"), model)
+    options = {"hand": str(model), "per_object": 1, "scheduler": "local", "progress": False}
+    dataset.generate(MESHES[:1], tmp_path / "hand", **options)
+    with model.open("a") as stream:
+        stream.write("<!-- edited -->\n")
+    with pytest.raises(gk.InputError, match=r"^hand: the file .* changed"):
+        dataset.generate(MESHES[:1], tmp_path / "hand", **options)
+
+
 def test_simulate_fills_sim_success(tmp_path):
     dataset.generate(
         MESHES[:1], tmp_path / "sim", per_object=2, chunk=2, simulate=True, scheduler="local",

@@ -162,15 +162,18 @@ def build(parameters: Parameters, objects: list[dict[str, Any]]) -> dict[str, An
     Returns
     -------
     dict
-        ``format``, ``parameters``, ``seeding``, ``partitions_per_object``, ``objects`` and
+        ``format``, ``parameters``, ``seeding``, ``partitions_per_object``, ``hand_sha256``
+        (of a hand file; None for point grasps and shipped hands), ``objects`` and
         ``packages``.
 
     """
+    hand = parameters.hand
     return {
         "format": FORMAT,
         "parameters": asdict(parameters),
         "seeding": SEEDING,
         "partitions_per_object": parameters.chunks,
+        "hand_sha256": sha256(Path(hand)) if hand is not None and Path(hand).is_file() else None,
         "objects": objects,
         "packages": versions(),
     }
@@ -240,8 +243,8 @@ def check_same(existing: dict[str, Any], manifest: dict[str, Any], folder: Path)
     Raises
     ------
     InputError
-        Naming the first parameter that changed (with both values), or the first object that
-        was added, removed, moved or whose file changed.
+        Naming the first parameter that changed (with both values), the first object that
+        was added, removed, moved or whose file changed, or a hand file that changed.
 
     Warns
     -----
@@ -269,6 +272,8 @@ def check_same(existing: dict[str, Any], manifest: dict[str, Any], folder: Path)
     for (name, digest), (_, current) in zip(old, new, strict=True):
         if digest != current:
             raise InputError(f"objects: the mesh of {name!r} changed since {where} was written")
+    if existing.get("hand_sha256") != manifest["hand_sha256"]:
+        raise InputError(f"hand: the file {now['hand']!r} changed since {where} was written")
     for package, version in manifest["packages"].items():
         recorded = existing.get("packages", {}).get(package)
         if recorded != version:
