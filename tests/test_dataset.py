@@ -242,6 +242,16 @@ def test_hand_grasps_on_a_tiny_budget(tmp_path):
     assert rows["sim_success"].null_count == rows.num_rows
 
 
+def test_hand_grasps_simulated(tmp_path):
+    dataset.generate(
+        MESHES[:1], tmp_path / "hand", hand="three_finger", per_object=2, simulate=True,
+        scheduler="local", progress=False,
+    )  # fmt: skip
+    rows = dataset.read(tmp_path / "hand")
+    assert rows.num_rows > 0
+    assert rows["sim_success"].null_count == 0
+
+
 def test_a_changed_hand_file_is_refused(tmp_path):
     from graspkit.kinematics import hand as hands
 
