@@ -116,6 +116,48 @@ def test_a_local_cluster_gives_the_same_rows(reference, tmp_path):
     same_rows(dataset.read(tmp_path / "dask"), dataset.read(reference))
 
 
+def test_a_killed_worker_changes_no_row(tmp_path):
+    """Kill a worker of the cluster once a partition has landed: Dask reruns its partition."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from dask.distributed import Client, LocalCluster
+
+    options = {**SMALL, "per_object": 20, "chunk": 2}
+    out, outcome = tmp_path / "killed", {}
+
+    def work(address: str) -> None:
+        try:
+            outcome["summary"] = dataset.generate(
+                MESHES, out, scheduler=address, progress=False, **options
+            )
+        except Exception as exc:  # re-raised below, in the test's thread
+            outcome["error"] = exc
+
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=run.DASHBOARD
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        victim = next(iter(client.run(os.getpid).values()))
+        thread = threading.Thread(target=work, args=(cluster.scheduler_address,))
+        thread.start()
+        deadline = time.monotonic() + 120
+        while not list(out.glob("data/*/part-*.parquet")) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        landed = len(list(out.glob("data/*/part-*.parquet")))
+        os.kill(victim, signal.SIGKILL)
+        thread.join(timeout=300)
+    assert "error" not in outcome, outcome.get("error")
+    assert 0 < landed < 20
+    assert outcome["summary"].complete == 20
+    dataset.generate(MESHES, tmp_path / "reference", scheduler="local", progress=False, **options)
+    same_rows(dataset.read(out), dataset.read(tmp_path / "reference"))
+
+
 def test_a_second_run_computes_nothing(reference, tmp_path):
     folder = copy(reference, tmp_path)
     summary = dataset.generate(MESHES, folder, scheduler="local", progress=False, **SMALL)
