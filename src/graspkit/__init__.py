@@ -7,7 +7,7 @@ and hand kinematics (fingers, the hand Jacobian, Ω = (G, FC, J_h)). Formulas fo
 
 Every public name is loaded on first use (PEP 562), so ``import graspkit`` imports no solver,
 mesh or physics library. The subpackages show the layers: ``geometry`` → ``statics`` →
-``kinematics`` → applications (``scene``, ``synthesis``, ``viz``, ``cli``).
+``kinematics`` → applications (``scene``, ``synthesis``, ``dataset``, ``viz``, ``cli``).
 """
 
 from __future__ import annotations
