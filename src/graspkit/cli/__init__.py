@@ -7,7 +7,8 @@ argument, a spec file or its field, an output path, a missing extra), which prin
 
 Commands live in :mod:`~graspkit.cli.statics` (analyze, rank), :mod:`~graspkit.cli.kinematics`
 (roll, hand), :mod:`~graspkit.cli.objects` (sample, search), :mod:`~graspkit.cli.grasp` (grasp)
-and :mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`);
+:mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`) and
+:mod:`~graspkit.cli.dataset` (dataset, dataset-info: :mod:`graspkit.dataset`);
 each imports what it needs when it runs, so ``graspkit --help`` loads no solver, mesh or
 physics library. Defaults come from
 :mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
@@ -25,9 +26,10 @@ import sys
 from collections.abc import Sequence
 
 from graspkit import __version__, defaults
+from graspkit.cli.common import contact_options
 from graspkit.errors import InputError, MissingExtraError, SolverError
 from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
-from graspkit.statics.contact import MIN_EDGES, MODEL_NAMES
+from graspkit.statics.contact import MIN_EDGES
 
 TABLES = ".csv, .json or .parquet"
 PICTURES = ".png, .svg, .pdf or .html"
@@ -215,18 +217,7 @@ def _parser() -> argparse.ArgumentParser:
         help="independent joint values in --list-joints order, comma separated "
         "(default: mid-range)",
     )
-    hand.add_argument(
-        "--contact", choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
-    )
-    hand.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
-    hand.add_argument(
-        "--gamma",
-        type=real(0.0),
-        default=defaults.GAMMA,
-        help="torsional friction (m, >= 0; soft and elliptic)",
-    )
+    contact_options(hand, real, "--contact")
     hand.add_argument("--wrench", help="external wrench fx,fy,fz,tx,ty,tz to resist (N, N m)")
     hand.add_argument(
         "--object", help="object spec: pose, contact frames per fingertip, model, wrench"
@@ -291,10 +282,11 @@ def _parser() -> argparse.ArgumentParser:
     roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
 
-    from graspkit.cli import grasp, validate
+    from graspkit.cli import dataset, grasp, validate
 
     grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
     validate.add_parser(commands, _command, integer, real, TABLES)
+    dataset.add_parser(commands, _command, integer, real)
     return parser
 
 
@@ -343,7 +335,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop
         return exc.code if isinstance(exc.code, int) else 0
-    from graspkit.cli import grasp, kinematics, objects, statics, validate
+    from graspkit.cli import dataset, grasp, kinematics, objects, statics, validate
 
     command = {
         "analyze": statics.analyze,
@@ -354,6 +346,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "search": objects.search,
         "grasp": grasp.grasp,
         "validate": validate.validate,
+        "dataset": dataset.dataset,
+        "dataset-info": dataset.dataset_info,
     }[args.command]
     try:
         return command(args)
