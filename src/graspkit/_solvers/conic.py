@@ -13,6 +13,8 @@ optimum; for an infeasible program the solver returns instead a Farkas certifica
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
 
@@ -117,6 +119,26 @@ class ConicProgram:
             problem size and what it reported.
 
         """
+        hessian = (
+            sparse.csc_matrix((self.num_vars, self.num_vars))
+            if quadratic is None
+            else sparse.triu(sparse.csc_matrix(quadratic), format="csc")
+        )
+        matrix, offset, cones = self.data()
+        with _clarabel(self.num_vars, matrix.shape[0]):
+            solver = clarabel.DefaultSolver(
+                hessian,
+                np.asarray(linear, float),
+                sparse.csc_matrix(matrix),
+                offset,
+                cones,
+                _settings(),
+            )
+            answer = solver.solve()
+        return self.solution(answer)
+
+    def data(self) -> tuple[NDArray[np.float64], NDArray[np.float64], list]:
+        """Clarabel's dense ``A = −M``, ``b = c`` and cones (``A z + s = b``, ``s ∈ K``)."""
         matrix = -np.vstack([b[2] for b in self._blocks])
         offset = np.concatenate([b[3] for b in self._blocks])
         cones = []
@@ -128,37 +150,14 @@ class ConicProgram:
                 cones.append(clarabel.NonnegativeConeT(rows))
             else:
                 cones.append(clarabel.SecondOrderConeT(rows))
-        hessian = (
-            sparse.csc_matrix((self.num_vars, self.num_vars))
-            if quadratic is None
-            else sparse.triu(sparse.csc_matrix(quadratic), format="csc")
-        )
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        settings.tol_feas = SOLVER_TOL
-        settings.tol_gap_abs = SOLVER_TOL
-        settings.tol_gap_rel = SOLVER_TOL
-        try:
-            solver = clarabel.DefaultSolver(
-                hessian,
-                np.asarray(linear, float),
-                sparse.csc_matrix(matrix),
-                offset,
-                cones,
-                settings,
-            )
-            solution = solver.solve()
-        except (KeyboardInterrupt, SystemExit):
-            raise
-        except BaseException as exc:  # Rust panics surface as BaseException subclasses
-            raise SolverError(
-                f"Clarabel failed on a conic program with {self.num_vars} variables and "
-                f"{matrix.shape[0]} constraint rows: {type(exc).__name__}: {exc}"
-            ) from exc
-        name = str(solution.status)
+        return matrix, offset, cones
+
+    def solution(self, answer: object) -> ConicSolution:
+        """Clarabel's ``answer`` as a :class:`ConicSolution`, multipliers split by block."""
+        name = str(answer.status)
         status = _STATUS.get(name, SolveStatus.FAILED)
-        primal = np.asarray(solution.x, dtype=float)
-        multipliers = np.asarray(solution.z, dtype=float)
+        primal = np.asarray(answer.x, dtype=float)
+        multipliers = np.asarray(answer.z, dtype=float)
         if name in ("Solved", "AlmostSolved") and not np.all(np.isfinite(primal)):
             status = SolveStatus.FAILED  # whatever the status says, a NaN point is no answer
         duals = {}
@@ -171,5 +170,73 @@ class ConicProgram:
             solver_status=name,
             primal=primal,
             duals=duals,
-            objective=float(solution.obj_val),
+            objective=float(answer.obj_val),
         )
+
+
+class ReusedSolver:
+    """Solves a sequence of LPs/SOCPs of one shape with one Clarabel solver.
+
+    The first program sets up the solver (and its sparsity pattern); a later one whose cones,
+    shape and nonzero pattern fit is solved after :meth:`clarabel.DefaultSolver.update` with
+    its values (``A``, ``b``, ``q``), which skips the set-up: about ten times cheaper for the
+    small closure programs of :func:`~graspkit.statics.friction.min_friction`, which change
+    only the friction coefficient between solves. A program that does not fit sets up a new
+    solver. Answers are those of :meth:`ConicProgram.solve` up to the solver's tolerance.
+    """
+
+    def __init__(self) -> None:
+        self._solver = None
+        self._key: tuple | None = None
+        self._pattern: NDArray[np.bool_] | None = None
+
+    def solve(self, program: ConicProgram, linear: NDArray[np.float64]) -> ConicSolution:
+        """Minimise ``qᵀ z`` (no quadratic term) over ``program``'s blocks.
+
+        Raises
+        ------
+        SolverError
+            As :meth:`ConicProgram.solve`.
+
+        """
+        matrix, offset, cones = program.data()
+        key = (matrix.shape, tuple((type(c).__name__, c.dim) for c in cones))
+        nonzero = matrix != 0.0
+        linear = np.asarray(linear, float)
+        with _clarabel(program.num_vars, matrix.shape[0]):
+            fits = key == self._key and not np.any(nonzero & ~self._pattern)
+            if fits:
+                self._solver.update(A=matrix.T[self._pattern.T], b=offset, q=linear)
+            else:
+                hessian = sparse.csc_matrix((program.num_vars, program.num_vars))
+                pattern = sparse.csc_matrix(matrix)
+                self._solver = clarabel.DefaultSolver(
+                    hessian, linear, pattern, offset, cones, _settings()
+                )
+                self._key, self._pattern = key, nonzero
+            answer = self._solver.solve()
+        return program.solution(answer)
+
+
+def _settings() -> clarabel.DefaultSettings:
+    """Clarabel's settings for every solve: quiet, feasibility and gap at :data:`SOLVER_TOL`."""
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_feas = SOLVER_TOL
+    settings.tol_gap_abs = SOLVER_TOL
+    settings.tol_gap_rel = SOLVER_TOL
+    return settings
+
+
+@contextmanager
+def _clarabel(num_vars: int, rows: int) -> Iterator[None]:
+    """What Clarabel raises (bad data, a Rust panic) becomes a :class:`SolverError`."""
+    try:
+        yield
+    except (KeyboardInterrupt, SystemExit, GeneratorExit):
+        raise
+    except BaseException as exc:  # Rust panics surface as BaseException subclasses
+        raise SolverError(
+            f"Clarabel failed on a conic program with {num_vars} variables and "
+            f"{rows} constraint rows: {type(exc).__name__}: {exc}"
+        ) from exc

@@ -14,6 +14,7 @@ are, only on the models, so one layout serves a whole batch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import pairwise
 
 import numpy as np
@@ -59,7 +60,7 @@ class ConeLayout:
         """The number n of program variables."""
         return self.to_forces.shape[1]
 
-    @property
+    @cached_property
     def free(self) -> NDArray[np.intp]:
         """Variables not forced to zero by a zero friction coefficient."""
         return np.setdiff1d(np.arange(self.num_vars), self.rows.zero)

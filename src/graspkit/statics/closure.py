@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit._linalg import clearly_full_row_rank, lapack, numerical_rank
-from graspkit._solvers.conic import ConicProgram, SolveStatus
+from graspkit._solvers.conic import ConicProgram, ConicSolution, SolveStatus
 from graspkit._solvers.dispatch import solve_small_lps
 from graspkit.statics._certificates import (
     internal_force_holds,
@@ -241,12 +241,31 @@ def force_closure(
         outcome = _decide(layout, maps[index])
         status[index], solver[index], rank[index], margins[index] = outcome[:4]
         variables[index], wrench[index] = outcome[4], outcome[5]
+    return closure_result(grasp, layout, scale, status, solver, rank, margins, variables, wrench)
+
+
+def closure_result(
+    grasp: Grasp,
+    layout: ConeLayout,
+    scale: NDArray[np.float64],
+    status: NDArray[np.object_],
+    solver: NDArray[np.object_],
+    rank: NDArray[np.intp],
+    margins: NDArray[np.float64],
+    variables: NDArray[np.float64],
+    wrench: NDArray[np.float64],
+) -> ClosureResult:
+    """The :class:`ClosureResult` of per-grasp answers (arrays of ``grasp``'s batch shape).
+
+    ``wrench`` is in the programs' torque-normalised coordinates and ``variables`` are the
+    program variables; both go back to the result's raw coordinates here.
+    """
     # Back to raw wrench coordinates: the program's G is D G with D = diag(1, 1/scale).
     wrench = wrench / torque_factors(grasp, scale)
     wrench /= np.linalg.norm(wrench, axis=-1, keepdims=True)
     forces = variables @ layout.to_forces.T
-    linear = cone == "linear"
-    single = not batch
+    linear = layout.cone == "linear"
+    single = not grasp.batch_shape
     return ClosureResult(
         status=status.item() if single else status,
         rank=int(rank) if single else rank,
@@ -255,8 +274,8 @@ def force_closure(
         separating_wrench=none_if_absent(wrench, single),
         weights=none_if_absent(variables, single) if linear else None,
         solver_status=solver.item() if single else solver,
-        cone=cone,
-        edges=edges,
+        cone=layout.cone,
+        edges=layout.edges,
         grasp=grasp,
     )
 
@@ -480,33 +499,89 @@ def _sphere_inradius(edges: int) -> float:
     return float(np.min(-offsets)) * (1.0 - INRADIUS_RTOL)
 
 
+@dataclass(frozen=True)
+class ClosureBasis:
+    """What :func:`_decide` learns of a grasp before the conic solve, from linear algebra alone.
+
+    It depends on the grasp map and on which variables the cones leave free, not on the
+    friction coefficients otherwise: :func:`~graspkit.statics.friction.min_friction` reuses it
+    for every μ > 0 of a grasp.
+    """
+
+    free: NDArray[np.intp]
+    rank: int
+    obstruction: NDArray[np.float64] | None
+    """A unit ``v`` with ``Gᵀv ∝ Σ_i e_{i,n}`` (no internal force has ``Σ x_n = 1``), or None."""
+
+
+def closure_basis(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> ClosureBasis:
+    """Rank of G over the free variables and the normalisation obstruction of one grasp."""
+    free_matrix = (grasp_map @ layout.to_forces)[:, layout.free]
+    total = layout.normal_rows.sum(axis=0)
+    return ClosureBasis(
+        free=layout.free,
+        rank=int(numerical_rank(free_matrix)),
+        obstruction=_kernel_normalisation_obstruction(free_matrix, total[layout.free]),
+    )
+
+
+def closure_program(
+    layout: ConeLayout, grasp_map: NDArray[np.float64]
+) -> tuple[ConicProgram, NDArray[np.float64]]:
+    """The closure SOCP of one grasp (module docstring) and its objective ``−d``.
+
+    Variables ``(z, d)``: ``G S z = 0``, ``Σ x_n = 1``, ``z`` in the cones shrunk by ``d``.
+    """
+    matrix = grasp_map @ layout.to_forces
+    p, n = matrix.shape
+    program = ConicProgram(n + 1)
+    program.add("wrench", "zero", np.hstack([matrix, np.zeros((p, 1))]), np.zeros(p))
+    total = layout.normal_rows.sum(axis=0)
+    program.add("normalise", "zero", np.append(total, 0.0)[None, :], -np.ones(1))
+    layout.add_cones(program, margin_index=n)
+    objective = np.zeros(n + 1)
+    objective[n] = -1.0
+    return program, objective
+
+
 def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
     """Closure of one grasp: (status, solver status, rank, d*, variables, separating wrench).
 
     ``grasp_map`` is the torque-normalised G of the grasp; the wrench returned is in the same
     normalised coordinates.
     """
-    matrix = grasp_map @ layout.to_forces
-    p, n = matrix.shape
+    basis = closure_basis(layout, grasp_map)
+    if basis.obstruction is not None:
+        return obstructed(layout, basis)
+    program, objective = closure_program(layout, grasp_map)
+    return accept(layout, grasp_map, basis, program.solve(objective))
+
+
+def obstructed(layout: ConeLayout, basis: ClosureBasis) -> tuple:
+    """:func:`_decide`'s answer when no x has ``G x = 0`` and ``Σ x_n = 1`` (``d* = −∞``).
+
+    ``Gᵀv = N`` (the obstruction) proves non-closure.
+    """
+    solver = "not run: no internal force has unit normal sum"
+    nan_vars = np.full(layout.num_vars, np.nan)
+    return ClosureStatus.NOT_CLOSURE, solver, basis.rank, -np.inf, nan_vars, basis.obstruction
+
+
+def accept(
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    basis: ClosureBasis,
+    solution: ConicSolution,
+) -> tuple:
+    """:func:`_decide`'s answer from the solution of :func:`closure_program`: the checks.
+
+    Closure needs rank p and ``d* > MARGIN_TOL``; not closure is rank < p (left null vector)
+    or ``d* ≤ MARGIN_TOL`` with the dual's separating wrench, checked when ``|d*| ≤
+    MARGIN_TOL``; an ``INACCURATE`` solve decides only with a certificate that checks out.
+    """
+    n = layout.num_vars
+    p = grasp_map.shape[0]
     nan_vars, nan_wrench = np.full(n, np.nan), np.full(p, np.nan)
-    free_matrix = matrix[:, layout.free]
-    rank = int(numerical_rank(free_matrix))
-
-    total = layout.normal_rows.sum(axis=0)
-    direction = _kernel_normalisation_obstruction(free_matrix, total[layout.free])
-    if direction is not None:
-        # No x with G x = 0 and Σ x_n = 1 at all: d* = −∞, and Gᵀv = N proves it.
-        solver = "not run: no internal force has unit normal sum"
-        return ClosureStatus.NOT_CLOSURE, solver, rank, -np.inf, nan_vars, direction
-
-    program = ConicProgram(n + 1)
-    program.add("wrench", "zero", np.hstack([matrix, np.zeros((p, 1))]), np.zeros(p))
-    program.add("normalise", "zero", np.append(total, 0.0)[None, :], -np.ones(1))
-    layout.add_cones(program, margin_index=n)
-    objective = np.zeros(n + 1)
-    objective[n] = -1.0
-    solution = program.solve(objective)
-
     if solution.status == SolveStatus.INFEASIBLE:
         d_star, variables = -np.inf, nan_vars
     elif solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE):
@@ -516,7 +591,8 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
     dual_wrench = -solution.duals["wrench"]
 
     internal = variables if d_star > MARGIN_TOL else nan_vars
-    if rank < p:  # decided by linear algebra alone, whatever the solver did
+    if basis.rank < p:  # decided by linear algebra alone, whatever the solver did
+        free_matrix = (grasp_map @ layout.to_forces)[:, basis.free]
         status, wrench = ClosureStatus.NOT_CLOSURE, _left_null_vector(free_matrix)
     elif d_star > MARGIN_TOL:
         status, wrench = ClosureStatus.CLOSURE, nan_wrench
@@ -540,7 +616,7 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
         )
         if not proof:
             status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
-    return status, solution.solver_status, rank, d_star, internal, wrench
+    return status, solution.solver_status, basis.rank, d_star, internal, wrench
 
 
 def _kernel_normalisation_obstruction(
