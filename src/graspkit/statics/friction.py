@@ -16,9 +16,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit._solvers.conic import ReusedSolver
 from graspkit.errors import InputError
+from graspkit.statics._formulation import cone_layout, normalised_grasp_map
 from graspkit.statics._results import batch_value, value_range
-from graspkit.statics.closure import ClosureResult, ClosureStatus, force_closure
+from graspkit.statics.closure import (
+    ClosureBasis,
+    ClosureResult,
+    ClosureStatus,
+    accept,
+    closure_basis,
+    closure_program,
+    closure_result,
+    force_closure,
+    obstructed,
+)
 from graspkit.statics.contact import (
     ContactModel,
     EllipticSoftFinger,
@@ -27,7 +39,7 @@ from graspkit.statics.contact import (
     SoftFinger,
 )
 from graspkit.statics.grasp import Grasp, frames_from_normals
-from graspkit.tolerances import FRICTION_TOL
+from graspkit.tolerances import FRICTION_TOL, MARGIN_TOL
 from graspkit.validation import check_positive
 
 __all__ = ["MAX_DOUBLINGS", "FrictionResult", "infinite_friction_grasp", "min_friction"]
@@ -37,7 +49,17 @@ MAX_DOUBLINGS = 64
 already proven for some finite μ when the search starts, so only a solver that keeps failing to
 prove it can exhaust this."""
 
-_Ref = tuple[ClosureResult, int] | None
+DESCENT_STEPS = 40
+"""Most trials per grasp of the secant search (:func:`_narrow`); what is left after these is
+bisected (:func:`_bisect`)."""
+
+DESCENT_MARGIN = MARGIN_TOL * (1.0 + 1e-3)
+"""The margin τ the secant search aims at (:func:`_narrow`): above MARGIN_TOL by ``10⁻¹⁰``, about
+the solver's error on ``d*`` (SOLVER_TOL), so a trial aimed there is closure yet lies within
+about ``10⁻¹⁰ / (∂d*/∂μ)`` of the least μ at which closure is proven."""
+
+SEARCH_CHUNK = 256
+"""Grasps searched together: bounds the conic solvers kept alive between trials."""
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -163,57 +185,139 @@ def _certified_mu(grasp: Grasp, groups: NDArray[np.intp], forces: NDArray[np.flo
     return ratio
 
 
+class _Trials:
+    """Closure decisions of one grasp at coefficients μ > 0, one conic solver kept for all.
+
+    Each decision is :func:`~graspkit.statics.closure.force_closure`'s for the grasp at μ
+    (the same program, :func:`closure_program`, and the same checks, :func:`accept`), but G,
+    its rank and the normalisation obstruction (:func:`closure_basis`), which do not depend
+    on μ > 0, are computed once, and the solver is updated rather than set up again
+    (:class:`ReusedSolver`): μ changes only values of the cone rows.
+    """
+
+    def __init__(self, template: Grasp, grasp_map: NDArray[np.float64]) -> None:
+        self.template = template
+        self.grasp_map = grasp_map
+        self.solver = ReusedSolver()
+        self.basis: ClosureBasis | None = None
+
+    def decide(self, mu: float) -> tuple:
+        """``(status, solver status, rank, d*, forces, separating wrench)`` at ``mu > 0``."""
+        layout = cone_layout(self.template.with_models(_models_at(self.template, mu)), "exact", 8)
+        if self.basis is None or not np.array_equal(self.basis.free, layout.free):
+            self.basis = closure_basis(layout, self.grasp_map)
+        if self.basis.obstruction is not None:
+            return obstructed(layout, self.basis)
+        program, objective = closure_program(layout, self.grasp_map)
+        return accept(layout, self.grasp_map, self.basis, self.solver.solve(program, objective))
+
+
+@dataclass(frozen=True)
+class _Trial:
+    """A decision of :class:`_Trials` at ``mu``, kept as the certificate of a bracket end."""
+
+    mu: float
+    outcome: tuple
+
+
+_Ref = tuple[ClosureResult, int] | _Trial | None
+
+
 class _Search:
     """Brackets of a flat batch ``(n,)`` of grasps and the closure results that prove them.
 
     ``lower`` (−inf until proven) and ``upper`` (inf until proven) are the largest μ with proven
-    non-closure and the least with proven closure; ``undecided_low`` and ``undecided_high``
-    are the least and largest μ seen inconclusive in between (inf and −inf when none).
+    non-closure and the least with proven closure, ``upper_force`` the internal force proving
+    ``upper``; ``undecided_low`` and ``undecided_high`` are the least and largest μ seen
+    inconclusive in between (inf and −inf when none).
     """
 
     def __init__(self, grasp: Grasp) -> None:
         self.grasp = grasp
         self.count = grasp.batch_shape[0]
-        self.positions, self.rotations = grasp.positions, grasp.rotations
-        self.center = grasp.center
+        self.maps, self.scale = normalised_grasp_map(grasp)
         self.value = np.full(self.count, np.nan)
         self.lower = np.full(self.count, -np.inf)
         self.upper = np.full(self.count, np.inf)
+        self.upper_force = np.full((self.count, grasp.offsets[-1]), np.nan)
+        self.lower_margin = np.full(self.count, np.nan)
+        self.upper_margin = np.full(self.count, np.nan)
+        self.previous_upper = np.full(self.count, np.nan)
+        self.previous_margin = np.full(self.count, np.nan)
         self.undecided_low = np.full(self.count, np.inf)
         self.undecided_high = np.full(self.count, -np.inf)
         self.lower_ref: list[_Ref] = [None] * self.count
         self.upper_ref: list[_Ref] = [None] * self.count
+        self.trials: dict[int, _Trials] = {}
 
-    def decide(self, indices: NDArray[np.intp], mus: NDArray[np.float64]) -> NDArray[np.object_]:
-        """Closure status of grasps ``indices`` at coefficients ``mus``, brackets updated.
-
-        Grasps sharing a coefficient are decided in one batched call; a grasp may appear more
-        than once (at different coefficients).
-        """
-        status = np.empty(indices.size, dtype=object)
-        for mu in np.unique(mus):
-            chosen = np.flatnonzero(mus == mu)
-            rows = indices[chosen]
-            models = [_with_mu(model, float(mu)) for model in self.grasp.models]
-            trial = Grasp(self.positions[rows], self.rotations[rows], models, self.center[rows])
-            result = force_closure(trial, cone="exact")
-            for local, (slot, row) in enumerate(zip(chosen, rows, strict=True)):
-                outcome = result.status[local]
-                status[slot] = outcome
-                if outcome == ClosureStatus.CLOSURE and mu < self.upper[row]:
-                    self.upper[row], self.upper_ref[row] = mu, (result, local)
-                elif outcome == ClosureStatus.NOT_CLOSURE and mu > self.lower[row]:
-                    self.lower[row], self.lower_ref[row] = mu, (result, local)
-                elif outcome == ClosureStatus.INCONCLUSIVE:
-                    self.undecided_low[row] = min(self.undecided_low[row], mu)
-                    self.undecided_high[row] = max(self.undecided_high[row], mu)
+    def decide_together(self, rows: NDArray[np.intp], mu: float) -> NDArray[np.object_]:
+        """Closure status of grasps ``rows`` at one coefficient, by one batched force_closure."""
+        result = force_closure(self.grasp[rows].with_models(_models_at(self.grasp, mu)), "exact")
+        status = np.asarray(result.status, dtype=object).reshape(-1)
+        for local, row in enumerate(rows):
+            ref = (result, local)
+            self._record(
+                row, mu, status[local], ref, result.margin[local], result.internal_force[local]
+            )
         return status
 
+    def decide(self, rows: NDArray[np.intp], mus: NDArray[np.float64]) -> NDArray[np.object_]:
+        """Closure status of grasps ``rows`` at coefficients ``mus > 0``, brackets updated."""
+        status = np.empty(rows.size, dtype=object)
+        for slot, (row, mu) in enumerate(zip(rows.tolist(), mus.tolist(), strict=True)):
+            if row not in self.trials:
+                self.trials[row] = _Trials(self.grasp, self.maps[row])
+            outcome = self.trials[row].decide(mu)
+            status[slot] = outcome[0]
+            self._record(row, mu, outcome[0], _Trial(mu, outcome), outcome[3], outcome[4])
+        return status
 
-def _single(ref: _Ref) -> ClosureResult | None:
+    def release(self, rows: NDArray[np.intp]) -> None:
+        """Drop the solvers of ``rows``, whose search is over."""
+        for row in rows.tolist():
+            self.trials.pop(row, None)
+
+    def _record(
+        self,
+        row: int,
+        mu: float,
+        outcome: ClosureStatus,
+        ref: _Ref,
+        margin: float,
+        force: NDArray[np.float64],
+    ) -> None:
+        """Move the bracket of ``row`` by the decision ``outcome`` at ``mu`` (margin ``d*``)."""
+        if outcome == ClosureStatus.CLOSURE and mu < self.upper[row]:
+            self.previous_upper[row] = self.upper[row]
+            self.previous_margin[row] = self.upper_margin[row]
+            self.upper[row], self.upper_ref[row], self.upper_force[row] = mu, ref, force
+            self.upper_margin[row] = margin
+        elif outcome == ClosureStatus.NOT_CLOSURE and mu > self.lower[row]:
+            self.lower[row], self.lower_ref[row], self.lower_margin[row] = mu, ref, margin
+        elif outcome == ClosureStatus.INCONCLUSIVE:
+            self.undecided_low[row] = min(self.undecided_low[row], mu)
+            self.undecided_high[row] = max(self.undecided_high[row], mu)
+
+    def certificate(self, row: int, ref: _Ref) -> ClosureResult | None:
+        """The single-grasp ClosureResult of bracket end ``ref`` of grasp ``row``."""
+        if ref is None:
+            return None
+        if isinstance(ref, _Trial):
+            grasp = self.grasp[row].with_models(_models_at(self.grasp, ref.mu))
+            layout = cone_layout(grasp, "exact", 8)
+            fields = [np.array(field, dtype=object) for field in ref.outcome[:2]]
+            numbers = [np.asarray(field) for field in ref.outcome[2:]]
+            return closure_result(grasp, layout, self.scale[row], *fields, *numbers)
+        return _single(ref)
+
+
+def _models_at(grasp: Grasp, mu: float) -> tuple[ContactModel, ...]:
+    """The models of ``grasp`` with friction coefficient ``mu``."""
+    return tuple(_with_mu(model, mu) for model in grasp.models)
+
+
+def _single(ref: tuple[ClosureResult, int]) -> ClosureResult:
     """The single-grasp ClosureResult at position ``local`` of a batched result."""
-    if ref is None:
-        return None
     result, local = ref
 
     def row(field: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
@@ -339,13 +443,27 @@ def min_friction(
     certified = _certified_mu(infinite[closable], groups, limit.internal_force[closable])
 
     # μ = 0.
-    zero = search.decide(closable, np.zeros(closable.size))
+    zero = search.decide_together(closable, 0.0) if closable.size else closable
     search.value[closable[zero == ClosureStatus.CLOSURE]] = 0.0
     keep = zero == ClosureStatus.NOT_CLOSURE
     active, trial = closable[keep], np.where(certified[keep] > 0.0, 2.0 * certified[keep], 1.0)
+    # Grasp by grasp the searches are independent; chunks bound the solvers kept alive.
+    for start in range(0, active.size, SEARCH_CHUNK):
+        chunk = slice(start, start + SEARCH_CHUNK)
+        _search(search, active[chunk], trial[chunk], tol)
+        search.release(active[chunk])
+    return _finish(search, batch, return_details)
 
-    # A proven upper bound: double the certified coefficient until closure is proven; an
-    # inconclusive trial is no bracket end, so the doubling goes on past it.
+
+def _search(
+    search: _Search, active: NDArray[np.intp], trial: NDArray[np.float64], tol: float
+) -> None:
+    """The least μ of grasps ``active``, not closure at μ = 0, from first trial uppers ``trial``.
+
+    A proven upper bound first: the trial is doubled until closure is proven (an inconclusive
+    trial is no bracket end, so the doubling goes on past it). Then :func:`_narrow`, and
+    :func:`_bisect` for what it leaves.
+    """
     for _ in range(MAX_DOUBLINGS):
         if not active.size:
             break
@@ -353,8 +471,99 @@ def min_friction(
         pending = outcome != ClosureStatus.CLOSURE
         bracketed = active[~pending]
         active, trial = active[pending], 2.0 * trial[pending]
+        _narrow(search, bracketed, tol)
         _bisect(search, bracketed, tol)
-    return _finish(search, batch, return_details)
+
+
+def _narrow(search: _Search, active: NDArray[np.intp], tol: float) -> None:
+    r"""Narrow the brackets of ``active`` by secant steps on ``d*(μ)`` from above.
+
+    Every trial returns the margin ``d*(μ)`` of the closure program, non-decreasing in μ, and
+    the least μ with proven closure is where ``d*`` crosses MARGIN_TOL. The next trial aims
+    at ``d*(μ) = τ`` (:data:`DESCENT_MARGIN`, just above MARGIN_TOL) from the proven upper
+    end (docs/conventions.md §6):
+
+    * the Dinkelbach step :func:`_least_closing_mu` of the upper certificate: its internal
+      force keeps the margin τ down to there, so the closure program has ``d* ≥ τ`` and the
+      trial is closure;
+    * with two proven upper ends, the secant through their margins, extrapolated down to τ,
+      where it is lower: on the smooth piece of ``d*`` above the least μ it converges
+      superlinearly;
+    * the midpoint of the bracket where that falls at or below the proven lower end (the
+      secant overshot: ``d*`` often bends sharply at the least μ).
+
+    A trial is kept ``tol · max(1, upper)`` inside the bracket, so near an end it is the step
+    that closes the bracket. Decisions only move the proven ends (:class:`_Search`), so the
+    guarantees are those of bisection whatever the steps. A grasp leaves after
+    :data:`DESCENT_STEPS` trials, or once one is inconclusive: :func:`_bisect` goes on from
+    its bracket.
+    """
+    crawling = np.zeros(active.size, dtype=bool)
+    for _ in range(DESCENT_STEPS):
+        lower, upper = search.lower[active], search.upper[active]
+        width = tol * np.maximum(1.0, upper)
+        go = (upper - lower > width) & ~np.isfinite(search.undecided_high[active])
+        active, lower, upper, width = active[go], lower[go], upper[go], width[go]
+        if not active.size:
+            return
+        trial, falsi = _secant_trial(search, active, crawling[go])
+        trial = np.clip(trial, lower + width, upper - width)
+        trial = np.where(lower + width < upper - width, trial, 0.5 * (lower + upper))
+        crawling = falsi & (search.decide(active, trial) == ClosureStatus.NOT_CLOSURE)
+
+
+def _secant_trial(
+    search: _Search, active: NDArray[np.intp], crawling: NDArray[np.bool_]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The trials of :func:`_narrow` before they are kept inside the brackets.
+
+    Also returns which are regula falsi steps: one is not taken again where the last one only
+    moved the lower end.
+    """
+    lower, upper = search.lower[active], search.upper[active]
+    low_margin, margin = search.lower_margin[active], search.upper_margin[active]
+    previous = search.previous_upper[active]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slope = (search.previous_margin[active] - margin) / (previous - upper)
+        secant = upper - (margin - DESCENT_MARGIN) / slope
+        falsi = lower + (DESCENT_MARGIN - low_margin) * (upper - lower) / (margin - low_margin)
+    step = _least_closing_mu(search.grasp, search.upper_force[active])
+    above = np.where(np.isfinite(secant) & (secant < step), secant, step)
+    usable = np.isfinite(above) & (above > lower)
+    # Below the least μ, d* is often flat near 0, and regula falsi crawls up from the lower
+    # end: then, and after a falsi step that only moved the lower end, a quarter of the bracket.
+    informative = np.isfinite(falsi) & (low_margin < -MARGIN_TOL) & (falsi > lower) & ~crawling
+    fallback = np.where(informative, falsi, lower + 0.25 * (upper - lower))
+    return np.where(usable, above, fallback), ~usable & informative
+
+
+def _least_closing_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
+    r"""Per row of ``forces``, the least μ at which they keep the margin τ in every cone.
+
+    With τ = :data:`DESCENT_MARGIN`, per frictional contact (docs/conventions.md §4): hard and
+    soft fingers ``(‖x_t‖ + τ) / x_n`` (from ``‖x_t‖ ≤ μ x_n − τ``); elliptic soft fingers
+    ``‖x_t‖ / √((x_n − τ)² − (x₄/γ)²)`` (from ``‖(x_t/μ, x₄/γ)‖ ≤ x_n − τ``; inf where the
+    root is not real and positive). The constraints that do not involve μ (``x_n ≥ τ``,
+    ``|x₄| ≤ γ x_n − τ``) are left out: the trial at this μ decides anyway.
+    """
+    tau = DESCENT_MARGIN
+    tangents = 1 if grasp.planar else 2
+    least = np.zeros(forces.shape[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for model, start, normal_index in zip(
+            grasp.models, grasp.offsets[:-1], grasp.normal_components, strict=True
+        ):
+            if isinstance(model, Frictionless):
+                continue
+            tangential = np.linalg.norm(forces[:, start : start + tangents], axis=-1)
+            normal = forces[:, normal_index]
+            if isinstance(model, EllipticSoftFinger) and model.gamma > 0.0:
+                room = (normal - tau) ** 2 - (forces[:, start + 3] / model.gamma) ** 2
+                need = np.where((normal > tau) & (room > 0.0), tangential / np.sqrt(room), np.inf)
+            else:
+                need = np.where(normal > 0.0, (tangential + tau) / normal, np.inf)
+            least = np.maximum(least, need)
+    return np.where(np.isnan(least), np.inf, least)
 
 
 def _bisect(search: _Search, active: NDArray[np.intp], tol: float) -> None:
@@ -395,9 +604,9 @@ def _finish(search: _Search, batch: tuple[int, ...], details: bool) -> Any:
 
     def certificates(refs: list[_Ref]) -> Any:
         if not batch:
-            return _single(refs[0])
+            return search.certificate(0, refs[0])
         array = np.empty(search.count, dtype=object)
-        array[:] = [_single(ref) for ref in refs]
+        array[:] = [search.certificate(row, ref) for row, ref in enumerate(refs)]
         return array.reshape(batch)
 
     return FrictionResult(

@@ -367,6 +367,25 @@ class Grasp:
             raise InputError(f"index {index!r} selects inside a grasp, not among grasps")
         return Grasp(self._positions[index], self._rotations[index], self._models, centers)
 
+    def with_models(self, models: ContactModel | Sequence[ContactModel]) -> Grasp:
+        """The same contacts (and batch) with other contact models.
+
+        The geometry was checked when this grasp was built and is shared, not copied or
+        checked again; only ``models`` are checked, as the constructor checks them.
+
+        Raises
+        ------
+        InputError
+            For models the constructor refuses.
+
+        """
+        grasp = object.__new__(Grasp)
+        grasp._planar = self._planar
+        grasp._models = _check_models(models, self.num_contacts, self._planar)
+        grasp._positions, grasp._rotations = self._positions, self._rotations
+        grasp._center = self._center
+        return grasp
+
     def __repr__(self) -> str:
         counts = Counter(model.describe() for model in self._models)
         models = ", ".join(
