@@ -63,7 +63,9 @@ class ConeLayout:
     @cached_property
     def free(self) -> NDArray[np.intp]:
         """Variables not forced to zero by a zero friction coefficient."""
-        return np.setdiff1d(np.arange(self.num_vars), self.rows.zero)
+        free = np.ones(self.num_vars, dtype=bool)
+        free[list(self.rows.zero)] = False
+        return np.flatnonzero(free)
 
     def dual_margin(self, covector: NDArray[np.float64]) -> NDArray[np.float64]:
         """Smallest dual-cone margin of ``c`` (``(..., Σ m_i)``, a covector on forces).

@@ -166,22 +166,38 @@ def infinite_friction_grasp(grasp: Grasp) -> tuple[Grasp, NDArray[np.intp]]:
     return Grasp(new_positions, new_rotations, models, grasp.center), groups
 
 
-def _certified_mu(grasp: Grasp, groups: NDArray[np.intp], forces: NDArray[np.float64]) -> Any:
-    """Per grasp, ``max_i ‖x_{i,t}‖ / x_{i,n}`` of an internal force of the infinite grasp.
+def _finite_forces(
+    infinite: Grasp, groups: NDArray[np.intp], forces: NDArray[np.float64], grasp: Grasp
+) -> NDArray[np.float64]:
+    """Forces of the infinite grasp's internal force, as forces of the original ``grasp``.
 
-    Above this coefficient the same internal force lies strictly inside every cone of the
-    original grasp.
+    Each contact keeps its own components; its tangential ones are ``x_t = λ₊ − λ₋`` of its
+    opposed pushes (:func:`infinite_friction_grasp`). ``G x`` is the same wrench, 0.
     """
-    normal = grasp.normal_components
+    normal = infinite.normal_components
+    tangents = 1 if grasp.planar else 2
+    result = np.array(forces[..., : grasp.offsets[-1]])
+    for row, start in zip(groups, grasp.offsets[:-1], strict=True):
+        if row[1] >= 0:
+            pushes = forces[..., normal[row[1:]]]
+            result[..., start : start + tangents] = pushes[..., 0::2] - pushes[..., 1::2]
+    return result
+
+
+def _certified_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per grasp, ``max_i ‖x_{i,t}‖ / x_{i,n}`` of forces ``x`` from :func:`_finite_forces`.
+
+    Above this coefficient the same internal force lies strictly inside every cone of
+    ``grasp``.
+    """
+    tangents = 1 if grasp.planar else 2
     ratio = np.zeros(forces.shape[:-1])
-    for row in groups:
-        if row[1] < 0:
-            continue
-        pushes = forces[..., normal[row[1:]]]
-        tangential = pushes[..., 0::2] - pushes[..., 1::2]
-        ratio = np.maximum(
-            ratio, np.linalg.norm(tangential, axis=-1) / forces[..., normal[row[0]]]
-        )
+    for model, start, normal in zip(
+        grasp.models, grasp.offsets[:-1], grasp.normal_components, strict=True
+    ):
+        if not isinstance(model, Frictionless):
+            tangential = np.linalg.norm(forces[..., start : start + tangents], axis=-1)
+            ratio = np.maximum(ratio, tangential / forces[..., normal])
     return ratio
 
 
@@ -200,11 +216,13 @@ class _Trials:
         self.grasp_map = grasp_map
         self.solver = ReusedSolver()
         self.basis: ClosureBasis | None = None
+        self.zero: tuple[int, ...] = ()
 
     def decide(self, mu: float) -> tuple:
         """``(status, solver status, rank, d*, forces, separating wrench)`` at ``mu > 0``."""
         layout = cone_layout(self.template.with_models(_models_at(self.template, mu)), "exact", 8)
-        if self.basis is None or not np.array_equal(self.basis.free, layout.free):
+        if self.basis is None or self.zero != layout.rows.zero:
+            self.zero = layout.rows.zero
             self.basis = closure_basis(layout, self.grasp_map)
         if self.basis.obstruction is not None:
             return obstructed(layout, self.basis)
@@ -286,7 +304,18 @@ class _Search:
         margin: float,
         force: NDArray[np.float64],
     ) -> None:
-        """Move the bracket of ``row`` by the decision ``outcome`` at ``mu`` (margin ``d*``)."""
+        """Move the bracket of ``row`` by the decision ``outcome`` at ``mu`` (margin ``d*``).
+
+        A closure at or below the proven lower end, or a non-closure at or above the proven
+        upper end, contradicts monotonicity: the solver's margins are not monotone within
+        about its tolerance, and a non-closure is proven only up to VERIFY_TOL. Such a μ is
+        no bracket end; it counts as undecided, like an inconclusive one.
+        """
+        contradicts = (outcome == ClosureStatus.CLOSURE and mu <= self.lower[row]) or (
+            outcome == ClosureStatus.NOT_CLOSURE and mu >= self.upper[row]
+        )
+        if contradicts:
+            outcome = ClosureStatus.INCONCLUSIVE
         if outcome == ClosureStatus.CLOSURE and mu < self.upper[row]:
             self.previous_upper[row] = self.upper[row]
             self.previous_margin[row] = self.upper_margin[row]
@@ -440,30 +469,44 @@ def min_friction(
         search.value[row] = search.lower[row] = np.inf
         search.lower_ref[row] = (limit, int(row))
     closable = np.flatnonzero(limit_status == ClosureStatus.CLOSURE)
-    certified = _certified_mu(infinite[closable], groups, limit.internal_force[closable])
+    forces = _finite_forces(infinite[closable], groups, limit.internal_force[closable], flat)
+    certified = _certified_mu(flat, forces)
+    forces /= forces[:, flat.normal_components].sum(axis=-1, keepdims=True)
 
     # μ = 0.
     zero = search.decide_together(closable, 0.0) if closable.size else closable
     search.value[closable[zero == ClosureStatus.CLOSURE]] = 0.0
     keep = zero == ClosureStatus.NOT_CLOSURE
-    active, trial = closable[keep], np.where(certified[keep] > 0.0, 2.0 * certified[keep], 1.0)
+    active, certified, forces = closable[keep], certified[keep], forces[keep]
+    first = _least_closing_mu(flat, forces)
+    doubled = np.where(certified > 0.0, 2.0 * certified, 1.0)
+    first = np.where(np.isfinite(first) & (first > 0.0), first, doubled)
     # Grasp by grasp the searches are independent; chunks bound the solvers kept alive.
     for start in range(0, active.size, SEARCH_CHUNK):
         chunk = slice(start, start + SEARCH_CHUNK)
-        _search(search, active[chunk], trial[chunk], tol)
+        _search(search, active[chunk], first[chunk], doubled[chunk], tol)
         search.release(active[chunk])
     return _finish(search, batch, return_details)
 
 
 def _search(
-    search: _Search, active: NDArray[np.intp], trial: NDArray[np.float64], tol: float
+    search: _Search,
+    active: NDArray[np.intp],
+    first: NDArray[np.float64],
+    doubled: NDArray[np.float64],
+    tol: float,
 ) -> None:
-    """The least μ of grasps ``active``, not closure at μ = 0, from first trial uppers ``trial``.
+    """The least μ of grasps ``active``, not closure at μ = 0.
 
-    A proven upper bound first: the trial is doubled until closure is proven (an inconclusive
-    trial is no bracket end, so the doubling goes on past it). Then :func:`_narrow`, and
-    :func:`_bisect` for what it leaves.
+    A proven upper bound first: the trial ``first``, else ``doubled``, doubled again until
+    closure is proven (an inconclusive trial is no bracket end, so the doubling goes on past
+    it). Then :func:`_narrow`, and :func:`_bisect` for what it leaves.
     """
+    outcome = search.decide(active, first)
+    pending = outcome != ClosureStatus.CLOSURE
+    _narrow(search, active[~pending], tol)
+    _bisect(search, active[~pending], tol)
+    active, trial = active[pending], doubled[pending]
     for _ in range(MAX_DOUBLINGS):
         if not active.size:
             break
