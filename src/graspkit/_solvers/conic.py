@@ -199,19 +199,19 @@ class ReusedSolver:
             As :meth:`ConicProgram.solve`.
 
         """
-        matrix, offset, cones = program.data()
-        key = (matrix.shape, tuple((type(c).__name__, c.dim) for c in cones))
+        matrix = -np.vstack([block[2] for block in program._blocks])
+        offset = np.concatenate([block[3] for block in program._blocks])
+        key = tuple((kind, block.shape) for _, kind, block, _ in program._blocks)
         nonzero = matrix != 0.0
         linear = np.asarray(linear, float)
         with _clarabel(program.num_vars, matrix.shape[0]):
-            fits = key == self._key and not np.any(nonzero & ~self._pattern)
-            if fits:
+            if key == self._key and not np.any(nonzero & ~self._pattern):
                 self._solver.update(A=matrix.T[self._pattern.T], b=offset, q=linear)
             else:
                 hessian = sparse.csc_matrix((program.num_vars, program.num_vars))
-                pattern = sparse.csc_matrix(matrix)
+                _, _, cones = program.data()
                 self._solver = clarabel.DefaultSolver(
-                    hessian, linear, pattern, offset, cones, _settings()
+                    hessian, linear, sparse.csc_matrix(matrix), offset, cones, _settings()
                 )
                 self._key, self._pattern = key, nonzero
             answer = self._solver.solve()

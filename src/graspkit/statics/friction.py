@@ -260,8 +260,8 @@ class _Search:
         self.upper_force = np.full((self.count, grasp.offsets[-1]), np.nan)
         self.lower_margin = np.full(self.count, np.nan)
         self.upper_margin = np.full(self.count, np.nan)
-        self.previous_upper = np.full(self.count, np.nan)
-        self.previous_margin = np.full(self.count, np.nan)
+        self.uppers = np.full((self.count, 3), np.nan)
+        self.upper_margins = np.full((self.count, 3), np.nan)
         self.undecided_low = np.full(self.count, np.inf)
         self.undecided_high = np.full(self.count, -np.inf)
         self.lower_ref: list[_Ref] = [None] * self.count
@@ -317,8 +317,8 @@ class _Search:
         if contradicts:
             outcome = ClosureStatus.INCONCLUSIVE
         if outcome == ClosureStatus.CLOSURE and mu < self.upper[row]:
-            self.previous_upper[row] = self.upper[row]
-            self.previous_margin[row] = self.upper_margin[row]
+            self.uppers[row] = mu, *self.uppers[row, :2]
+            self.upper_margins[row] = margin, *self.upper_margins[row, :2]
             self.upper[row], self.upper_ref[row], self.upper_force[row] = mu, ref, force
             self.upper_margin[row] = margin
         elif outcome == ClosureStatus.NOT_CLOSURE and mu > self.lower[row]:
@@ -565,10 +565,8 @@ def _secant_trial(
     """
     lower, upper = search.lower[active], search.upper[active]
     low_margin, margin = search.lower_margin[active], search.upper_margin[active]
-    previous = search.previous_upper[active]
     with np.errstate(divide="ignore", invalid="ignore"):
-        slope = (search.previous_margin[active] - margin) / (previous - upper)
-        secant = upper - (margin - DESCENT_MARGIN) / slope
+        secant = _interpolate(search.uppers[active], search.upper_margins[active])
         falsi = lower + (DESCENT_MARGIN - low_margin) * (upper - lower) / (margin - low_margin)
     step = _least_closing_mu(search.grasp, search.upper_force[active])
     above = np.where(np.isfinite(secant) & (secant < step), secant, step)
@@ -578,6 +576,23 @@ def _secant_trial(
     informative = np.isfinite(falsi) & (low_margin < -MARGIN_TOL) & (falsi > lower) & ~crawling
     fallback = np.where(informative, falsi, lower + 0.25 * (upper - lower))
     return np.where(usable, above, fallback), ~usable & informative
+
+
+def _interpolate(mus: NDArray[np.float64], margins: NDArray[np.float64]) -> NDArray[np.float64]:
+    r"""μ at ``d* = τ`` by inverse interpolation through the last proven upper ends.
+
+    Through three points ``(μ_j, d_j)`` the quadratic μ(d) (inverse quadratic interpolation,
+    as in Brent's method), ``μ(τ) = Σ_j μ_j Π_{m≠j} (τ − d_m) / (d_j − d_m)``; through two the
+    secant; NaN with fewer.
+    """
+    shift = DESCENT_MARGIN - margins
+    secant = mus[:, 0] + shift[:, 0] * (mus[:, 1] - mus[:, 0]) / (margins[:, 1] - margins[:, 0])
+    quadratic = np.zeros(mus.shape[0])
+    for j in range(3):
+        others = [m for m in range(3) if m != j]
+        weight = np.prod([shift[:, m] / (margins[:, j] - margins[:, m]) for m in others], axis=0)
+        quadratic += mus[:, j] * weight
+    return np.where(np.isfinite(quadratic), quadratic, secant)
 
 
 def _least_closing_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
