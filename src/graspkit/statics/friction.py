@@ -1,6 +1,7 @@
 r"""The least friction coefficient that makes a grasp force closure (docs/conventions.md §6).
 
-:func:`min_friction` bisects on :func:`~graspkit.statics.closure.force_closure` with exact cones.
+:func:`min_friction` brackets the least μ by closure decisions with exact cones, grasp by grasp:
+Dinkelbach and secant steps on the closure margin ``d*(μ)``, then bisection.
 Every answer rests on closure decisions with checked certificates: the value is bracketed by a
 coefficient at which non-closure is proven and one at which closure is proven, and a decision that
 is ``INCONCLUSIVE`` at a bracket end gives NaN, never a guess. Whether *some* coefficient closes
@@ -375,10 +376,12 @@ def min_friction(
 
     Every contact keeps its model's kind: :class:`~graspkit.statics.contact.Frictionless` stays
     frictionless, ``HardFinger(μ)``, ``SoftFinger(μ, γ)`` and ``EllipticSoftFinger(μ, γ)`` keep
-    their γ (docs/conventions.md §4). Closure is decided with exact cones (§6) by
-    :func:`~graspkit.statics.closure.force_closure`, with a checked certificate at every step.
+    their γ (docs/conventions.md §4). Closure is decided with exact cones (§6): the
+    infinite-friction grasp and μ = 0 by :func:`~graspkit.statics.closure.force_closure`, every
+    other trial by the same closure program and checks, grasp by grasp (:class:`_Trials`), with
+    a checked certificate at every step.
 
-    **Monotone in μ, so bisection is sound.** For μ < μ′ every cone ``FC_i(μ)`` lies inside
+    **Monotone in μ, so a bracket search is sound.** For μ < μ′ every cone ``FC_i(μ)`` lies inside
     ``FC_i(μ′)``, so an internal force strictly inside the cones at μ is strictly inside them
     at μ′, and the rank of G over the allowed components can only grow (μ = 0 drops the
     tangential columns, any μ > 0 keeps them). The closure program's margin ``d*(μ)`` is
@@ -393,22 +396,28 @@ def min_friction(
     some μ exactly when the infinite-friction grasp (:func:`infinite_friction_grasp`, each
     tangential direction as two opposed frictionless pushes) is force closure: a linear
     conic decision by the same :func:`~graspkit.statics.closure.force_closure`. Its internal
-    force gives the first trial upper bound ``2 max_i ‖x_{i,t}‖ / x_{i,n}``, doubled (at most
-    :data:`MAX_DOUBLINGS` times) until closure is proven. E.g. two hard fingers in 3-D have
-    rank 5 for every μ (no torque about the line between them): ``inf``.
+    force gives the first trial upper bound, the least μ at which it keeps the margin
+    :data:`DESCENT_MARGIN` (a Dinkelbach step, :func:`_least_closing_mu`); should that trial not
+    be closure, ``2 max_i ‖x_{i,t}‖ / x_{i,n}``, doubled (at most :data:`MAX_DOUBLINGS` times)
+    until closure is proven. E.g. two hard fingers in 3-D have rank 5 for every μ (no torque
+    about the line between them): ``inf``.
 
-    The search then bisects ``[lower, upper]`` until ``upper − lower ≤ tol · max(1, upper)``;
-    the value is ``upper``, the least μ at which closure was proven. Closure is proven only where
-    the margin exceeds ``MARGIN_TOL`` (normal forces summing to 1), so the value lies above the
-    mathematical infimum μ* by about ``MARGIN_TOL / (∂d*/∂μ)``: for three hard fingers at 120°
-    ``d* = μ/3`` and the value is ``3 · MARGIN_TOL``, not 0; for two soft fingers about
-    ``2 · 10⁻⁷`` above ``tan α``. Just above μ* the decisions are ``INCONCLUSIVE`` (closure too
-    weak to prove, non-closure false): such a μ is no bracket end, and the two proven ends are
-    then narrowed separately up to that undecided band, each to within ``tol · max(1, upper)``;
-    when the band is wider than that, so is ``upper − lower`` (``return_details`` shows it; about
-    ``10⁻⁸``–``10⁻⁷``, so the default ``tol`` is met only where no band is met). NaN is reported
-    where a decision that must be a bracket end is inconclusive: the infinite-friction grasp,
-    μ = 0, or every trial upper bound.
+    The search then narrows ``[lower, upper]`` until ``upper − lower ≤ tol · max(1, upper)``:
+    Dinkelbach and secant steps on the margin ``d*(μ)`` from the proven upper end
+    (:func:`_narrow`), then bisection (docs/conventions.md §6). The steps only choose the
+    trials; the value is ``upper``, the least μ at which closure was proven. Closure is proven
+    only where the margin exceeds ``MARGIN_TOL`` (normal forces summing to 1), so the value lies
+    above the mathematical infimum μ* by about ``MARGIN_TOL / (∂d*/∂μ)``: for three hard
+    fingers at 120° ``d* = μ/3`` and the value is ``3 · MARGIN_TOL``, not 0; for two soft
+    fingers about ``2 · 10⁻⁷`` above ``tan α``. Just above μ* the decisions are
+    ``INCONCLUSIVE`` (closure too weak to prove, non-closure false): such a μ is no bracket
+    end, and the two proven ends are then narrowed separately up to that undecided band, each
+    to within ``tol · max(1, upper)``; when the band is wider than that, so is
+    ``upper − lower`` (``return_details`` shows it; about ``10⁻⁸``–``10⁻⁶``, so the default
+    ``tol`` is met only where no band is met). The solver's margins are monotone only up to its
+    accuracy: a closure proven below a proven non-closure (or a non-closure above a closure)
+    counts as undecided too. NaN is reported where a decision that must be a bracket end is
+    inconclusive: the infinite-friction grasp, μ = 0, or every trial upper bound.
 
     **GraspNet-1Billion's score** of a two-finger grasp is the least μ in
     ``(0.2, 0.4, …, 1.2)`` for which Nguyen's antipodal test passes: each inward normal lies
