@@ -3,10 +3,10 @@
 A second model of :class:`~graspkit.sim.worlds.PointWorld` (docs/conventions.md §13, "The
 linear model of the point world"): the contacts stick, each finger is a point mass ``m_f`` on
 a spring ``K`` and damper ``c`` to its fixed servo target, and the object is rigid with mass
-``m`` and inertia ``I_c`` about its centre of mass ``c``. Its small motion ``q = (d, φ)`` (translation of the centre of mass,
-rotation vector) moves contact ``i`` by ``u_i = A_i q`` with ``A_i = [I, −[p_i − c]×]``, and the
-finger there moves with it, so under a wrench ``w`` at the centre of mass suddenly applied at
-``t = 0``
+``m`` and inertia ``I_c`` about its centre of mass ``c``. Its small motion ``q = (d, φ)``
+(translation of the centre of mass, rotation vector) moves contact ``i`` by ``u_i = A_i q`` with
+``A_i = [I, −[p_i − c]×]``, and the finger there moves with it, so under a wrench ``w`` at the
+centre of mass suddenly applied at ``t = 0``
 
     (M + m_f Σ A_iᵀA_i) q̈ + c Σ A_iᵀA_i q̇ + K Σ A_iᵀA_i q = w,   q(0) = q̇(0) = 0,
 
