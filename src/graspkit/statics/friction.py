@@ -247,8 +247,10 @@ class _Search:
 
     ``lower`` (−inf until proven) and ``upper`` (inf until proven) are the largest μ with proven
     non-closure and the least with proven closure, ``upper_force`` the internal force proving
-    ``upper``; ``undecided_low`` and ``undecided_high`` are the least and largest μ seen
-    inconclusive in between (inf and −inf when none).
+    ``upper``; ``lower_margin`` is ``d*`` at ``lower``, ``uppers`` and ``upper_margins`` the
+    last three proven upper ends and their ``d*`` (newest first, NaN before); ``undecided_low``
+    and ``undecided_high`` are the least and largest μ seen inconclusive in between (inf and
+    −inf when none).
     """
 
     def __init__(self, grasp: Grasp) -> None:
@@ -260,7 +262,6 @@ class _Search:
         self.upper = np.full(self.count, np.inf)
         self.upper_force = np.full((self.count, grasp.offsets[-1]), np.nan)
         self.lower_margin = np.full(self.count, np.nan)
-        self.upper_margin = np.full(self.count, np.nan)
         self.uppers = np.full((self.count, 3), np.nan)
         self.upper_margins = np.full((self.count, 3), np.nan)
         self.undecided_low = np.full(self.count, np.inf)
@@ -321,7 +322,6 @@ class _Search:
             self.uppers[row] = mu, *self.uppers[row, :2]
             self.upper_margins[row] = margin, *self.upper_margins[row, :2]
             self.upper[row], self.upper_ref[row], self.upper_force[row] = mu, ref, force
-            self.upper_margin[row] = margin
         elif outcome == ClosureStatus.NOT_CLOSURE and mu > self.lower[row]:
             self.lower[row], self.lower_ref[row], self.lower_margin[row] = mu, ref, margin
         elif outcome == ClosureStatus.INCONCLUSIVE:
@@ -573,7 +573,7 @@ def _secant_trial(
     moved the lower end.
     """
     lower, upper = search.lower[active], search.upper[active]
-    low_margin, margin = search.lower_margin[active], search.upper_margin[active]
+    low_margin, margin = search.lower_margin[active], search.upper_margins[active, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
         secant = _interpolate(search.uppers[active], search.upper_margins[active])
         falsi = lower + (DESCENT_MARGIN - low_margin) * (upper - lower) / (margin - low_margin)
