@@ -190,8 +190,24 @@ class ReusedSolver:
         self._key: tuple | None = None
         self._pattern: NDArray[np.bool_] | None = None
 
-    def solve(self, program: ConicProgram, linear: NDArray[np.float64]) -> ConicSolution:
+    def solve(
+        self,
+        program: ConicProgram,
+        linear: NDArray[np.float64],
+        values: NDArray[np.float64] | None = None,
+    ) -> ConicSolution:
         """Minimise ``qᵀ z`` (no quadratic term) over ``program``'s blocks.
+
+        Parameters
+        ----------
+        program : ConicProgram
+            The blocks (their names, cones, shapes and offsets).
+        linear : ndarray, shape (num_vars,)
+            ``q``.
+        values : ndarray, optional
+            Clarabel's ``A = −M`` to use instead of the program's own stacked matrix: the
+            same blocks with other values (a caller that knows how they change, here with μ,
+            need not build a program for each).
 
         Raises
         ------
@@ -199,7 +215,9 @@ class ReusedSolver:
             As :meth:`ConicProgram.solve`.
 
         """
-        matrix = -np.vstack([block[2] for block in program._blocks])
+        if values is None:
+            values = -np.vstack([block[2] for block in program._blocks])
+        matrix = values
         offset = np.concatenate([block[3] for block in program._blocks])
         key = tuple((kind, block.shape) for _, kind, block, _ in program._blocks)
         nonzero = matrix != 0.0

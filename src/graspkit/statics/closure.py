@@ -18,6 +18,7 @@ non-closure; only the grasps neither settles go to the conic solver.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
 from functools import lru_cache
@@ -554,7 +555,7 @@ def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
     if basis.obstruction is not None:
         return obstructed(layout, basis)
     program, objective = closure_program(layout, grasp_map)
-    return accept(layout, grasp_map, basis, program.solve(objective))
+    return accept(lambda: layout, grasp_map, basis, program.solve(objective))
 
 
 def obstructed(layout: ConeLayout, basis: ClosureBasis) -> tuple:
@@ -568,7 +569,7 @@ def obstructed(layout: ConeLayout, basis: ClosureBasis) -> tuple:
 
 
 def accept(
-    layout: ConeLayout,
+    layout_at: Callable[[], ConeLayout],
     grasp_map: NDArray[np.float64],
     basis: ClosureBasis,
     solution: ConicSolution,
@@ -578,8 +579,9 @@ def accept(
     Closure needs rank p and ``d* > MARGIN_TOL``; not closure is rank < p (left null vector)
     or ``d* ≤ MARGIN_TOL`` with the dual's separating wrench, checked when ``|d*| ≤
     MARGIN_TOL``; an ``INACCURATE`` solve decides only with a certificate that checks out.
+    ``layout_at()`` gives the layout; it is called only when one of those checks needs it.
     """
-    n = layout.num_vars
+    n = solution.primal.size - 1
     p = grasp_map.shape[0]
     nan_vars, nan_wrench = np.full(n, np.nan), np.full(p, np.nan)
     if solution.status == SolveStatus.INFEASIBLE:
@@ -592,7 +594,7 @@ def accept(
 
     internal = variables if d_star > MARGIN_TOL else nan_vars
     if basis.rank < p:  # decided by linear algebra alone, whatever the solver did
-        free_matrix = (grasp_map @ layout.to_forces)[:, basis.free]
+        free_matrix = (grasp_map @ layout_at().to_forces)[:, basis.free]
         status, wrench = ClosureStatus.NOT_CLOSURE, _left_null_vector(free_matrix)
     elif d_star > MARGIN_TOL:
         status, wrench = ClosureStatus.CLOSURE, nan_wrench
@@ -602,7 +604,7 @@ def accept(
         norm = np.linalg.norm(dual_wrench)
         wrench = dual_wrench / norm if norm > 0 else nan_wrench
         status = ClosureStatus.NOT_CLOSURE
-        if d_star >= -MARGIN_TOL and not separating_wrench_holds(layout, grasp_map, wrench):
+        if d_star >= -MARGIN_TOL and not separating_wrench_holds(layout_at(), grasp_map, wrench):
             status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
     else:  # the solver failed
         status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
@@ -610,9 +612,9 @@ def accept(
     if solution.status == SolveStatus.INACCURATE and status != ClosureStatus.INCONCLUSIVE:
         # An inaccurate solve decides only if its certificate checks out independently.
         proof = (
-            internal_force_holds(layout, grasp_map, internal)
+            internal_force_holds(layout_at(), grasp_map, internal)
             if status == ClosureStatus.CLOSURE
-            else separating_wrench_holds(layout, grasp_map, wrench)
+            else separating_wrench_holds(layout_at(), grasp_map, wrench)
         )
         if not proof:
             status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from graspkit._solvers.conic import ReusedSolver
 from graspkit.errors import InputError
-from graspkit.statics._formulation import cone_layout, normalised_grasp_map
+from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_grasp_map
 from graspkit.statics._results import batch_value, value_range
 from graspkit.statics.closure import (
     ClosureBasis,
@@ -202,33 +202,70 @@ def _certified_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float
     return ratio
 
 
+class _ConeValues:
+    """The cone rows of the closure program at μ > 0, as Clarabel's matrix rows ``−M_cones(μ)``.
+
+    They do not depend on the grasp's geometry, only on its models, and for every model the
+    entries are constants or ``c·μ`` (docs/conventions.md §4), so ``−M(μ) = K₀ + μ K₁`` with
+    ``K₁ = −M(2) + M(1)`` and ``K₀ = −M(1) − K₁``: exact in floating point for such entries,
+    and checked at μ = 3. Where the check fails, the rows are built at each μ instead.
+    """
+
+    def __init__(self, template: Grasp) -> None:
+        self.template = template
+        one, two = self.build(1.0), self.build(2.0)
+        self.slope = two - one
+        self.base = one - self.slope
+        self.affine = np.array_equal(self.base + 3.0 * self.slope, self.build(3.0))
+
+    def build(self, mu: float) -> NDArray[np.float64]:
+        """The rows at ``mu`` from the cone layout, as :func:`closure_program` adds them."""
+        layout = _layout_at(self.template, mu)
+        no_map = np.zeros((self.template.wrench_dim, layout.num_vars))
+        matrix, _, _ = closure_program(layout, no_map)[0].data()
+        return matrix[self.template.wrench_dim + 1 :]
+
+    def __call__(self, mu: float) -> NDArray[np.float64]:
+        return self.base + mu * self.slope if self.affine else self.build(mu)
+
+
 class _Trials:
     """Closure decisions of one grasp at coefficients μ > 0, one conic solver kept for all.
 
     Each decision is :func:`~graspkit.statics.closure.force_closure`'s for the grasp at μ
     (the same program, :func:`closure_program`, and the same checks, :func:`accept`), but G,
     its rank and the normalisation obstruction (:func:`closure_basis`), which do not depend
-    on μ > 0, are computed once, and the solver is updated rather than set up again
-    (:class:`ReusedSolver`): μ changes only values of the cone rows.
+    on μ > 0, are computed once; the program is built once and only its cone rows change
+    with μ (:class:`_ConeValues`); the solver is updated rather than set up again
+    (:class:`ReusedSolver`); and the cone layout at μ is built only for the checks that need
+    it.
     """
 
-    def __init__(self, template: Grasp, grasp_map: NDArray[np.float64]) -> None:
-        self.template = template
+    def __init__(self, cones: _ConeValues, grasp_map: NDArray[np.float64]) -> None:
+        self.cones = cones
         self.grasp_map = grasp_map
         self.solver = ReusedSolver()
         self.basis: ClosureBasis | None = None
-        self.zero: tuple[int, ...] = ()
+        self.program: tuple | None = None
 
     def decide(self, mu: float) -> tuple:
         """``(status, solver status, rank, d*, forces, separating wrench)`` at ``mu > 0``."""
-        layout = cone_layout(self.template.with_models(_models_at(self.template, mu)), "exact", 8)
-        if self.basis is None or self.zero != layout.rows.zero:
-            self.zero = layout.rows.zero
-            self.basis = closure_basis(layout, self.grasp_map)
+
+        def layout_at() -> ConeLayout:
+            return _layout_at(self.cones.template, mu)
+
+        if self.basis is None:
+            self.basis = closure_basis(layout_at(), self.grasp_map)
         if self.basis.obstruction is not None:
-            return obstructed(layout, self.basis)
-        program, objective = closure_program(layout, self.grasp_map)
-        return accept(layout, self.grasp_map, self.basis, self.solver.solve(program, objective))
+            return obstructed(layout_at(), self.basis)
+        if self.program is None:
+            program, objective = closure_program(layout_at(), self.grasp_map)
+            fixed = program.data()[0][: self.grasp_map.shape[0] + 1]
+            self.program = program, objective, fixed
+        program, objective, fixed = self.program
+        values = np.vstack([fixed, self.cones(mu)])
+        solution = self.solver.solve(program, objective, values)
+        return accept(layout_at, self.grasp_map, self.basis, solution)
 
 
 @dataclass(frozen=True)
@@ -269,6 +306,7 @@ class _Search:
         self.lower_ref: list[_Ref] = [None] * self.count
         self.upper_ref: list[_Ref] = [None] * self.count
         self.trials: dict[int, _Trials] = {}
+        self.cones = _ConeValues(grasp)
 
     def decide_together(self, rows: NDArray[np.intp], mu: float) -> NDArray[np.object_]:
         """Closure status of grasps ``rows`` at one coefficient, by one batched force_closure."""
@@ -286,7 +324,7 @@ class _Search:
         status = np.empty(rows.size, dtype=object)
         for slot, (row, mu) in enumerate(zip(rows.tolist(), mus.tolist(), strict=True)):
             if row not in self.trials:
-                self.trials[row] = _Trials(self.grasp, self.maps[row])
+                self.trials[row] = _Trials(self.cones, self.maps[row])
             outcome = self.trials[row].decide(mu)
             status[slot] = outcome[0]
             self._record(row, mu, outcome[0], _Trial(mu, outcome), outcome[3], outcome[4])
@@ -334,7 +372,7 @@ class _Search:
             return None
         if isinstance(ref, _Trial):
             grasp = self.grasp[row].with_models(_models_at(self.grasp, ref.mu))
-            layout = cone_layout(grasp, "exact", 8)
+            layout = _layout_at(grasp, ref.mu)
             fields = [np.array(field, dtype=object) for field in ref.outcome[:2]]
             numbers = [np.asarray(field) for field in ref.outcome[2:]]
             return closure_result(grasp, layout, self.scale[row], *fields, *numbers)
@@ -344,6 +382,11 @@ class _Search:
 def _models_at(grasp: Grasp, mu: float) -> tuple[ContactModel, ...]:
     """The models of ``grasp`` with friction coefficient ``mu``."""
     return tuple(_with_mu(model, mu) for model in grasp.models)
+
+
+def _layout_at(grasp: Grasp, mu: float) -> ConeLayout:
+    """The exact-cone layout of ``grasp``'s models at friction coefficient ``mu``."""
+    return cone_layout(grasp.with_models(_models_at(grasp, mu)), "exact", 8)
 
 
 def _single(ref: tuple[ClosureResult, int]) -> ClosureResult:
