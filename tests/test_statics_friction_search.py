@@ -20,6 +20,7 @@ from graspkit.statics.friction import (
     DESCENT_MARGIN,
     MAX_DOUBLINGS,
     _certified_mu,
+    _ConeValues,
     _finite_forces,
     _least_closing_mu,
     _models_at,
@@ -234,3 +235,21 @@ def test_with_models_keeps_the_contacts() -> None:
     np.testing.assert_array_equal(other.rotations, grasp.rotations)
     with pytest.raises(Exception, match="models"):
         grasp.with_models([HardFinger(0.5)])
+
+
+@pytest.mark.parametrize(
+    ("models", "planar"),
+    [
+        ([HardFinger(0.5)] * 3, False),
+        ([HardFinger(0.5)] * 2, True),
+        ([SoftFinger(0.5, 0.2), EllipticSoftFinger(0.5, 0.3), Frictionless()], False),
+        ([EllipticSoftFinger(0.5, 0.0), SoftFinger(0.5, 0.0)], False),
+    ],
+)
+def test_cone_rows_are_affine_in_mu_bit_for_bit(models, planar) -> None:
+    """K₀ + μ K₁ is the matrix closure_program builds at μ, for every model."""
+    points, normals = sphere_grasps(2, len(models), seed=1, planar=planar)
+    cones = _ConeValues(Grasp.from_normals(points, normals, models))
+    assert cones.affine
+    for mu in (1e-7, 0.3, 0.7071, 2.5, 1e3):
+        np.testing.assert_array_equal(cones(mu), cones.build(mu))
