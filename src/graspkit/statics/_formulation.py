@@ -14,6 +14,7 @@ are, only on the models, so one layout serves a whole batch.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import pairwise
 
 import numpy as np
@@ -59,10 +60,12 @@ class ConeLayout:
         """The number n of program variables."""
         return self.to_forces.shape[1]
 
-    @property
+    @cached_property
     def free(self) -> NDArray[np.intp]:
         """Variables not forced to zero by a zero friction coefficient."""
-        return np.setdiff1d(np.arange(self.num_vars), self.rows.zero)
+        free = np.ones(self.num_vars, dtype=bool)
+        free[list(self.rows.zero)] = False
+        return np.flatnonzero(free)
 
     def dual_margin(self, covector: NDArray[np.float64]) -> NDArray[np.float64]:
         """Smallest dual-cone margin of ``c`` (``(..., Σ m_i)``, a covector on forces).

@@ -1,6 +1,7 @@
 r"""The least friction coefficient that makes a grasp force closure (docs/conventions.md §6).
 
-:func:`min_friction` bisects on :func:`~graspkit.statics.closure.force_closure` with exact cones.
+:func:`min_friction` brackets the least μ by closure decisions with exact cones, grasp by grasp:
+Dinkelbach and secant steps on the closure margin ``d*(μ)``, then bisection.
 Every answer rests on closure decisions with checked certificates: the value is bracketed by a
 coefficient at which non-closure is proven and one at which closure is proven, and a decision that
 is ``INCONCLUSIVE`` at a bracket end gives NaN, never a guess. Whether *some* coefficient closes
@@ -16,9 +17,21 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit._solvers.conic import ReusedSolver
 from graspkit.errors import InputError
+from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_grasp_map
 from graspkit.statics._results import batch_value, value_range
-from graspkit.statics.closure import ClosureResult, ClosureStatus, force_closure
+from graspkit.statics.closure import (
+    ClosureBasis,
+    ClosureResult,
+    ClosureStatus,
+    accept,
+    closure_basis,
+    closure_program,
+    closure_result,
+    force_closure,
+    obstructed,
+)
 from graspkit.statics.contact import (
     ContactModel,
     EllipticSoftFinger,
@@ -27,7 +40,7 @@ from graspkit.statics.contact import (
     SoftFinger,
 )
 from graspkit.statics.grasp import Grasp, frames_from_normals
-from graspkit.tolerances import FRICTION_TOL
+from graspkit.tolerances import FRICTION_TOL, MARGIN_TOL
 from graspkit.validation import check_positive
 
 __all__ = ["MAX_DOUBLINGS", "FrictionResult", "infinite_friction_grasp", "min_friction"]
@@ -37,7 +50,17 @@ MAX_DOUBLINGS = 64
 already proven for some finite μ when the search starts, so only a solver that keeps failing to
 prove it can exhaust this."""
 
-_Ref = tuple[ClosureResult, int] | None
+DESCENT_STEPS = 40
+"""Most trials per grasp of the secant search (:func:`_narrow`); what is left after these is
+bisected (:func:`_bisect`)."""
+
+DESCENT_MARGIN = MARGIN_TOL * (1.0 + 1e-3)
+"""The margin τ the secant search aims at (:func:`_narrow`): above MARGIN_TOL by ``10⁻¹⁰``, about
+the solver's error on ``d*`` (SOLVER_TOL), so a trial aimed there is closure yet lies within
+about ``10⁻¹⁰ / (∂d*/∂μ)`` of the least μ at which closure is proven."""
+
+SEARCH_CHUNK = 256
+"""Grasps searched together: bounds the conic solvers kept alive between trials."""
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -144,76 +167,230 @@ def infinite_friction_grasp(grasp: Grasp) -> tuple[Grasp, NDArray[np.intp]]:
     return Grasp(new_positions, new_rotations, models, grasp.center), groups
 
 
-def _certified_mu(grasp: Grasp, groups: NDArray[np.intp], forces: NDArray[np.float64]) -> Any:
-    """Per grasp, ``max_i ‖x_{i,t}‖ / x_{i,n}`` of an internal force of the infinite grasp.
+def _finite_forces(
+    infinite: Grasp, groups: NDArray[np.intp], forces: NDArray[np.float64], grasp: Grasp
+) -> NDArray[np.float64]:
+    """Forces of the infinite grasp's internal force, as forces of the original ``grasp``.
 
-    Above this coefficient the same internal force lies strictly inside every cone of the
-    original grasp.
+    Each contact keeps its own components; its tangential ones are ``x_t = λ₊ − λ₋`` of its
+    opposed pushes (:func:`infinite_friction_grasp`). ``G x`` is the same wrench, 0.
     """
-    normal = grasp.normal_components
+    normal = infinite.normal_components
+    tangents = 1 if grasp.planar else 2
+    result = np.array(forces[..., : grasp.offsets[-1]])
+    for row, start in zip(groups, grasp.offsets[:-1], strict=True):
+        if row[1] >= 0:
+            pushes = forces[..., normal[row[1:]]]
+            result[..., start : start + tangents] = pushes[..., 0::2] - pushes[..., 1::2]
+    return result
+
+
+def _certified_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per grasp, ``max_i ‖x_{i,t}‖ / x_{i,n}`` of forces ``x`` from :func:`_finite_forces`.
+
+    Above this coefficient the same internal force lies strictly inside every cone of
+    ``grasp``.
+    """
+    tangents = 1 if grasp.planar else 2
     ratio = np.zeros(forces.shape[:-1])
-    for row in groups:
-        if row[1] < 0:
-            continue
-        pushes = forces[..., normal[row[1:]]]
-        tangential = pushes[..., 0::2] - pushes[..., 1::2]
-        ratio = np.maximum(
-            ratio, np.linalg.norm(tangential, axis=-1) / forces[..., normal[row[0]]]
-        )
+    for model, start, normal in zip(
+        grasp.models, grasp.offsets[:-1], grasp.normal_components, strict=True
+    ):
+        if not isinstance(model, Frictionless):
+            tangential = np.linalg.norm(forces[..., start : start + tangents], axis=-1)
+            ratio = np.maximum(ratio, tangential / forces[..., normal])
     return ratio
+
+
+class _ConeValues:
+    """The cone rows of the closure program at μ > 0, as Clarabel's matrix rows ``−M_cones(μ)``.
+
+    They do not depend on the grasp's geometry, only on its models, and for every model the
+    entries are constants or ``c·μ`` (docs/conventions.md §4), so ``−M(μ) = K₀ + μ K₁`` with
+    ``K₁ = −M(2) + M(1)`` and ``K₀ = −M(1) − K₁``: exact in floating point for such entries,
+    and checked at μ = 3. Where the check fails, the rows are built at each μ instead.
+    """
+
+    def __init__(self, template: Grasp) -> None:
+        self.template = template
+        one, two = self.build(1.0), self.build(2.0)
+        self.slope = two - one
+        self.base = one - self.slope
+        self.affine = np.array_equal(self.base + 3.0 * self.slope, self.build(3.0))
+
+    def build(self, mu: float) -> NDArray[np.float64]:
+        """The rows at ``mu`` from the cone layout, as :func:`closure_program` adds them."""
+        layout = _layout_at(self.template, mu)
+        no_map = np.zeros((self.template.wrench_dim, layout.num_vars))
+        matrix, _, _ = closure_program(layout, no_map)[0].data()
+        return matrix[self.template.wrench_dim + 1 :]
+
+    def __call__(self, mu: float) -> NDArray[np.float64]:
+        return self.base + mu * self.slope if self.affine else self.build(mu)
+
+
+class _Trials:
+    """Closure decisions of one grasp at coefficients μ > 0, one conic solver kept for all.
+
+    Each decision is :func:`~graspkit.statics.closure.force_closure`'s for the grasp at μ
+    (the same program, :func:`closure_program`, and the same checks, :func:`accept`), but G,
+    its rank and the normalisation obstruction (:func:`closure_basis`), which do not depend
+    on μ > 0, are computed once; the program is built once and only its cone rows change
+    with μ (:class:`_ConeValues`); the solver is updated rather than set up again
+    (:class:`ReusedSolver`); and the cone layout at μ is built only for the checks that need
+    it.
+    """
+
+    def __init__(self, cones: _ConeValues, grasp_map: NDArray[np.float64]) -> None:
+        self.cones = cones
+        self.grasp_map = grasp_map
+        self.solver = ReusedSolver()
+        self.basis: ClosureBasis | None = None
+        self.program: tuple | None = None
+
+    def decide(self, mu: float) -> tuple:
+        """``(status, solver status, rank, d*, forces, separating wrench)`` at ``mu > 0``."""
+
+        def layout_at() -> ConeLayout:
+            return _layout_at(self.cones.template, mu)
+
+        if self.basis is None:
+            self.basis = closure_basis(layout_at(), self.grasp_map)
+        if self.basis.obstruction is not None:
+            return obstructed(layout_at(), self.basis)
+        if self.program is None:
+            program, objective = closure_program(layout_at(), self.grasp_map)
+            fixed = program.data()[0][: self.grasp_map.shape[0] + 1]
+            self.program = program, objective, fixed
+        program, objective, fixed = self.program
+        values = np.vstack([fixed, self.cones(mu)])
+        solution = self.solver.solve(program, objective, values)
+        return accept(layout_at, self.grasp_map, self.basis, solution)
+
+
+@dataclass(frozen=True)
+class _Trial:
+    """A decision of :class:`_Trials` at ``mu``, kept as the certificate of a bracket end."""
+
+    mu: float
+    outcome: tuple
+
+
+_Ref = tuple[ClosureResult, int] | _Trial | None
 
 
 class _Search:
     """Brackets of a flat batch ``(n,)`` of grasps and the closure results that prove them.
 
     ``lower`` (−inf until proven) and ``upper`` (inf until proven) are the largest μ with proven
-    non-closure and the least with proven closure; ``undecided_low`` and ``undecided_high``
-    are the least and largest μ seen inconclusive in between (inf and −inf when none).
+    non-closure and the least with proven closure, ``upper_force`` the internal force proving
+    ``upper``; ``lower_margin`` is ``d*`` at ``lower``, ``uppers`` and ``upper_margins`` the
+    last three proven upper ends and their ``d*`` (newest first, NaN before); ``undecided_low``
+    and ``undecided_high`` are the least and largest μ seen inconclusive in between (inf and
+    −inf when none).
     """
 
     def __init__(self, grasp: Grasp) -> None:
         self.grasp = grasp
         self.count = grasp.batch_shape[0]
-        self.positions, self.rotations = grasp.positions, grasp.rotations
-        self.center = grasp.center
+        self.maps, self.scale = normalised_grasp_map(grasp)
         self.value = np.full(self.count, np.nan)
         self.lower = np.full(self.count, -np.inf)
         self.upper = np.full(self.count, np.inf)
+        self.upper_force = np.full((self.count, grasp.offsets[-1]), np.nan)
+        self.lower_margin = np.full(self.count, np.nan)
+        self.uppers = np.full((self.count, 3), np.nan)
+        self.upper_margins = np.full((self.count, 3), np.nan)
         self.undecided_low = np.full(self.count, np.inf)
         self.undecided_high = np.full(self.count, -np.inf)
         self.lower_ref: list[_Ref] = [None] * self.count
         self.upper_ref: list[_Ref] = [None] * self.count
+        self.trials: dict[int, _Trials] = {}
+        self.cones = _ConeValues(grasp)
 
-    def decide(self, indices: NDArray[np.intp], mus: NDArray[np.float64]) -> NDArray[np.object_]:
-        """Closure status of grasps ``indices`` at coefficients ``mus``, brackets updated.
-
-        Grasps sharing a coefficient are decided in one batched call; a grasp may appear more
-        than once (at different coefficients).
-        """
-        status = np.empty(indices.size, dtype=object)
-        for mu in np.unique(mus):
-            chosen = np.flatnonzero(mus == mu)
-            rows = indices[chosen]
-            models = [_with_mu(model, float(mu)) for model in self.grasp.models]
-            trial = Grasp(self.positions[rows], self.rotations[rows], models, self.center[rows])
-            result = force_closure(trial, cone="exact")
-            for local, (slot, row) in enumerate(zip(chosen, rows, strict=True)):
-                outcome = result.status[local]
-                status[slot] = outcome
-                if outcome == ClosureStatus.CLOSURE and mu < self.upper[row]:
-                    self.upper[row], self.upper_ref[row] = mu, (result, local)
-                elif outcome == ClosureStatus.NOT_CLOSURE and mu > self.lower[row]:
-                    self.lower[row], self.lower_ref[row] = mu, (result, local)
-                elif outcome == ClosureStatus.INCONCLUSIVE:
-                    self.undecided_low[row] = min(self.undecided_low[row], mu)
-                    self.undecided_high[row] = max(self.undecided_high[row], mu)
+    def decide_together(self, rows: NDArray[np.intp], mu: float) -> NDArray[np.object_]:
+        """Closure status of grasps ``rows`` at one coefficient, by one batched force_closure."""
+        result = force_closure(self.grasp[rows].with_models(_models_at(self.grasp, mu)), "exact")
+        status = np.asarray(result.status, dtype=object).reshape(-1)
+        for local, row in enumerate(rows):
+            ref = (result, local)
+            self._record(
+                row, mu, status[local], ref, result.margin[local], result.internal_force[local]
+            )
         return status
 
+    def decide(self, rows: NDArray[np.intp], mus: NDArray[np.float64]) -> NDArray[np.object_]:
+        """Closure status of grasps ``rows`` at coefficients ``mus > 0``, brackets updated."""
+        status = np.empty(rows.size, dtype=object)
+        for slot, (row, mu) in enumerate(zip(rows.tolist(), mus.tolist(), strict=True)):
+            if row not in self.trials:
+                self.trials[row] = _Trials(self.cones, self.maps[row])
+            outcome = self.trials[row].decide(mu)
+            status[slot] = outcome[0]
+            self._record(row, mu, outcome[0], _Trial(mu, outcome), outcome[3], outcome[4])
+        return status
 
-def _single(ref: _Ref) -> ClosureResult | None:
+    def release(self, rows: NDArray[np.intp]) -> None:
+        """Drop the solvers of ``rows``, whose search is over."""
+        for row in rows.tolist():
+            self.trials.pop(row, None)
+
+    def _record(
+        self,
+        row: int,
+        mu: float,
+        outcome: ClosureStatus,
+        ref: _Ref,
+        margin: float,
+        force: NDArray[np.float64],
+    ) -> None:
+        """Move the bracket of ``row`` by the decision ``outcome`` at ``mu`` (margin ``d*``).
+
+        A closure at or below the proven lower end, or a non-closure at or above the proven
+        upper end, contradicts monotonicity: the solver's margins are not monotone within
+        about its tolerance, and a non-closure is proven only up to VERIFY_TOL. Such a μ is
+        no bracket end; it counts as undecided, like an inconclusive one.
+        """
+        contradicts = (outcome == ClosureStatus.CLOSURE and mu <= self.lower[row]) or (
+            outcome == ClosureStatus.NOT_CLOSURE and mu >= self.upper[row]
+        )
+        if contradicts:
+            outcome = ClosureStatus.INCONCLUSIVE
+        if outcome == ClosureStatus.CLOSURE and mu < self.upper[row]:
+            self.uppers[row] = mu, *self.uppers[row, :2]
+            self.upper_margins[row] = margin, *self.upper_margins[row, :2]
+            self.upper[row], self.upper_ref[row], self.upper_force[row] = mu, ref, force
+        elif outcome == ClosureStatus.NOT_CLOSURE and mu > self.lower[row]:
+            self.lower[row], self.lower_ref[row], self.lower_margin[row] = mu, ref, margin
+        elif outcome == ClosureStatus.INCONCLUSIVE:
+            self.undecided_low[row] = min(self.undecided_low[row], mu)
+            self.undecided_high[row] = max(self.undecided_high[row], mu)
+
+    def certificate(self, row: int, ref: _Ref) -> ClosureResult | None:
+        """The single-grasp ClosureResult of bracket end ``ref`` of grasp ``row``."""
+        if ref is None:
+            return None
+        if isinstance(ref, _Trial):
+            grasp = self.grasp[row].with_models(_models_at(self.grasp, ref.mu))
+            layout = _layout_at(grasp, ref.mu)
+            fields = [np.array(field, dtype=object) for field in ref.outcome[:2]]
+            numbers = [np.asarray(field) for field in ref.outcome[2:]]
+            return closure_result(grasp, layout, self.scale[row], *fields, *numbers)
+        return _single(ref)
+
+
+def _models_at(grasp: Grasp, mu: float) -> tuple[ContactModel, ...]:
+    """The models of ``grasp`` with friction coefficient ``mu``."""
+    return tuple(_with_mu(model, mu) for model in grasp.models)
+
+
+def _layout_at(grasp: Grasp, mu: float) -> ConeLayout:
+    """The exact-cone layout of ``grasp``'s models at friction coefficient ``mu``."""
+    return cone_layout(grasp.with_models(_models_at(grasp, mu)), "exact", 8)
+
+
+def _single(ref: tuple[ClosureResult, int]) -> ClosureResult:
     """The single-grasp ClosureResult at position ``local`` of a batched result."""
-    if ref is None:
-        return None
     result, local = ref
 
     def row(field: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
@@ -242,10 +419,12 @@ def min_friction(
 
     Every contact keeps its model's kind: :class:`~graspkit.statics.contact.Frictionless` stays
     frictionless, ``HardFinger(μ)``, ``SoftFinger(μ, γ)`` and ``EllipticSoftFinger(μ, γ)`` keep
-    their γ (docs/conventions.md §4). Closure is decided with exact cones (§6) by
-    :func:`~graspkit.statics.closure.force_closure`, with a checked certificate at every step.
+    their γ (docs/conventions.md §4). Closure is decided with exact cones (§6): the
+    infinite-friction grasp and μ = 0 by :func:`~graspkit.statics.closure.force_closure`, every
+    other trial by the same closure program and checks, grasp by grasp (:class:`_Trials`), with
+    a checked certificate at every step.
 
-    **Monotone in μ, so bisection is sound.** For μ < μ′ every cone ``FC_i(μ)`` lies inside
+    **Monotone in μ, so a bracket search is sound.** For μ < μ′ every cone ``FC_i(μ)`` lies inside
     ``FC_i(μ′)``, so an internal force strictly inside the cones at μ is strictly inside them
     at μ′, and the rank of G over the allowed components can only grow (μ = 0 drops the
     tangential columns, any μ > 0 keeps them). The closure program's margin ``d*(μ)`` is
@@ -260,22 +439,28 @@ def min_friction(
     some μ exactly when the infinite-friction grasp (:func:`infinite_friction_grasp`, each
     tangential direction as two opposed frictionless pushes) is force closure: a linear
     conic decision by the same :func:`~graspkit.statics.closure.force_closure`. Its internal
-    force gives the first trial upper bound ``2 max_i ‖x_{i,t}‖ / x_{i,n}``, doubled (at most
-    :data:`MAX_DOUBLINGS` times) until closure is proven. E.g. two hard fingers in 3-D have
-    rank 5 for every μ (no torque about the line between them): ``inf``.
+    force gives the first trial upper bound, the least μ at which it keeps the margin
+    :data:`DESCENT_MARGIN` (a Dinkelbach step, :func:`_least_closing_mu`); should that trial not
+    be closure, ``2 max_i ‖x_{i,t}‖ / x_{i,n}``, doubled (at most :data:`MAX_DOUBLINGS` times)
+    until closure is proven. E.g. two hard fingers in 3-D have rank 5 for every μ (no torque
+    about the line between them): ``inf``.
 
-    The search then bisects ``[lower, upper]`` until ``upper − lower ≤ tol · max(1, upper)``;
-    the value is ``upper``, the least μ at which closure was proven. Closure is proven only where
-    the margin exceeds ``MARGIN_TOL`` (normal forces summing to 1), so the value lies above the
-    mathematical infimum μ* by about ``MARGIN_TOL / (∂d*/∂μ)``: for three hard fingers at 120°
-    ``d* = μ/3`` and the value is ``3 · MARGIN_TOL``, not 0; for two soft fingers about
-    ``2 · 10⁻⁷`` above ``tan α``. Just above μ* the decisions are ``INCONCLUSIVE`` (closure too
-    weak to prove, non-closure false): such a μ is no bracket end, and the two proven ends are
-    then narrowed separately up to that undecided band, each to within ``tol · max(1, upper)``;
-    when the band is wider than that, so is ``upper − lower`` (``return_details`` shows it; about
-    ``10⁻⁸``–``10⁻⁷``, so the default ``tol`` is met only where no band is met). NaN is reported
-    where a decision that must be a bracket end is inconclusive: the infinite-friction grasp,
-    μ = 0, or every trial upper bound.
+    The search then narrows ``[lower, upper]`` until ``upper − lower ≤ tol · max(1, upper)``:
+    Dinkelbach and secant steps on the margin ``d*(μ)`` from the proven upper end
+    (:func:`_narrow`), then bisection (docs/conventions.md §6). The steps only choose the
+    trials; the value is ``upper``, the least μ at which closure was proven. Closure is proven
+    only where the margin exceeds ``MARGIN_TOL`` (normal forces summing to 1), so the value lies
+    above the mathematical infimum μ* by about ``MARGIN_TOL / (∂d*/∂μ)``: for three hard
+    fingers at 120° ``d* = μ/3`` and the value is ``3 · MARGIN_TOL``, not 0; for two soft
+    fingers about ``2 · 10⁻⁷`` above ``tan α``. Just above μ* the decisions are
+    ``INCONCLUSIVE`` (closure too weak to prove, non-closure false): such a μ is no bracket
+    end, and the two proven ends are then narrowed separately up to that undecided band, each
+    to within ``tol · max(1, upper)``; when the band is wider than that, so is
+    ``upper − lower`` (``return_details`` shows it; about ``10⁻⁸``–``10⁻⁶``, so the default
+    ``tol`` is met only where no band is met). The solver's margins are monotone only up to its
+    accuracy: a closure proven below a proven non-closure (or a non-closure above a closure)
+    counts as undecided too. NaN is reported where a decision that must be a bracket end is
+    inconclusive: the infinite-friction grasp, μ = 0, or every trial upper bound.
 
     **GraspNet-1Billion's score** of a two-finger grasp is the least μ in
     ``(0.2, 0.4, …, 1.2)`` for which Nguyen's antipodal test passes: each inward normal lies
@@ -336,16 +521,44 @@ def min_friction(
         search.value[row] = search.lower[row] = np.inf
         search.lower_ref[row] = (limit, int(row))
     closable = np.flatnonzero(limit_status == ClosureStatus.CLOSURE)
-    certified = _certified_mu(infinite[closable], groups, limit.internal_force[closable])
+    forces = _finite_forces(infinite[closable], groups, limit.internal_force[closable], flat)
+    certified = _certified_mu(flat, forces)
+    forces /= forces[:, flat.normal_components].sum(axis=-1, keepdims=True)
 
     # μ = 0.
-    zero = search.decide(closable, np.zeros(closable.size))
+    zero = search.decide_together(closable, 0.0) if closable.size else closable
     search.value[closable[zero == ClosureStatus.CLOSURE]] = 0.0
     keep = zero == ClosureStatus.NOT_CLOSURE
-    active, trial = closable[keep], np.where(certified[keep] > 0.0, 2.0 * certified[keep], 1.0)
+    active, certified, forces = closable[keep], certified[keep], forces[keep]
+    first = _least_closing_mu(flat, forces)
+    doubled = np.where(certified > 0.0, 2.0 * certified, 1.0)
+    first = np.where(np.isfinite(first) & (first > 0.0), first, doubled)
+    # Grasp by grasp the searches are independent; chunks bound the solvers kept alive.
+    for start in range(0, active.size, SEARCH_CHUNK):
+        chunk = slice(start, start + SEARCH_CHUNK)
+        _search(search, active[chunk], first[chunk], doubled[chunk], tol)
+        search.release(active[chunk])
+    return _finish(search, batch, return_details)
 
-    # A proven upper bound: double the certified coefficient until closure is proven; an
-    # inconclusive trial is no bracket end, so the doubling goes on past it.
+
+def _search(
+    search: _Search,
+    active: NDArray[np.intp],
+    first: NDArray[np.float64],
+    doubled: NDArray[np.float64],
+    tol: float,
+) -> None:
+    """The least μ of grasps ``active``, not closure at μ = 0.
+
+    A proven upper bound first: the trial ``first``, else ``doubled``, doubled again until
+    closure is proven (an inconclusive trial is no bracket end, so the doubling goes on past
+    it). Then :func:`_narrow`, and :func:`_bisect` for what it leaves.
+    """
+    outcome = search.decide(active, first)
+    pending = outcome != ClosureStatus.CLOSURE
+    _narrow(search, active[~pending], tol)
+    _bisect(search, active[~pending], tol)
+    active, trial = active[pending], doubled[pending]
     for _ in range(MAX_DOUBLINGS):
         if not active.size:
             break
@@ -353,8 +566,114 @@ def min_friction(
         pending = outcome != ClosureStatus.CLOSURE
         bracketed = active[~pending]
         active, trial = active[pending], 2.0 * trial[pending]
+        _narrow(search, bracketed, tol)
         _bisect(search, bracketed, tol)
-    return _finish(search, batch, return_details)
+
+
+def _narrow(search: _Search, active: NDArray[np.intp], tol: float) -> None:
+    r"""Narrow the brackets of ``active`` by secant steps on ``d*(μ)`` from above.
+
+    Every trial returns the margin ``d*(μ)`` of the closure program, non-decreasing in μ, and
+    the least μ with proven closure is where ``d*`` crosses MARGIN_TOL. The next trial aims
+    at ``d*(μ) = τ`` (:data:`DESCENT_MARGIN`, just above MARGIN_TOL) from the proven upper
+    end (docs/conventions.md §6):
+
+    * the Dinkelbach step :func:`_least_closing_mu` of the upper certificate: its internal
+      force keeps the margin τ down to there, so the closure program has ``d* ≥ τ`` and the
+      trial is closure;
+    * with two proven upper ends, the secant through their margins, extrapolated down to τ,
+      where it is lower: on the smooth piece of ``d*`` above the least μ it converges
+      superlinearly;
+    * the midpoint of the bracket where that falls at or below the proven lower end (the
+      secant overshot: ``d*`` often bends sharply at the least μ).
+
+    A trial is kept ``tol · max(1, upper)`` inside the bracket, so near an end it is the step
+    that closes the bracket. Decisions only move the proven ends (:class:`_Search`), so the
+    guarantees are those of bisection whatever the steps. A grasp leaves after
+    :data:`DESCENT_STEPS` trials, or once one is inconclusive: :func:`_bisect` goes on from
+    its bracket.
+    """
+    crawling = np.zeros(active.size, dtype=bool)
+    for _ in range(DESCENT_STEPS):
+        lower, upper = search.lower[active], search.upper[active]
+        width = tol * np.maximum(1.0, upper)
+        go = (upper - lower > width) & ~np.isfinite(search.undecided_high[active])
+        active, lower, upper, width = active[go], lower[go], upper[go], width[go]
+        if not active.size:
+            return
+        trial, falsi = _secant_trial(search, active, crawling[go])
+        trial = np.clip(trial, lower + width, upper - width)
+        trial = np.where(lower + width < upper - width, trial, 0.5 * (lower + upper))
+        crawling = falsi & (search.decide(active, trial) == ClosureStatus.NOT_CLOSURE)
+
+
+def _secant_trial(
+    search: _Search, active: NDArray[np.intp], crawling: NDArray[np.bool_]
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    """The trials of :func:`_narrow` before they are kept inside the brackets.
+
+    Also returns which are regula falsi steps: one is not taken again where the last one only
+    moved the lower end.
+    """
+    lower, upper = search.lower[active], search.upper[active]
+    low_margin, margin = search.lower_margin[active], search.upper_margins[active, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        secant = _interpolate(search.uppers[active], search.upper_margins[active])
+        falsi = lower + (DESCENT_MARGIN - low_margin) * (upper - lower) / (margin - low_margin)
+    step = _least_closing_mu(search.grasp, search.upper_force[active])
+    above = np.where(np.isfinite(secant) & (secant < step), secant, step)
+    usable = np.isfinite(above) & (above > lower)
+    # Below the least μ, d* is often flat near 0, and regula falsi crawls up from the lower
+    # end: then, and after a falsi step that only moved the lower end, a quarter of the bracket.
+    informative = np.isfinite(falsi) & (low_margin < -MARGIN_TOL) & (falsi > lower) & ~crawling
+    fallback = np.where(informative, falsi, lower + 0.25 * (upper - lower))
+    return np.where(usable, above, fallback), ~usable & informative
+
+
+def _interpolate(mus: NDArray[np.float64], margins: NDArray[np.float64]) -> NDArray[np.float64]:
+    r"""μ at ``d* = τ`` by inverse interpolation through the last proven upper ends.
+
+    Through three points ``(μ_j, d_j)`` the quadratic μ(d) (inverse quadratic interpolation,
+    as in Brent's method), ``μ(τ) = Σ_j μ_j Π_{m≠j} (τ − d_m) / (d_j − d_m)``; through two the
+    secant; NaN with fewer.
+    """
+    shift = DESCENT_MARGIN - margins
+    secant = mus[:, 0] + shift[:, 0] * (mus[:, 1] - mus[:, 0]) / (margins[:, 1] - margins[:, 0])
+    quadratic = np.zeros(mus.shape[0])
+    for j in range(3):
+        others = [m for m in range(3) if m != j]
+        weight = np.prod([shift[:, m] / (margins[:, j] - margins[:, m]) for m in others], axis=0)
+        quadratic += mus[:, j] * weight
+    return np.where(np.isfinite(quadratic), quadratic, secant)
+
+
+def _least_closing_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
+    r"""Per row of ``forces``, the least μ at which they keep the margin τ in every cone.
+
+    With τ = :data:`DESCENT_MARGIN`, per frictional contact (docs/conventions.md §4): hard and
+    soft fingers ``(‖x_t‖ + τ) / x_n`` (from ``‖x_t‖ ≤ μ x_n − τ``); elliptic soft fingers
+    ``‖x_t‖ / √((x_n − τ)² − (x₄/γ)²)`` (from ``‖(x_t/μ, x₄/γ)‖ ≤ x_n − τ``; inf where the
+    root is not real and positive). The constraints that do not involve μ (``x_n ≥ τ``,
+    ``|x₄| ≤ γ x_n − τ``) are left out: the trial at this μ decides anyway.
+    """
+    tau = DESCENT_MARGIN
+    tangents = 1 if grasp.planar else 2
+    least = np.zeros(forces.shape[0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for model, start, normal_index in zip(
+            grasp.models, grasp.offsets[:-1], grasp.normal_components, strict=True
+        ):
+            if isinstance(model, Frictionless):
+                continue
+            tangential = np.linalg.norm(forces[:, start : start + tangents], axis=-1)
+            normal = forces[:, normal_index]
+            if isinstance(model, EllipticSoftFinger) and model.gamma > 0.0:
+                room = (normal - tau) ** 2 - (forces[:, start + 3] / model.gamma) ** 2
+                need = np.where((normal > tau) & (room > 0.0), tangential / np.sqrt(room), np.inf)
+            else:
+                need = np.where(normal > 0.0, (tangential + tau) / normal, np.inf)
+            least = np.maximum(least, need)
+    return np.where(np.isnan(least), np.inf, least)
 
 
 def _bisect(search: _Search, active: NDArray[np.intp], tol: float) -> None:
@@ -395,9 +714,9 @@ def _finish(search: _Search, batch: tuple[int, ...], details: bool) -> Any:
 
     def certificates(refs: list[_Ref]) -> Any:
         if not batch:
-            return _single(refs[0])
+            return search.certificate(0, refs[0])
         array = np.empty(search.count, dtype=object)
-        array[:] = [_single(ref) for ref in refs]
+        array[:] = [search.certificate(row, ref) for row, ref in enumerate(refs)]
         return array.reshape(batch)
 
     return FrictionResult(
