@@ -1,0 +1,147 @@
+r"""Per-contact features of a grasp for the learned surrogate (docs/conventions.md §16).
+
+Each contact i of a grasp becomes the row
+
+.. math:: x_i = \big(\hat p_i,\ n_i,\ \mu_i,\ \gamma_i / \lambda,\ e_{\text{model}(i)}\big),
+          \qquad \hat p_i = (p_i - c) / \lambda, \qquad \lambda = \max_j \|p_j - c\|
+
+with ``c`` the grasp's centre (the torque reference, the centre of mass in a dataset), ``n_i``
+the inward unit normal, ``μ_i`` and ``γ_i`` the friction parameters of its model (0 where the
+model has none) and ``e`` a one-hot code of the model's kind. ``λ`` is the default torque scale
+of :func:`graspkit.statics.quality.epsilon` (docs/conventions.md §8): scaling a grasp by ``s``
+about ``c`` scales every length, λ included, so ε at the default scale is a function of these
+features alone, and so is force closure. Only numpy here; the network that reads the rows is
+:mod:`graspkit.learn.network`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.errors import InputError
+from graspkit.statics.contact import (
+    ContactModel,
+    EllipticSoftFinger,
+    Frictionless,
+    HardFinger,
+    SoftFinger,
+)
+from graspkit.statics.grasp import Grasp
+
+KINDS: tuple[type[ContactModel], ...] = (Frictionless, HardFinger, SoftFinger, EllipticSoftFinger)
+"""Contact model kinds, in the order of the one-hot code."""
+
+GEOMETRY = 6
+"""Leading columns of a contact's row: the scaled position (3) and the normal (3)."""
+
+SCALARS = ("mu", "gamma_over_scale", *(f"is_{kind.__name__}" for kind in KINDS))
+"""Names of the columns after the geometry: rotation-invariant scalars of the contact."""
+
+WIDTH = GEOMETRY + len(SCALARS)
+"""Columns of a contact's row."""
+
+SPEC = {
+    "version": 1,
+    "columns": ["px", "py", "pz", "nx", "ny", "nz", *SCALARS],
+    "scale": "largest distance from the grasp's centre to a contact (default torque scale)",
+    "frame": "object frame, positions relative to the grasp's centre",
+}
+"""What a saved model records of its input, and refuses to load if it differs."""
+
+
+def model_scalars(models: tuple[ContactModel, ...]) -> NDArray[np.float64]:
+    """The scalar columns of each contact model, γ not yet divided by the scale.
+
+    Parameters
+    ----------
+    models : tuple of ContactModel
+        One per contact.
+
+    Returns
+    -------
+    ndarray, shape (k, len(SCALARS))
+        ``μ``, ``γ`` and the one-hot kind of each model.
+
+    Raises
+    ------
+    InputError
+        For a model kind the network was not built for.
+
+    """
+    rows = np.zeros((len(models), len(SCALARS)))
+    for i, model in enumerate(models):
+        if type(model) not in KINDS:
+            raise InputError(
+                f"grasp: contact {i} has model {model!r}; the learned model knows "
+                f"{', '.join(kind.__name__ for kind in KINDS)}"
+            )
+        rows[i, 0] = getattr(model, "mu", 0.0)
+        rows[i, 1] = getattr(model, "gamma", 0.0)
+        rows[i, 2 + KINDS.index(type(model))] = 1.0
+    return rows
+
+
+def contact_rows(
+    positions: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    center: NDArray[np.float64],
+    scalars: NDArray[np.float64],
+) -> NDArray[np.float32]:
+    """The feature rows of a batch of grasps (docs/conventions.md §16).
+
+    Parameters
+    ----------
+    positions, normals : ndarray, shape (..., k, 3)
+        Contact points and inward unit normals in the object frame.
+    center : ndarray, shape (..., 3)
+        The grasps' centres (torque reference points).
+    scalars : ndarray, shape (..., k, len(SCALARS))
+        :func:`model_scalars` of the contacts (γ in metres).
+
+    Returns
+    -------
+    ndarray of float32, shape (..., k, WIDTH)
+        The rows; γ divided by the scale λ.
+
+    Raises
+    ------
+    InputError
+        For a grasp whose contacts all sit at its centre (λ = 0: no scale).
+
+    """
+    relative = positions - center[..., None, :]
+    scale = np.max(np.linalg.norm(relative, axis=-1), axis=-1)
+    if np.any(scale <= 0.0):
+        raise InputError("grasp: every contact is at the centre, so there is no torque scale")
+    rows = np.empty((*relative.shape[:-1], WIDTH), dtype=np.float32)
+    rows[..., :3] = relative / scale[..., None, None]
+    rows[..., 3:GEOMETRY] = normals
+    rows[..., GEOMETRY:] = np.broadcast_to(scalars, rows[..., GEOMETRY:].shape)
+    rows[..., GEOMETRY + 1] /= scale[..., None]
+    return rows
+
+
+def grasp_rows(grasp: Grasp) -> NDArray[np.float32]:
+    """The feature rows of a :class:`~graspkit.Grasp` (single or batched, 3-D).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Point contacts with their models.
+
+    Returns
+    -------
+    ndarray of float32, shape (*grasp.batch_shape, k, WIDTH)
+
+    Raises
+    ------
+    InputError
+        For a planar grasp, an unknown model kind, or contacts all at the centre.
+
+    """
+    if not isinstance(grasp, Grasp):
+        raise InputError(f"grasp must be a graspkit Grasp, got {type(grasp).__name__}")
+    if grasp.planar:
+        raise InputError("grasp: the learned model is for 3-D grasps, got a planar one")
+    return contact_rows(grasp.positions, grasp.normals, grasp.center, model_scalars(grasp.models))

@@ -1,0 +1,251 @@
+"""A trained grasp-quality network: prediction, saving and loading (docs/conventions.md §16).
+
+A model file is ``torch.save`` of one dict: ``format`` (:data:`FORMAT`), ``format_version``
+(:data:`FORMAT_VERSION`), the ``graspkit_version`` that wrote it, the ``features`` spec it was
+trained on (:data:`graspkit.learn.features.SPEC`), the ``network`` settings, the ``weights``
+(a state dict on the CPU) and a ``training`` record (dataset, objects trained on and held out,
+epochs, seed, losses, and whether a success head was trained). It is read back with
+``torch.load(weights_only=True)``, which runs no code from the file.
+"""
+
+from __future__ import annotations
+
+import pickle
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit import __version__
+from graspkit.errors import InputError
+from graspkit.learn._torch import torch
+from graspkit.learn.features import SPEC, grasp_rows
+from graspkit.learn.network import EPSILON_UNIT, GraspNet
+from graspkit.statics.grasp import Grasp
+from graspkit.validation import check_positive_int
+
+FORMAT = "graspkit-learn"
+"""The ``format`` field of a model file."""
+
+FORMAT_VERSION = 1
+"""The model file layout this graspkit writes and reads; another one is refused."""
+
+SHIPPED = "grasp_net.pt"
+"""The shipped weights' file name in ``graspkit/learn/weights``."""
+
+PREDICT_BATCH = 32_768
+"""Grasps per forward pass of :meth:`LearnedModel.predict` (bounds memory)."""
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """What the network predicts for a batch of grasps (arrays of the batch shape).
+
+    Attributes
+    ----------
+    closure_probability : ndarray
+        Estimated probability that :func:`graspkit.force_closure` (exact cones) says closure.
+    epsilon : ndarray
+        Estimate of ``gk.quality.epsilon(grasp, cone="exact")`` at its default torque scale
+        (≥ 0).
+    success_probability : ndarray or None
+        Estimated probability that the grasp holds in simulation, where the model was trained
+        on simulated outcomes; else None.
+
+    """
+
+    closure_probability: NDArray[np.float64]
+    epsilon: NDArray[np.float64]
+    success_probability: NDArray[np.float64] | None = None
+
+
+@dataclass
+class LearnedModel:
+    """A trained :class:`~graspkit.learn.network.GraspNet` and what it was trained on.
+
+    Attributes
+    ----------
+    net : GraspNet
+        The network.
+    training : dict
+        The training record (see the module docstring).
+    source : str
+        Where the model came from (a file, or "trained in this process").
+
+    """
+
+    net: GraspNet
+    training: dict[str, Any] = field(default_factory=dict)
+    source: str = "trained in this process"
+
+    @property
+    def has_success(self) -> bool:
+        """Whether the success head was trained (the dataset had simulated outcomes)."""
+        return bool(self.training.get("success_head", False))
+
+    def outputs(self, rows: NDArray[np.float32], mask: NDArray[np.bool_]) -> NDArray[np.float64]:
+        """The network's outputs for padded contact rows, in batches, without gradients.
+
+        Parameters
+        ----------
+        rows : ndarray of float32, shape (N, k, WIDTH)
+            Contact rows.
+        mask : ndarray of bool, shape (N, k)
+            Which rows are contacts.
+
+        Returns
+        -------
+        ndarray, shape (N, 3)
+            Closure probability, ε and success probability.
+
+        """
+        device = next(self.net.parameters()).device
+        self.net.eval()
+        out = []
+        with torch.inference_mode():
+            for start in range(0, rows.shape[0], PREDICT_BATCH):
+                x = torch.from_numpy(np.ascontiguousarray(rows[start : start + PREDICT_BATCH]))
+                m = torch.from_numpy(np.ascontiguousarray(mask[start : start + PREDICT_BATCH]))
+                y = self.net(x.to(device), m.to(device))
+                out.append(
+                    torch.stack(
+                        [torch.sigmoid(y[:, 0]), y[:, 1] * EPSILON_UNIT, torch.sigmoid(y[:, 2])],
+                        dim=-1,
+                    ).cpu()
+                )
+        if not out:
+            return np.zeros((0, 3))
+        return torch.cat(out).numpy().astype(np.float64)
+
+    def predict(self, grasp: Grasp) -> Prediction:
+        """Predict force closure and ε of a (batched) grasp of point contacts.
+
+        Parameters
+        ----------
+        grasp : Grasp
+            3-D contacts with their models (frictionless, hard, soft or elliptic soft),
+            torques about ``grasp.center``.
+
+        Returns
+        -------
+        Prediction
+            Arrays of shape ``grasp.batch_shape``.
+
+        Raises
+        ------
+        InputError
+            For a planar grasp, a model kind the network does not know, or contacts all at the
+            centre.
+
+        """
+        rows = grasp_rows(grasp)
+        k = rows.shape[-2]
+        flat = rows.reshape(-1, k, rows.shape[-1])
+        y = self.outputs(flat, np.ones(flat.shape[:2], dtype=bool))
+        shape = grasp.batch_shape
+        success = y[:, 2].reshape(shape) if self.has_success else None
+        return Prediction(y[:, 0].reshape(shape), y[:, 1].reshape(shape), success)
+
+    def save(self, path: str | Path) -> Path:
+        """Write the model to ``path`` (:data:`FORMAT`, version :data:`FORMAT_VERSION`).
+
+        Parameters
+        ----------
+        path : str or Path
+            The file (conventionally ``.pt``); its folder must exist.
+
+        Returns
+        -------
+        Path
+            The file written.
+
+        Raises
+        ------
+        InputError
+            If the folder does not exist.
+
+        """
+        target = Path(path)
+        if not target.parent.is_dir():
+            raise InputError(f"out: directory {str(target.parent)!r} does not exist")
+        state = {name: value.detach().cpu() for name, value in self.net.state_dict().items()}
+        torch.save(
+            {
+                "format": FORMAT,
+                "format_version": FORMAT_VERSION,
+                "graspkit_version": __version__,
+                "features": SPEC,
+                "network": {"width": self.net.width},
+                "weights": state,
+                "training": self.training,
+            },
+            target,
+        )
+        return target
+
+
+def shipped_path() -> Path:
+    """The shipped weights file in the package.
+
+    Returns
+    -------
+    Path
+
+    """
+    return Path(str(resources.files("graspkit.learn") / "weights" / SHIPPED))
+
+
+def load(path: str | Path | None = None) -> LearnedModel:
+    """Load a model file, or the shipped weights (``path=None``), on the CPU.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A file written by :meth:`LearnedModel.save` (``graspkit learn train``).
+
+    Returns
+    -------
+    LearnedModel
+
+    Raises
+    ------
+    InputError
+        Naming the file: it does not exist, is not a graspkit model, was written in another
+        format version (the message gives both), or its features differ from this graspkit's.
+    MissingExtraError
+        Without PyTorch (the ``learn`` extra).
+
+    """
+    file = shipped_path() if path is None else Path(path)
+    try:
+        found = torch.load(file, map_location="cpu", weights_only=True)
+    except FileNotFoundError as exc:
+        raise InputError(f"model: {str(file)!r} does not exist") from exc
+    except IsADirectoryError as exc:
+        raise InputError(f"model: {str(file)!r} is a folder, not a model file") from exc
+    except (RuntimeError, OSError, EOFError, ValueError, pickle.UnpicklingError) as exc:
+        raise InputError(f"model: {str(file)!r} is not a graspkit model file ({exc})") from exc
+    if not isinstance(found, dict) or found.get("format") != FORMAT:
+        raise InputError(f"model: {str(file)!r} is not a graspkit model file (no {FORMAT!r})")
+    version = found.get("format_version")
+    if version != FORMAT_VERSION:
+        raise InputError(
+            f"model: {str(file)!r} has format version {version!r} (written by graspkit "
+            f"{found.get('graspkit_version')}); graspkit {__version__} reads format version "
+            f"{FORMAT_VERSION} only: train it again with this graspkit"
+        )
+    if found.get("features") != SPEC:
+        raise InputError(
+            f"model: {str(file)!r} was trained on other features ({found.get('features')!r}); "
+            f"this graspkit computes {SPEC!r}"
+        )
+    try:
+        net = GraspNet(check_positive_int(found["network"]["width"], "width"))
+        net.load_state_dict(found["weights"])
+    except (KeyError, TypeError, RuntimeError, InputError) as exc:
+        raise InputError(f"model: {str(file)!r} has damaged weights ({exc})") from exc
+    net.eval()
+    return LearnedModel(net, dict(found.get("training", {})), str(file))
