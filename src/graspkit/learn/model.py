@@ -112,7 +112,11 @@ class LearnedModel:
                 y = self.net(x.to(device), m.to(device))
                 out.append(
                     torch.stack(
-                        [torch.sigmoid(y[:, 0]), y[:, 1] * EPSILON_UNIT, torch.sigmoid(y[:, 2])],
+                        [
+                            torch.sigmoid(y[:, 0]),
+                            y[:, 1].clamp(min=0.0) * EPSILON_UNIT,
+                            torch.sigmoid(y[:, 2]),
+                        ],
                         dim=-1,
                     ).cpu()
                 )

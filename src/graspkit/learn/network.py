@@ -19,8 +19,10 @@ up to the rounding of float sums); a rotation or reflection ``R`` of the grasp a
 keeps every inner product (a translation moves the centre with it). The Gram matrix determines
 the contacts up to such a motion, so no information that ε or closure depends on is lost:
 both are invariant under it (the wrench space moves by the isometry ``diag(R, det R · R)``).
-Outputs: the closure logit, ``ε / EPSILON_UNIT`` through a softplus (never negative) and the
-logit of simulated success (trained only where a dataset has it). The idea of pooled shared
+Outputs: the closure logit; a signed score ``z`` with ``ε = EPSILON_UNIT · max(z, 0)`` (never
+negative, and exactly 0, like exact ε, where ``z ≤ 0``: the grasps the network takes for
+non-closure tie at 0 as they do in the labels); and the logit of simulated success (trained
+only where a dataset has it). The idea of pooled shared
 per-element networks is Zaheer et al., "Deep Sets", NeurIPS 2017.
 """
 
@@ -40,7 +42,7 @@ PAIR_INPUTS = 5 + 2 * len(SCALARS)
 CONTACT_INPUTS = 2 + len(SCALARS)
 """Columns of a contact's own invariants (before its message)."""
 
-OUTPUTS = ("closure_logit", "epsilon", "success_logit")
+OUTPUTS = ("closure_logit", "epsilon_score", "success_logit")
 """The head's outputs, in order."""
 
 
@@ -80,7 +82,8 @@ class GraspNet(nn.Module):
         Returns
         -------
         Tensor, shape (B, 3)
-            Closure logit, ``ε / EPSILON_UNIT`` (≥ 0) and success logit.
+            Closure logit, the signed ε score ``z`` (ε = ``EPSILON_UNIT · max(z, 0)``) and
+            success logit.
 
         """
         p, n, s = rows[..., :3], rows[..., 3:GEOMETRY], rows[..., GEOMETRY:]

@@ -4,13 +4,16 @@ The objects are split, never the grasps: every grasp of a held-out object is kep
 training, so the evaluation measures how the network does on objects it has not seen. The loss
 per mini-batch is
 
-.. math:: L = \operatorname{BCE}(z_c, c) + \operatorname{mean}\big((\hat\varepsilon -
-          \varepsilon)^2\big) / u^2 + \operatorname{BCE}(z_s, s)
+.. math:: L = \operatorname{BCE}(z_c, c) + \operatorname{mean}\, r^2 + \operatorname{BCE}(z_s, s),
+          \qquad r = \begin{cases} z - \varepsilon / u & \varepsilon > 0 \\
+          \max(z, 0) & \varepsilon = 0 \end{cases}
 
-over the examples whose label is decided (``u`` = :data:`~graspkit.learn.network.EPSILON_UNIT`;
-the success term only where the dataset was simulated), minimised by Adam (Kingma & Ba, 2015)
-with a cosine-decaying learning rate. No augmentation: the network is invariant to relabelling
-the contacts and to rigid motions by construction (:mod:`graspkit.learn.network`).
+over the examples whose label is decided (``z`` the network's signed ε score, ``u`` =
+:data:`~graspkit.learn.network.EPSILON_UNIT`: a grasp with ε = 0 only has to score ``z ≤ 0``,
+a regression censored at 0; the success term only where the dataset was simulated),
+minimised by Adam (Kingma & Ba, 2015) with a cosine-decaying learning rate. No augmentation:
+the network is invariant to relabelling the contacts and to rigid motions by construction
+(:mod:`graspkit.learn.network`).
 """
 
 from __future__ import annotations
@@ -132,7 +135,10 @@ def _loss(net: GraspNet, x, m, c, e, s) -> torch.Tensor:
         total = total + torch.nn.functional.binary_cross_entropy_with_logits(y[known, 0], c[known])
     known = ~torch.isnan(e)
     if known.any():
-        total = total + torch.mean((y[known, 1] - e[known] / EPSILON_UNIT) ** 2)
+        z, target = y[known, 1], e[known] / EPSILON_UNIT
+        # A grasp with ε = 0 only needs z <= 0 (censored at 0); one with ε > 0 needs z = ε/u.
+        miss = torch.where(target > 0, z - target, z.clamp(min=0.0))
+        total = total + torch.mean(miss**2)
     known = ~torch.isnan(s)
     if known.any():
         total = total + torch.nn.functional.binary_cross_entropy_with_logits(y[known, 2], s[known])
