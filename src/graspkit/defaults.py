@@ -28,3 +28,12 @@ SEARCH_BUDGET = 2000
 
 SEED = 0
 """Seed of every random choice (sampling, search); the same seed gives the same result."""
+
+LEARN_EPOCHS = 40
+"""Passes over the training grasps of :func:`graspkit.learn.train` (``graspkit learn train``)."""
+
+LEARN_WIDTH = 32
+"""Hidden width of the learned model's network (small: prediction must be fast)."""
+
+LEARN_HOLDOUT = 0.2
+"""Share of a dataset's objects held out from training when none are named (at least one)."""

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -47,6 +48,10 @@ from graspkit.hand_search import hand_search as hand_search  # re-exported
 from graspkit.statics import quality
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.grasp import Grasp
+
+if TYPE_CHECKING:
+    from graspkit.learn.model import LearnedModel
+
 from graspkit.validation import (
     check_choice,
     check_nonnegative,
@@ -57,6 +62,17 @@ from graspkit.validation import (
 
 METRICS = ("epsilon",)
 """Metrics :func:`search` can maximise."""
+
+PROPOSERS = ("climb", "learned")
+"""How :func:`search` proposes the grasps it scores: hill climbing on the metric itself, or
+the learned model ranking many random grasps (:mod:`graspkit.learn`)."""
+
+LEARNED_CANDIDATES = 20
+"""Random grasps the learned proposer ranks per grasp it scores exactly, by default."""
+
+LEARNED_STEPS = 32
+"""Steps of hill climbing on the predicted ε that polish the learned proposer's best
+candidates before the exact metric confirms them."""
 
 EXPLORATION = 0.5
 """Share of the search's proposals that are fresh random grasps at the start (falling to 0)."""
@@ -368,8 +384,18 @@ def search(
     population: int = POPULATION,
     top: int = TOP,
     progress: Progress = None,
+    proposer: str = "climb",
+    learned: LearnedModel | None = None,
+    candidates: int | None = None,
 ) -> SearchResult:
     """Search for ``fingers``-contact grasps on ``o`` maximising ε within ``budget`` proposals.
+
+    ``proposer="climb"`` (the default) climbs on the metric itself (the module's docstring).
+    ``proposer="learned"`` lets the learned model (:mod:`graspkit.learn`) propose: it predicts
+    ε (exact cones, default torque scale) of ``candidates`` random grasps, polishes the best
+    ``population`` of them by :data:`LEARNED_STEPS` steps of hill climbing on the prediction,
+    and the ``budget`` grasps it ranks highest, all distinct, are scored by the metric, which
+    alone decides what is returned (docs/conventions.md §16).
 
     Parameters
     ----------
@@ -403,6 +429,14 @@ def search(
         ``True`` shows a tqdm bar counting evaluated grasps (on standard error); a callable is
         called after every step with the number of grasps that step proposed (at most
         ``population``; the calls add up to ``budget``), e.g. ``bar.update`` of a tqdm bar.
+    proposer : {"climb", "learned"}
+        Who proposes the grasps the metric scores.
+    learned : LearnedModel, optional
+        ``proposer="learned"``: the model (default :func:`graspkit.learn.load`, the shipped
+        weights).
+    candidates : int, optional
+        ``proposer="learned"``: random grasps ranked by the model (default
+        :data:`LEARNED_CANDIDATES` × ``budget``; at least ``budget``).
 
     Returns
     -------
@@ -415,9 +449,12 @@ def search(
         population cannot meet ``min_spacing`` (the message says how many grasps break it).
     SolverError
         If force closure was undecided for every grasp scored (none has a known ε).
+    MissingExtraError
+        For ``proposer="learned"`` without PyTorch (the ``learn`` extra).
 
     """
     check_choice(metric, "metric", METRICS)
+    check_choice(proposer, "proposer", PROPOSERS)
     k = check_positive_int(fingers, "fingers", 2)
     total = check_positive_int(budget, "budget", 1)
     size = min(check_positive_int(population, "population", 1), total)
@@ -429,8 +466,31 @@ def search(
     if not isinstance(contact, ContactModel):
         raise InputError(f"model must be a ContactModel, got {model!r}")
     scale = o.max_radius if torque_scale is None else check_positive(torque_scale, "torque_scale")
+    if proposer == "learned":
+        pool = LEARNED_CANDIDATES * total if candidates is None else candidates
+        pool = check_positive_int(pool, "candidates", total)
+        if learned is None:
+            from graspkit.learn.model import load
+
+            learned = load()
     report, bar = _progress_sink(progress, total)
     try:
+        if proposer == "learned":
+            return _learned(
+                o,
+                k,
+                contact,
+                total,
+                size,
+                best_count,
+                edges,
+                spacing,
+                scale,
+                rng,
+                report,
+                learned,
+                pool,
+            )
         return _climb(o, k, contact, total, size, best_count, edges, spacing, scale, rng, report)
     finally:
         if bar is not None:
@@ -501,4 +561,65 @@ def _climb(o, k, contact, total, size, top, edges, spacing, scale, rng, report) 
     grasps = Grasp.from_normals(all_p[best], all_n[best], contact, o.center_of_mass)
     return SearchResult(
         grasps, all_s[best], np.array(history), float(scale), used, spacing, rejected, undecided
+    )
+
+
+def _predicted(learned, o, points, normals, contact) -> NDArray[np.float64]:
+    """The learned model's ε of grasps ``(N, k, 3)`` about ``o``'s centre of mass."""
+    grasp = Grasp.from_normals(points, normals, contact, o.center_of_mass)
+    return learned.predict(grasp).epsilon
+
+
+def _learned(
+    o, k, contact, total, size, top, edges, spacing, scale, rng, report, learned, pool
+) -> SearchResult:
+    """The learned proposer of :func:`search`: rank, polish, confirm by the metric."""
+    points, normals, ok = _draw(o, k, pool, rng, spacing)
+    if not np.all(ok):
+        raise _spacing_error(int(np.sum(~ok)), pool, k, spacing)
+    predicted = _predicted(learned, o, points, normals, contact)
+    best = np.argsort(-predicted, kind="stable")[:size]
+    climb_p, climb_n, climb_s = points[best].copy(), normals[best].copy(), predicted[best].copy()
+    found_p, found_n, found_s = [points], [normals], [predicted]
+    members = np.arange(best.size)
+    step0 = STEP_START * o.max_radius
+    for step in range(LEARNED_STEPS):
+        length = step0 * (STEP_END / STEP_START) ** (step / LEARNED_STEPS)
+        finger = rng.integers(k, size=best.size)
+        trial_p, trial_n = climb_p.copy(), climb_n.copy()
+        moved = trial_p[members, finger] + length * rng.normal(size=(best.size, 3))
+        trial_p[members, finger], trial_n[members, finger] = o.closest(moved)
+        valid = _spread_ok(trial_p, spacing)
+        trial_s = np.where(valid, _predicted(learned, o, trial_p, trial_n, contact), -np.inf)
+        better = trial_s > climb_s
+        climb_p[better], climb_n[better], climb_s[better] = (
+            trial_p[better],
+            trial_n[better],
+            trial_s[better],
+        )
+        found_p.append(trial_p[valid])
+        found_n.append(trial_n[valid])
+        found_s.append(trial_s[valid])
+    all_p, all_n = np.concatenate(found_p), np.concatenate(found_n)
+    _, distinct = np.unique(all_p.reshape(len(all_p), -1), axis=0, return_index=True)
+    ranked = distinct[np.argsort(-np.concatenate(found_s)[distinct], kind="stable")][:total]
+    scores, undecided = np.empty(0), 0
+    history = []
+    for start in range(0, ranked.size, size):
+        chosen = ranked[start : start + size]
+        batch, unknown = _decided(_score(o, all_p[chosen], all_n[chosen], contact, edges, scale))
+        scores, undecided = np.concatenate([scores, batch]), undecided + unknown
+        report(chosen.size)
+        history.append((start + chosen.size, float(scores.max())))
+    finite = np.flatnonzero(np.isfinite(scores))
+    if finite.size == 0:
+        raise SolverError(
+            f"epsilon: force closure was undecided for all {undecided} grasps scored"
+        )
+    keep = finite[np.argsort(-scores[finite], kind="stable")[:top]]
+    grasps = Grasp.from_normals(
+        all_p[ranked[keep]], all_n[ranked[keep]], contact, o.center_of_mass
+    )
+    return SearchResult(
+        grasps, scores[keep], np.array(history), float(scale), ranked.size, spacing, 0, undecided
     )

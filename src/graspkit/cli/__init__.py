@@ -7,7 +7,9 @@ argument, a spec file or its field, an output path, a missing extra), which prin
 
 Commands live in :mod:`~graspkit.cli.statics` (analyze, rank), :mod:`~graspkit.cli.kinematics`
 (roll, hand), :mod:`~graspkit.cli.objects` (sample, search), :mod:`~graspkit.cli.grasp` (grasp)
-and :mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`);
+and :mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`)
+and :mod:`~graspkit.cli.learn` (learn train, learn eval: the learned model of
+:mod:`graspkit.learn`);
 each imports what it needs when it runs, so ``graspkit --help`` loads no solver, mesh or
 physics library. Defaults come from
 :mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
@@ -291,10 +293,11 @@ def _parser() -> argparse.ArgumentParser:
     roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
 
-    from graspkit.cli import grasp, validate
+    from graspkit.cli import grasp, learn, validate
 
     grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
     validate.add_parser(commands, _command, integer, real, TABLES)
+    learn.add_parser(commands, _command, integer, real)
     return parser
 
 
@@ -343,7 +346,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop
         return exc.code if isinstance(exc.code, int) else 0
-    from graspkit.cli import grasp, kinematics, objects, statics, validate
+    from graspkit.cli import grasp, kinematics, learn, objects, statics, validate
 
     command = {
         "analyze": statics.analyze,
@@ -354,6 +357,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "search": objects.search,
         "grasp": grasp.grasp,
         "validate": validate.validate,
+        "learn": learn.learn,
     }[args.command]
     try:
         return command(args)

@@ -6,9 +6,10 @@ their inner products, the Gram matrix of the vectors ``{p̂_i, n_i}``:
 .. math:: e_{ij} = \big(\hat p_i \cdot \hat p_j,\ \hat p_i \cdot n_j,\ n_i \cdot \hat p_j,
           \ n_i \cdot n_j,\ \|\hat p_i - \hat p_j\|^2,\ s_i,\ s_j\big)
 
-A shared pair network ``ψ`` maps every ordered pair, a masked mean over ``j`` gives each contact
-its message ``m_i``; a shared contact network ``φ`` maps ``(p̂_i·p̂_i, p̂_i·n_i, s_i, m_i)`` to
-``h_i``; the mean and the maximum of ``h_i`` over the contacts feed the head ``ρ``:
+A shared pair layer ``ψ(e) = SiLU(W e + b)`` maps every ordered pair, a masked mean over ``j``
+gives each contact its message ``m_i``; a shared contact network ``φ`` maps
+``(p̂_i·p̂_i, p̂_i·n_i, s_i, m_i)`` to ``h_i``; the mean and the maximum of ``h_i`` over the
+contacts feed the head ``ρ``:
 
 .. math:: y = \rho\Big(\operatorname{mean}_i h_i,\ \max_i h_i\Big), \quad
           h_i = \varphi\Big(\hat p_i \cdot \hat p_i,\ \hat p_i \cdot n_i,\ s_i,
@@ -36,8 +37,8 @@ nn = torch.nn
 EPSILON_UNIT = 0.1
 """The network's ε output is in units of this (ε of random grasps lies mostly below 0.3)."""
 
-PAIR_INPUTS = 5 + 2 * len(SCALARS)
-"""Columns of ``e_ij``."""
+GRAM = 5
+"""Inner-product columns of ``e_ij`` (the rest are ``s_i`` and ``s_j``)."""
 
 CONTACT_INPUTS = 2 + len(SCALARS)
 """Columns of a contact's own invariants (before its message)."""
@@ -51,7 +52,7 @@ def _mlp(inputs: int, width: int, outputs: int) -> nn.Sequential:
 
 
 class GraspNet(nn.Module):
-    """Closure logit, scaled ε and success logit of batches of contact rows.
+    """Closure logit, signed ε score and success logit of batches of contact rows.
 
     Parameters
     ----------
@@ -63,7 +64,9 @@ class GraspNet(nn.Module):
     def __init__(self, width: int) -> None:
         super().__init__()
         self.width = width
-        self.pair = _mlp(PAIR_INPUTS, width, width)
+        self.gram = nn.Linear(GRAM, width)
+        self.first = nn.Linear(len(SCALARS), width, bias=False)
+        self.second = nn.Linear(len(SCALARS), width, bias=False)
         self.contact = _mlp(CONTACT_INPUTS + width, width, width)
         self.head = nn.Sequential(
             nn.Linear(2 * width, width), nn.SiLU(), nn.Linear(width, len(OUTPUTS))
@@ -89,24 +92,20 @@ class GraspNet(nn.Module):
         p, n, s = rows[..., :3], rows[..., 3:GEOMETRY], rows[..., GEOMETRY:]
         pp = p @ p.transpose(-1, -2)
         pn = p @ n.transpose(-1, -2)
-        nn_ = n @ n.transpose(-1, -2)
         own = torch.diagonal(pp, dim1=-2, dim2=-1)
         squared = own[..., :, None] + own[..., None, :] - 2.0 * pp
-        k = rows.shape[-2]
-        pairs = torch.cat(
-            [
-                torch.stack([pp, pn, pn.transpose(-1, -2), nn_, squared], dim=-1),
-                s[..., :, None, :].expand(-1, -1, k, -1),
-                s[..., None, :, :].expand(-1, k, -1, -1),
-            ],
-            dim=-1,
+        gram = torch.stack(
+            [pp, pn, pn.transpose(-1, -2), n @ n.transpose(-1, -2), squared], dim=-1
+        )
+        # ψ(e_ij) = SiLU(W e_ij + b): the s_i and s_j parts of W e_ij computed once per contact.
+        pair = nn.functional.silu(
+            self.gram(gram) + self.first(s)[..., :, None, :] + self.second(s)[..., None, :, :]
         )
         weight = mask.to(rows.dtype)
         count = weight.sum(-1).clamp(min=1.0)
-        message = (self.pair(pairs) * weight[:, None, :, None]).sum(-2) / count[:, None, None]
+        message = (pair * weight[:, None, :, None]).sum(-2) / count[:, None, None]
         mine = torch.cat([own[..., None], torch.diagonal(pn, dim1=-2, dim2=-1)[..., None], s], -1)
         h = self.contact(torch.cat([mine, message], dim=-1))
         mean = (h * weight[..., None]).sum(-2) / count[:, None]
         peak = h.masked_fill(~mask[..., None], -torch.inf).amax(-2)
-        out = self.head(torch.cat([mean, peak], dim=-1))
-        return torch.stack([out[:, 0], nn.functional.softplus(out[:, 1]), out[:, 2]], dim=-1)
+        return self.head(torch.cat([mean, peak], dim=-1))

@@ -35,20 +35,11 @@ from graspkit.learn.model import LearnedModel
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.validation import check_positive, check_positive_int, check_seed
 
-EPOCHS = 40
-"""Passes over the training grasps by default."""
-
-WIDTH = 32
-"""Hidden width of the network by default (small: prediction must be fast)."""
-
 BATCH = 256
 """Grasps per mini-batch."""
 
 LEARNING_RATE = 3e-3
 """Adam's initial learning rate (decays to 0 on a cosine)."""
-
-HOLDOUT = 0.2
-"""Share of the objects held out when none are named (at least one)."""
 
 
 @dataclass(frozen=True)
@@ -85,7 +76,7 @@ def split(
         The object of every example.
     holdout : sequence of str, float or None
         Object ids to hold out; or the share of objects to hold out, chosen at random by
-        ``seed``; None for :data:`HOLDOUT`.
+        ``seed``; None for ``defaults.LEARN_HOLDOUT``.
     seed : int
         Seed of the random choice.
 
@@ -103,7 +94,7 @@ def split(
     """
     names = sorted(set(objects.tolist()))
     if holdout is None or isinstance(holdout, float):
-        share = HOLDOUT if holdout is None else holdout
+        share = defaults.LEARN_HOLDOUT if holdout is None else holdout
         if not 0.0 < share < 1.0:
             raise InputError(f"holdout: a share of the objects must lie in (0, 1), got {share}")
         count = max(1, round(share * len(names)))
@@ -156,10 +147,10 @@ def _device(device: str | None) -> torch.device:
 
 def train(
     dataset: str | Path | LabelledGrasps,
-    epochs: int = EPOCHS,
+    epochs: int = defaults.LEARN_EPOCHS,
     seed: int = defaults.SEED,
     holdout: Sequence[str] | float | None = None,
-    width: int = WIDTH,
+    width: int = defaults.LEARN_WIDTH,
     batch: int = BATCH,
     learning_rate: float = LEARNING_RATE,
     device: str | None = None,
