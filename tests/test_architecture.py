@@ -30,8 +30,10 @@ LAYERS = {
     "graspkit.scene": 5,
     "graspkit.hand_search": 6,
     "graspkit.sim": 6,
+    "graspkit.learn": 6,
     "graspkit.synthesis": 7,
     "graspkit.io": 8,
+    "graspkit.dataset": 8,
     "graspkit.viz": 8,
     "graspkit.cli": 9,
 }
