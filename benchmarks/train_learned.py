@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 import torch
 
@@ -57,7 +56,9 @@ def main() -> None:
         chunk=args.per_object,
         workers=args.workers,
     )
-    print(f"dataset: {summary.computed_rows} grasps computed in {time.perf_counter() - began:.0f} s")
+    print(
+        f"dataset: {summary.computed_rows} grasps computed in {time.perf_counter() - began:.0f} s"
+    )
     began = time.perf_counter()
     examples = learn.read(args.data)
     print(f"read and relabelled {len(examples)} grasps in {time.perf_counter() - began:.1f} s")
