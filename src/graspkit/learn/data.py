@@ -184,7 +184,7 @@ def _examples(table, objects, positions, normals, counts, centers, folder) -> La
     center = np.stack([centers[name] for name in objects]) if n else np.zeros((0, 3))
     names = table.column("model").to_pylist()
     mus = np.asarray(table.column("mu").to_numpy(zero_copy_only=False), dtype=float)
-    gammas = np.asarray(table.column("torsional").to_numpy(zero_copy_only=False), dtype=float)
+    gammas = np.array(table.column("torsional").to_numpy(zero_copy_only=False), dtype=float)
     gammas[np.isnan(gammas)] = 0.0  # NaN: the model has no torsional friction
     status = np.asarray(table.column("closure").to_pylist(), dtype=object)
     success = np.asarray(
