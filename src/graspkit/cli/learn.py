@@ -72,6 +72,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
         f"(default {defaults.LEARN_HOLDOUT})",
     )
     train.add_argument("--seed", type=integer(0), default=defaults.SEED, help="seed (>= 0)")
+    _threads(train, integer)
     train.add_argument("--json", action="store_true", help="print the summary as JSON")
     evaluate = command(
         actions,
@@ -86,7 +87,17 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
     evaluate.add_argument(
         "--plot", help=f"also draw the calibration plot: {', '.join(PLOT_SUFFIXES)}"
     )
+    _threads(evaluate, integer)
     evaluate.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _threads(parser: argparse.ArgumentParser, integer: Any) -> None:
+    parser.add_argument(
+        "--threads",
+        type=integer(1, 1024),
+        help="PyTorch threads (default: PyTorch's own; 1 is fastest for small batches on a "
+        "busy machine)",
+    )
 
 
 def _holdout(text: str | None) -> list[str] | float | None:
@@ -133,6 +144,10 @@ def learn(args: argparse.Namespace) -> int:
     """
     from graspkit.io.tables import check_output
 
+    if args.threads is not None:
+        from graspkit.learn._torch import torch
+
+        torch.set_num_threads(args.threads)
     if args.learn_command == "train":
         check_output(args.out, "--out", MODEL_SUFFIXES)
         return _train(args)
@@ -196,6 +211,7 @@ def _evaluate(args: argparse.Namespace) -> int:
             "timed",
             "predict_seconds",
             "exact_seconds",
+            "threads",
         )
         found = {name: getattr(scores, name) for name in fields}
         found = {

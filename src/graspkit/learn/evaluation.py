@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from graspkit.errors import InputError, MissingExtraError
+from graspkit.learn._torch import torch
 from graspkit.learn.data import LabelledGrasps, read
 from graspkit.learn.model import LearnedModel
 from graspkit.statics import quality
@@ -68,6 +69,9 @@ class Evaluation:
         Grasps in the timed batch.
     predict_seconds, exact_seconds : float
         Wall time of ``model.predict`` and of exact ε on that batch.
+    threads : int
+        PyTorch's intra-op threads during the timing (``torch.get_num_threads()``; exact ε
+        runs its own thread pool).
 
     """
 
@@ -88,6 +92,7 @@ class Evaluation:
     timed: int
     predict_seconds: float
     exact_seconds: float
+    threads: int
 
     @property
     def speedup(self) -> float:
@@ -109,7 +114,8 @@ class Evaluation:
             lines.append(f"  simulated success ROC AUC: {self.success_auc:.4f}")
         lines.append(
             f"  throughput on {self.timed} grasps: predict {self.predict_seconds * 1e3:.3g} ms, "
-            f"exact epsilon {self.exact_seconds * 1e3:.4g} ms: {self.speedup:.1f}x faster"
+            f"exact epsilon {self.exact_seconds * 1e3:.4g} ms: {self.speedup:.1f}x faster "
+            f"({self.threads} torch thread{'s' if self.threads > 1 else ''})"
         )
         return "\n".join(lines)
 
@@ -280,6 +286,7 @@ def evaluate(
         timed,
         predict,
         exact,
+        torch.get_num_threads(),
     )
 
 
