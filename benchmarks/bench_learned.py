@@ -1,0 +1,99 @@
+"""The learned proposer against the exact-only search, on YCB objects the network never saw.
+
+For each of the first :data:`OBJECTS` objects the shipped model held out (its training record)
+and each seed, ``synthesis.search`` runs twice on the same object with 3 hard fingers, μ = 0.5:
+
+- exact only (``proposer="climb"``, the default): hill climbing on the metric, ``--budget``
+  evaluations;
+- learned (``proposer="learned"``): the network ranks ``--candidates`` random grasps, polishes
+  the best, and the metric scores the ``--learned-budget`` it ranks highest.
+
+Both are scored by the same metric (ε, L1, 8-edge cones, torque scale = the object's size),
+which alone decides what each returns. Printed per object: the best ε and the top-10 mean of
+each (mean over the seeds) and the wall time of each (PyTorch on ``--threads`` threads, 1 by
+default: on a busy 2-core machine 2 threads made prediction 18 times slower). Run: ``python benchmarks/bench_learned.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+import torch
+
+import graspkit as gk
+from graspkit import learn, objects, synthesis
+
+OBJECTS = 5
+"""Held-out objects benchmarked."""
+
+SEEDS = (0, 1, 2)
+"""Seeds of each search."""
+
+
+def timed(o, seed: int, **options) -> tuple[float, float, float]:
+    """Best ε, top-10 mean and seconds of one search."""
+    began = time.perf_counter()
+    found = synthesis.search(o, 3, gk.HardFinger(0.5), seed=seed, top=10, **options)
+    return float(found.scores[0]), float(found.scores.mean()), time.perf_counter() - began
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--budget", type=int, default=2000, help="exact-only evaluations")
+    parser.add_argument("--learned-budget", type=int, default=400, help="learned: evaluations")
+    parser.add_argument("--candidates", type=int, default=8000, help="learned: ranked grasps")
+    parser.add_argument("--threads", type=int, default=1, help="PyTorch threads")
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    model = learn.load()
+    names = model.training["held_out"][:OBJECTS]
+    print(
+        f"exact only: budget {args.budget}; learned: {args.candidates} candidates ranked, "
+        f"{args.learned_budget} scored; seeds {SEEDS}; 3 x HardFinger(0.5)"
+    )
+    print(
+        f"{'object':<22} {'exact: best':>11} {'top-10':>7} {'s':>6}   "
+        f"{'learned: best':>13} {'top-10':>7} {'s':>6}"
+    )
+    rows = []
+    for name in names:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", gk.MeshRepairWarning)
+            o = objects.load_ycb(name)
+        synthesis.search(o, 3, budget=64, seed=99)  # warm: compile, mesh queries
+        synthesis.search(o, 3, budget=64, seed=99, proposer="learned", learned=model)
+        climb = [timed(o, s, budget=args.budget) for s in SEEDS]
+        learned = [
+            timed(
+                o,
+                s,
+                budget=args.learned_budget,
+                proposer="learned",
+                learned=model,
+                candidates=args.candidates,
+            )
+            for s in SEEDS
+        ]
+        c, m = np.mean(climb, axis=0), np.mean(learned, axis=0)
+        rows.append((c, m))
+        print(
+            f"{name:<22} {c[0]:>11.4f} {c[1]:>7.4f} {c[2]:>6.2f}   "
+            f"{m[0]:>13.4f} {m[1]:>7.4f} {m[2]:>6.2f}"
+        )
+    c, m = np.mean([r[0] for r in rows], axis=0), np.mean([r[1] for r in rows], axis=0)
+    print(
+        f"{'mean':<22} {c[0]:>11.4f} {c[1]:>7.4f} {c[2]:>6.2f}   "
+        f"{m[0]:>13.4f} {m[1]:>7.4f} {m[2]:>6.2f}"
+    )
+    wins = sum(r[1][0] >= r[0][0] for r in rows)
+    print(
+        f"learned best >= exact best on {wins} of {len(rows)} objects, in "
+        f"{m[2] / c[2]:.2f} of the wall time"
+    )
+
+
+if __name__ == "__main__":
+    main()
