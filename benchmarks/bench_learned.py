@@ -11,7 +11,8 @@ and each seed, ``synthesis.search`` runs twice on the same object with 3 hard fi
 Both are scored by the same metric (ε, L1, 8-edge cones, torque scale = the object's size),
 which alone decides what each returns. Printed per object: the best ε and the top-10 mean of
 each (mean over the seeds) and the wall time of each (PyTorch on ``--threads`` threads, 1 by
-default: on a busy 2-core machine 2 threads made prediction 18 times slower). Run: ``python benchmarks/bench_learned.py``.
+default: on a busy 2-core machine 2 threads made prediction 18 times slower).
+Run: ``python benchmarks/bench_learned.py``.
 """
 
 from __future__ import annotations
