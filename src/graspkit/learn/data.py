@@ -25,7 +25,8 @@ from graspkit.statics.contact import contact_model
 from graspkit.statics.grasp import Grasp
 
 MANIFEST = "manifest.json"
-"""The manifest's file name in a dataset's folder."""
+"""The manifest's file name in a dataset's folder (``graspkit.dataset.manifest.MANIFEST``,
+named again here because :mod:`graspkit.dataset` sits in a layer above this one)."""
 
 PARTS = "data/*/part-*.parquet"
 """Where a dataset's rows are, relative to its folder (temporary files start with a dot)."""
