@@ -41,7 +41,9 @@ def main() -> None:
     parser.add_argument("--epochs", type=int, default=defaults.LEARN_EPOCHS)
     parser.add_argument("--workers", type=int, default=2, help="dataset worker processes")
     parser.add_argument("--out", default=str(shipped_path()), help="the model file")
-    parser.add_argument("--plot", default="calibration.png", help="the calibration plot")
+    parser.add_argument(
+        "--plot", default="docs/figures/learned_calibration.png", help="the calibration plot"
+    )
     parser.add_argument("--threads", type=int, default=1, help="PyTorch threads")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)

@@ -35,10 +35,10 @@ DATASET_PER_OBJECT = 10_000
 DATASET_CHUNK = 1000
 """Grasps per partition of a dataset: the unit of work, of storage and of resuming."""
 
-LEARN_EPOCHS = 40
+LEARN_EPOCHS = 100
 """Passes over the training grasps of :func:`graspkit.learn.train` (``graspkit learn train``)."""
 
-LEARN_WIDTH = 32
+LEARN_WIDTH = 48
 """Hidden width of the learned model's network (small: prediction must be fast)."""
 
 LEARN_HOLDOUT = 0.2

@@ -56,6 +56,8 @@ class LabelledGrasps:
     grasps : list of (Grasp, ndarray)
         The grasps as batched :class:`~graspkit.Grasp` objects, one per group of rows with the
         same contact count and models, with the row indices of each.
+    source : str
+        The dataset's folder, as given to :func:`read`.
 
     """
 
@@ -66,6 +68,7 @@ class LabelledGrasps:
     success: NDArray[np.float64]
     objects: NDArray[np.str_]
     grasps: list[tuple[Grasp, NDArray[np.intp]]]
+    source: str = ""
 
     def __len__(self) -> int:
         return int(self.rows.shape[0])
@@ -99,6 +102,7 @@ class LabelledGrasps:
             self.success[where],
             self.objects[where],
             groups,
+            self.source,
         )
 
 
@@ -214,4 +218,4 @@ def _examples(table, objects, positions, normals, counts, centers, folder) -> La
         grasps.append((grasp, index))
     closure = np.select([status == "closure", status == "not_closure"], [1.0, 0.0], np.nan)
     epsilon[np.isnan(closure)] = np.nan
-    return LabelledGrasps(rows, mask, closure, epsilon, success, objects, grasps)
+    return LabelledGrasps(rows, mask, closure, epsilon, success, objects, grasps, str(folder))

@@ -245,7 +245,7 @@ def train(
     net.eval()
     net.to("cpu")
     record = {
-        "dataset": "labelled grasps" if isinstance(dataset, LabelledGrasps) else str(dataset),
+        "dataset": examples.source,
         "trained_on": trained_on,
         "held_out": held_out,
         "epochs": n_epochs,
