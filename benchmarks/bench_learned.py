@@ -1,12 +1,13 @@
 """The learned proposer against the exact-only search, on YCB objects the network never saw.
 
-For each of the first :data:`OBJECTS` objects the shipped model held out (its training record)
+For each of the 16 YCB objects the shipped model held out (its training record)
 and each seed, ``synthesis.search`` runs twice on the same object with 3 hard fingers, μ = 0.5:
 
 - exact only (``proposer="climb"``, the default): hill climbing on the metric, ``--budget``
   evaluations;
-- learned (``proposer="learned"``): the network ranks ``--candidates`` random grasps, polishes
-  the best, and the metric scores the ``--learned-budget`` it ranks highest.
+- learned (``proposer="learned"``): the network ranks ``--candidates`` random grasps (default
+  ``synthesis.LEARNED_CANDIDATES`` per scored grasp), polishes the best, and the metric scores
+  the ``--learned-budget`` it ranks highest.
 
 Both are scored by the same metric (ε, L1, 8-edge cones, torque scale = the object's size),
 which alone decides what each returns. Printed per object: the best ε and the top-10 mean of
@@ -27,9 +28,6 @@ import torch
 import graspkit as gk
 from graspkit import learn, objects, synthesis
 
-OBJECTS = 5
-"""Held-out objects benchmarked."""
-
 SEEDS = (0, 1, 2)
 """Seeds of each search."""
 
@@ -44,15 +42,16 @@ def timed(o, seed: int, **options) -> tuple[float, float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--budget", type=int, default=2000, help="exact-only evaluations")
-    parser.add_argument("--learned-budget", type=int, default=400, help="learned: evaluations")
-    parser.add_argument("--candidates", type=int, default=8000, help="learned: ranked grasps")
+    parser.add_argument("--learned-budget", type=int, default=1000, help="learned: evaluations")
+    parser.add_argument("--candidates", type=int, help="learned: ranked grasps")
     parser.add_argument("--threads", type=int, default=1, help="PyTorch threads")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     model = learn.load()
-    names = model.training["held_out"][:OBJECTS]
+    names = model.training["held_out"]
+    ranked = args.candidates or synthesis.LEARNED_CANDIDATES * args.learned_budget
     print(
-        f"exact only: budget {args.budget}; learned: {args.candidates} candidates ranked, "
+        f"exact only: budget {args.budget}; learned: {ranked} candidates ranked, "
         f"{args.learned_budget} scored; seeds {SEEDS}; 3 x HardFinger(0.5)"
     )
     print(
@@ -74,7 +73,7 @@ def main() -> None:
                 budget=args.learned_budget,
                 proposer="learned",
                 learned=model,
-                candidates=args.candidates,
+                candidates=ranked,
             )
             for s in SEEDS
         ]
@@ -89,9 +88,10 @@ def main() -> None:
         f"{'mean':<22} {c[0]:>11.4f} {c[1]:>7.4f} {c[2]:>6.2f}   "
         f"{m[0]:>13.4f} {m[1]:>7.4f} {m[2]:>6.2f}"
     )
-    wins = sum(r[1][0] >= r[0][0] for r in rows)
+    best = sum(r[1][0] >= r[0][0] for r in rows)
+    top = sum(r[1][1] >= r[0][1] for r in rows)
     print(
-        f"learned best >= exact best on {wins} of {len(rows)} objects, in "
+        f"learned >= exact on {best} of {len(rows)} objects (best), {top} (top-10 mean), in "
         f"{m[2] / c[2]:.2f} of the wall time"
     )
 
