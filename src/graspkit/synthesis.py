@@ -8,7 +8,11 @@ a population of random grasps, each step moving one finger of every member to a 
 point (a Gaussian step projected back with ``closest``) or, early on, trying a fresh random
 grasp, keeping the change when the metric improves; the step shrinks as the budget runs out and
 the better half of the population periodically replaces the worse half. Every proposal is one
-grasp, scored in a batched call, and ``budget`` counts them.
+grasp, scored in a batched call, and ``budget`` counts them. With ``proposer="learned"`` the
+learned model of :mod:`graspkit.learn` proposes instead: it ranks many random grasps by
+predicted ε, polishes the best on the prediction, and the metric scores the ``budget`` it ranks
+highest (docs/conventions.md §16; imported only then, so the ``learn`` extra is needed only
+then).
 
 **Contact spacing.** Fingers have a size, so every function takes ``min_spacing``: the least
 distance between two contacts of a grasp. It is *enforced*: every grasp returned has all its
