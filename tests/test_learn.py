@@ -204,7 +204,7 @@ def test_predictions_are_invariant_to_rigid_motions_measured(shipped):
             worst_p, np.max(np.abs(other.closure_probability - base.closure_probability))
         )
         worst_e = max(worst_e, np.max(np.abs(other.epsilon - base.epsilon)))
-    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)
+    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 1.5e-6, 1.2e-7
     assert np.ptp(base.epsilon) > 1e-3  # the predictions vary, so the bound says something
 
 
