@@ -161,7 +161,7 @@ def run_python(code: str) -> str:
     return result.stdout.strip()
 
 
-HEAVY = ("clarabel", "scipy", "trimesh", "mujoco", "pydantic", "matplotlib", "plotly")
+HEAVY = ("clarabel", "scipy", "trimesh", "mujoco", "pydantic", "matplotlib", "plotly", "torch")
 
 
 def test_import_graspkit_is_cheap():

@@ -66,6 +66,7 @@ _MODULES = {
     "scene": "graspkit.scene",
     "synthesis": "graspkit.synthesis",
     "dataset": "graspkit.dataset",
+    "learn": "graspkit.learn",
     "viz": "graspkit.viz",
     "io": "graspkit.io",
     "cli": "graspkit.cli",
