@@ -97,15 +97,13 @@ class GraspNet(nn.Module):
         gram = torch.stack(
             [pp, pn, pn.transpose(-1, -2), n @ n.transpose(-1, -2), squared], dim=-1
         )
-        # ψ(e_ij) = SiLU(W e_ij + b): the s_i and s_j parts of W e_ij computed once per contact,
-        # added in place (the linear layer's backward does not need its output).
-        pre = self.gram(gram)
-        pre += self.first(s)[..., :, None, :]
-        pre += self.second(s)[..., None, :, :]
+        # ψ(e_ij) = SiLU(W e_ij + b): the s_i and s_j parts of W e_ij computed once per contact.
+        pair = nn.functional.silu(
+            self.gram(gram) + self.first(s)[..., :, None, :] + self.second(s)[..., None, :, :]
+        )
         weight = mask.to(rows.dtype)
         count = weight.sum(-1).clamp(min=1.0)
-        message = torch.einsum("bijw,bj->biw", nn.functional.silu(pre), weight)
-        message = message / count[:, None, None]
+        message = (pair * weight[:, None, :, None]).sum(-2) / count[:, None, None]
         mine = torch.cat([own[..., None], torch.diagonal(pn, dim1=-2, dim2=-1)[..., None], s], -1)
         h = self.contact(torch.cat([mine, message], dim=-1))
         mean = (h * weight[..., None]).sum(-2) / count[:, None]
