@@ -298,7 +298,7 @@ def _parser() -> argparse.ArgumentParser:
     grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
     validate.add_parser(commands, _command, integer, real, TABLES)
     dataset.add_parser(commands, _command, integer, real)
-    learn.add_parser(commands, _command, integer, real)
+    learn.add_parser(commands, _command, integer)
     return parser
 
 

@@ -26,7 +26,7 @@ PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 """What ``--plot`` of ``learn eval`` writes (matplotlib)."""
 
 
-def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
+def add_parser(commands: Any, command: Any, integer: Any) -> None:
     """Add ``graspkit learn`` with its ``train`` and ``eval`` subcommands.
 
     Parameters
@@ -35,8 +35,8 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
         Where commands are added.
     command : callable
         ``graspkit.cli._command`` (subparsers, name, help, description → parser).
-    integer, real : callable
-        ``graspkit.cli.integer`` and ``graspkit.cli.real``, the argparse number types.
+    integer : callable
+        ``graspkit.cli.integer``, the argparse integer type.
 
     """
     learn = command(
