@@ -121,3 +121,19 @@ def test_eval_on_objects_all_trained_on_is_refused(capsys, folder, tmp_path):
     other = write_dataset(tmp_path / "seen", {"ball": OBJECTS["ball"]}, count=20)
     status, _, err = run(capsys, "learn", "eval", str(path), str(other))
     one_line_error(status, err, "trained on every one of its 1 objects")
+
+
+def test_search_with_the_learned_proposer_prints_the_library_grasps(capsys):
+    from graspkit import objects, synthesis
+
+    status, text, err = run(
+        capsys, "search", "examples/objects/cup.stl", "--proposer", "learned", "--budget", "40",
+        "--top", "3", "--json",
+    )  # fmt: skip
+    assert status == 0, err
+    found = json.loads(text)
+    library = synthesis.search(
+        objects.load("examples/objects/cup.stl"), budget=40, top=3, proposer="learned"
+    )
+    scores = [grasp["epsilon"] for grasp in found["grasps"]]
+    assert scores == pytest.approx(library.scores.tolist(), rel=1e-12)

@@ -274,6 +274,13 @@ def _parser() -> argparse.ArgumentParser:
         "--budget", type=integer(1), default=defaults.SEARCH_BUDGET, help="metric evaluations"
     )
     search.add_argument("--top", type=integer(1), default=10, help="grasps to report")
+    search.add_argument(
+        "--proposer",
+        choices=("climb", "learned"),
+        default="climb",
+        help="hill climbing on epsilon, or the learned model ranking many random grasps "
+        "(the 'learn' extra; the shipped weights)",
+    )
     _edges(search, defaults.EDGES, "cone edges of epsilon")
     _seed(search)
     _spacing(search)

@@ -138,7 +138,7 @@ def search(args: argparse.Namespace) -> int:
     ----------
     args : argparse.Namespace
         ``mesh``, ``fingers``, ``mu``, ``budget``, ``top``, ``edges``, ``seed``,
-        ``min_spacing``, ``out``, ``plot``, ``json``.
+        ``min_spacing``, ``proposer``, ``out``, ``plot``, ``json``.
 
     Returns
     -------
@@ -169,6 +169,7 @@ def search(args: argparse.Namespace) -> int:
             edges=args.edges,
             top=args.top,
             progress=bar.update,
+            proposer=args.proposer,
         )
     scores = np.asarray(result.scores, dtype=float)
     rejected = int(getattr(result, "rejected", 0))
