@@ -116,6 +116,48 @@ def test_a_local_cluster_gives_the_same_rows(reference, tmp_path):
     same_rows(dataset.read(tmp_path / "dask"), dataset.read(reference))
 
 
+def test_a_killed_worker_changes_no_row(tmp_path):
+    """Kill a worker of the cluster once a partition has landed: Dask reruns its partition."""
+    import os
+    import signal
+    import threading
+    import time
+
+    from dask.distributed import Client, LocalCluster
+
+    options = {**SMALL, "per_object": 20, "chunk": 2}
+    out, outcome = tmp_path / "killed", {}
+
+    def work(address: str) -> None:
+        try:
+            outcome["summary"] = dataset.generate(
+                MESHES, out, scheduler=address, progress=False, **options
+            )
+        except Exception as exc:  # re-raised below, in the test's thread
+            outcome["error"] = exc
+
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=run.DASHBOARD
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        victim = next(iter(client.run(os.getpid).values()))
+        thread = threading.Thread(target=work, args=(cluster.scheduler_address,))
+        thread.start()
+        deadline = time.monotonic() + 120
+        while not list(out.glob("data/*/part-*.parquet")) and time.monotonic() < deadline:
+            time.sleep(0.01)
+        landed = len(list(out.glob("data/*/part-*.parquet")))
+        os.kill(victim, signal.SIGKILL)
+        thread.join(timeout=300)
+    assert "error" not in outcome, outcome.get("error")
+    assert 0 < landed < 20
+    assert outcome["summary"].complete == 20
+    dataset.generate(MESHES, tmp_path / "reference", scheduler="local", progress=False, **options)
+    same_rows(dataset.read(out), dataset.read(tmp_path / "reference"))
+
+
 def test_a_second_run_computes_nothing(reference, tmp_path):
     folder = copy(reference, tmp_path)
     summary = dataset.generate(MESHES, folder, scheduler="local", progress=False, **SMALL)
@@ -191,6 +233,11 @@ def test_readable_by_pyarrow_dataset_pandas_and_dask(reference):
     same_rows(found.take(order).replace_schema_metadata(None), expected)
     frame = expected.to_pandas()
     assert list(frame["grasp"]) == list(range(10)) * 2
+    pandas = pytest.importorskip("pandas")
+    read = pandas.read_parquet(reference / "data")
+    assert sorted(zip(read["object"], read["grasp"], strict=True)) == sorted(
+        zip(frame["object"], frame["grasp"], strict=True)
+    )
     dd = pytest.importorskip("dask.dataframe")
     lazy = dd.read_parquet(str(reference / "data"))
     computed = lazy.compute()
@@ -235,6 +282,29 @@ def test_hand_grasps_on_a_tiny_budget(tmp_path):
         )  # fmt: skip
         assert row["closure"] == gk.force_closure(grasp).status.name.lower()
     assert rows["sim_success"].null_count == rows.num_rows
+
+
+def test_hand_grasps_simulated(tmp_path):
+    dataset.generate(
+        MESHES[:1], tmp_path / "hand", hand="three_finger", per_object=2, simulate=True,
+        scheduler="local", progress=False,
+    )  # fmt: skip
+    rows = dataset.read(tmp_path / "hand")
+    assert rows.num_rows > 0
+    assert rows["sim_success"].null_count == 0
+
+
+def test_a_changed_hand_file_is_refused(tmp_path):
+    from graspkit.kinematics import hand as hands
+
+    model = tmp_path / "three.xml"
+    shutil.copy(hands.models.path("three_finger"), model)
+    options = {"hand": str(model), "per_object": 1, "scheduler": "local", "progress": False}
+    dataset.generate(MESHES[:1], tmp_path / "hand", **options)
+    with model.open("a") as stream:
+        stream.write("<!-- edited -->\n")
+    with pytest.raises(gk.InputError, match=r"^hand: the file .* changed"):
+        dataset.generate(MESHES[:1], tmp_path / "hand", **options)
 
 
 def test_simulate_fills_sim_success(tmp_path):
