@@ -30,6 +30,7 @@ LAYERS = {
     "graspkit.scene": 5,
     "graspkit.hand_search": 6,
     "graspkit.sim": 6,
+    "graspkit.learn": 6,
     "graspkit.synthesis": 7,
     "graspkit.io": 8,
     "graspkit.dataset": 8,
@@ -160,7 +161,7 @@ def run_python(code: str) -> str:
     return result.stdout.strip()
 
 
-HEAVY = ("clarabel", "scipy", "trimesh", "mujoco", "pydantic", "matplotlib", "plotly")
+HEAVY = ("clarabel", "scipy", "trimesh", "mujoco", "pydantic", "matplotlib", "plotly", "torch")
 
 
 def test_import_graspkit_is_cheap():

@@ -34,3 +34,12 @@ DATASET_PER_OBJECT = 10_000
 
 DATASET_CHUNK = 1000
 """Grasps per partition of a dataset: the unit of work, of storage and of resuming."""
+
+LEARN_EPOCHS = 100
+"""Passes over the training grasps of :func:`graspkit.learn.train` (``graspkit learn train``)."""
+
+LEARN_WIDTH = 48
+"""Hidden width of the learned model's network (small: prediction must be fast)."""
+
+LEARN_HOLDOUT = 0.2
+"""Share of a dataset's objects held out from training when none are named (at least one)."""

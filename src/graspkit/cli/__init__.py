@@ -6,9 +6,10 @@ argument, a spec file or its field, an output path, a missing extra), which prin
 ``graspkit: error: ...`` on standard error and never a traceback.
 
 Commands live in :mod:`~graspkit.cli.statics` (analyze, rank), :mod:`~graspkit.cli.kinematics`
-(roll, hand), :mod:`~graspkit.cli.objects` (sample, search), :mod:`~graspkit.cli.grasp` (grasp)
-:mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`) and
-:mod:`~graspkit.cli.dataset` (dataset, dataset-info: :mod:`graspkit.dataset`);
+(roll, hand), :mod:`~graspkit.cli.objects` (sample, search), :mod:`~graspkit.cli.grasp` (grasp),
+:mod:`~graspkit.cli.validate` (validate: grasps replayed in MuJoCo by :mod:`graspkit.sim`),
+:mod:`~graspkit.cli.dataset` (dataset, dataset-info: :mod:`graspkit.dataset`) and
+:mod:`~graspkit.cli.learn` (learn train, learn eval: :mod:`graspkit.learn`);
 each imports what it needs when it runs, so ``graspkit --help`` loads no solver, mesh or
 physics library. Defaults come from
 :mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
@@ -263,6 +264,13 @@ def _parser() -> argparse.ArgumentParser:
         "--budget", type=integer(1), default=defaults.SEARCH_BUDGET, help="metric evaluations"
     )
     search.add_argument("--top", type=integer(1), default=10, help="grasps to report")
+    search.add_argument(
+        "--proposer",
+        choices=("climb", "learned"),
+        default="climb",
+        help="hill climbing on epsilon, or the learned model ranking many random grasps "
+        "(the 'learn' extra; the shipped weights)",
+    )
     _edges(search, defaults.EDGES, "cone edges of epsilon")
     _seed(search)
     _spacing(search)
@@ -282,11 +290,12 @@ def _parser() -> argparse.ArgumentParser:
     roll.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     roll.add_argument("--json", action="store_true", help="print the trajectory as JSON")
 
-    from graspkit.cli import dataset, grasp, validate
+    from graspkit.cli import dataset, grasp, learn, validate
 
     grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
     validate.add_parser(commands, _command, integer, real, TABLES)
     dataset.add_parser(commands, _command, integer, real)
+    learn.add_parser(commands, _command, integer)
     return parser
 
 
@@ -335,7 +344,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(str(exc))
     except SystemExit as exc:  # --help and --version print and stop
         return exc.code if isinstance(exc.code, int) else 0
-    from graspkit.cli import dataset, grasp, kinematics, objects, statics, validate
+    from graspkit.cli import dataset, grasp, kinematics, learn, objects, statics, validate
 
     command = {
         "analyze": statics.analyze,
@@ -348,6 +357,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "validate": validate.validate,
         "dataset": dataset.dataset,
         "dataset-info": dataset.dataset_info,
+        "learn": learn.learn,
     }[args.command]
     try:
         return command(args)
