@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
@@ -224,6 +224,7 @@ MODELS = [
     st.sampled_from(range(len(MODELS))),
     st.lists(st.floats(-5, 5), min_size=4, max_size=4),
 )
+@example(2, [0.0, 0.0, 0.0, 9.6299751039278e-160])  # ‖γ y₄‖ once underflowed when squared
 def test_model_support_is_attained_in_the_slice_and_beats_every_generator(index, values) -> None:
     model, planar = MODELS[index]
     y = np.array(values[: model.size(planar)])

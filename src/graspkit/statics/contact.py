@@ -242,10 +242,14 @@ class ContactModel(ABC):
         force = np.broadcast_to(center, y.shape).copy()
         for term in terms:
             image = y @ term.T
-            length = np.linalg.norm(image, axis=-1)
-            value = value + length
-            safe = np.where(length > 0.0, length, 1.0)[..., None]
-            force += np.where(length[..., None] > 0.0, image / safe, 0.0) @ term
+            # ‖A_b y‖ of the image scaled to a largest entry of 1: squaring a tiny entry
+            # (1e-161) would underflow and spoil the unit direction.
+            largest = np.max(np.abs(image), axis=-1, keepdims=True)
+            scaled = np.divide(image, largest, out=np.zeros_like(image), where=largest > 0.0)
+            norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
+            value = value + (largest * norm)[..., 0]
+            direction = np.divide(scaled, norm, out=np.zeros_like(scaled), where=norm > 0.0)
+            force += direction @ term
         return value, force
 
     @abstractmethod
