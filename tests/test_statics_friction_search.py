@@ -1,6 +1,7 @@
 """min_friction's search: per-grasp trials with a reused solver, secant and Dinkelbach steps.
 
-The reference is the search min_friction used before, kept here: the infinite-friction grasp,
+The reference is the search min_friction used before, kept in the benchmark that measures it
+(``benchmarks/bench_min_friction.py``): the infinite-friction grasp,
 μ = 0, doubling, then plain bisection, every trial one ``force_closure`` per distinct μ on the
 grasps sharing it. Both are proofs of the same statement, so they agree up to the width of
 the band of μ where the closure decisions are not monotone (within the solver's accuracy,
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from benchmarks.bench_min_friction import per_mu_loop
 
 from graspkit._solvers.conic import ConicProgram, ReusedSolver, SolveStatus
 from graspkit.statics._formulation import cone_layout
@@ -18,81 +20,17 @@ from graspkit.statics.closure import ClosureStatus, force_closure
 from graspkit.statics.contact import EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.statics.friction import (
     DESCENT_MARGIN,
-    MAX_DOUBLINGS,
-    _certified_mu,
     _ConeValues,
-    _finite_forces,
     _least_closing_mu,
     _models_at,
     _Search,
-    infinite_friction_grasp,
     min_friction,
 )
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import FRICTION_TOL, MARGIN_TOL
+from graspkit.tolerances import MARGIN_TOL
 
 BAND_RTOL = 5e-7
 """How far (relative to max(1, μ)) two proofs may land apart: the undecided band."""
-
-
-def per_mu_bisection(grasp: Grasp, tol: float = FRICTION_TOL) -> np.ndarray:
-    """The previous min_friction of a flat batch (values only)."""
-    count = grasp.batch_shape[0]
-    value = np.full(count, np.nan)
-    lower, upper = np.full(count, -np.inf), np.full(count, np.inf)
-    low_band, high_band = np.full(count, np.inf), np.full(count, -np.inf)
-
-    def decide(rows, mus):
-        status = np.empty(rows.size, dtype=object)
-        for mu in np.unique(mus):
-            chosen = np.flatnonzero(mus == mu)
-            result = force_closure(grasp[rows[chosen]].with_models(_models_at(grasp, mu)))
-            for local, (slot, row) in enumerate(zip(chosen, rows[chosen], strict=True)):
-                outcome = status[slot] = result.status[local]
-                if outcome == ClosureStatus.CLOSURE:
-                    upper[row] = min(upper[row], mu)
-                elif outcome == ClosureStatus.NOT_CLOSURE:
-                    lower[row] = max(lower[row], mu)
-                else:
-                    low_band[row], high_band[row] = min(low_band[row], mu), max(high_band[row], mu)
-        return status
-
-    def bisect(active):
-        while active.size:
-            low, up = lower[active], upper[active]
-            width = tol * np.maximum(1.0, up)
-            left_end = np.clip(low_band[active], low, up)
-            right_start = np.clip(high_band[active], low, up)
-            left, right = 0.5 * (low + left_end), 0.5 * (right_start + up)
-            do_left = (left_end - low > width) & (left > low) & (left < left_end)
-            do_right = (up - right_start > width) & (right > right_start) & (right < up)
-            do_right &= ~(do_left & (right == left))
-            done = active[~(do_left | do_right)]
-            value[done] = upper[done]
-            if not (do_left | do_right).any():
-                return
-            rows = np.concatenate([active[do_left], active[do_right]])
-            decide(rows, np.concatenate([left[do_left], right[do_right]]))
-            active = active[do_left | do_right]
-
-    infinite, groups = infinite_friction_grasp(grasp)
-    limit = force_closure(infinite)
-    limit_status = np.asarray(limit.status, dtype=object)
-    value[limit_status == ClosureStatus.NOT_CLOSURE] = np.inf
-    closable = np.flatnonzero(limit_status == ClosureStatus.CLOSURE)
-    forces = _finite_forces(infinite[closable], groups, limit.internal_force[closable], grasp)
-    certified = _certified_mu(grasp, forces)
-    zero = decide(closable, np.zeros(closable.size))
-    value[closable[zero == ClosureStatus.CLOSURE]] = 0.0
-    keep = zero == ClosureStatus.NOT_CLOSURE
-    active, trial = closable[keep], np.where(certified[keep] > 0.0, 2.0 * certified[keep], 1.0)
-    for _ in range(MAX_DOUBLINGS):
-        if not active.size:
-            break
-        pending = decide(active, trial) != ClosureStatus.CLOSURE
-        bisect(active[~pending])
-        active, trial = active[pending], 2.0 * trial[pending]
-    return value
 
 
 def sphere_grasps(count, contacts, seed, planar=False, spread=0.6):
@@ -122,7 +60,7 @@ def test_agrees_with_the_per_mu_search_and_certificates_verify(case) -> None:
     points, normals = sphere_grasps(10, contacts, seed=len(case), planar=planar)
     grasp = Grasp.from_normals(points, normals, models)
     result = min_friction(grasp, return_details=True)
-    reference = per_mu_bisection(grasp)
+    reference = per_mu_loop(grasp)
     value = np.asarray(result.value)
     np.testing.assert_array_equal(np.isposinf(value), np.isposinf(reference))
     np.testing.assert_array_equal(np.isnan(value), np.isnan(reference))
