@@ -33,6 +33,7 @@ LAYERS = {
     "graspkit.learn": 6,
     "graspkit.synthesis": 7,
     "graspkit.io": 8,
+    "graspkit.dataset.layout": 0,
     "graspkit.dataset": 8,
     "graspkit.viz": 8,
     "graspkit.cli": 9,

@@ -18,14 +18,12 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from graspkit.dataset.layout import MANIFEST
 from graspkit.dataset.sources import ObjectSource
 from graspkit.errors import InputError
 
 FORMAT = "graspkit-dataset/1"
 """The manifest's ``format`` field: which layout and schema the folder follows."""
-
-MANIFEST = "manifest.json"
-"""The manifest's file name in the dataset's folder."""
 
 SEEDING = "numpy.random.default_rng([seed, object index, chunk index])"
 """How each partition's random generator is made (docs/conventions.md §15)."""

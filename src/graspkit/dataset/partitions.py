@@ -24,11 +24,9 @@ from typing import Any
 
 import numpy as np
 
+from graspkit.dataset.layout import DATA, partition_name
 from graspkit.dataset.manifest import Parameters
 from graspkit.dataset.schema import digest, pyarrow, schema, table, vectors
-
-DATA = "data"
-"""The folder of the partitions inside a dataset's folder."""
 
 TEMPORARY = ".tmp-"
 """Part of the name of a partition being written (after a leading dot)."""
@@ -100,7 +98,7 @@ def layout(folder: Path, objects: list[tuple[str, Path]], parameters: Parameters
             chunk * parameters.chunk,
             parameters.count(chunk),
             source,
-            folder / DATA / object_id / f"part-{chunk:05d}.parquet",
+            folder / DATA / object_id / partition_name(chunk),
         )
         for index, (object_id, source) in enumerate(objects)
         for chunk in range(parameters.chunks)

@@ -18,18 +18,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit.dataset.layout import MANIFEST, PARTS
 from graspkit.errors import InputError, MissingExtraError
 from graspkit.learn.features import WIDTH, contact_rows, model_scalars
 from graspkit.statics import quality
 from graspkit.statics.contact import contact_model
 from graspkit.statics.grasp import Grasp
-
-MANIFEST = "manifest.json"
-"""The manifest's file name in a dataset's folder (``graspkit.dataset.manifest.MANIFEST``,
-named again here because :mod:`graspkit.dataset` sits in a layer above this one)."""
-
-PARTS = "data/*/part-*.parquet"
-"""Where a dataset's rows are, relative to its folder (temporary files start with a dot)."""
 
 COLUMNS = ("object", "positions", "normals", "model", "mu", "torsional", "closure", "sim_success")
 """The columns read."""
