@@ -34,7 +34,7 @@ from scipy.linalg import expm
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import hat
 from graspkit.sim.protocol import DexGraspBench
-from graspkit.validation import check_finite_array
+from graspkit.validation import check_finite_array, check_unit_vectors
 
 __all__ = ["StepResponse", "step_response"]
 
@@ -85,7 +85,7 @@ def step_response(
     Parameters
     ----------
     points, normals : ndarray, shape (k, 3)
-        Contact points and inward unit normals.
+        Contact points and inward normals (normalised here).
     preload : ndarray, shape (k, 3)
         The contacts' forces on the object before the load (N); they balance each other.
     mu : float or ndarray, shape (k,)
@@ -113,7 +113,8 @@ def step_response(
     protocol = DexGraspBench() if protocol is None else protocol
     points = _shaped(points, "points", (-1, 3))
     k = len(points)
-    normals, preload = (_shaped(normals, "normals", (k, 3)), _shaped(preload, "preload", (k, 3)))
+    normals = check_unit_vectors(_shaped(normals, "normals", (k, 3)), "normals")
+    preload = _shaped(preload, "preload", (k, 3))
     mu = np.broadcast_to(check_finite_array(mu, "mu"), (k,))
     wrench = _shaped(wrench, "wrench", (6,))
     mass_f = FINGER_MASS if finger_mass is None else float(finger_mass)
