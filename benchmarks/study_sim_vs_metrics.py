@@ -351,7 +351,8 @@ def settled_contacts(grasp, obj, protocol: DexGraspBench):
 
     Replays the staging alone and reads MuJoCo's contacts on the object: per contact its
     point, inward normal and force on the object (``mj_contactForce``), the finger (point
-    grasps; 0 for a hand) and its model. Returns those and the object's centre of mass.
+    grasps; 0 for a hand) and its model, and the object's centre of mass (``"centre"``): what
+    :func:`realised` and :func:`step_margin` judge, replayed once per grasp.
     """
     import mujoco
 
@@ -386,25 +387,26 @@ def settled_contacts(grasp, obj, protocol: DexGraspBench):
         found["forces"].append(rotation.T @ (sign * frame.T @ local[:3]))
         found["fingers"].append(finger)
         found["models"].append(HAND_MODEL if models is None else models[finger])
-    return {k: v if k == "models" else np.array(v) for k, v in found.items()}, centre
+    settled = {k: v if k == "models" else np.array(v) for k, v in found.items()}
+    return {**settled, "centre": centre}
 
 
-def realised(grasp, obj, protocol: DexGraspBench) -> tuple[float, float]:
+def realised(found: dict, protocol: DexGraspBench) -> tuple[float, float]:
     """The statics of the contacts MuJoCo settles on after the squeeze (no load).
 
-    Returns the least peak normal force with which those contacts resist the six loads (inf:
-    they cannot) and the peak normal force MuJoCo realises.
+    ``found`` is :func:`settled_contacts`'. Returns the least peak normal force with which
+    those contacts resist the six loads (inf: they cannot) and the peak normal force MuJoCo
+    realises.
     """
-    found, centre = settled_contacts(grasp, obj, protocol)
     if len(found["points"]) == 0:
         return np.inf, 0.0
     settled = gk.Grasp.from_normals(found["points"], found["normals"], found["models"])
-    need = float(point_metrics(settled, centre, protocol)["least_normal"])
+    need = float(point_metrics(settled, found["centre"], protocol)["least_normal"])
     pushes = np.einsum("ki,ki->k", found["forces"], found["normals"])
     return need, float(pushes.max())
 
 
-def step_margin(grasp, obj: objects.GraspObject, protocol: DexGraspBench) -> float:
+def step_margin(found: dict, obj: objects.GraspObject, protocol: DexGraspBench) -> float:
     """The least friction margin (N) of the settled point contacts' step response.
 
     The linear model of the point world (:func:`graspkit.sim.linear.step_response`: sticking
@@ -414,22 +416,22 @@ def step_margin(grasp, obj: objects.GraspObject, protocol: DexGraspBench) -> flo
     as one contact: the pieces' forces summed, at their force-weighted point, along their
     summed normal force.
     """
-    found, centre = settled_contacts(grasp, obj, protocol)
     fingers = sorted(set(found["fingers"].tolist()))
     if len(fingers) < 2:
         return -np.inf
-    points, normals, forces = [], [], []
+    points, normals, forces, mu = [], [], [], []
     for finger in fingers:
         mine = found["fingers"] == finger
         push = np.einsum("ki,ki->k", found["forces"][mine], found["normals"][mine])
         weights = push / push.sum() if push.sum() > 0 else np.full(mine.sum(), 1 / mine.sum())
         normal = (found["normals"][mine] * push[:, None]).sum(axis=0)
         points.append(weights @ found["points"][mine])
-        normals.append(normal / np.linalg.norm(normal))
+        normals.append(normal)  # step_response normalises it
         forces.append(found["forces"][mine].sum(axis=0))
-    mu = [grasp.models[finger].mu for finger in fingers]
+        mu.append(found["models"][np.flatnonzero(mine)[0]].mu)
     _, moments, axes = worlds.object_inertia(obj, protocol.mass)
     inertia = axes @ np.diag(moments) @ axes.T
+    centre = found["centre"]
     return min(
         step_response(points, normals, forces, mu, wrench, centre, inertia, protocol).margin
         for wrench in protocol.wrenches
@@ -491,11 +493,13 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             label = "grip: the loads need more normal force than the squeeze"
         elif not bool(sim.evaluate(grasp, obj, calm, workers=1).success):
             label = "closing: lost with no disturbance"
-        elif not np.isfinite((settled := realised(grasp, obj, protocol))[0]):
+        elif not np.isfinite(
+            (settled := realised(found := settled_contacts(grasp, obj, protocol), protocol))[0]
+        ):
             label = "settled contacts: those MuJoCo settles on cannot resist the loads"
         elif settled[0] > settled[1]:  # the force they need against the peak MuJoCo makes
             label = "settled squeeze: MuJoCo's squeeze is weaker than the loads need"
-        elif record["kind"] == "point" and step_margin(grasp, obj, protocol) < 0:
+        elif record["kind"] == "point" and step_margin(found, obj, protocol) < 0:
             label = "step response: the springs' overshoot slips a contact (linear model)"
         elif bool(sim.evaluate(grasp, obj, firmer, workers=1).success):
             label = "grip margin: holds with twice the grip"
