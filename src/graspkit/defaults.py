@@ -39,7 +39,10 @@ LEARN_EPOCHS = 100
 """Passes over the training grasps of :func:`graspkit.learn.train` (``graspkit learn train``)."""
 
 LEARN_WIDTH = 48
-"""Hidden width of the learned model's network (small: prediction must be fast)."""
+"""Hidden width of the learned model's contact and head layers (small: prediction must be fast)."""
+
+LEARN_PAIR = 32
+"""Width of the learned model's pair layer (:mod:`graspkit.learn.network`)."""
 
 LEARN_HOLDOUT = 0.2
 """Share of a dataset's objects held out from training when none are named (at least one)."""

@@ -63,7 +63,16 @@ def add_parser(commands: Any, command: Any, integer: Any) -> None:
         help="passes over the training grasps",
     )
     train.add_argument(
-        "--width", type=integer(1, 1024), default=defaults.LEARN_WIDTH, help="hidden width"
+        "--width",
+        type=integer(1, 1024),
+        default=defaults.LEARN_WIDTH,
+        help="hidden width of the contact and head layers",
+    )
+    train.add_argument(
+        "--pair",
+        type=integer(1, 1024),
+        default=defaults.LEARN_PAIR,
+        help="width of the pair layer",
     )
     train.add_argument(
         "--holdout",
@@ -166,6 +175,7 @@ def _train(args: argparse.Namespace) -> int:
         seed=args.seed,
         holdout=holdout,
         width=args.width,
+        pair=args.pair,
         progress=_progress(),
     )
     result.model.save(args.out)

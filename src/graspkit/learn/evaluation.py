@@ -37,8 +37,11 @@ from graspkit.statics import quality
 BINS = 10
 """Bins of predicted probability in the calibration table."""
 
-TIMING = 4000
+TIMING = 16_384
 """Most grasps of the batch that prediction and exact ε are timed on."""
+
+REPEATS = 3
+"""Timed runs of each on that batch; the fastest counts (the others met a busy machine)."""
 
 
 @dataclass(frozen=True)
@@ -68,7 +71,8 @@ class Evaluation:
     timed : int
         Grasps in the timed batch.
     predict_seconds, exact_seconds : float
-        Wall time of ``model.predict`` and of exact ε on that batch.
+        Wall time of ``model.predict`` and of exact ε on that batch (the fastest of
+        :data:`REPEATS` runs each).
     threads : int
         PyTorch's intra-op threads during the timing (``torch.get_num_threads()``; exact ε
         runs its own thread pool).
@@ -217,18 +221,24 @@ def _held_out(model: LearnedModel, examples: LabelledGrasps, objects) -> list[st
     return chosen
 
 
+def _fastest(run, repeats: int = REPEATS) -> float:
+    """The least wall time of ``repeats`` calls of ``run``."""
+    best = float("inf")
+    for _ in range(repeats):
+        began = time.perf_counter()
+        run()
+        best = min(best, time.perf_counter() - began)
+    return best
+
+
 def _timing(model: LearnedModel, examples: LabelledGrasps) -> tuple[int, float, float]:
     """Seconds of prediction and of exact ε on the largest group of grasps (at most TIMING)."""
     grasp, _ = max(examples.grasps, key=lambda pair: pair[1].size)
     batch = grasp[: min(TIMING, grasp.batch_shape[0])]
     model.predict(batch[:8])  # first calls allocate and compile; keep them out of the times
     quality.epsilon(batch[:8], cone="exact")
-    began = time.perf_counter()
-    model.predict(batch)
-    predict = time.perf_counter() - began
-    began = time.perf_counter()
-    quality.epsilon(batch, cone="exact")
-    exact = time.perf_counter() - began
+    predict = _fastest(lambda: model.predict(batch))
+    exact = _fastest(lambda: quality.epsilon(batch, cone="exact"))
     return int(batch.batch_shape[0]), predict, exact
 
 

@@ -82,6 +82,56 @@ def model_scalars(models: tuple[ContactModel, ...]) -> NDArray[np.float64]:
     return rows
 
 
+def contact_columns(
+    positions: NDArray[np.float64],
+    normals: NDArray[np.float64],
+    center: NDArray[np.float64],
+    scalars: NDArray[np.float64],
+) -> NDArray[np.float32]:
+    """The features of a batch of grasps as columns, the batch last (docs/conventions.md §16).
+
+    The layout the network computes in (:mod:`graspkit.learn.network`): ``columns[:, i, b]``
+    is the row of contact ``i`` of grasp ``b`` (the batch flattened).
+
+    Parameters
+    ----------
+    positions, normals : ndarray, shape (..., k, 3)
+        Contact points and inward unit normals in the object frame.
+    center : ndarray, shape (..., 3)
+        The grasps' centres (torque reference points).
+    scalars : ndarray, shape (..., k, len(SCALARS))
+        :func:`model_scalars` of the contacts (γ in metres).
+
+    Returns
+    -------
+    ndarray of float32, shape (WIDTH, k, N)
+        ``N`` the number of grasps; γ divided by the scale λ.
+
+    Raises
+    ------
+    InputError
+        For a grasp whose contacts all sit at its centre (λ = 0: no scale).
+
+    """
+    k = positions.shape[-2]
+    relative = (positions - center[..., None, :]).reshape(-1, k, 3)
+    count = relative.shape[0]
+    columns = np.empty((WIDTH, k, count), dtype=np.float32)
+    p = columns[:3]
+    p[...] = relative.transpose(2, 1, 0)
+    scale = np.sqrt((p * p).sum(axis=0).max(axis=0, initial=0.0))
+    if np.any(scale <= 0.0):
+        raise InputError("grasp: every contact is at the centre, so there is no torque scale")
+    p /= scale
+    columns[3:GEOMETRY] = (
+        np.broadcast_to(normals, positions.shape).reshape(-1, k, 3).transpose(2, 1, 0)
+    )
+    wide = np.broadcast_to(scalars, (*positions.shape[:-1], len(SCALARS)))
+    columns[GEOMETRY:] = wide.reshape(-1, k, len(SCALARS)).transpose(2, 1, 0)
+    columns[GEOMETRY + 1] /= scale
+    return columns
+
+
 def contact_rows(
     positions: NDArray[np.float64],
     normals: NDArray[np.float64],
@@ -102,7 +152,7 @@ def contact_rows(
     Returns
     -------
     ndarray of float32, shape (..., k, WIDTH)
-        The rows; γ divided by the scale λ.
+        The rows (:func:`contact_columns`, transposed); γ divided by the scale λ.
 
     Raises
     ------
@@ -110,16 +160,16 @@ def contact_rows(
         For a grasp whose contacts all sit at its centre (λ = 0: no scale).
 
     """
-    relative = positions - center[..., None, :]
-    scale = np.max(np.linalg.norm(relative, axis=-1), axis=-1)
-    if np.any(scale <= 0.0):
-        raise InputError("grasp: every contact is at the centre, so there is no torque scale")
-    rows = np.empty((*relative.shape[:-1], WIDTH), dtype=np.float32)
-    rows[..., :3] = relative / scale[..., None, None]
-    rows[..., 3:GEOMETRY] = normals
-    rows[..., GEOMETRY:] = np.broadcast_to(scalars, rows[..., GEOMETRY:].shape)
-    rows[..., GEOMETRY + 1] /= scale[..., None]
-    return rows
+    columns = contact_columns(positions, normals, center, scalars)
+    return columns.transpose(2, 1, 0).reshape(*positions.shape[:-1], WIDTH)
+
+
+def _checked(grasp: Grasp) -> Grasp:
+    if not isinstance(grasp, Grasp):
+        raise InputError(f"grasp must be a graspkit Grasp, got {type(grasp).__name__}")
+    if grasp.planar:
+        raise InputError("grasp: the learned model is for 3-D grasps, got a planar one")
+    return grasp
 
 
 def grasp_rows(grasp: Grasp) -> NDArray[np.float32]:
@@ -140,8 +190,57 @@ def grasp_rows(grasp: Grasp) -> NDArray[np.float32]:
         For a planar grasp, an unknown model kind, or contacts all at the centre.
 
     """
-    if not isinstance(grasp, Grasp):
-        raise InputError(f"grasp must be a graspkit Grasp, got {type(grasp).__name__}")
-    if grasp.planar:
-        raise InputError("grasp: the learned model is for 3-D grasps, got a planar one")
-    return contact_rows(grasp.positions, grasp.normals, grasp.center, model_scalars(grasp.models))
+    g = _checked(grasp)
+    return contact_rows(g.positions, g.normals, g.center, model_scalars(g.models))
+
+
+def grasp_columns(grasp: Grasp) -> NDArray[np.float32]:
+    """The features of a :class:`~graspkit.Grasp` as columns (:func:`contact_columns`).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Point contacts with their models (single or batched, 3-D).
+
+    Returns
+    -------
+    ndarray of float32, shape (WIDTH, k, prod(grasp.batch_shape))
+
+    Raises
+    ------
+    InputError
+        For a planar grasp, an unknown model kind, or contacts all at the centre.
+
+    """
+    return contact_columns(*grasp_inputs(grasp))
+
+
+def grasp_inputs(
+    grasp: Grasp,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """What :func:`contact_columns` takes of a grasp, the batch flattened.
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Point contacts with their models (single or batched, 3-D).
+
+    Returns
+    -------
+    positions, normals : ndarray, shape (N, k, 3)
+    center : ndarray, shape (N, 3)
+    scalars : ndarray, shape (k, len(SCALARS))
+        ``N = prod(grasp.batch_shape)``.
+
+    Raises
+    ------
+    InputError
+        For a planar grasp or an unknown model kind.
+
+    """
+    g = _checked(grasp)
+    k = g.positions.shape[-2]
+    positions = g.positions.reshape(-1, k, 3)
+    normals = np.broadcast_to(g.normals, g.positions.shape).reshape(-1, k, 3)
+    center = np.broadcast_to(g.center, (*g.positions.shape[:-2], 3)).reshape(-1, 3)
+    return positions, normals, center, model_scalars(g.models)

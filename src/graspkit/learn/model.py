@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 from graspkit import __version__
 from graspkit.errors import InputError
 from graspkit.learn._torch import torch
-from graspkit.learn.features import SPEC, grasp_rows
+from graspkit.learn.features import SPEC, contact_columns, grasp_inputs
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.statics.grasp import Grasp
 from graspkit.validation import check_positive_int
@@ -30,14 +30,20 @@ from graspkit.validation import check_positive_int
 FORMAT = "graspkit-learn"
 """The ``format`` field of a model file."""
 
-FORMAT_VERSION = 1
-"""The model file layout this graspkit writes and reads; another one is refused."""
+FORMAT_VERSION = 2
+"""The model file layout this graspkit writes and reads; another one is refused (version 1
+was the network before the pair distances and cosines, :mod:`graspkit.learn.network`)."""
 
 SHIPPED = "grasp_net.pt"
 """The shipped weights' file name in ``graspkit/learn/weights``."""
 
-PREDICT_BATCH = 32_768
-"""Grasps per forward pass of :meth:`LearnedModel.predict` (bounds memory)."""
+PREDICT_BATCH = 4096
+"""Grasps per forward pass (bounds memory; larger passes leave the CPU's caches and are slower
+per grasp, measured in ``benchmarks/train_learned.py``)."""
+
+CLOSURE_THRESHOLD = 0.5
+"""Where the closure probability is below this the network calls the grasp not force closure,
+and its ε is 0, as exact ε is for such a grasp (docs/conventions.md §16)."""
 
 
 @dataclass(frozen=True)
@@ -86,6 +92,17 @@ class LearnedModel:
         """Whether the success head was trained (the dataset had simulated outcomes)."""
         return bool(self.training.get("success_head", False))
 
+    def _forward(self, columns: NDArray[np.float32], mask: NDArray[np.bool_] | None):
+        """Closure probability, ε and success probability ``(N, 3)`` of one pass of columns."""
+        device = next(self.net.parameters()).device
+        x = torch.from_numpy(columns).to(device)
+        m = None if mask is None else torch.from_numpy(np.ascontiguousarray(mask)).to(device)
+        y = self.net.forward_columns(x, m)
+        closure = torch.sigmoid(y[0])
+        epsilon = y[1].clamp(min=0.0) * EPSILON_UNIT
+        epsilon = epsilon.masked_fill_(closure < CLOSURE_THRESHOLD, 0.0)
+        return torch.stack([closure, epsilon, torch.sigmoid(y[2])], dim=1).cpu().numpy()
+
     def outputs(self, rows: NDArray[np.float32], mask: NDArray[np.bool_]) -> NDArray[np.float64]:
         """The network's outputs for padded contact rows, in batches, without gradients.
 
@@ -99,30 +116,19 @@ class LearnedModel:
         Returns
         -------
         ndarray, shape (N, 3)
-            Closure probability, ε and success probability.
+            Closure probability, ε (0 where the closure probability is below
+            :data:`CLOSURE_THRESHOLD`) and success probability.
 
         """
-        device = next(self.net.parameters()).device
         self.net.eval()
-        out = []
+        out = [np.zeros((0, 3), dtype=np.float32)]
         with torch.inference_mode():
             for start in range(0, rows.shape[0], PREDICT_BATCH):
-                x = torch.from_numpy(np.ascontiguousarray(rows[start : start + PREDICT_BATCH]))
-                m = torch.from_numpy(np.ascontiguousarray(mask[start : start + PREDICT_BATCH]))
-                y = self.net(x.to(device), m.to(device))
-                out.append(
-                    torch.stack(
-                        [
-                            torch.sigmoid(y[:, 0]),
-                            y[:, 1].clamp(min=0.0) * EPSILON_UNIT,
-                            torch.sigmoid(y[:, 2]),
-                        ],
-                        dim=-1,
-                    ).cpu()
-                )
-        if not out:
-            return np.zeros((0, 3))
-        return torch.cat(out).numpy().astype(np.float64)
+                chunk = rows[start : start + PREDICT_BATCH]
+                part = mask[start : start + PREDICT_BATCH]
+                columns = np.ascontiguousarray(chunk.transpose(2, 1, 0), dtype=np.float32)
+                out.append(self._forward(columns, None if part.all() else part.T))
+        return np.concatenate(out).astype(np.float64)
 
     def predict(self, grasp: Grasp) -> Prediction:
         """Predict force closure and ε of a (batched) grasp of point contacts.
@@ -136,7 +142,8 @@ class LearnedModel:
         Returns
         -------
         Prediction
-            Arrays of shape ``grasp.batch_shape``.
+            Arrays of shape ``grasp.batch_shape``; ε is 0 where the closure probability is
+            below :data:`CLOSURE_THRESHOLD`.
 
         Raises
         ------
@@ -145,10 +152,17 @@ class LearnedModel:
             centre.
 
         """
-        rows = grasp_rows(grasp)
-        k = rows.shape[-2]
-        flat = rows.reshape(-1, k, rows.shape[-1])
-        y = self.outputs(flat, np.ones(flat.shape[:2], dtype=bool))
+        positions, normals, center, scalars = grasp_inputs(grasp)
+        self.net.eval()
+        out = [np.zeros((0, 3), dtype=np.float32)]
+        with torch.inference_mode():
+            for start in range(0, positions.shape[0], PREDICT_BATCH):
+                stop = start + PREDICT_BATCH
+                columns = contact_columns(
+                    positions[start:stop], normals[start:stop], center[start:stop], scalars
+                )
+                out.append(self._forward(columns, None))
+        y = np.concatenate(out).astype(np.float64)
         shape = grasp.batch_shape
         success = y[:, 2].reshape(shape) if self.has_success else None
         return Prediction(y[:, 0].reshape(shape), y[:, 1].reshape(shape), success)
@@ -182,7 +196,7 @@ class LearnedModel:
                 "format_version": FORMAT_VERSION,
                 "graspkit_version": __version__,
                 "features": SPEC,
-                "network": {"width": self.net.width},
+                "network": {"width": self.net.width, "pair": self.net.pair_width},
                 "weights": state,
                 "training": self.training,
             },
@@ -247,7 +261,11 @@ def load(path: str | Path | None = None) -> LearnedModel:
             f"this graspkit computes {SPEC!r}"
         )
     try:
-        net = GraspNet(check_positive_int(found["network"]["width"], "width"))
+        settings = found["network"]
+        net = GraspNet(
+            check_positive_int(settings["width"], "width"),
+            check_positive_int(settings["pair"], "pair"),
+        )
         net.load_state_dict(found["weights"])
     except (KeyError, TypeError, RuntimeError, InputError) as exc:
         raise InputError(f"model: {str(file)!r} has damaged weights ({exc})") from exc

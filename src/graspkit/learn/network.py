@@ -1,13 +1,18 @@
 r"""The permutation- and rigid-motion-invariant network over contacts (docs/conventions.md §16).
 
 Contact rows ``x_i = (p̂_i, n_i, s_i)`` (:mod:`graspkit.learn.features`) enter only through
-their inner products, the Gram matrix of the vectors ``{p̂_i, n_i}``:
+rotation-invariant numbers: the inner products of the vectors ``{p̂_i, n_i}`` (their Gram
+matrix) and the distances and angles they determine. Every ordered pair of contacts gets
 
 .. math:: e_{ij} = \big(\hat p_i \cdot \hat p_j,\ \hat p_i \cdot n_j,\ n_i \cdot \hat p_j,
-          \ n_i \cdot n_j,\ \|\hat p_i - \hat p_j\|^2,\ s_i,\ s_j\big)
+          \ n_i \cdot n_j,\ r_{ij}^2,\ r_{ij},\ n_i \cdot u_{ij},\ -n_j \cdot u_{ij},
+          \ s_i,\ s_j\big), \qquad r_{ij} = \|\hat p_j - \hat p_i\|,
+          \ u_{ij} = (\hat p_j - \hat p_i) / r_{ij}
 
-A shared pair layer ``ψ(e) = SiLU(W e + b)`` maps every ordered pair, a masked mean over ``j``
-gives each contact its message ``m_i``; a shared contact network ``φ`` maps
+(``u_ii = 0``): the cosines between each inward normal and the line to the other contact are
+what a friction cone tests, and a small ReLU network does not easily divide by ``r``, so they
+are given. A pair layer ``ψ(e) = ReLU(W e + b)`` maps every pair, a masked mean over ``j``
+gives each contact its message ``m_i``; the contact network ``φ`` (two ReLU layers) maps
 ``(p̂_i·p̂_i, p̂_i·n_i, s_i, m_i)`` to ``h_i``; the mean and the maximum of ``h_i`` over the
 contacts feed the head ``ρ``:
 
@@ -21,10 +26,15 @@ keeps every inner product (a translation moves the centre with it). The Gram mat
 the contacts up to such a motion, so no information that ε or closure depends on is lost:
 both are invariant under it (the wrench space moves by the isometry ``diag(R, det R · R)``).
 Outputs: the closure logit; a signed score ``z`` with ``ε = EPSILON_UNIT · max(z, 0)`` (never
-negative, and exactly 0, like exact ε, where ``z ≤ 0``: the grasps the network takes for
-non-closure tie at 0 as they do in the labels); and the logit of simulated success (trained
-only where a dataset has it). The idea of pooled shared
-per-element networks is Zaheer et al., "Deep Sets", NeurIPS 2017.
+negative, and exactly 0, like exact ε, where ``z ≤ 0``); and the logit of simulated success
+(trained only where a dataset has it). The idea of pooled shared per-element networks is
+Zaheer et al., "Deep Sets", NeurIPS 2017.
+
+The computation runs on *columns*: tensors of shape ``(features, k, B)`` with the batch last
+and contiguous, so every elementwise step and every product runs over long rows of grasps
+(with the batch first, the inner dimensions of 3 and the tiny per-grasp matrices cost several
+times more on a CPU). :meth:`GraspNet.forward` takes rows ``(B, k, WIDTH)`` and transposes;
+prediction builds columns directly (:func:`graspkit.learn.features.grasp_columns`).
 """
 
 from __future__ import annotations
@@ -37,8 +47,8 @@ nn = torch.nn
 EPSILON_UNIT = 0.1
 """The network's ε output is in units of this (ε of random grasps lies mostly below 0.3)."""
 
-GRAM = 5
-"""Inner-product columns of ``e_ij`` (the rest are ``s_i`` and ``s_j``)."""
+PAIR_INVARIANTS = 8
+"""Rotation-invariant numbers of ``e_ij`` before ``s_i`` and ``s_j``."""
 
 CONTACT_INPUTS = 2 + len(SCALARS)
 """Columns of a contact's own invariants (before its message)."""
@@ -46,9 +56,31 @@ CONTACT_INPUTS = 2 + len(SCALARS)
 OUTPUTS = ("closure_logit", "epsilon_score", "success_logit")
 """The head's outputs, in order."""
 
+_TINY = 1e-6
+"""Pairs closer than this (scaled) have no direction: ``u_ij`` is 0 there (and for i = j)."""
 
-def _mlp(inputs: int, width: int, outputs: int) -> nn.Sequential:
-    return nn.Sequential(nn.Linear(inputs, width), nn.SiLU(), nn.Linear(width, outputs), nn.SiLU())
+
+def _affine(layer: nn.Linear, x: torch.Tensor) -> torch.Tensor:
+    """``W x + b`` over the leading (feature) axis of a column tensor ``(in, ...)``."""
+    y = torch.addmm(layer.bias[:, None], layer.weight, x.reshape(x.shape[0], -1))
+    return y.reshape(layer.out_features, *x.shape[1:])
+
+
+def _pair_invariants(p: torch.Tensor, n: torch.Tensor) -> tuple[torch.Tensor, ...]:
+    """``(e_ij without s, p̂_i·p̂_i, p̂_i·n_i)`` of columns ``p, n`` of shape ``(3, k, B)``."""
+    pp = (p[:, :, None] * p[:, None]).sum(0)  # (k, k, B): p_i · p_j
+    pn = (p[:, :, None] * n[:, None]).sum(0)  # p_i · n_j
+    nn_ = (n[:, :, None] * n[:, None]).sum(0)
+    own = torch.diagonal(pp, dim1=0, dim2=1).T  # (k, B): p_i · p_i
+    facing = torch.diagonal(pn, dim1=0, dim2=1).T  # p_i · n_i
+    squared = (own[:, None] + own[None] - 2.0 * pp).clamp_(min=0.0)
+    distance = squared.sqrt()
+    inverse = 1.0 / distance.clamp(min=_TINY)
+    np_ = pn.transpose(0, 1)  # n_i · p_j
+    leaving = (np_ - facing[:, None]) * inverse  # n_i · (p_j - p_i) / r
+    arriving = (pn - facing[None]) * inverse  # -n_j · (p_j - p_i) / r
+    pairs = torch.stack([pp, pn, np_, nn_, squared, distance, leaving, arriving])
+    return pairs, own, facing
 
 
 class GraspNet(nn.Module):
@@ -57,30 +89,32 @@ class GraspNet(nn.Module):
     Parameters
     ----------
     width : int
-        Hidden width of ``ψ``, ``φ`` and ``ρ``.
+        Hidden width of ``φ`` and ``ρ``.
+    pair : int, optional
+        Width of the pair layer ``ψ`` (default: ``width``).
 
     """
 
-    def __init__(self, width: int) -> None:
+    def __init__(self, width: int, pair: int | None = None) -> None:
         super().__init__()
         self.width = width
-        self.gram = nn.Linear(GRAM, width)
-        self.first = nn.Linear(len(SCALARS), width, bias=False)
-        self.second = nn.Linear(len(SCALARS), width, bias=False)
-        self.contact = _mlp(CONTACT_INPUTS + width, width, width)
-        self.head = nn.Sequential(
-            nn.Linear(2 * width, width), nn.SiLU(), nn.Linear(width, len(OUTPUTS))
+        self.pair_width = width if pair is None else pair
+        self.pair = nn.Linear(PAIR_INVARIANTS + 2 * len(SCALARS), self.pair_width)
+        self.contact = nn.ModuleList(
+            [nn.Linear(CONTACT_INPUTS + self.pair_width, width), nn.Linear(width, width)]
         )
+        self.hidden = nn.Linear(2 * width, width)
+        self.out = nn.Linear(width, len(OUTPUTS))
 
-    def forward(self, rows: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    def forward(self, rows: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         """The outputs :data:`OUTPUTS` of each grasp.
 
         Parameters
         ----------
         rows : Tensor, shape (B, k, WIDTH)
             Contact rows (:func:`graspkit.learn.features.contact_rows`), padded.
-        mask : Tensor of bool, shape (B, k)
-            Which rows are contacts (the rest is padding, ignored).
+        mask : Tensor of bool, shape (B, k), optional
+            Which rows are contacts (the rest is padding, ignored); None: all are.
 
         Returns
         -------
@@ -89,23 +123,45 @@ class GraspNet(nn.Module):
             success logit.
 
         """
-        p, n, s = rows[..., :3], rows[..., 3:GEOMETRY], rows[..., GEOMETRY:]
-        pp = p @ p.transpose(-1, -2)
-        pn = p @ n.transpose(-1, -2)
-        own = torch.diagonal(pp, dim1=-2, dim2=-1)
-        squared = own[..., :, None] + own[..., None, :] - 2.0 * pp
-        gram = torch.stack(
-            [pp, pn, pn.transpose(-1, -2), n @ n.transpose(-1, -2), squared], dim=-1
-        )
-        # ψ(e_ij) = SiLU(W e_ij + b): the s_i and s_j parts of W e_ij computed once per contact.
-        pair = nn.functional.silu(
-            self.gram(gram) + self.first(s)[..., :, None, :] + self.second(s)[..., None, :, :]
-        )
-        weight = mask.to(rows.dtype)
-        count = weight.sum(-1).clamp(min=1.0)
-        message = (pair * weight[:, None, :, None]).sum(-2) / count[:, None, None]
-        mine = torch.cat([own[..., None], torch.diagonal(pn, dim1=-2, dim2=-1)[..., None], s], -1)
-        h = self.contact(torch.cat([mine, message], dim=-1))
-        mean = (h * weight[..., None]).sum(-2) / count[:, None]
-        peak = h.masked_fill(~mask[..., None], -torch.inf).amax(-2)
-        return self.head(torch.cat([mean, peak], dim=-1))
+        columns = rows.permute(2, 1, 0).contiguous()
+        return self.forward_columns(columns, None if mask is None else mask.T).T
+
+    def forward_columns(
+        self, columns: torch.Tensor, mask: torch.Tensor | None = None
+    ) -> torch.Tensor:
+        """The outputs of grasps given as columns (the module docstring's layout).
+
+        Parameters
+        ----------
+        columns : Tensor, shape (WIDTH, k, B)
+            ``columns[:, i, b]`` is contact ``i`` of grasp ``b``; contiguous.
+        mask : Tensor of bool, shape (k, B), optional
+            Which contacts are real; None: all are.
+
+        Returns
+        -------
+        Tensor, shape (3, B)
+            The outputs :data:`OUTPUTS`, one column per grasp.
+
+        """
+        k, count = columns.shape[1], columns.shape[2]
+        p, n, s = columns[:3], columns[3:GEOMETRY], columns[GEOMETRY:]
+        pairs, own, facing = _pair_invariants(p, n)
+        shape = (s.shape[0], k, k, count)
+        e = torch.cat([pairs, s[:, :, None].expand(shape), s[:, None].expand(shape)])
+        a = _affine(self.pair, e).relu_()  # (P, k, k, B)
+        if mask is None:
+            message = a.mean(2)
+        else:
+            weight = mask.to(columns.dtype)  # (k, B)
+            count_j = weight.sum(0).clamp(min=1.0)
+            message = (a * weight).sum(2) / count_j
+        h = torch.cat([own[None], facing[None], s, message])
+        for layer in self.contact:
+            h = _affine(layer, h).relu_()  # (width, k, B)
+        if mask is None:
+            mean, peak = h.mean(1), h.amax(1)
+        else:
+            mean = (h * weight).sum(1) / count_j
+            peak = h.masked_fill(~mask, -torch.inf).amax(1)
+        return _affine(self.out, _affine(self.hidden, torch.cat([mean, peak])).relu_())

@@ -151,6 +151,7 @@ def train(
     seed: int = defaults.SEED,
     holdout: Sequence[str] | float | None = None,
     width: int = defaults.LEARN_WIDTH,
+    pair: int = defaults.LEARN_PAIR,
     batch: int = BATCH,
     learning_rate: float = LEARNING_RATE,
     device: str | None = None,
@@ -170,7 +171,9 @@ def train(
     holdout : sequence of str, float or None
         The objects to hold out, or the share of them (see :func:`split`).
     width : int
-        Hidden width of the network.
+        Hidden width of the network's contact and head layers.
+    pair : int
+        Width of its pair layer.
     batch : int
         Grasps per mini-batch.
     learning_rate : float
@@ -202,7 +205,7 @@ def train(
         raise InputError("dataset: no training grasp has a decided label")
     where = _device(device)
     torch.manual_seed(seed)
-    net = GraspNet(check_positive_int(width, "width")).to(where)
+    net = GraspNet(check_positive_int(width, "width"), check_positive_int(pair, "pair")).to(where)
     tensors = [
         torch.from_numpy(array[inside]).to(where)
         for array in (
@@ -251,6 +254,7 @@ def train(
         "epochs": n_epochs,
         "seed": seed,
         "width": net.width,
+        "pair": net.pair_width,
         "grasps": count,
         "losses": [float(v) for v in losses],
         "success_head": bool(np.any(~np.isnan(examples.success[inside]))),
