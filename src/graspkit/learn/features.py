@@ -138,21 +138,17 @@ def contact_rows(
     center: NDArray[np.float64],
     scalars: NDArray[np.float64],
 ) -> NDArray[np.float32]:
-    """The feature rows of a batch of grasps (docs/conventions.md §16).
+    """The feature rows of a batch of grasps: :func:`contact_columns` with the batch first.
 
     Parameters
     ----------
-    positions, normals : ndarray, shape (..., k, 3)
-        Contact points and inward unit normals in the object frame.
-    center : ndarray, shape (..., 3)
-        The grasps' centres (torque reference points).
-    scalars : ndarray, shape (..., k, len(SCALARS))
-        :func:`model_scalars` of the contacts (γ in metres).
+    positions, normals, center, scalars : ndarray
+        As for :func:`contact_columns`.
 
     Returns
     -------
     ndarray of float32, shape (..., k, WIDTH)
-        The rows (:func:`contact_columns`, transposed); γ divided by the scale λ.
+        The rows (docs/conventions.md §16); γ divided by the scale λ.
 
     Raises
     ------
