@@ -89,7 +89,18 @@ def test_a_grasp_report_round_trips_into_validate(capsys, grasp_report):
         capsys, "validate", str(grasp_report), "--hand", "three_finger", "--object",
         "sphere:0.03", "--workers", "1",
     )  # fmt: skip
-    assert report["grasps"] == again["grasps"]
+    # The same simulation twice in one process: equal to round-off. With MuJoCo 4.2 and NumPy
+    # 2.4 the last digits alternate between two values from run to run in one process (1.5e-13
+    # relative); separate processes agree bit for bit, and the cached world's MjData equals a
+    # fresh one after mj_resetData, field by field, so the cause is not the world's state.
+    assert len(report["grasps"]) == len(again["grasps"])
+    for first, second in zip(report["grasps"], again["grasps"], strict=True):
+        assert first.keys() == second.keys()
+        for key, value in first.items():
+            if isinstance(value, float):
+                assert second[key] == pytest.approx(value, rel=1e-9, abs=1e-12), key
+            else:
+                assert second[key] == value, key
     assert report["hand"] == "three_finger" and report["object"] == "sphere:0.03"
     (row,) = report["grasps"]
     assert row["success"] is True
