@@ -38,8 +38,8 @@ SHIPPED = "grasp_net.pt"
 """The shipped weights' file name in ``graspkit/learn/weights``."""
 
 PREDICT_BATCH = 4096
-"""Grasps per forward pass (bounds memory; larger passes leave the CPU's caches and are slower
-per grasp, measured in ``benchmarks/train_learned.py``)."""
+"""Grasps per forward pass. It bounds memory, and larger passes leave the CPU's caches: one pass
+of 16,384 grasps took 1.2 to 1.3 times as long per grasp as passes of 4,096 (2-core machine)."""
 
 CLOSURE_THRESHOLD = 0.5
 """Where the closure probability is below this the network calls the grasp not force closure,
@@ -92,7 +92,9 @@ class LearnedModel:
         """Whether the success head was trained (the dataset had simulated outcomes)."""
         return bool(self.training.get("success_head", False))
 
-    def _forward(self, columns: NDArray[np.float32], mask: NDArray[np.bool_] | None):
+    def _forward(
+        self, columns: NDArray[np.float32], mask: NDArray[np.bool_] | None
+    ) -> NDArray[np.float32]:
         """Closure probability, ε and success probability ``(N, 3)`` of one pass of columns."""
         device = next(self.net.parameters()).device
         x = torch.from_numpy(columns).to(device)

@@ -39,6 +39,7 @@ prediction builds columns directly (:func:`graspkit.learn.features.grasp_columns
 
 from __future__ import annotations
 
+from graspkit import defaults
 from graspkit.learn._torch import torch
 from graspkit.learn.features import GEOMETRY, SCALARS
 
@@ -90,15 +91,15 @@ class GraspNet(nn.Module):
     ----------
     width : int
         Hidden width of ``φ`` and ``ρ``.
-    pair : int, optional
-        Width of the pair layer ``ψ`` (default: ``width``).
+    pair : int
+        Width of the pair layer ``ψ``.
 
     """
 
-    def __init__(self, width: int, pair: int | None = None) -> None:
+    def __init__(self, width: int, pair: int = defaults.LEARN_PAIR) -> None:
         super().__init__()
         self.width = width
-        self.pair_width = width if pair is None else pair
+        self.pair_width = pair
         self.pair = nn.Linear(PAIR_INVARIANTS + 2 * len(SCALARS), self.pair_width)
         self.contact = nn.ModuleList(
             [nn.Linear(CONTACT_INPUTS + self.pair_width, width), nn.Linear(width, width)]
