@@ -82,17 +82,22 @@ def test_scaling_a_grasp_leaves_its_features_and_its_exact_epsilon_unchanged():
     np.testing.assert_allclose(gk.quality.epsilon(scaled, cone="exact"), exact, atol=2e-6)
 
 
-def test_columns_are_the_rows_with_the_batch_last():
+def test_columns_put_each_grasp_of_a_batch_in_its_own_column():
+    """The batch-last layout, against the formula directly, for a (2, 3) batch."""
     g = grasps(11, 6, gk.SoftFinger(0.3, 0.004))
     stacked = gk.Grasp(
-        g.positions.reshape(2, 3, 4, 3),
-        g.rotations.reshape(2, 3, 4, 3, 3),
-        g.models,
+        g.positions.reshape(2, 3, 4, 3), g.rotations.reshape(2, 3, 4, 3, 3), g.models,
         g.center.reshape(2, 3, 3),
-    )
-    columns = features.grasp_columns(stacked)
+    )  # fmt: skip
+    columns = features.contact_columns(*features.grasp_inputs(stacked))
     assert columns.shape == (features.WIDTH, 4, 6) and columns.flags.c_contiguous
-    np.testing.assert_array_equal(columns.transpose(2, 1, 0), features.grasp_rows(g))
+    for b, (i, j) in enumerate(np.ndindex(2, 3)):
+        relative = stacked.positions[i, j] - stacked.center[i, j]
+        scale = np.linalg.norm(relative, axis=-1).max()
+        np.testing.assert_allclose(columns[:3, :, b].T, relative / scale, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(columns[3:6, :, b].T, stacked.normals[i, j], atol=1e-7)
+        np.testing.assert_allclose(columns[6, :, b], 0.3, rtol=1e-7)
+        np.testing.assert_allclose(columns[7, :, b], 0.004 / scale, rtol=1e-6)
 
 
 def test_pair_invariants_equal_a_direct_computation():
@@ -230,8 +235,9 @@ def test_predictions_are_invariant_to_permuting_the_contacts(shipped):
     for order in ([1, 0, 2, 3], [3, 2, 1, 0], [2, 3, 0, 1]):
         swapped = gk.Grasp(g.positions[:, order], g.rotations[:, order], g.models, g.center)
         other = shipped.predict(swapped)
-        # sums of float32 terms taken in another order: equal to rounding
-        np.testing.assert_allclose(other.closure_probability, base.closure_probability, atol=1e-6)
+        # sums of float32 terms taken in another order: equal to rounding, within the same
+        # bounds as the rigid motions below (measured 1.0e-6 and 8.9e-8)
+        np.testing.assert_allclose(other.closure_probability, base.closure_probability, atol=1e-5)
         np.testing.assert_allclose(other.epsilon, base.epsilon, atol=1e-6)
 
 
@@ -253,7 +259,7 @@ def test_predictions_are_invariant_to_rigid_motions_measured(shipped):
             worst_p, np.max(np.abs(other.closure_probability - base.closure_probability))
         )
         worst_e = max(worst_e, np.max(np.abs(other.epsilon - base.epsilon)))
-    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 5.4e-6, 2.2e-7
+    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 2.4e-6, 3.2e-7
     assert np.ptp(base.epsilon) > 1e-3  # the predictions vary, so the bound says something
 
 

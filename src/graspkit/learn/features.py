@@ -190,27 +190,6 @@ def grasp_rows(grasp: Grasp) -> NDArray[np.float32]:
     return contact_rows(g.positions, g.normals, g.center, model_scalars(g.models))
 
 
-def grasp_columns(grasp: Grasp) -> NDArray[np.float32]:
-    """The features of a :class:`~graspkit.Grasp` as columns (:func:`contact_columns`).
-
-    Parameters
-    ----------
-    grasp : Grasp
-        Point contacts with their models (single or batched, 3-D).
-
-    Returns
-    -------
-    ndarray of float32, shape (WIDTH, k, prod(grasp.batch_shape))
-
-    Raises
-    ------
-    InputError
-        For a planar grasp, an unknown model kind, or contacts all at the centre.
-
-    """
-    return contact_columns(*grasp_inputs(grasp))
-
-
 def grasp_inputs(
     grasp: Grasp,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:

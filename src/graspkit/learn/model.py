@@ -11,6 +11,7 @@ epochs, seed, losses, and whether a success head was trained). It is read back w
 from __future__ import annotations
 
 import pickle
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -105,6 +106,18 @@ class LearnedModel:
         epsilon = epsilon.masked_fill_(closure < CLOSURE_THRESHOLD, 0.0)
         return torch.stack([closure, epsilon, torch.sigmoid(y[2])], dim=1).cpu().numpy()
 
+    def _passes(self, count: int, columns: Callable[[int, int], tuple]) -> NDArray[np.float64]:
+        """The outputs ``(count, 3)`` of ``count`` grasps, :data:`PREDICT_BATCH` per pass.
+
+        ``columns(start, stop)`` gives the columns and mask (or None) of grasps start:stop.
+        """
+        self.net.eval()
+        out = [np.zeros((0, 3), dtype=np.float32)]
+        with torch.inference_mode():
+            for start in range(0, count, PREDICT_BATCH):
+                out.append(self._forward(*columns(start, min(start + PREDICT_BATCH, count))))
+        return np.concatenate(out).astype(np.float64)
+
     def outputs(self, rows: NDArray[np.float32], mask: NDArray[np.bool_]) -> NDArray[np.float64]:
         """The network's outputs for padded contact rows, in batches, without gradients.
 
@@ -122,15 +135,13 @@ class LearnedModel:
             :data:`CLOSURE_THRESHOLD`) and success probability.
 
         """
-        self.net.eval()
-        out = [np.zeros((0, 3), dtype=np.float32)]
-        with torch.inference_mode():
-            for start in range(0, rows.shape[0], PREDICT_BATCH):
-                chunk = rows[start : start + PREDICT_BATCH]
-                part = mask[start : start + PREDICT_BATCH]
-                columns = np.ascontiguousarray(chunk.transpose(2, 1, 0), dtype=np.float32)
-                out.append(self._forward(columns, None if part.all() else part.T))
-        return np.concatenate(out).astype(np.float64)
+
+        def columns(start: int, stop: int):
+            part = mask[start:stop]
+            chunk = np.ascontiguousarray(rows[start:stop].transpose(2, 1, 0), dtype=np.float32)
+            return chunk, None if part.all() else part.T
+
+        return self._passes(rows.shape[0], columns)
 
     def predict(self, grasp: Grasp) -> Prediction:
         """Predict force closure and ε of a (batched) grasp of point contacts.
@@ -155,16 +166,12 @@ class LearnedModel:
 
         """
         positions, normals, center, scalars = grasp_inputs(grasp)
-        self.net.eval()
-        out = [np.zeros((0, 3), dtype=np.float32)]
-        with torch.inference_mode():
-            for start in range(0, positions.shape[0], PREDICT_BATCH):
-                stop = start + PREDICT_BATCH
-                columns = contact_columns(
-                    positions[start:stop], normals[start:stop], center[start:stop], scalars
-                )
-                out.append(self._forward(columns, None))
-        y = np.concatenate(out).astype(np.float64)
+
+        def columns(start: int, stop: int):
+            part = slice(start, stop)
+            return contact_columns(positions[part], normals[part], center[part], scalars), None
+
+        y = self._passes(positions.shape[0], columns)
         shape = grasp.batch_shape
         success = y[:, 2].reshape(shape) if self.has_success else None
         return Prediction(y[:, 0].reshape(shape), y[:, 1].reshape(shape), success)

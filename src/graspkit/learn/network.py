@@ -26,18 +26,21 @@ keeps every inner product (a translation moves the centre with it). The Gram mat
 the contacts up to such a motion, so no information that ε or closure depends on is lost:
 both are invariant under it (the wrench space moves by the isometry ``diag(R, det R · R)``).
 Outputs: the closure logit; a signed score ``z`` with ``ε = EPSILON_UNIT · max(z, 0)`` (never
-negative, and exactly 0, like exact ε, where ``z ≤ 0``); and the logit of simulated success
-(trained only where a dataset has it). The idea of pooled shared per-element networks is
-Zaheer et al., "Deep Sets", NeurIPS 2017.
+negative, and exactly 0, like exact ε, where ``z ≤ 0``; a prediction also sets it to 0 where
+the closure probability is below :data:`graspkit.learn.model.CLOSURE_THRESHOLD`); and the logit
+of simulated success (trained only where a dataset has it). The idea of pooled shared
+per-element networks is Zaheer et al., "Deep Sets", NeurIPS 2017.
 
 The computation runs on *columns*: tensors of shape ``(features, k, B)`` with the batch last
 and contiguous, so every elementwise step and every product runs over long rows of grasps
 (with the batch first, the inner dimensions of 3 and the tiny per-grasp matrices cost several
 times more on a CPU). :meth:`GraspNet.forward` takes rows ``(B, k, WIDTH)`` and transposes;
-prediction builds columns directly (:func:`graspkit.learn.features.grasp_columns`).
+prediction builds columns directly (:func:`graspkit.learn.features.contact_columns`).
 """
 
 from __future__ import annotations
+
+import math
 
 from graspkit import defaults
 from graspkit.learn._torch import torch
@@ -58,12 +61,15 @@ OUTPUTS = ("closure_logit", "epsilon_score", "success_logit")
 """The head's outputs, in order."""
 
 _TINY = 1e-6
-"""Pairs closer than this (scaled) have no direction: ``u_ij`` is 0 there (and for i = j)."""
+"""The distance is clamped at this (scaled) before dividing by it: ``u_ii = 0`` because its
+numerator is exactly 0, and nearly coincident contacts get a bounded, meaningless direction."""
 
 
 def _affine(layer: nn.Linear, x: torch.Tensor) -> torch.Tensor:
     """``W x + b`` over the leading (feature) axis of a column tensor ``(in, ...)``."""
-    y = torch.addmm(layer.bias[:, None], layer.weight, x.reshape(x.shape[0], -1))
+    y = torch.addmm(
+        layer.bias[:, None], layer.weight, x.reshape(x.shape[0], math.prod(x.shape[1:]))
+    )
     return y.reshape(layer.out_features, *x.shape[1:])
 
 
@@ -74,13 +80,14 @@ def _pair_invariants(p: torch.Tensor, n: torch.Tensor) -> tuple[torch.Tensor, ..
     nn_ = (n[:, :, None] * n[:, None]).sum(0)
     own = torch.diagonal(pp, dim1=0, dim2=1).T  # (k, B): p_i · p_i
     facing = torch.diagonal(pn, dim1=0, dim2=1).T  # p_i · n_i
-    squared = (own[:, None] + own[None] - 2.0 * pp).clamp_(min=0.0)
+    # from the differences, not ‖p_i‖² + ‖p_j‖² − 2 p_i·p_j, which cancels in float32
+    difference = p[:, None] - p[:, :, None]  # (3, k, k, B): p_j − p_i
+    squared = (difference * difference).sum(0)
     distance = squared.sqrt()
     inverse = 1.0 / distance.clamp(min=_TINY)
-    np_ = pn.transpose(0, 1)  # n_i · p_j
-    leaving = (np_ - facing[:, None]) * inverse  # n_i · (p_j - p_i) / r
-    arriving = (pn - facing[None]) * inverse  # -n_j · (p_j - p_i) / r
-    pairs = torch.stack([pp, pn, np_, nn_, squared, distance, leaving, arriving])
+    leaving = (n[:, :, None] * difference).sum(0) * inverse  # n_i · (p_j − p_i) / r
+    arriving = -(n[:, None] * difference).sum(0) * inverse  # −n_j · (p_j − p_i) / r
+    pairs = torch.stack([pp, pn, pn.transpose(0, 1), nn_, squared, distance, leaving, arriving])
     return pairs, own, facing
 
 
