@@ -26,7 +26,6 @@ from graspkit.learn._torch import torch
 from graspkit.learn.features import SPEC, contact_columns, grasp_inputs
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.statics.grasp import Grasp
-from graspkit.validation import check_positive_int
 
 FORMAT = "graspkit-learn"
 """The ``format`` field of a model file."""
@@ -271,10 +270,7 @@ def load(path: str | Path | None = None) -> LearnedModel:
         )
     try:
         settings = found["network"]
-        net = GraspNet(
-            check_positive_int(settings["width"], "width"),
-            check_positive_int(settings["pair"], "pair"),
-        )
+        net = GraspNet(settings["width"], settings["pair"])
         net.load_state_dict(found["weights"])
     except (KeyError, TypeError, RuntimeError, InputError) as exc:
         raise InputError(f"model: {str(file)!r} has damaged weights ({exc})") from exc

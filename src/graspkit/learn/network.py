@@ -45,6 +45,7 @@ import math
 from graspkit import defaults
 from graspkit.learn._torch import torch
 from graspkit.learn.features import GEOMETRY, SCALARS
+from graspkit.validation import check_positive_int
 
 nn = torch.nn
 
@@ -101,12 +102,17 @@ class GraspNet(nn.Module):
     pair : int
         Width of the pair layer ``ψ``.
 
+    Raises
+    ------
+    InputError
+        Naming ``width`` or ``pair`` when it is not a positive integer.
+
     """
 
     def __init__(self, width: int, pair: int = defaults.LEARN_PAIR) -> None:
         super().__init__()
-        self.width = width
-        self.pair_width = pair
+        self.width = check_positive_int(width, "width")
+        self.pair_width = check_positive_int(pair, "pair")
         self.pair = nn.Linear(PAIR_INVARIANTS + 2 * len(SCALARS), self.pair_width)
         self.contact = nn.ModuleList(
             [nn.Linear(CONTACT_INPUTS + self.pair_width, width), nn.Linear(width, width)]

@@ -205,7 +205,7 @@ def train(
         raise InputError("dataset: no training grasp has a decided label")
     where = _device(device)
     torch.manual_seed(seed)
-    net = GraspNet(check_positive_int(width, "width"), check_positive_int(pair, "pair")).to(where)
+    net = GraspNet(width, pair).to(where)
     tensors = [
         torch.from_numpy(array[inside]).to(where)
         for array in (
