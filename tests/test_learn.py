@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import subprocess
 import sys
 import time
@@ -89,15 +90,24 @@ def test_columns_put_each_grasp_of_a_batch_in_its_own_column():
         g.positions.reshape(2, 3, 4, 3), g.rotations.reshape(2, 3, 4, 3, 3), g.models,
         g.center.reshape(2, 3, 3),
     )  # fmt: skip
-    columns = features.contact_columns(*features.grasp_inputs(stacked))
-    assert columns.shape == (features.WIDTH, 4, 6) and columns.flags.c_contiguous
+    geometry, scalars = features.contact_columns(*features.grasp_inputs(stacked))
+    assert geometry.shape == (features.GEOMETRY, 4, 6) and geometry.flags.c_contiguous
+    assert scalars.shape == (len(features.SCALARS), 4, 6)  # γ/λ differs from grasp to grasp
     for b, (i, j) in enumerate(np.ndindex(2, 3)):
         relative = stacked.positions[i, j] - stacked.center[i, j]
         scale = np.linalg.norm(relative, axis=-1).max()
-        np.testing.assert_allclose(columns[:3, :, b].T, relative / scale, rtol=1e-6, atol=1e-7)
-        np.testing.assert_allclose(columns[3:6, :, b].T, stacked.normals[i, j], atol=1e-7)
-        np.testing.assert_allclose(columns[6, :, b], 0.3, rtol=1e-7)
-        np.testing.assert_allclose(columns[7, :, b], 0.004 / scale, rtol=1e-6)
+        np.testing.assert_allclose(geometry[:3, :, b].T, relative / scale, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(geometry[3:, :, b].T, stacked.normals[i, j], atol=1e-7)
+        np.testing.assert_allclose(scalars[0, :, b], 0.3, rtol=1e-7)
+        np.testing.assert_allclose(scalars[1, :, b], 0.004 / scale, rtol=1e-6)
+
+
+def test_scalars_without_torsion_are_one_column_for_the_whole_batch():
+    g = grasps(15, 5, gk.HardFinger(0.7))
+    geometry, scalars = features.contact_columns(*features.grasp_inputs(g))
+    assert geometry.shape == (features.GEOMETRY, 4, 5) and scalars.shape[2] == 1
+    wide = features.grasp_rows(g)[..., features.GEOMETRY :]
+    np.testing.assert_array_equal(np.broadcast_to(scalars[:, :, 0].T, wide.shape), wide)
 
 
 def test_pair_invariants_equal_a_direct_computation():
@@ -106,34 +116,128 @@ def test_pair_invariants_equal_a_direct_computation():
     p, n = rng.normal(size=(5, 4, 3)), rng.normal(size=(5, 4, 3))
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
     columns = torch.from_numpy(np.concatenate([p, n], -1).transpose(2, 1, 0).astype(np.float32))
-    pairs, own, facing = network._pair_invariants(columns[:3], columns[3:6])
-    assert pairs.shape == (network.PAIR_INVARIANTS, 4, 4, 5)
+    pairs = network.subsets(4, 2)
+    assert pairs.T.tolist() == [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]
+    e = network.pair_invariants(columns[:3], columns[3:6], pairs)
+    assert e.shape == (network.PAIR_INVARIANTS, 6, 5)
     for b in range(5):
-        for i in range(4):
-            assert own[i, b] == pytest.approx(p[b, i] @ p[b, i], rel=1e-5)
-            assert facing[i, b] == pytest.approx(p[b, i] @ n[b, i], abs=1e-5)
-            for j in range(4):
-                d = p[b, j] - p[b, i]
+        for q, (i, j) in enumerate(pairs.T.tolist()):
+            for first, second, swap in ((i, j, False), (j, i, True)):
+                d = p[b, second] - p[b, first]
                 r = np.linalg.norm(d)
-                u = d / r if i != j else np.zeros(3)
+                u = d / r
                 expected = [
-                    p[b, i] @ p[b, j], p[b, i] @ n[b, j], n[b, i] @ p[b, j], n[b, i] @ n[b, j],
-                    r**2, r, n[b, i] @ u, -n[b, j] @ u,
+                    p[b, first] @ p[b, second], p[b, first] @ n[b, second],
+                    n[b, first] @ p[b, second], n[b, first] @ n[b, second],
+                    r**2, r, n[b, first] @ u, -n[b, second] @ u,
                 ]  # fmt: skip
-                np.testing.assert_allclose(pairs[:, i, j, b].numpy(), expected, atol=2e-5)
+                got = e[list(network.SWAP), q, b] if swap else e[:, q, b]
+                np.testing.assert_allclose(got.numpy(), expected, atol=2e-5)
+
+
+def test_triple_invariants_equal_a_direct_computation():
+    """The normals against the plane of each triple, and the centre's offset from it."""
+    rng = np.random.default_rng(16)
+    p, n = rng.normal(size=(3, 4, 3)), rng.normal(size=(3, 4, 3))
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    columns = torch.from_numpy(np.concatenate([p, n], -1).transpose(2, 1, 0).astype(np.float32))
+    triples = network.subsets(4, 3)
+    t = network.triple_invariants(columns[:3], columns[3:6], triples)
+    assert t.shape == (network.TRIPLE_INVARIANTS, 3, 4, 3)
+    for b in range(3):
+        for q, members in enumerate(triples.T.tolist()):
+            a, c1, c2 = p[b, members]
+            plane = np.cross(c1 - a, c2 - a)
+            plane /= np.linalg.norm(plane)
+            offset = -a @ plane  # the centre is the origin
+            for r, i in enumerate(members):
+                cosine = n[b, i] @ plane
+                expected = [abs(cosine), cosine * offset, abs(offset)]
+                np.testing.assert_allclose(t[:, r, q, b].numpy(), expected, atol=2e-5)
+                # the plane's normal taken the other way round changes none of them
+                flipped = [abs(-cosine), (-cosine) * (-offset), abs(-offset)]
+                np.testing.assert_allclose(t[:, r, q, b].numpy(), flipped, atol=2e-5)
+
+
+def _direct(net: GraspNet, rows: np.ndarray) -> np.ndarray:
+    """The module docstring's formula for one grasp, contact by contact, in float64."""
+    w = {name: value.detach().double().numpy() for name, value in net.state_dict().items()}
+    relu = lambda x: np.maximum(x, 0.0)  # noqa: E731
+    k, width = rows.shape[0], net.pair_width
+    p, n, s = rows[:, :3], rows[:, 3:6], rows[:, 6:]
+    h = []
+    for i in range(k):
+        messages = []
+        for j in range(k):
+            if j != i:
+                d = p[j] - p[i]
+                r = np.linalg.norm(d)
+                e = [p[i] @ p[j], p[i] @ n[j], n[i] @ p[j], n[i] @ n[j], r * r, r,
+                     n[i] @ d / r, -n[j] @ d / r]  # fmt: skip
+                pre = w["pair.weight"] @ e + w["pair.bias"]
+                pre += w["pair_scalars.weight"][:width] @ s[i]
+                pre += w["pair_scalars.weight"][width:] @ s[j]
+                messages.append(relu(pre))
+        triples = []
+        for others in itertools.combinations([j for j in range(k) if j != i], 2):
+            plane = np.cross(p[others[0]] - p[i], p[others[1]] - p[i])
+            plane /= np.linalg.norm(plane)
+            cosine, offset = n[i] @ plane, -p[i] @ plane
+            triples.append([abs(cosine), cosine * offset, abs(offset)])
+        x = np.concatenate([[p[i] @ p[i], p[i] @ n[i]], np.mean(triples, 0), np.mean(messages, 0)])
+        pre = w["contact.weight"] @ x + w["contact.bias"] + w["contact_scalars.weight"] @ s[i]
+        h.append(relu(pre))
+    h = np.array(h)
+    pooled = np.concatenate([h.mean(0), h.max(0)])
+    return w["out.weight"] @ relu(w["hidden.weight"] @ pooled + w["hidden.bias"]) + w["out.bias"]
+
+
+def test_the_network_computes_its_formula():
+    """Against a contact-by-contact float64 evaluation, with and without padding."""
+    torch.manual_seed(2)
+    net = GraspNet(7, 5).double()
+    for parameter in net.parameters():  # larger weights than the initial ones reach every term
+        torch.nn.init.normal_(parameter, std=0.5)
+    g = grasps(17, 4, gk.SoftFinger(0.4, 0.01))
+    rows = features.grasp_rows(g).astype(np.float64)
+    expected = np.array([_direct(net, grasp) for grasp in rows])
+    padded = np.concatenate([rows, np.random.default_rng(0).normal(size=(4, 2, rows.shape[2]))], 1)
+    mask = np.arange(6) < 4
+    with torch.no_grad():
+        plain = net(torch.from_numpy(rows)).numpy()
+        masked = net(torch.from_numpy(padded), torch.from_numpy(np.tile(mask, (4, 1)))).numpy()
+    np.testing.assert_allclose(plain, expected, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(masked, expected, rtol=1e-10, atol=1e-12)
+    assert np.ptp(expected[:, 1]) > 0.1  # the grasps' outputs differ: the check has teeth
 
 
 def test_rows_columns_and_masks_give_the_same_outputs():
     torch.manual_seed(1)
     net = GraspNet(8, 6)
-    rows = torch.from_numpy(features.grasp_rows(grasps(13, 7)))
-    with torch.no_grad():
-        plain = net(rows)
-        masked = net(rows, torch.ones(rows.shape[:2], dtype=torch.bool))
-        columns = net.forward_columns(rows.permute(2, 1, 0).contiguous())
-    assert plain.shape == (7, len(network.OUTPUTS))
-    np.testing.assert_allclose(masked.numpy(), plain.numpy(), atol=1e-6)
-    np.testing.assert_allclose(columns.T.numpy(), plain.numpy(), atol=1e-6)
+    for finger in (gk.HardFinger(0.5), gk.SoftFinger(0.5, 0.01)):
+        g = grasps(13, 7, finger)
+        rows = torch.from_numpy(features.grasp_rows(g))
+        columns = features.contact_columns(*features.grasp_inputs(g))
+        geometry, scalars = map(torch.from_numpy, columns)
+        with torch.no_grad():
+            plain = net(rows)
+            masked = net(rows, torch.ones(rows.shape[:2], dtype=torch.bool))
+            batch_last = net.forward_columns(geometry, scalars)
+        assert plain.shape == (7, len(network.OUTPUTS))
+        np.testing.assert_allclose(masked.numpy(), plain.numpy(), atol=1e-6)
+        np.testing.assert_allclose(batch_last.T.numpy(), plain.numpy(), atol=1e-6)
+
+
+def test_fewer_than_three_contacts_have_no_triples_and_one_has_no_pairs():
+    torch.manual_seed(3)
+    net = GraspNet(6, 4)
+    for k in (1, 2):
+        g = gk.Grasp.from_normals(
+            np.eye(3)[:k] * 0.05, -np.eye(3)[:k], gk.HardFinger(0.5), np.zeros(3)
+        )
+        with torch.no_grad():
+            out = net(torch.from_numpy(features.grasp_rows(g))[None])
+        assert out.shape == (1, 3) and torch.isfinite(out).all()
 
 
 def test_features_refuse_planar_grasps_and_unknown_input():
@@ -202,12 +306,10 @@ def test_split_holds_out_whole_objects():
 
 def test_training_runs_in_seconds_and_lowers_the_loss(examples):
     began = time.perf_counter()
-    result = learn.train(
-        examples, epochs=8, seed=1, holdout=["can"], width=16, batch=32, progress=False
-    )
+    result = learn.train(examples, epochs=8, seed=1, holdout=["can"], batch=32, progress=False)
     assert time.perf_counter() - began < 30.0
     assert result.losses.shape == (8,)
-    assert result.losses[-1] < 0.7 * result.losses[0]  # measured: 0.75 -> 0.47
+    assert result.losses[-1] < 0.7 * result.losses[0]  # measured: 0.75 -> 0.40 (default widths)
     assert result.held_out == ("can",) and "can" not in result.trained_on
     assert result.model.training["grasps"] == 450  # the held-out object's 150 grasps left out
 
@@ -236,7 +338,7 @@ def test_predictions_are_invariant_to_permuting_the_contacts(shipped):
         swapped = gk.Grasp(g.positions[:, order], g.rotations[:, order], g.models, g.center)
         other = shipped.predict(swapped)
         # sums of float32 terms taken in another order: equal to rounding, within the same
-        # bounds as the rigid motions below (measured 1.0e-6 and 8.9e-8)
+        # bounds as the rigid motions below (measured 5.8e-7 and 1.9e-7)
         np.testing.assert_allclose(other.closure_probability, base.closure_probability, atol=1e-5)
         np.testing.assert_allclose(other.epsilon, base.epsilon, atol=1e-6)
 
@@ -259,7 +361,7 @@ def test_predictions_are_invariant_to_rigid_motions_measured(shipped):
             worst_p, np.max(np.abs(other.closure_probability - base.closure_probability))
         )
         worst_e = max(worst_e, np.max(np.abs(other.epsilon - base.epsilon)))
-    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 2.4e-6, 3.2e-7
+    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 7.1e-6, 9.4e-8
     assert np.ptp(base.epsilon) > 1e-3  # the predictions vary, so the bound says something
 
 
@@ -334,7 +436,7 @@ def test_shipped_weights_agree_with_exact_labels_on_held_out_objects(shipped):
     p = shipped.predict(g)
     closure = gk.force_closure(g, cone="exact").is_closure.astype(float)
     exact = gk.quality.epsilon(g, cone="exact")
-    assert evaluation.roc_auc(closure, p.closure_probability) > 0.9  # chance 0.5; measured 0.994
+    assert evaluation.roc_auc(closure, p.closure_probability) > 0.9  # chance 0.5; measured 0.999
     known = ~np.isnan(exact)
     assert evaluation._spearman(p.epsilon[known], exact[known]) > 0.6  # chance 0; measured 0.90
 

@@ -38,10 +38,10 @@ DATASET_CHUNK = 1000
 LEARN_EPOCHS = 100
 """Passes over the training grasps of :func:`graspkit.learn.train` (``graspkit learn train``)."""
 
-LEARN_WIDTH = 48
+LEARN_WIDTH = 24
 """Hidden width of the learned model's contact and head layers (small: prediction must be fast)."""
 
-LEARN_PAIR = 32
+LEARN_PAIR = 8
 """Width of the learned model's pair layer (:mod:`graspkit.learn.network`)."""
 
 LEARN_HOLDOUT = 0.2

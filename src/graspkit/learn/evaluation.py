@@ -41,7 +41,8 @@ TIMING = 16_384
 """Most grasps of the batch that prediction and exact ε are timed on."""
 
 REPEATS = 3
-"""Timed runs of each on that batch; the fastest counts (the others met a busy machine)."""
+"""Timed runs of each on that batch, alternating; the fastest of each counts (the others met a
+busy machine)."""
 
 
 @dataclass(frozen=True)
@@ -221,24 +222,27 @@ def _held_out(model: LearnedModel, examples: LabelledGrasps, objects) -> list[st
     return chosen
 
 
-def _fastest(run, repeats: int = REPEATS) -> float:
-    """The least wall time of ``repeats`` calls of ``run``."""
-    best = float("inf")
-    for _ in range(repeats):
-        began = time.perf_counter()
-        run()
-        best = min(best, time.perf_counter() - began)
-    return best
+def _seconds(run) -> float:
+    """The wall time of one call of ``run``."""
+    began = time.perf_counter()
+    run()
+    return time.perf_counter() - began
 
 
 def _timing(model: LearnedModel, examples: LabelledGrasps) -> tuple[int, float, float]:
-    """Seconds of prediction and of exact ε on the largest group of grasps (at most TIMING)."""
+    """Seconds of prediction and of exact ε on the largest group of grasps (at most TIMING).
+
+    The two alternate, :data:`REPEATS` runs each, so a slow spell of the machine meets both;
+    the fastest run of each counts.
+    """
     grasp, _ = max(examples.grasps, key=lambda pair: pair[1].size)
     batch = grasp[: min(TIMING, grasp.batch_shape[0])]
-    model.predict(batch[:8])  # first calls allocate and compile; keep them out of the times
+    model.predict(batch[:8])  # first calls allocate; keep them out of the times
     quality.epsilon(batch[:8], cone="exact")
-    predict = _fastest(lambda: model.predict(batch))
-    exact = _fastest(lambda: quality.epsilon(batch, cone="exact"))
+    predict = exact = float("inf")
+    for _ in range(REPEATS):
+        predict = min(predict, _seconds(lambda: model.predict(batch)))
+        exact = min(exact, _seconds(lambda: quality.epsilon(batch, cone="exact")))
     return int(batch.batch_shape[0]), predict, exact
 
 

@@ -87,11 +87,12 @@ def contact_columns(
     normals: NDArray[np.float64],
     center: NDArray[np.float64],
     scalars: NDArray[np.float64],
-) -> NDArray[np.float32]:
+) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
     """The features of a batch of grasps as columns, the batch last (docs/conventions.md §16).
 
-    The layout the network computes in (:mod:`graspkit.learn.network`): ``columns[:, i, b]``
-    is the row of contact ``i`` of grasp ``b`` (the batch flattened).
+    The layout the network computes in (:mod:`graspkit.learn.network`): ``geometry[:, i, b]``
+    and ``scalars[:, i, b]`` make up the row of contact ``i`` of grasp ``b`` (the batch
+    flattened).
 
     Parameters
     ----------
@@ -99,13 +100,16 @@ def contact_columns(
         Contact points and inward unit normals in the object frame.
     center : ndarray, shape (..., 3)
         The grasps' centres (torque reference points).
-    scalars : ndarray, shape (..., k, len(SCALARS))
+    scalars : ndarray, shape (k, len(SCALARS)) or (..., k, len(SCALARS))
         :func:`model_scalars` of the contacts (γ in metres).
 
     Returns
     -------
-    ndarray of float32, shape (WIDTH, k, N)
-        ``N`` the number of grasps; γ divided by the scale λ.
+    geometry : ndarray of float32, shape (GEOMETRY, k, N)
+        ``p̂`` and ``n`` of each contact; ``N`` the number of grasps.
+    scalars : ndarray of float32, shape (len(SCALARS), k, N) or (len(SCALARS), k, 1)
+        The scalar columns, γ divided by the scale λ; one column for the whole batch where they
+        are the same in every grasp (every γ is 0 and ``scalars`` has no batch axes).
 
     Raises
     ------
@@ -116,20 +120,22 @@ def contact_columns(
     k = positions.shape[-2]
     relative = (positions - center[..., None, :]).reshape(-1, k, 3)
     count = relative.shape[0]
-    columns = np.empty((WIDTH, k, count), dtype=np.float32)
-    p = columns[:3]
+    geometry = np.empty((GEOMETRY, k, count), dtype=np.float32)
+    p = geometry[:3]
     p[...] = relative.transpose(2, 1, 0)
-    scale = np.sqrt((p * p).sum(axis=0).max(axis=0, initial=0.0))
+    scale = np.sqrt(np.einsum("ckn,ckn->kn", p, p).max(axis=0, initial=0.0))
     if np.any(scale <= 0.0):
         raise InputError("grasp: every contact is at the centre, so there is no torque scale")
     p /= scale
-    columns[3:GEOMETRY] = (
-        np.broadcast_to(normals, positions.shape).reshape(-1, k, 3).transpose(2, 1, 0)
-    )
+    geometry[3:] = np.broadcast_to(normals, positions.shape).reshape(-1, k, 3).transpose(2, 1, 0)
+    if scalars.ndim == 2 and not np.any(scalars[:, 1]):
+        return geometry, np.ascontiguousarray(scalars.T[:, :, None], dtype=np.float32)
     wide = np.broadcast_to(scalars, (*positions.shape[:-1], len(SCALARS)))
-    columns[GEOMETRY:] = wide.reshape(-1, k, len(SCALARS)).transpose(2, 1, 0)
-    columns[GEOMETRY + 1] /= scale
-    return columns
+    columns = np.ascontiguousarray(
+        wide.reshape(-1, k, len(SCALARS)).transpose(2, 1, 0), dtype=np.float32
+    )
+    columns[1] /= scale
+    return geometry, columns
 
 
 def contact_rows(
@@ -156,8 +162,10 @@ def contact_rows(
         For a grasp whose contacts all sit at its centre (λ = 0: no scale).
 
     """
-    columns = contact_columns(positions, normals, center, scalars)
-    return columns.transpose(2, 1, 0).reshape(*positions.shape[:-1], WIDTH)
+    geometry, columns = contact_columns(positions, normals, center, scalars)
+    wide = np.broadcast_to(columns, (len(SCALARS), *geometry.shape[1:]))
+    rows = np.concatenate([geometry, wide]).transpose(2, 1, 0)
+    return rows.reshape(*positions.shape[:-1], WIDTH)
 
 
 def _checked(grasp: Grasp) -> Grasp:

@@ -23,23 +23,25 @@ from numpy.typing import NDArray
 from graspkit import __version__
 from graspkit.errors import InputError
 from graspkit.learn._torch import torch
-from graspkit.learn.features import SPEC, contact_columns, grasp_inputs
+from graspkit.learn.features import GEOMETRY, SPEC, contact_columns, grasp_inputs
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.statics.grasp import Grasp
 
 FORMAT = "graspkit-learn"
 """The ``format`` field of a model file."""
 
-FORMAT_VERSION = 2
-"""The model file layout this graspkit writes and reads; another one is refused (version 1
-was the network before the pair distances and cosines, :mod:`graspkit.learn.network`)."""
+FORMAT_VERSION = 3
+"""The model file layout this graspkit writes and reads; another one is refused (version 1 was
+the network before the pair distances and cosines, version 2 the one before the triple
+invariants, :mod:`graspkit.learn.network`)."""
 
 SHIPPED = "grasp_net.pt"
 """The shipped weights' file name in ``graspkit/learn/weights``."""
 
-PREDICT_BATCH = 4096
-"""Grasps per forward pass. It bounds memory, and larger passes leave the CPU's caches: one pass
-of 16,384 grasps took 1.2 to 1.3 times as long per grasp as passes of 4,096 (2-core machine)."""
+PREDICT_BATCH = 16_384
+"""Grasps per forward pass (it bounds memory). Every step of the network is a few short
+PyTorch operations, so fewer, longer passes pay less of their fixed cost: on 16,384 grasps of
+3 contacts one pass was 1.5 to 1.9 times faster than passes of 4,096 (2-core machine)."""
 
 CLOSURE_THRESHOLD = 0.5
 """Where the closure probability is below this the network calls the grasp not force closure,
@@ -93,29 +95,35 @@ class LearnedModel:
         return bool(self.training.get("success_head", False))
 
     def _forward(
-        self, columns: NDArray[np.float32], mask: NDArray[np.bool_] | None
-    ) -> NDArray[np.float32]:
-        """Closure probability, ε and success probability ``(N, 3)`` of one pass of columns."""
+        self,
+        geometry: NDArray[np.float32],
+        scalars: NDArray[np.float32],
+        mask: NDArray[np.bool_] | None,
+    ) -> torch.Tensor:
+        """Closure probability, ε and success probability ``(3, N)`` of one pass of columns."""
         device = next(self.net.parameters()).device
-        x = torch.from_numpy(columns).to(device)
         m = None if mask is None else torch.from_numpy(np.ascontiguousarray(mask)).to(device)
-        y = self.net.forward_columns(x, m)
-        closure = torch.sigmoid(y[0])
-        epsilon = y[1].clamp(min=0.0) * EPSILON_UNIT
-        epsilon = epsilon.masked_fill_(closure < CLOSURE_THRESHOLD, 0.0)
-        return torch.stack([closure, epsilon, torch.sigmoid(y[2])], dim=1).cpu().numpy()
+        y = self.net.forward_columns(
+            torch.from_numpy(geometry).to(device), torch.from_numpy(scalars).to(device), m
+        )
+        y[0].sigmoid_()
+        y[1].clamp_(min=0.0).mul_(EPSILON_UNIT).masked_fill_(y[0] < CLOSURE_THRESHOLD, 0.0)
+        y[2].sigmoid_()
+        return y.cpu()
 
     def _passes(self, count: int, columns: Callable[[int, int], tuple]) -> NDArray[np.float64]:
         """The outputs ``(count, 3)`` of ``count`` grasps, :data:`PREDICT_BATCH` per pass.
 
-        ``columns(start, stop)`` gives the columns and mask (or None) of grasps start:stop.
+        ``columns(start, stop)`` gives the geometry, scalars and mask (or None) of grasps
+        start:stop.
         """
         self.net.eval()
-        out = [np.zeros((0, 3), dtype=np.float32)]
+        out = torch.zeros(3, count)
         with torch.inference_mode():
             for start in range(0, count, PREDICT_BATCH):
-                out.append(self._forward(*columns(start, min(start + PREDICT_BATCH, count))))
-        return np.concatenate(out).astype(np.float64)
+                stop = min(start + PREDICT_BATCH, count)
+                out[:, start:stop] = self._forward(*columns(start, stop))
+        return out.numpy().T.astype(np.float64)
 
     def outputs(self, rows: NDArray[np.float32], mask: NDArray[np.bool_]) -> NDArray[np.float64]:
         """The network's outputs for padded contact rows, in batches, without gradients.
@@ -138,7 +146,7 @@ class LearnedModel:
         def columns(start: int, stop: int):
             part = mask[start:stop]
             chunk = np.ascontiguousarray(rows[start:stop].transpose(2, 1, 0), dtype=np.float32)
-            return chunk, None if part.all() else part.T
+            return chunk[:GEOMETRY], chunk[GEOMETRY:], None if part.all() else part.T
 
         return self._passes(rows.shape[0], columns)
 
@@ -168,7 +176,7 @@ class LearnedModel:
 
         def columns(start: int, stop: int):
             part = slice(start, stop)
-            return contact_columns(positions[part], normals[part], center[part], scalars), None
+            return *contact_columns(positions[part], normals[part], center[part], scalars), None
 
         y = self._passes(positions.shape[0], columns)
         shape = grasp.batch_shape

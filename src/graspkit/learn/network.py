@@ -1,45 +1,62 @@
 r"""The permutation- and rigid-motion-invariant network over contacts (docs/conventions.md §16).
 
 Contact rows ``x_i = (p̂_i, n_i, s_i)`` (:mod:`graspkit.learn.features`) enter only through
-rotation-invariant numbers: the inner products of the vectors ``{p̂_i, n_i}`` (their Gram
-matrix) and the distances and angles they determine. Every ordered pair of contacts gets
+rotation-invariant numbers: inner products of the vectors ``{p̂_i, n_i}`` and the distances and
+angles they determine. Every pair of contacts ``i ≠ j`` gives contact ``i`` the invariants
 
 .. math:: e_{ij} = \big(\hat p_i \cdot \hat p_j,\ \hat p_i \cdot n_j,\ n_i \cdot \hat p_j,
-          \ n_i \cdot n_j,\ r_{ij}^2,\ r_{ij},\ n_i \cdot u_{ij},\ -n_j \cdot u_{ij},
-          \ s_i,\ s_j\big), \qquad r_{ij} = \|\hat p_j - \hat p_i\|,
-          \ u_{ij} = (\hat p_j - \hat p_i) / r_{ij}
+          \ n_i \cdot n_j,\ r_{ij}^2,\ r_{ij},\ n_i \cdot u_{ij},\ -n_j \cdot u_{ij}\big),
+          \qquad r_{ij} = \|\hat p_j - \hat p_i\|,\ u_{ij} = (\hat p_j - \hat p_i) / r_{ij}
 
-(``u_ii = 0``): the cosines between each inward normal and the line to the other contact are
-what a friction cone tests, and a small ReLU network does not easily divide by ``r``, so they
-are given. A pair layer ``ψ(e) = ReLU(W e + b)`` maps every pair, a masked mean over ``j``
-gives each contact its message ``m_i``; the contact network ``φ`` (two ReLU layers) maps
-``(p̂_i·p̂_i, p̂_i·n_i, s_i, m_i)`` to ``h_i``; the mean and the maximum of ``h_i`` over the
-contacts feed the head ``ρ``:
+(the cosines between each inward normal and the line to the other contact are what a friction
+cone tests), and every triple ``T = {a, b, c}`` gives each of its contacts
+
+.. math:: t_{T,i} = \big(|n_i \cdot \nu_T|,\ (n_i \cdot \nu_T)\, g_T,\ |g_T|\big), \qquad
+          \nu_T = \frac{(\hat p_b - \hat p_a) \times (\hat p_c - \hat p_a)}
+          {\|(\hat p_b - \hat p_a) \times (\hat p_c - \hat p_a)\|},
+          \ g_T = -\hat p_a \cdot \nu_T
+
+the cosine of its normal with the normal ``ν_T`` of the triple's plane and the offset ``g_T``
+of the grasp's centre from that plane (the product is positive where the normal points to the
+centre's side). Three contact forces in equilibrium lie in their plane, so how far each normal
+leans out of it decides much of force closure and ε; pair invariants alone do not give it
+(it needs the angle between ``u_ij`` and ``u_il``). Each number is unchanged when ``ν_T``
+changes sign (relabelling the triple, or a reflection).
+
+The pair layer ``ψ_ij = ReLU(W e_ij + W_r s_i + W_s s_j + b)`` is averaged over ``j ≠ i`` into
+the message ``m_i``, the ``t_{T,i}`` over the triples holding ``i`` into ``t_i``; one contact
+layer maps ``(p̂_i·p̂_i, p̂_i·n_i, t_i, m_i, s_i)`` to ``h_i``, and the mean and the maximum of
+``h_i`` over the contacts feed a two-layer head:
 
 .. math:: y = \rho\Big(\operatorname{mean}_i h_i,\ \max_i h_i\Big), \quad
-          h_i = \varphi\Big(\hat p_i \cdot \hat p_i,\ \hat p_i \cdot n_i,\ s_i,
-          \ \tfrac1k \textstyle\sum_j \psi(e_{ij})\Big)
+          h_i = \operatorname{ReLU}\Big(W_h\big(\hat p_i \cdot \hat p_i,\ \hat p_i \cdot n_i,
+          \ t_i,\ \tfrac{1}{k-1} \textstyle\sum_{j \ne i} \psi_{ij},\ s_i\big) + b_h\Big)
 
-Relabelling the contacts permutes the ``e_ij`` and the ``h_i`` (sums and maxima do not change,
-up to the rounding of float sums); a rotation or reflection ``R`` of the grasp about its centre
-keeps every inner product (a translation moves the centre with it). The Gram matrix determines
-the contacts up to such a motion, so no information that ε or closure depends on is lost:
-both are invariant under it (the wrench space moves by the isometry ``diag(R, det R · R)``).
-Outputs: the closure logit; a signed score ``z`` with ``ε = EPSILON_UNIT · max(z, 0)`` (never
-negative, and exactly 0, like exact ε, where ``z ≤ 0``; a prediction also sets it to 0 where
-the closure probability is below :data:`graspkit.learn.model.CLOSURE_THRESHOLD`); and the logit
-of simulated success (trained only where a dataset has it). The idea of pooled shared
-per-element networks is Zaheer et al., "Deep Sets", NeurIPS 2017.
+Relabelling the contacts permutes the pairs, the triples and the ``h_i`` (sums and maxima do
+not change, up to the rounding of float sums); a rotation or reflection ``R`` about the centre
+keeps every number above (a translation moves the centre with it). All are functions of the
+Gram matrix of ``{p̂_i, n_i}`` (a product of two triple products is a determinant of inner
+products), which determines the contacts up to such a motion, so no information that ε or
+closure depends on is lost: both are invariant under it (the wrench space moves by the
+isometry ``diag(R, det R · R)``). Outputs: the closure logit; a signed score ``z`` with
+``ε = EPSILON_UNIT · max(z, 0)`` (a prediction also sets ε to 0 where the closure probability is
+below :data:`graspkit.learn.model.CLOSURE_THRESHOLD`); and the logit of simulated success
+(trained only where a dataset has it). The idea of pooled shared per-element networks is
+Zaheer et al., "Deep Sets", NeurIPS 2017.
 
-The computation runs on *columns*: tensors of shape ``(features, k, B)`` with the batch last
-and contiguous, so every elementwise step and every product runs over long rows of grasps
-(with the batch first, the inner dimensions of 3 and the tiny per-grasp matrices cost several
-times more on a CPU). :meth:`GraspNet.forward` takes rows ``(B, k, WIDTH)`` and transposes;
-prediction builds columns directly (:func:`graspkit.learn.features.contact_columns`).
+The computation runs on *columns*: tensors of shape ``(features, k, B)`` with the batch last and
+contiguous, so every step runs over long rows of grasps. Each unordered pair's invariants are
+computed once: those of ``(j, i)`` are a permutation of those of ``(i, j)`` (:data:`SWAP`), so
+one product with ``[W; W P]`` gives both directions. Where the contact models are the same
+across the batch (the usual case), their terms are computed once, not per grasp.
+:meth:`GraspNet.forward` takes rows ``(B, k, WIDTH)`` and transposes; prediction builds
+columns directly (:func:`graspkit.learn.features.contact_columns`).
 """
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 
 from graspkit import defaults
@@ -53,17 +70,44 @@ EPSILON_UNIT = 0.1
 """The network's ε output is in units of this (ε of random grasps lies mostly below 0.3)."""
 
 PAIR_INVARIANTS = 8
-"""Rotation-invariant numbers of ``e_ij`` before ``s_i`` and ``s_j``."""
+"""Numbers of ``e_ij``."""
 
-CONTACT_INPUTS = 2 + len(SCALARS)
-"""Columns of a contact's own invariants (before its message)."""
+SWAP = (0, 2, 1, 3, 4, 5, 7, 6)
+"""``e_ji`` is ``e_ij`` taken in this order."""
+
+TRIPLE_INVARIANTS = 3
+"""Numbers of ``t_{T,i}``."""
+
+CONTACT_INVARIANTS = 2 + TRIPLE_INVARIANTS
+"""A contact's own invariants before its message: ``p̂_i·p̂_i``, ``p̂_i·n_i`` and ``t_i``."""
 
 OUTPUTS = ("closure_logit", "epsilon_score", "success_logit")
 """The head's outputs, in order."""
 
 _TINY = 1e-6
-"""The distance is clamped at this (scaled) before dividing by it: ``u_ii = 0`` because its
-numerator is exactly 0, and nearly coincident contacts get a bounded, meaningless direction."""
+"""Distances and cross-product lengths are clamped at this (scaled) before dividing by them:
+nearly coincident or collinear contacts get bounded, meaningless directions."""
+
+
+@functools.lru_cache(maxsize=32)
+def subsets(k: int, size: int) -> torch.Tensor:
+    """The ``size``-element subsets of ``k`` contacts, shape ``(size, C(k, size))`` (long).
+
+    Parameters
+    ----------
+    k : int
+        Contacts.
+    size : int
+        Contacts per subset (2: pairs, 3: triples).
+
+    Returns
+    -------
+    Tensor of int64
+        Column ``q`` holds the indices of subset ``q``, increasing, in lexicographic order.
+
+    """
+    chosen = list(itertools.combinations(range(k), size))
+    return torch.tensor(chosen, dtype=torch.long).reshape(len(chosen), size).T.contiguous()
 
 
 def _affine(layer: nn.Linear, x: torch.Tensor) -> torch.Tensor:
@@ -74,22 +118,73 @@ def _affine(layer: nn.Linear, x: torch.Tensor) -> torch.Tensor:
     return y.reshape(layer.out_features, *x.shape[1:])
 
 
-def _pair_invariants(p: torch.Tensor, n: torch.Tensor) -> tuple[torch.Tensor, ...]:
-    """``(e_ij without s, p̂_i·p̂_i, p̂_i·n_i)`` of columns ``p, n`` of shape ``(3, k, B)``."""
-    pp = (p[:, :, None] * p[:, None]).sum(0)  # (k, k, B): p_i · p_j
-    pn = (p[:, :, None] * n[:, None]).sum(0)  # p_i · n_j
-    nn_ = (n[:, :, None] * n[:, None]).sum(0)
-    own = torch.diagonal(pp, dim1=0, dim2=1).T  # (k, B): p_i · p_i
-    facing = torch.diagonal(pn, dim1=0, dim2=1).T  # p_i · n_i
-    # from the differences, not ‖p_i‖² + ‖p_j‖² − 2 p_i·p_j, which cancels in float32
-    difference = p[:, None] - p[:, :, None]  # (3, k, k, B): p_j − p_i
+def _linear(weight: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
+    """``W x`` over the leading axis of a column tensor ``(in, ...)``."""
+    y = torch.mm(weight, x.reshape(x.shape[0], math.prod(x.shape[1:])))
+    return y.reshape(weight.shape[0], *x.shape[1:])
+
+
+def pair_invariants(p: torch.Tensor, n: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor:
+    """``e_ij`` of the pairs ``(i, j)`` = the columns of ``pairs``.
+
+    Parameters
+    ----------
+    p, n : Tensor, shape (3, k, B)
+        Scaled positions and normals.
+    pairs : Tensor of int64, shape (2, q)
+        Row 0 the contacts ``i``, row 1 the ``j``.
+
+    Returns
+    -------
+    Tensor, shape (PAIR_INVARIANTS, q, B)
+
+    """
+    pi, pj = p.index_select(1, pairs[0]), p.index_select(1, pairs[1])
+    ni, nj = n.index_select(1, pairs[0]), n.index_select(1, pairs[1])
+    # r and the cosines from the differences: ‖p_i‖² + ‖p_j‖² − 2 p_i·p_j cancels in float32
+    difference = pj - pi
     squared = (difference * difference).sum(0)
     distance = squared.sqrt()
     inverse = 1.0 / distance.clamp(min=_TINY)
-    leaving = (n[:, :, None] * difference).sum(0) * inverse  # n_i · (p_j − p_i) / r
-    arriving = -(n[:, None] * difference).sum(0) * inverse  # −n_j · (p_j − p_i) / r
-    pairs = torch.stack([pp, pn, pn.transpose(0, 1), nn_, squared, distance, leaving, arriving])
-    return pairs, own, facing
+    return torch.stack(
+        [
+            (pi * pj).sum(0),
+            (pi * nj).sum(0),
+            (ni * pj).sum(0),
+            (ni * nj).sum(0),
+            squared,
+            distance,
+            (ni * difference).sum(0) * inverse,
+            -(nj * difference).sum(0) * inverse,
+        ]
+    )
+
+
+def triple_invariants(p: torch.Tensor, n: torch.Tensor, triples: torch.Tensor) -> torch.Tensor:
+    """``t_{T,i}`` of each triple ``T`` (a column of ``triples``) and each of its contacts.
+
+    Parameters
+    ----------
+    p, n : Tensor, shape (3, k, B)
+        Scaled positions and normals.
+    triples : Tensor of int64, shape (3, t)
+        The contacts ``a, b, c`` of each triple.
+
+    Returns
+    -------
+    Tensor, shape (TRIPLE_INVARIANTS, 3, t, B)
+        ``[:, r, T]`` belongs to contact ``triples[r, T]``.
+
+    """
+    a, b, c = (p.index_select(1, member) for member in triples)
+    u, v = b - a, c - a
+    normal = torch.stack(  # u × v, by components (faster than torch.linalg.cross here)
+        [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+    )
+    normal /= (normal * normal).sum(0).sqrt_().clamp_(min=_TINY)  # (3, t, B)
+    offset = -(a * normal).sum(0)  # the centre (the origin) relative to the plane
+    cosine = torch.stack([(n.index_select(1, member) * normal).sum(0) for member in triples])
+    return torch.stack([cosine.abs(), cosine * offset, offset.abs().expand_as(cosine)])
 
 
 class GraspNet(nn.Module):
@@ -98,7 +193,7 @@ class GraspNet(nn.Module):
     Parameters
     ----------
     width : int
-        Hidden width of ``φ`` and ``ρ``.
+        Hidden width of the contact layer and the head.
     pair : int
         Width of the pair layer ``ψ``.
 
@@ -113,10 +208,11 @@ class GraspNet(nn.Module):
         super().__init__()
         self.width = check_positive_int(width, "width")
         self.pair_width = check_positive_int(pair, "pair")
-        self.pair = nn.Linear(PAIR_INVARIANTS + 2 * len(SCALARS), self.pair_width)
-        self.contact = nn.ModuleList(
-            [nn.Linear(CONTACT_INPUTS + self.pair_width, width), nn.Linear(width, width)]
-        )
+        self.pair = nn.Linear(PAIR_INVARIANTS, self.pair_width)
+        # rows [:pair] act on the receiving contact's scalars s_i, rows [pair:] on s_j
+        self.pair_scalars = nn.Linear(len(SCALARS), 2 * self.pair_width, bias=False)
+        self.contact = nn.Linear(CONTACT_INVARIANTS + self.pair_width, width)
+        self.contact_scalars = nn.Linear(len(SCALARS), width, bias=False)
         self.hidden = nn.Linear(2 * width, width)
         self.out = nn.Linear(width, len(OUTPUTS))
 
@@ -138,17 +234,23 @@ class GraspNet(nn.Module):
 
         """
         columns = rows.permute(2, 1, 0).contiguous()
-        return self.forward_columns(columns, None if mask is None else mask.T).T
+        outputs = self.forward_columns(
+            columns[:GEOMETRY], columns[GEOMETRY:], None if mask is None else mask.T
+        )
+        return outputs.T
 
     def forward_columns(
-        self, columns: torch.Tensor, mask: torch.Tensor | None = None
+        self, geometry: torch.Tensor, scalars: torch.Tensor, mask: torch.Tensor | None = None
     ) -> torch.Tensor:
         """The outputs of grasps given as columns (the module docstring's layout).
 
         Parameters
         ----------
-        columns : Tensor, shape (WIDTH, k, B)
-            ``columns[:, i, b]`` is contact ``i`` of grasp ``b``; contiguous.
+        geometry : Tensor, shape (GEOMETRY, k, B)
+            ``geometry[:, i, b]`` holds ``p̂`` and ``n`` of contact ``i`` of grasp ``b``.
+        scalars : Tensor, shape (len(SCALARS), k, B) or (len(SCALARS), k, 1)
+            The contacts' scalar columns; one column stands for every grasp
+            (:func:`graspkit.learn.features.contact_columns`).
         mask : Tensor of bool, shape (k, B), optional
             Which contacts are real; None: all are.
 
@@ -158,24 +260,75 @@ class GraspNet(nn.Module):
             The outputs :data:`OUTPUTS`, one column per grasp.
 
         """
-        k, count = columns.shape[1], columns.shape[2]
-        p, n, s = columns[:3], columns[3:GEOMETRY], columns[GEOMETRY:]
-        pairs, own, facing = _pair_invariants(p, n)
-        shape = (s.shape[0], k, k, count)
-        e = torch.cat([pairs, s[:, :, None].expand(shape), s[:, None].expand(shape)])
-        a = _affine(self.pair, e).relu_()  # (P, k, k, B)
-        if mask is None:
-            message = a.mean(2)
-        else:
-            weight = mask.to(columns.dtype)  # (k, B)
-            count_j = weight.sum(0).clamp(min=1.0)
-            message = (a * weight).sum(2) / count_j
-        h = torch.cat([own[None], facing[None], s, message])
-        for layer in self.contact:
-            h = _affine(layer, h).relu_()  # (width, k, B)
-        if mask is None:
+        p, n = geometry[:3], geometry[3:GEOMETRY]
+        k, count = p.shape[1], p.shape[2]
+        weight = None if mask is None else mask.to(geometry.dtype)  # (k, B)
+        inputs = p.new_zeros(CONTACT_INVARIANTS + self.pair_width, k, count)
+        torch.sum(p * p, 0, out=inputs[0])
+        torch.sum(p * n, 0, out=inputs[1])
+        self._triples(p, n, weight, inputs[2:CONTACT_INVARIANTS])
+        self._messages(p, n, scalars, weight, inputs[CONTACT_INVARIANTS:])
+        h = _linear(self.contact.weight, inputs)
+        h += _linear(self.contact_scalars.weight, scalars) + self.contact.bias[:, None, None]
+        h.relu_()  # (width, k, B)
+        if weight is None:
             mean, peak = h.mean(1), h.amax(1)
         else:
-            mean = (h * weight).sum(1) / count_j
+            mean = (h * weight).sum(1) / weight.sum(0).clamp(min=1.0)
             peak = h.masked_fill(~mask, -torch.inf).amax(1)
         return _affine(self.out, _affine(self.hidden, torch.cat([mean, peak])).relu_())
+
+    def _messages(
+        self,
+        p: torch.Tensor,
+        n: torch.Tensor,
+        scalars: torch.Tensor,
+        weight: torch.Tensor | None,
+        message: torch.Tensor,
+    ) -> None:
+        """Add ``m_i`` to ``message`` (zeros, ``(pair, k, B)``).
+
+        ``m_i`` is the mean of ``ψ_ij`` over the other (real) contacts ``j``.
+        """
+        k, count, width = p.shape[1], p.shape[2], self.pair_width
+        if k < 2:
+            return
+        pairs = subsets(k, 2)
+        first, second = pairs[0], pairs[1]
+        e = pair_invariants(p, n, pairs)  # (8, q, B)
+        both = torch.cat([self.pair.weight, self.pair.weight[:, list(SWAP)]])
+        a = _linear(both, e).reshape(2, width, pairs.shape[1], count)  # to i, to j
+        receiving, sending = _linear(self.pair_scalars.weight, scalars).split(width)
+        to_first = receiving[:, first] + sending[:, second]
+        to_second = receiving[:, second] + sending[:, first]
+        a += torch.stack([to_first, to_second]) + self.pair.bias[:, None, None]
+        a.relu_()
+        if weight is None:
+            others: torch.Tensor | float = k - 1.0
+        else:
+            a = a * (weight[first] * weight[second])
+            others = (weight.sum(0) - 1.0).clamp(min=1.0)
+        message.index_add_(1, first, a[0]).index_add_(1, second, a[1]).div_(others)
+
+    @staticmethod
+    def _triples(
+        p: torch.Tensor, n: torch.Tensor, weight: torch.Tensor | None, features: torch.Tensor
+    ) -> None:
+        """Add ``t_i`` to ``features`` (zeros, ``(3, k, B)``).
+
+        ``t_i`` is the mean of ``t_{T,i}`` over the (real) triples holding ``i``.
+        """
+        k = p.shape[1]
+        if k < 3:
+            return
+        triples = subsets(k, 3)
+        t = triple_invariants(p, n, triples)  # (3, 3, t, B)
+        if weight is None:
+            holding: torch.Tensor | float = (k - 1.0) * (k - 2.0) / 2.0
+        else:
+            t = t * (weight[triples[0]] * weight[triples[1]] * weight[triples[2]])
+            others = weight.sum(0) - 1.0
+            holding = (others * (others - 1.0) / 2.0).clamp(min=1.0)
+        for member in range(3):
+            features.index_add_(1, triples[member], t[:, member])
+        features.div_(holding)
