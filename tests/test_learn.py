@@ -118,7 +118,7 @@ def test_pair_invariants_equal_a_direct_computation():
     columns = torch.from_numpy(np.concatenate([p, n], -1).transpose(2, 1, 0).astype(np.float32))
     pairs = network.subsets(4, 2)
     assert pairs.T.tolist() == [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]
-    e = network.pair_invariants(columns[:3], columns[3:6], pairs)
+    e = network.pair_invariants(columns, pairs)
     assert e.shape == (network.PAIR_INVARIANTS, 6, 5)
     for b in range(5):
         for q, (i, j) in enumerate(pairs.T.tolist()):
@@ -142,7 +142,7 @@ def test_triple_invariants_equal_a_direct_computation():
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
     columns = torch.from_numpy(np.concatenate([p, n], -1).transpose(2, 1, 0).astype(np.float32))
     triples = network.subsets(4, 3)
-    t = network.triple_invariants(columns[:3], columns[3:6], triples)
+    t = network.triple_invariants(columns, triples)
     assert t.shape == (network.TRIPLE_INVARIANTS, 3, 4, 3)
     for b in range(3):
         for q, members in enumerate(triples.T.tolist()):

@@ -124,13 +124,13 @@ def _linear(weight: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
     return y.reshape(weight.shape[0], *x.shape[1:])
 
 
-def pair_invariants(p: torch.Tensor, n: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor:
+def pair_invariants(geometry: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor:
     """``e_ij`` of the pairs ``(i, j)`` = the columns of ``pairs``.
 
     Parameters
     ----------
-    p, n : Tensor, shape (3, k, B)
-        Scaled positions and normals.
+    geometry : Tensor, shape (GEOMETRY, k, B)
+        Scaled positions and normals (rows 0–2 and 3–5).
     pairs : Tensor of int64, shape (2, q)
         Row 0 the contacts ``i``, row 1 the ``j``.
 
@@ -139,8 +139,8 @@ def pair_invariants(p: torch.Tensor, n: torch.Tensor, pairs: torch.Tensor) -> to
     Tensor, shape (PAIR_INVARIANTS, q, B)
 
     """
-    pi, pj = p.index_select(1, pairs[0]), p.index_select(1, pairs[1])
-    ni, nj = n.index_select(1, pairs[0]), n.index_select(1, pairs[1])
+    first, second = geometry.index_select(1, pairs[0]), geometry.index_select(1, pairs[1])
+    pi, ni, pj, nj = first[:3], first[3:], second[:3], second[3:]
     # r and the cosines from the differences: ‖p_i‖² + ‖p_j‖² − 2 p_i·p_j cancels in float32
     difference = pj - pi
     squared = (difference * difference).sum(0)
@@ -160,13 +160,13 @@ def pair_invariants(p: torch.Tensor, n: torch.Tensor, pairs: torch.Tensor) -> to
     )
 
 
-def triple_invariants(p: torch.Tensor, n: torch.Tensor, triples: torch.Tensor) -> torch.Tensor:
+def triple_invariants(geometry: torch.Tensor, triples: torch.Tensor) -> torch.Tensor:
     """``t_{T,i}`` of each triple ``T`` (a column of ``triples``) and each of its contacts.
 
     Parameters
     ----------
-    p, n : Tensor, shape (3, k, B)
-        Scaled positions and normals.
+    geometry : Tensor, shape (GEOMETRY, k, B)
+        Scaled positions and normals (rows 0–2 and 3–5).
     triples : Tensor of int64, shape (3, t)
         The contacts ``a, b, c`` of each triple.
 
@@ -176,14 +176,16 @@ def triple_invariants(p: torch.Tensor, n: torch.Tensor, triples: torch.Tensor) -
         ``[:, r, T]`` belongs to contact ``triples[r, T]``.
 
     """
-    a, b, c = (p.index_select(1, member) for member in triples)
+    members = geometry.index_select(1, triples.reshape(-1))
+    members = members.reshape(GEOMETRY, 3, triples.shape[1], geometry.shape[2])
+    a, b, c = members[:3, 0], members[:3, 1], members[:3, 2]
     u, v = b - a, c - a
     normal = torch.stack(  # u × v, by components (faster than torch.linalg.cross here)
         [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
     )
     normal /= (normal * normal).sum(0).sqrt_().clamp_(min=_TINY)  # (3, t, B)
     offset = -(a * normal).sum(0)  # the centre (the origin) relative to the plane
-    cosine = torch.stack([(n.index_select(1, member) * normal).sum(0) for member in triples])
+    cosine = (members[3:] * normal[:, None]).sum(0)  # (3 members, t, B)
     return torch.stack([cosine.abs(), cosine * offset, offset.abs().expand_as(cosine)])
 
 
@@ -266,8 +268,8 @@ class GraspNet(nn.Module):
         inputs = p.new_zeros(CONTACT_INVARIANTS + self.pair_width, k, count)
         torch.sum(p * p, 0, out=inputs[0])
         torch.sum(p * n, 0, out=inputs[1])
-        self._triples(p, n, weight, inputs[2:CONTACT_INVARIANTS])
-        self._messages(p, n, scalars, weight, inputs[CONTACT_INVARIANTS:])
+        self._triples(geometry, weight, inputs[2:CONTACT_INVARIANTS])
+        self._messages(geometry, scalars, weight, inputs[CONTACT_INVARIANTS:])
         h = _linear(self.contact.weight, inputs)
         h += _linear(self.contact_scalars.weight, scalars) + self.contact.bias[:, None, None]
         h.relu_()  # (width, k, B)
@@ -280,8 +282,7 @@ class GraspNet(nn.Module):
 
     def _messages(
         self,
-        p: torch.Tensor,
-        n: torch.Tensor,
+        geometry: torch.Tensor,
         scalars: torch.Tensor,
         weight: torch.Tensor | None,
         message: torch.Tensor,
@@ -290,12 +291,12 @@ class GraspNet(nn.Module):
 
         ``m_i`` is the mean of ``ψ_ij`` over the other (real) contacts ``j``.
         """
-        k, count, width = p.shape[1], p.shape[2], self.pair_width
+        k, count, width = geometry.shape[1], geometry.shape[2], self.pair_width
         if k < 2:
             return
         pairs = subsets(k, 2)
         first, second = pairs[0], pairs[1]
-        e = pair_invariants(p, n, pairs)  # (8, q, B)
+        e = pair_invariants(geometry, pairs)  # (8, q, B)
         both = torch.cat([self.pair.weight, self.pair.weight[:, list(SWAP)]])
         a = _linear(both, e).reshape(2, width, pairs.shape[1], count)  # to i, to j
         receiving, sending = _linear(self.pair_scalars.weight, scalars).split(width)
@@ -312,17 +313,17 @@ class GraspNet(nn.Module):
 
     @staticmethod
     def _triples(
-        p: torch.Tensor, n: torch.Tensor, weight: torch.Tensor | None, features: torch.Tensor
+        geometry: torch.Tensor, weight: torch.Tensor | None, features: torch.Tensor
     ) -> None:
         """Add ``t_i`` to ``features`` (zeros, ``(3, k, B)``).
 
         ``t_i`` is the mean of ``t_{T,i}`` over the (real) triples holding ``i``.
         """
-        k = p.shape[1]
+        k = geometry.shape[1]
         if k < 3:
             return
         triples = subsets(k, 3)
-        t = triple_invariants(p, n, triples)  # (3, 3, t, B)
+        t = triple_invariants(geometry, triples)  # (3, 3, t, B)
         if weight is None:
             holding: torch.Tensor | float = (k - 1.0) * (k - 2.0) / 2.0
         else:
