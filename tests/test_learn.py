@@ -309,7 +309,7 @@ def test_training_runs_in_seconds_and_lowers_the_loss(examples):
     result = learn.train(examples, epochs=8, seed=1, holdout=["can"], batch=32, progress=False)
     assert time.perf_counter() - began < 30.0
     assert result.losses.shape == (8,)
-    assert result.losses[-1] < 0.7 * result.losses[0]  # measured: 0.75 -> 0.40 (default widths)
+    assert result.losses[-1] < 0.7 * result.losses[0]  # measured: 0.70 -> 0.47 (default widths)
     assert result.held_out == ("can",) and "can" not in result.trained_on
     assert result.model.training["grasps"] == 450  # the held-out object's 150 grasps left out
 

@@ -38,7 +38,7 @@ DATASET_CHUNK = 1000
 LEARN_EPOCHS = 100
 """Passes over the training grasps of :func:`graspkit.learn.train` (``graspkit learn train``)."""
 
-LEARN_WIDTH = 24
+LEARN_WIDTH = 12
 """Hidden width of the learned model's contact and head layers (small: prediction must be fast)."""
 
 LEARN_PAIR = 8
