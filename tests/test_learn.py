@@ -110,12 +110,18 @@ def test_scalars_without_torsion_are_one_column_for_the_whole_batch():
     np.testing.assert_array_equal(np.broadcast_to(scalars[:, :, 0].T, wide.shape), wide)
 
 
-def test_pair_invariants_equal_a_direct_computation():
-    """Distances and the cosines of each normal with the line to the other contact."""
-    rng = np.random.default_rng(12)
-    p, n = rng.normal(size=(5, 4, 3)), rng.normal(size=(5, 4, 3))
+def _random_geometry(seed: int, count: int, k: int):
+    """Random positions and unit normals ``(count, k, 3)`` and their geometry columns."""
+    rng = np.random.default_rng(seed)
+    p, n = rng.normal(size=(count, k, 3)), rng.normal(size=(count, k, 3))
     n /= np.linalg.norm(n, axis=-1, keepdims=True)
     columns = torch.from_numpy(np.concatenate([p, n], -1).transpose(2, 1, 0).astype(np.float32))
+    return p, n, columns
+
+
+def test_pair_invariants_equal_a_direct_computation():
+    """Distances and the cosines of each normal with the line to the other contact."""
+    p, n, columns = _random_geometry(12, 5, 4)
     pairs = network.subsets(4, 2)
     assert pairs.T.tolist() == [[0, 1], [0, 2], [0, 3], [1, 2], [1, 3], [2, 3]]
     e = network.pair_invariants(columns, pairs)
@@ -137,26 +143,46 @@ def test_pair_invariants_equal_a_direct_computation():
 
 def test_triple_invariants_equal_a_direct_computation():
     """The normals against the plane of each triple, and the centre's offset from it."""
-    rng = np.random.default_rng(16)
-    p, n = rng.normal(size=(3, 4, 3)), rng.normal(size=(3, 4, 3))
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    columns = torch.from_numpy(np.concatenate([p, n], -1).transpose(2, 1, 0).astype(np.float32))
+    p, n, columns = _random_geometry(16, 3, 4)
     triples = network.subsets(4, 3)
     t = network.triple_invariants(columns, triples)
     assert t.shape == (network.TRIPLE_INVARIANTS, 3, 4, 3)
+    tau = network.PLANE_SOFTENING
     for b in range(3):
         for q, members in enumerate(triples.T.tolist()):
             a, c1, c2 = p[b, members]
             plane = np.cross(c1 - a, c2 - a)
-            plane /= np.linalg.norm(plane)
+            plane /= np.sqrt(plane @ plane + tau**2)
             offset = -a @ plane  # the centre is the origin
             for r, i in enumerate(members):
                 cosine = n[b, i] @ plane
                 expected = [abs(cosine), cosine * offset, abs(offset)]
                 np.testing.assert_allclose(t[:, r, q, b].numpy(), expected, atol=2e-5)
-                # the plane's normal taken the other way round changes none of them
-                flipped = [abs(-cosine), (-cosine) * (-offset), abs(-offset)]
-                np.testing.assert_allclose(t[:, r, q, b].numpy(), flipped, atol=2e-5)
+    # the same triples with their members in another order: the plane's normal flips or not,
+    # and every number stays
+    reordered = triples[[2, 0, 1]], triples[[1, 0, 2]]
+    for order, members in zip(([2, 0, 1], [1, 0, 2]), reordered, strict=True):
+        other = network.triple_invariants(columns, members)
+        np.testing.assert_allclose(other.numpy(), t[:, order].numpy(), atol=2e-6)
+
+
+def test_nearly_collinear_triples_fade_and_do_not_depend_on_the_labels():
+    """Three contacts nearly on a line have no plane: their invariants go to 0 continuously."""
+    line = np.array([[0.0, 0, 0], [0.5, 0, 0], [1.0, 0, 0]])
+    normals = np.tile([0.0, 0.6, 0.8], (3, 1))
+    values = []
+    for lift in (1e-1, 1e-3, 1e-5, 1e-7, 0.0):
+        p = line.copy()
+        p[1, 1] = lift
+        rows = np.concatenate([p, normals], -1).astype(np.float32)
+        columns = torch.from_numpy(rows.T[:, :, None].copy())
+        t = network.triple_invariants(columns, network.subsets(3, 3))
+        for order in ([1, 2, 0], [2, 1, 0]):  # relabelled: the same numbers
+            other = network.triple_invariants(columns[:, order], network.subsets(3, 3))
+            np.testing.assert_allclose(other[:, np.argsort(order)].numpy(), t.numpy(), atol=1e-6)
+        values.append(float(t[0, 0, 0, 0]))  # |n·ν| of the first contact
+    assert values[0] == pytest.approx(0.8, abs=1e-3)  # a proper triangle: the unit normal ẑ
+    assert values[-1] == 0.0 and values[-2] < 1e-3  # collinear: no plane, no lean
 
 
 def _direct(net: GraspNet, rows: np.ndarray) -> np.ndarray:
@@ -181,10 +207,12 @@ def _direct(net: GraspNet, rows: np.ndarray) -> np.ndarray:
         triples = []
         for others in itertools.combinations([j for j in range(k) if j != i], 2):
             plane = np.cross(p[others[0]] - p[i], p[others[1]] - p[i])
-            plane /= np.linalg.norm(plane)
+            plane /= np.sqrt(plane @ plane + network.PLANE_SOFTENING**2)
             cosine, offset = n[i] @ plane, -p[i] @ plane
             triples.append([abs(cosine), cosine * offset, abs(offset)])
-        x = np.concatenate([[p[i] @ p[i], p[i] @ n[i]], np.mean(triples, 0), np.mean(messages, 0)])
+        mean_t = np.mean(triples, 0) if triples else np.zeros(network.TRIPLE_INVARIANTS)
+        mean_m = np.mean(messages, 0) if messages else np.zeros(width)
+        x = np.concatenate([[p[i] @ p[i], p[i] @ n[i]], mean_t, mean_m])
         pre = w["contact.weight"] @ x + w["contact.bias"] + w["contact_scalars.weight"] @ s[i]
         h.append(relu(pre))
     h = np.array(h)
@@ -209,6 +237,18 @@ def test_the_network_computes_its_formula():
     np.testing.assert_allclose(plain, expected, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(masked, expected, rtol=1e-10, atol=1e-12)
     assert np.ptp(expected[:, 1]) > 0.1  # the grasps' outputs differ: the check has teeth
+    # 1 to 4 real contacts per grasp, the padding between them at random places
+    rng = np.random.default_rng(1)
+    mixed = rng.normal(size=(4, 6, rows.shape[2]))
+    real = np.zeros((4, 6), dtype=bool)
+    for b, count in enumerate((1, 2, 3, 4)):
+        where = np.sort(rng.choice(6, size=count, replace=False))
+        real[b, where] = True
+        mixed[b, where] = rows[b, :count]
+    with torch.no_grad():
+        got = net(torch.from_numpy(mixed), torch.from_numpy(real)).numpy()
+    expected = np.array([_direct(net, rows[b, :count]) for b, count in enumerate((1, 2, 3, 4))])
+    np.testing.assert_allclose(got, expected, rtol=1e-10, atol=1e-12)
 
 
 def test_rows_columns_and_masks_give_the_same_outputs():
@@ -226,18 +266,6 @@ def test_rows_columns_and_masks_give_the_same_outputs():
         assert plain.shape == (7, len(network.OUTPUTS))
         np.testing.assert_allclose(masked.numpy(), plain.numpy(), atol=1e-6)
         np.testing.assert_allclose(batch_last.T.numpy(), plain.numpy(), atol=1e-6)
-
-
-def test_fewer_than_three_contacts_have_no_triples_and_one_has_no_pairs():
-    torch.manual_seed(3)
-    net = GraspNet(6, 4)
-    for k in (1, 2):
-        g = gk.Grasp.from_normals(
-            np.eye(3)[:k] * 0.05, -np.eye(3)[:k], gk.HardFinger(0.5), np.zeros(3)
-        )
-        with torch.no_grad():
-            out = net(torch.from_numpy(features.grasp_rows(g))[None])
-        assert out.shape == (1, 3) and torch.isfinite(out).all()
 
 
 def test_features_refuse_planar_grasps_and_unknown_input():
@@ -338,7 +366,7 @@ def test_predictions_are_invariant_to_permuting_the_contacts(shipped):
         swapped = gk.Grasp(g.positions[:, order], g.rotations[:, order], g.models, g.center)
         other = shipped.predict(swapped)
         # sums of float32 terms taken in another order: equal to rounding, within the same
-        # bounds as the rigid motions below (measured 5.8e-7 and 1.9e-7)
+        # bounds as the rigid motions below (measured 1.8e-6 and 1.2e-7)
         np.testing.assert_allclose(other.closure_probability, base.closure_probability, atol=1e-5)
         np.testing.assert_allclose(other.epsilon, base.epsilon, atol=1e-6)
 
@@ -361,7 +389,7 @@ def test_predictions_are_invariant_to_rigid_motions_measured(shipped):
             worst_p, np.max(np.abs(other.closure_probability - base.closure_probability))
         )
         worst_e = max(worst_e, np.max(np.abs(other.epsilon - base.epsilon)))
-    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 7.1e-6, 9.4e-8
+    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 7.4e-6, 1.0e-7
     assert np.ptp(base.epsilon) > 1e-3  # the predictions vary, so the bound says something
 
 
@@ -438,7 +466,7 @@ def test_shipped_weights_agree_with_exact_labels_on_held_out_objects(shipped):
     exact = gk.quality.epsilon(g, cone="exact")
     assert evaluation.roc_auc(closure, p.closure_probability) > 0.9  # chance 0.5; measured 0.999
     known = ~np.isnan(exact)
-    assert evaluation._spearman(p.epsilon[known], exact[known]) > 0.6  # chance 0; measured 0.90
+    assert evaluation._spearman(p.epsilon[known], exact[known]) > 0.6  # chance 0; measured 0.94
 
 
 def test_the_shipped_file_is_small():

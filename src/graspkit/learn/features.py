@@ -131,9 +131,7 @@ def contact_columns(
     if scalars.ndim == 2 and not np.any(scalars[:, 1]):
         return geometry, np.ascontiguousarray(scalars.T[:, :, None], dtype=np.float32)
     wide = np.broadcast_to(scalars, (*positions.shape[:-1], len(SCALARS)))
-    columns = np.ascontiguousarray(
-        wide.reshape(-1, k, len(SCALARS)).transpose(2, 1, 0), dtype=np.float32
-    )
+    columns = np.array(wide.reshape(-1, k, len(SCALARS)).transpose(2, 1, 0), np.float32, order="C")
     columns[1] /= scale
     return geometry, columns
 

@@ -39,7 +39,9 @@ SHIPPED = "grasp_net.pt"
 """The shipped weights' file name in ``graspkit/learn/weights``."""
 
 PREDICT_BATCH = 16_384
-"""Grasps per forward pass (it bounds memory). Every step of the network is a few short
+"""Grasps per forward pass. It bounds memory, which grows with the pairs and triples of ``k``
+contacts, ``C(k, 2) + C(k, 3)`` (measured: about 190 MB more at ``k = 8`` than at 3, 700 MB at
+``k = 12``). Every step of the network is a few short
 PyTorch operations, so fewer, longer passes pay less of their fixed cost: on 16,384 grasps of
 3 contacts one pass was 1.5 to 1.9 times faster than passes of 4,096 (2-core machine)."""
 

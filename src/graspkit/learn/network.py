@@ -12,8 +12,8 @@ angles they determine. Every pair of contacts ``i ≠ j`` gives contact ``i`` th
 cone tests), and every triple ``T = {a, b, c}`` gives each of its contacts
 
 .. math:: t_{T,i} = \big(|n_i \cdot \nu_T|,\ (n_i \cdot \nu_T)\, g_T,\ |g_T|\big), \qquad
-          \nu_T = \frac{(\hat p_b - \hat p_a) \times (\hat p_c - \hat p_a)}
-          {\|(\hat p_b - \hat p_a) \times (\hat p_c - \hat p_a)\|},
+          \nu_T = \frac{w_T}{\sqrt{\|w_T\|^2 + \tau^2}},
+          \ w_T = (\hat p_b - \hat p_a) \times (\hat p_c - \hat p_a),
           \ g_T = -\hat p_a \cdot \nu_T
 
 the cosine of its normal with the normal ``ν_T`` of the triple's plane and the offset ``g_T``
@@ -21,7 +21,10 @@ of the grasp's centre from that plane (the product is positive where the normal 
 centre's side). Three contact forces in equilibrium lie in their plane, so how far each normal
 leans out of it decides much of force closure and ε; pair invariants alone do not give it
 (it needs the angle between ``u_ij`` and ``u_il``). Each number is unchanged when ``ν_T``
-changes sign (relabelling the triple, or a reflection).
+changes sign (relabelling the triple, or a reflection). ``ν_T`` is the unit normal wherever the
+triangle is not tiny against :data:`PLANE_SOFTENING` ``= τ``, and shrinks to 0 as it
+degenerates: the plane of three nearly collinear contacts is undefined, and a hard
+normalisation would turn their rounding, which depends on the labels, into a random direction.
 
 The pair layer ``ψ_ij = ReLU(W e_ij + W_r s_i + W_s s_j + b)`` is averaged over ``j ≠ i`` into
 the message ``m_i``, the ``t_{T,i}`` over the triples holding ``i`` into ``t_i``; one contact
@@ -32,23 +35,26 @@ layer maps ``(p̂_i·p̂_i, p̂_i·n_i, t_i, m_i, s_i)`` to ``h_i``, and the mea
           h_i = \operatorname{ReLU}\Big(W_h\big(\hat p_i \cdot \hat p_i,\ \hat p_i \cdot n_i,
           \ t_i,\ \tfrac{1}{k-1} \textstyle\sum_{j \ne i} \psi_{ij},\ s_i\big) + b_h\Big)
 
-Relabelling the contacts permutes the pairs, the triples and the ``h_i`` (sums and maxima do
-not change, up to the rounding of float sums); a rotation or reflection ``R`` about the centre
-keeps every number above (a translation moves the centre with it). All are functions of the
-Gram matrix of ``{p̂_i, n_i}`` (a product of two triple products is a determinant of inner
-products), which determines the contacts up to such a motion, so no information that ε or
-closure depends on is lost: both are invariant under it (the wrench space moves by the
-isometry ``diag(R, det R · R)``). Outputs: the closure logit; a signed score ``z`` with
-``ε = EPSILON_UNIT · max(z, 0)`` (a prediction also sets ε to 0 where the closure probability is
-below :data:`graspkit.learn.model.CLOSURE_THRESHOLD`); and the logit of simulated success
-(trained only where a dataset has it). The idea of pooled shared per-element networks is
+(``k`` the grasp's real contacts where a mask marks padding).
+
+Relabelling the contacts permutes the pairs, the triples and the ``h_i`` (sums and maxima do not
+change; the numbers are rounded differently, which float32 keeps small); a rotation or
+reflection ``R`` about the centre keeps every number above (a translation moves the centre with
+it). All are functions of the Gram matrix of ``{p̂_i, n_i}`` (a product of two triple products
+is a determinant of inner products), which determines the contacts up to such a motion, so no
+information that ε or closure depends on is lost: both are invariant under it (the wrench space
+moves by the isometry ``diag(R, det R · R)``). Outputs: the closure logit; a signed score ``z``
+with ``ε = EPSILON_UNIT · max(z, 0)`` (a prediction also sets ε to 0 where the closure
+probability is below :data:`graspkit.learn.model.CLOSURE_THRESHOLD`); and the logit of simulated
+success (trained only where a dataset has it). The idea of pooled shared per-element networks is
 Zaheer et al., "Deep Sets", NeurIPS 2017.
 
 The computation runs on *columns*: tensors of shape ``(features, k, B)`` with the batch last and
 contiguous, so every step runs over long rows of grasps. Each unordered pair's invariants are
 computed once: those of ``(j, i)`` are a permutation of those of ``(i, j)`` (:data:`SWAP`), so
-one product with ``[W; W P]`` gives both directions. Where the contact models are the same
-across the batch (the usual case), their terms are computed once, not per grasp.
+one product with ``[W; W P]`` gives both directions. Where the scalars are the same in every
+grasp of the batch (the same models, none with torsional friction, whose γ/λ differs from grasp
+to grasp), their terms are computed once, not per grasp.
 :meth:`GraspNet.forward` takes rows ``(B, k, WIDTH)`` and transposes; prediction builds
 columns directly (:func:`graspkit.learn.features.contact_columns`).
 """
@@ -85,8 +91,14 @@ OUTPUTS = ("closure_logit", "epsilon_score", "success_logit")
 """The head's outputs, in order."""
 
 _TINY = 1e-6
-"""Distances and cross-product lengths are clamped at this (scaled) before dividing by them:
-nearly coincident or collinear contacts get bounded, meaningless directions."""
+"""Distances are clamped at this (scaled) before dividing by them: nearly coincident contacts
+get a bounded, meaningless direction."""
+
+PLANE_SOFTENING = 1e-3
+"""``τ`` of the triple normal ``ν_T = w_T / sqrt(‖w_T‖² + τ²)``, in the scaled units of
+``p̂`` (``‖w_T‖`` is twice the triangle's area): below about this the triangle counts as
+degenerate and its invariants fade to 0. Float32 rounding of ``w_T`` then moves ``ν_T`` by at
+most about 1e-7 / τ."""
 
 
 @functools.lru_cache(maxsize=32)
@@ -183,7 +195,7 @@ def triple_invariants(geometry: torch.Tensor, triples: torch.Tensor) -> torch.Te
     normal = torch.stack(  # u × v, by components (faster than torch.linalg.cross here)
         [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
     )
-    normal /= (normal * normal).sum(0).sqrt_().clamp_(min=_TINY)  # (3, t, B)
+    normal = normal / ((normal * normal).sum(0) + PLANE_SOFTENING**2).sqrt()  # (3, t, B)
     offset = -(a * normal).sum(0)  # the centre (the origin) relative to the plane
     cosine = (members[3:] * normal[:, None]).sum(0)  # (3 members, t, B)
     return torch.stack([cosine.abs(), cosine * offset, offset.abs().expand_as(cosine)])
@@ -294,7 +306,7 @@ class GraspNet(nn.Module):
         k, count, width = geometry.shape[1], geometry.shape[2], self.pair_width
         if k < 2:
             return
-        pairs = subsets(k, 2)
+        pairs = subsets(k, 2).to(geometry.device)
         first, second = pairs[0], pairs[1]
         e = pair_invariants(geometry, pairs)  # (8, q, B)
         both = torch.cat([self.pair.weight, self.pair.weight[:, list(SWAP)]])
@@ -315,14 +327,14 @@ class GraspNet(nn.Module):
     def _triples(
         geometry: torch.Tensor, weight: torch.Tensor | None, features: torch.Tensor
     ) -> None:
-        """Add ``t_i`` to ``features`` (zeros, ``(3, k, B)``).
+        """Add ``t_i`` to ``features`` (zeros, ``(TRIPLE_INVARIANTS, k, B)``).
 
         ``t_i`` is the mean of ``t_{T,i}`` over the (real) triples holding ``i``.
         """
         k = geometry.shape[1]
         if k < 3:
             return
-        triples = subsets(k, 3)
+        triples = subsets(k, 3).to(geometry.device)
         t = triple_invariants(geometry, triples)  # (3, 3, t, B)
         if weight is None:
             holding: torch.Tensor | float = (k - 1.0) * (k - 2.0) / 2.0
