@@ -366,7 +366,7 @@ def test_predictions_are_invariant_to_permuting_the_contacts(shipped):
         swapped = gk.Grasp(g.positions[:, order], g.rotations[:, order], g.models, g.center)
         other = shipped.predict(swapped)
         # sums of float32 terms taken in another order: equal to rounding, within the same
-        # bounds as the rigid motions below (measured 1.8e-6 and 1.2e-7)
+        # bounds as the rigid motions below (measured 2.3e-6 and 1.6e-7)
         np.testing.assert_allclose(other.closure_probability, base.closure_probability, atol=1e-5)
         np.testing.assert_allclose(other.epsilon, base.epsilon, atol=1e-6)
 
@@ -389,7 +389,7 @@ def test_predictions_are_invariant_to_rigid_motions_measured(shipped):
             worst_p, np.max(np.abs(other.closure_probability - base.closure_probability))
         )
         worst_e = max(worst_e, np.max(np.abs(other.epsilon - base.epsilon)))
-    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 7.4e-6, 1.0e-7
+    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 6.0e-6, 8.9e-8
     assert np.ptp(base.epsilon) > 1e-3  # the predictions vary, so the bound says something
 
 
