@@ -43,7 +43,8 @@ PREDICT_BATCH = 16_384
 contacts, ``C(k, 2) + C(k, 3)`` (measured: about 190 MB more at ``k = 8`` than at 3, 700 MB at
 ``k = 12``). Every step of the network is a few short
 PyTorch operations, so fewer, longer passes pay less of their fixed cost: on 16,384 grasps of
-3 contacts one pass was 1.5 to 1.9 times faster than passes of 4,096 (2-core machine)."""
+3 contacts one pass was 1.5 to 1.9 times faster than passes of 4,096 (2-core machine, pair
+width 16 and width 24)."""
 
 CLOSURE_THRESHOLD = 0.5
 """Where the closure probability is below this the network calls the grasp not force closure,
