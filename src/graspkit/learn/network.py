@@ -122,17 +122,12 @@ def subsets(k: int, size: int) -> torch.Tensor:
     return torch.tensor(chosen, dtype=torch.long).reshape(len(chosen), size).T.contiguous()
 
 
-def _affine(layer: nn.Linear, x: torch.Tensor) -> torch.Tensor:
-    """``W x + b`` over the leading (feature) axis of a column tensor ``(in, ...)``."""
-    y = torch.addmm(
-        layer.bias[:, None], layer.weight, x.reshape(x.shape[0], math.prod(x.shape[1:]))
-    )
-    return y.reshape(layer.out_features, *x.shape[1:])
-
-
-def _linear(weight: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
-    """``W x`` over the leading axis of a column tensor ``(in, ...)``."""
-    y = torch.mm(weight, x.reshape(x.shape[0], math.prod(x.shape[1:])))
+def _linear(
+    weight: torch.Tensor, x: torch.Tensor, bias: torch.Tensor | None = None
+) -> torch.Tensor:
+    """``W x`` (``+ b`` with a bias) over the leading (feature) axis of a column tensor."""
+    flat = x.reshape(x.shape[0], math.prod(x.shape[1:]))
+    y = torch.mm(weight, flat) if bias is None else torch.addmm(bias[:, None], weight, flat)
     return y.reshape(weight.shape[0], *x.shape[1:])
 
 
@@ -290,7 +285,8 @@ class GraspNet(nn.Module):
         else:
             mean = (h * weight).sum(1) / weight.sum(0).clamp(min=1.0)
             peak = h.masked_fill(~mask, -torch.inf).amax(1)
-        return _affine(self.out, _affine(self.hidden, torch.cat([mean, peak])).relu_())
+        hidden = _linear(self.hidden.weight, torch.cat([mean, peak]), self.hidden.bias).relu_()
+        return _linear(self.out.weight, hidden, self.out.bias)
 
     def _messages(
         self,
