@@ -146,25 +146,27 @@ def pair_invariants(geometry: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor
     Tensor, shape (PAIR_INVARIANTS, q, B)
 
     """
-    first, second = geometry.index_select(1, pairs[0]), geometry.index_select(1, pairs[1])
-    pi, ni, pj, nj = first[:3], first[3:], second[:3], second[3:]
-    # r and the cosines from the differences: ‖p_i‖² + ‖p_j‖² − 2 p_i·p_j cancels in float32
-    difference = pj - pi
-    squared = (difference * difference).sum(0)
-    distance = squared.sqrt()
-    inverse = 1.0 / distance.clamp(min=_TINY)
-    return torch.stack(
-        [
-            (pi * pj).sum(0),
-            (pi * nj).sum(0),
-            (ni * pj).sum(0),
-            (ni * nj).sum(0),
-            squared,
-            distance,
-            (ni * difference).sum(0) * inverse,
-            -(nj * difference).sum(0) * inverse,
-        ]
-    )
+    q, count = pairs.shape[1], geometry.shape[2]
+    # sides[v, x, s]: coordinate x of the position (v = 0) or normal (v = 1) of contact i (s = 0)
+    # or j (s = 1); every number below is written in place into e, a few passes over the batch
+    sides = geometry.index_select(1, pairs.reshape(-1)).reshape(2, 3, 2, q, count)
+    e = geometry.new_empty(PAIR_INVARIANTS, q, count)
+    ends = sides.transpose(0, 1)  # (x, v, s, q, B)
+    _dot(ends[:, :, None, 0], ends[:, None, :, 1], e[:4].view(2, 2, q, count))
+    difference = sides[0, :, 1] - sides[0, :, 0]  # p_j − p_i: ‖p_i‖² + ‖p_j‖² − 2 p_i·p_j cancels
+    _dot(difference, difference, e[4])
+    distance = torch.sqrt(e[4], out=e[5])
+    cosines = _dot(sides[1], difference[:, None], e[6:])  # n_i·(p_j − p_i), n_j·(p_j − p_i)
+    cosines.div_(distance.clamp(min=_TINY))
+    e[7].neg_()
+    return e
+
+
+def _dot(a: torch.Tensor, b: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
+    """``out = Σ_x a[x] b[x]`` over the leading axis (the 3 coordinates; the rest broadcasts)."""
+    torch.mul(a[0], b[0], out=out)
+    out.addcmul_(a[1], b[1])
+    return out.addcmul_(a[2], b[2])
 
 
 def triple_invariants(geometry: torch.Tensor, triples: torch.Tensor) -> torch.Tensor:
@@ -183,17 +185,24 @@ def triple_invariants(geometry: torch.Tensor, triples: torch.Tensor) -> torch.Te
         ``[:, r, T]`` belongs to contact ``triples[r, T]``.
 
     """
+    shape = triples.shape[1], geometry.shape[2]
     members = geometry.index_select(1, triples.reshape(-1))
-    members = members.reshape(GEOMETRY, 3, triples.shape[1], geometry.shape[2])
-    a, b, c = members[:3, 0], members[:3, 1], members[:3, 2]
-    u, v = b - a, c - a
-    normal = torch.stack(  # u × v, by components (faster than torch.linalg.cross here)
-        [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-    )
-    normal = normal / ((normal * normal).sum(0) + PLANE_SOFTENING**2).sqrt()  # (3, t, B)
-    offset = -(a * normal).sum(0)  # the centre (the origin) relative to the plane
-    cosine = (members[3:] * normal[:, None]).sum(0)  # (3 members, t, B)
-    return torch.stack([cosine.abs(), cosine * offset, offset.abs().expand_as(cosine)])
+    members = members.reshape(2, 3, 3, *shape)  # [position/normal, x, member, T, B]
+    a = members[0, :, 0]
+    edges = members[0, :, 1:] - a[:, None]  # b − a and c − a, (x, 2, t, B)
+    cyclic = torch.cat([edges, edges[:2]])  # rows x = 0..4 hold coordinate x mod 3
+    # (u × v)_x = u_{x+1} v_{x+2} − u_{x+2} v_{x+1}, every x at once
+    normal = cyclic[1:4, 0] * cyclic[2:5, 1]
+    normal.addcmul_(cyclic[2:5, 0], cyclic[1:4, 1], value=-1.0)
+    normal.mul_(_dot(normal, normal, normal.new_empty(shape)).add_(PLANE_SOFTENING**2).rsqrt_())
+    t = geometry.new_empty(TRIPLE_INVARIANTS, 3, *shape)
+    offset = _dot(a, normal, t[2, 0]).neg_()  # the centre (the origin) relative to the plane
+    cosine = _dot(members[1], normal[:, None], t[0])  # (3 members, t, B)
+    torch.mul(cosine, offset, out=t[1])
+    cosine.abs_()
+    offset.abs_()
+    t[2, 1:] = offset
+    return t
 
 
 class GraspNet(nn.Module):
@@ -269,16 +278,15 @@ class GraspNet(nn.Module):
             The outputs :data:`OUTPUTS`, one column per grasp.
 
         """
-        p, n = geometry[:3], geometry[3:GEOMETRY]
-        k, count = p.shape[1], p.shape[2]
+        k, count = geometry.shape[1], geometry.shape[2]
         weight = None if mask is None else mask.to(geometry.dtype)  # (k, B)
-        inputs = p.new_zeros(CONTACT_INVARIANTS + self.pair_width, k, count)
-        torch.sum(p * p, 0, out=inputs[0])
-        torch.sum(p * n, 0, out=inputs[1])
+        inputs = geometry.new_zeros(CONTACT_INVARIANTS + self.pair_width, k, count)
+        vectors = geometry.reshape(2, 3, k, count).transpose(0, 1)  # (x, position/normal, k, B)
+        _dot(vectors[:, 0], vectors, inputs[:2])  # p̂_i·p̂_i and p̂_i·n_i
         self._triples(geometry, weight, inputs[2:CONTACT_INVARIANTS])
         self._messages(geometry, scalars, weight, inputs[CONTACT_INVARIANTS:])
         h = _linear(self.contact.weight, inputs)
-        h += _linear(self.contact_scalars.weight, scalars) + self.contact.bias[:, None, None]
+        h += _linear(self.contact_scalars.weight, scalars, self.contact.bias)
         h.relu_()  # (width, k, B)
         if weight is None:
             mean, peak = h.mean(1), h.amax(1)
@@ -303,21 +311,24 @@ class GraspNet(nn.Module):
         if k < 2:
             return
         pairs = subsets(k, 2).to(geometry.device)
-        first, second = pairs[0], pairs[1]
+        q, ends = pairs.shape[1], pairs.reshape(-1)
         e = pair_invariants(geometry, pairs)  # (8, q, B)
-        both = torch.cat([self.pair.weight, self.pair.weight[:, list(SWAP)]])
-        a = _linear(both, e).reshape(2, width, pairs.shape[1], count)  # to i, to j
-        receiving, sending = _linear(self.pair_scalars.weight, scalars).split(width)
-        to_first = receiving[:, first] + sending[:, second]
-        to_second = receiving[:, second] + sending[:, first]
-        a += torch.stack([to_first, to_second]) + self.pair.bias[:, None, None]
+        w = self.pair.weight
+        swap = torch.tensor(SWAP, device=w.device)
+        # row 2r + d: unit r of ψ toward contact i (d = 0) or toward j (d = 1, ψ_ji)
+        both = torch.stack([w, w.index_select(1, swap)], 1).reshape(2 * width, PAIR_INVARIANTS)
+        a = _linear(both, e).view(width, 2, q, count)
+        # the scalar terms W_r s_i + W_s s_j: per contact once, then gathered to the pairs
+        own = _linear(self.pair_scalars.weight, scalars).view(2, width, k, -1)  # W_r s, W_s s
+        own = own.index_select(2, ends).view(2, width, 2, q, -1)  # [role, unit, end, pair]
+        a += own[0] + own[1].flip(1) + self.pair.bias[:, None, None, None]
         a.relu_()
         if weight is None:
             others: torch.Tensor | float = k - 1.0
         else:
-            a = a * (weight[first] * weight[second])
+            a = a * weight.index_select(0, ends).view(2, q, count).prod(0)
             others = (weight.sum(0) - 1.0).clamp(min=1.0)
-        message.index_add_(1, first, a[0]).index_add_(1, second, a[1]).div_(others)
+        message.index_add_(1, ends, a.view(width, 2 * q, count)).div_(others)
 
     @staticmethod
     def _triples(
@@ -331,13 +342,15 @@ class GraspNet(nn.Module):
         if k < 3:
             return
         triples = subsets(k, 3).to(geometry.device)
+        members = triples.reshape(-1)
         t = triple_invariants(geometry, triples)  # (3, 3, t, B)
         if weight is None:
             holding: torch.Tensor | float = (k - 1.0) * (k - 2.0) / 2.0
         else:
-            t = t * (weight[triples[0]] * weight[triples[1]] * weight[triples[2]])
+            t = t * weight.index_select(0, members).view(
+                triples.shape[0], -1, weight.shape[1]
+            ).prod(0)
             others = weight.sum(0) - 1.0
             holding = (others * (others - 1.0) / 2.0).clamp(min=1.0)
-        for member in range(3):
-            features.index_add_(1, triples[member], t[:, member])
+        features.index_add_(1, members, t.reshape(TRIPLE_INVARIANTS, members.shape[0], -1))
         features.div_(holding)
