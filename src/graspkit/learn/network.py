@@ -131,6 +131,18 @@ def _linear(
     return y.reshape(weight.shape[0], *x.shape[1:])
 
 
+def _shares(real: torch.Tensor | float) -> tuple[torch.Tensor | float, torch.Tensor | float]:
+    """The pairs and the triples holding a contact, of ``real`` contacts (at least 1 each).
+
+    ``k − 1`` and ``(k − 1)(k − 2) / 2``: the divisors of the means ``m_i`` and ``t_i``.
+    """
+    others = real - 1.0
+    triples = others * (others - 1.0) / 2.0
+    if isinstance(real, torch.Tensor):
+        return others.clamp(min=1.0), triples.clamp(min=1.0)
+    return max(others, 1.0), max(triples, 1.0)
+
+
 def pair_invariants(geometry: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor:
     """``e_ij`` of the pairs ``(i, j)`` = the columns of ``pairs``.
 
@@ -280,18 +292,30 @@ class GraspNet(nn.Module):
         """
         k, count = geometry.shape[1], geometry.shape[2]
         weight = None if mask is None else mask.to(geometry.dtype)  # (k, B)
-        inputs = geometry.new_zeros(CONTACT_INVARIANTS + self.pair_width, k, count)
+        real = float(k) if weight is None else weight.sum(0)  # contacts per grasp
+        inputs = geometry.new_empty(CONTACT_INVARIANTS + self.pair_width, k, count)
         vectors = geometry.reshape(2, 3, k, count).transpose(0, 1)  # (x, position/normal, k, B)
         _dot(vectors[:, 0], vectors, inputs[:2])  # p̂_i·p̂_i and p̂_i·n_i
-        self._triples(geometry, weight, inputs[2:CONTACT_INVARIANTS])
-        self._messages(geometry, scalars, weight, inputs[CONTACT_INVARIANTS:])
-        h = _linear(self.contact.weight, inputs)
+        sums = inputs[2:].zero_()
+        self._triples(geometry, weight, sums[:TRIPLE_INVARIANTS])
+        self._messages(geometry, scalars, weight, sums[TRIPLE_INVARIANTS:])
+        pair_share, triple_share = _shares(real)
+        contact = self.contact.weight
+        if weight is None:  # the same counts everywhere: divide the weights, not the sums
+            divisors = (
+                [1.0] * 2 + [triple_share] * TRIPLE_INVARIANTS + [pair_share] * self.pair_width
+            )
+            contact = contact / torch.tensor(divisors, dtype=contact.dtype, device=contact.device)
+        else:
+            sums[:TRIPLE_INVARIANTS].div_(triple_share)
+            sums[TRIPLE_INVARIANTS:].div_(pair_share)
+        h = _linear(contact, inputs)
         h += _linear(self.contact_scalars.weight, scalars, self.contact.bias)
         h.relu_()  # (width, k, B)
         if weight is None:
             mean, peak = h.mean(1), h.amax(1)
         else:
-            mean = (h * weight).sum(1) / weight.sum(0).clamp(min=1.0)
+            mean = (h * weight).sum(1) / real.clamp(min=1.0)
             peak = h.masked_fill(~mask, -torch.inf).amax(1)
         hidden = _linear(self.hidden.weight, torch.cat([mean, peak]), self.hidden.bias).relu_()
         return _linear(self.out.weight, hidden, self.out.bias)
@@ -303,10 +327,7 @@ class GraspNet(nn.Module):
         weight: torch.Tensor | None,
         message: torch.Tensor,
     ) -> None:
-        """Add ``m_i`` to ``message`` (zeros, ``(pair, k, B)``).
-
-        ``m_i`` is the mean of ``ψ_ij`` over the other (real) contacts ``j``.
-        """
+        """Add the sums ``Σ_j ψ_ij`` over the other (real) contacts ``j`` to ``message``."""
         k, count, width = geometry.shape[1], geometry.shape[2], self.pair_width
         if k < 2:
             return
@@ -323,34 +344,21 @@ class GraspNet(nn.Module):
         own = own.index_select(2, ends).view(2, width, 2, q, -1)  # [role, unit, end, pair]
         a += own[0] + own[1].flip(1) + self.pair.bias[:, None, None, None]
         a.relu_()
-        if weight is None:
-            others: torch.Tensor | float = k - 1.0
-        else:
+        if weight is not None:
             a = a * weight.index_select(0, ends).view(2, q, count).prod(0)
-            others = (weight.sum(0) - 1.0).clamp(min=1.0)
-        message.index_add_(1, ends, a.view(width, 2 * q, count)).div_(others)
+        message.index_add_(1, ends, a.view(width, 2 * q, count))
 
     @staticmethod
     def _triples(
         geometry: torch.Tensor, weight: torch.Tensor | None, features: torch.Tensor
     ) -> None:
-        """Add ``t_i`` to ``features`` (zeros, ``(TRIPLE_INVARIANTS, k, B)``).
-
-        ``t_i`` is the mean of ``t_{T,i}`` over the (real) triples holding ``i``.
-        """
+        """Add the sums ``Σ_T t_{T,i}`` over the (real) triples holding ``i`` to ``features``."""
         k = geometry.shape[1]
         if k < 3:
             return
         triples = subsets(k, 3).to(geometry.device)
         members = triples.reshape(-1)
         t = triple_invariants(geometry, triples)  # (3, 3, t, B)
-        if weight is None:
-            holding: torch.Tensor | float = (k - 1.0) * (k - 2.0) / 2.0
-        else:
-            t = t * weight.index_select(0, members).view(
-                triples.shape[0], -1, weight.shape[1]
-            ).prod(0)
-            others = weight.sum(0) - 1.0
-            holding = (others * (others - 1.0) / 2.0).clamp(min=1.0)
+        if weight is not None:
+            t = t * weight.index_select(0, members).view(3, -1, weight.shape[1]).prod(0)
         features.index_add_(1, members, t.reshape(TRIPLE_INVARIANTS, members.shape[0], -1))
-        features.div_(holding)
