@@ -37,7 +37,7 @@ from graspkit.statics import quality
 BINS = 10
 """Bins of predicted probability in the calibration table."""
 
-TIMING = 16_384
+TIMING = 32_768
 """Most grasps of the batch that prediction and exact ε are timed on."""
 
 REPEATS = 3

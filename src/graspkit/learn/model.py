@@ -10,6 +10,7 @@ epochs, seed, losses, and whether a success head was trained). It is read back w
 
 from __future__ import annotations
 
+import math
 import pickle
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -38,13 +39,31 @@ invariants, :mod:`graspkit.learn.network`)."""
 SHIPPED = "grasp_net.pt"
 """The shipped weights' file name in ``graspkit/learn/weights``."""
 
-PREDICT_BATCH = 16_384
-"""Grasps per forward pass. It bounds memory, which grows with the pairs and triples of ``k``
-contacts, ``C(k, 2) + C(k, 3)`` (measured: about 190 MB more at ``k = 8`` than at 3, 700 MB at
-``k = 12``). Every step of the network is a few short
-PyTorch operations, so fewer, longer passes pay less of their fixed cost: on 16,384 grasps of
-3 contacts one pass was 1.5 to 1.9 times faster than passes of 4,096 (2-core machine, pair
-width 16 and width 24)."""
+PREDICT_COLUMNS = 1 << 18
+"""Contacts, pairs and triples of contacts in one forward pass (:func:`pass_grasps`).
+
+The network's intermediate tensors grow with these counts, ``k + C(k, 2) + C(k, 3)`` per grasp
+of ``k`` contacts, so this bounds a pass's memory whatever ``k``. Every step of the network is
+a few short PyTorch operations, so fewer, longer passes pay less of their fixed cost: 37,449
+grasps of 3 contacts make one pass."""
+
+
+def pass_grasps(k: int) -> int:
+    """Grasps of ``k`` contacts per forward pass: ``PREDICT_COLUMNS // (k + C(k, 2) + C(k, 3))``.
+
+    Parameters
+    ----------
+    k : int
+        Contacts per grasp (padding included).
+
+    Returns
+    -------
+    int
+        At least 1.
+
+    """
+    return max(1, PREDICT_COLUMNS // (k + math.comb(k, 2) + math.comb(k, 3)))
+
 
 CLOSURE_THRESHOLD = 0.5
 """Where the closure probability is below this the network calls the grasp not force closure,
@@ -114,8 +133,10 @@ class LearnedModel:
         y[2].sigmoid_()
         return y.cpu()
 
-    def _passes(self, count: int, columns: Callable[[int, int], tuple]) -> NDArray[np.float64]:
-        """The outputs ``(count, 3)`` of ``count`` grasps, :data:`PREDICT_BATCH` per pass.
+    def _passes(
+        self, count: int, k: int, columns: Callable[[int, int], tuple]
+    ) -> NDArray[np.float64]:
+        """The outputs ``(count, 3)`` of ``count`` grasps of ``k`` contacts, in passes.
 
         ``columns(start, stop)`` gives the geometry, scalars and mask (or None) of grasps
         start:stop.
@@ -123,8 +144,9 @@ class LearnedModel:
         self.net.eval()
         out = torch.zeros(3, count)
         with torch.inference_mode():
-            for start in range(0, count, PREDICT_BATCH):
-                stop = min(start + PREDICT_BATCH, count)
+            size = pass_grasps(k)
+            for start in range(0, count, size):
+                stop = min(start + size, count)
                 out[:, start:stop] = self._forward(*columns(start, stop))
         return out.numpy().T.astype(np.float64)
 
@@ -151,7 +173,7 @@ class LearnedModel:
             chunk = np.ascontiguousarray(rows[start:stop].transpose(2, 1, 0), dtype=np.float32)
             return chunk[:GEOMETRY], chunk[GEOMETRY:], None if part.all() else part.T
 
-        return self._passes(rows.shape[0], columns)
+        return self._passes(rows.shape[0], rows.shape[1], columns)
 
     def predict(self, grasp: Grasp) -> Prediction:
         """Predict force closure and ε of a (batched) grasp of point contacts.
@@ -181,7 +203,7 @@ class LearnedModel:
             part = slice(start, stop)
             return *contact_columns(positions[part], normals[part], center[part], scalars), None
 
-        y = self._passes(positions.shape[0], columns)
+        y = self._passes(positions.shape[0], positions.shape[1], columns)
         shape = grasp.batch_shape
         success = y[:, 2].reshape(shape) if self.has_success else None
         return Prediction(y[:, 0].reshape(shape), y[:, 1].reshape(shape), success)
