@@ -128,9 +128,8 @@ class LearnedModel:
         y = self.net.forward_columns(
             torch.from_numpy(geometry).to(device), torch.from_numpy(scalars).to(device), m
         )
-        y[0].sigmoid_()
+        y[::2].sigmoid_()  # both probabilities in one pass (rows 0 and 2)
         y[1].clamp_(min=0.0).mul_(EPSILON_UNIT).masked_fill_(y[0] < CLOSURE_THRESHOLD, 0.0)
-        y[2].sigmoid_()
         return y.cpu()
 
     def _passes(
