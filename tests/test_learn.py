@@ -444,6 +444,27 @@ def test_predict_has_the_batch_shape(shipped):
     )
 
 
+def test_a_pass_holds_a_fixed_number_of_contacts_pairs_and_triples():
+    for k in range(1, 16):
+        load = k + k * (k - 1) // 2 + k * (k - 1) * (k - 2) // 6
+        size = model.pass_grasps(k)
+        assert size * load <= model.PREDICT_COLUMNS < (size + 1) * load
+    assert model.pass_grasps(3) == model.PREDICT_COLUMNS // 7 > 32_000  # a timed batch in one
+    assert model.pass_grasps(400) == 1  # more subsets than the budget still make a pass
+
+
+def test_predictions_do_not_depend_on_how_the_batch_is_split_into_passes(shipped, monkeypatch):
+    g = grasps(15, 23)
+    whole = shipped.predict(g)
+    monkeypatch.setattr(model, "PREDICT_COLUMNS", 15 * 5)  # passes of 5, 4 contacts each
+    assert model.pass_grasps(4) == 5
+    parts = shipped.predict(g)
+    np.testing.assert_allclose(parts.closure_probability, whole.closure_probability, atol=1e-6)
+    np.testing.assert_allclose(parts.epsilon, whole.epsilon, atol=1e-6)
+    rows, mask = features.grasp_rows(g), np.ones((23, 4), dtype=bool)
+    np.testing.assert_allclose(shipped.outputs(rows, mask)[:, 1], whole.epsilon, atol=1e-6)
+
+
 def test_epsilon_is_zero_where_the_network_calls_the_grasp_not_closure(shipped):
     p = shipped.predict(grasps(14, 400, gk.HardFinger(0.5)))
     below = p.closure_probability < model.CLOSURE_THRESHOLD
