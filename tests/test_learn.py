@@ -366,7 +366,7 @@ def test_predictions_are_invariant_to_permuting_the_contacts(shipped):
         swapped = gk.Grasp(g.positions[:, order], g.rotations[:, order], g.models, g.center)
         other = shipped.predict(swapped)
         # sums of float32 terms taken in another order: equal to rounding, within the same
-        # bounds as the rigid motions below (measured 2.3e-6 and 1.6e-7)
+        # bounds as the rigid motions below (measured 1.5e-6 and 1.8e-7)
         np.testing.assert_allclose(other.closure_probability, base.closure_probability, atol=1e-5)
         np.testing.assert_allclose(other.epsilon, base.epsilon, atol=1e-6)
 
@@ -389,7 +389,7 @@ def test_predictions_are_invariant_to_rigid_motions_measured(shipped):
             worst_p, np.max(np.abs(other.closure_probability - base.closure_probability))
         )
         worst_e = max(worst_e, np.max(np.abs(other.epsilon - base.epsilon)))
-    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 6.0e-6, 8.9e-8
+    assert worst_p < 1e-5 and worst_e < 1e-6, (worst_p, worst_e)  # measured 4.0e-6, 7.5e-8
     assert np.ptp(base.epsilon) > 1e-3  # the predictions vary, so the bound says something
 
 
@@ -485,9 +485,9 @@ def test_shipped_weights_agree_with_exact_labels_on_held_out_objects(shipped):
     p = shipped.predict(g)
     closure = gk.force_closure(g, cone="exact").is_closure.astype(float)
     exact = gk.quality.epsilon(g, cone="exact")
-    assert evaluation.roc_auc(closure, p.closure_probability) > 0.9  # chance 0.5; measured 0.999
+    assert evaluation.roc_auc(closure, p.closure_probability) > 0.9  # chance 0.5; measured 0.9996
     known = ~np.isnan(exact)
-    assert evaluation._spearman(p.epsilon[known], exact[known]) > 0.6  # chance 0; measured 0.94
+    assert evaluation._spearman(p.epsilon[known], exact[known]) > 0.6  # chance 0; measured 0.96
 
 
 def test_the_shipped_file_is_small():

@@ -43,9 +43,11 @@ PREDICT_COLUMNS = 1 << 18
 """Contacts, pairs and triples of contacts in one forward pass (:func:`pass_grasps`).
 
 The network's intermediate tensors grow with these counts, ``k + C(k, 2) + C(k, 3)`` per grasp
-of ``k`` contacts, so this bounds a pass's memory whatever ``k``. Every step of the network is
-a few short PyTorch operations, so fewer, longer passes pay less of their fixed cost: 37,449
-grasps of 3 contacts make one pass."""
+of ``k`` contacts, so this bounds a pass's memory whatever ``k`` (measured: a pass raised the
+peak memory by 27, 21, 28 and 34 MB at ``k`` = 3, 5, 8 and 12; passes of 16,384 grasps had
+needed 700 MB at ``k = 12``). Every step of the network is a few short PyTorch operations, so
+fewer, longer passes pay less of their fixed cost: 37,449 grasps of 3 contacts make one pass
+(measured on 32,000 grasps after exact ε: 0.36 µs a grasp in one pass, 0.44 in two)."""
 
 
 def pass_grasps(k: int) -> int:

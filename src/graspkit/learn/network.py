@@ -52,9 +52,12 @@ Zaheer et al., "Deep Sets", NeurIPS 2017.
 The computation runs on *columns*: tensors of shape ``(features, k, B)`` with the batch last and
 contiguous, so every step runs over long rows of grasps. Each unordered pair's invariants are
 computed once: those of ``(j, i)`` are a permutation of those of ``(i, j)`` (:data:`SWAP`), so
-one product with ``[W; W P]`` gives both directions. Where the scalars are the same in every
-grasp of the batch (the same models, none with torsional friction, whose γ/λ differs from grasp
-to grasp), their terms are computed once, not per grasp.
+one product with the rows of ``W`` and ``W P`` interleaved gives both directions. Where the
+scalars are the same in every grasp of the batch (the same models, none with torsional friction,
+whose γ/λ differs from grasp to grasp), their terms are computed once, not per grasp. The
+invariants are written in place, a few passes over the batch each, and where no contact is
+padding the means' divisors ``k − 1`` and ``(k − 1)(k − 2)/2`` divide the contact layer's
+weights rather than the sums (docs/conventions.md §16).
 :meth:`GraspNet.forward` takes rows ``(B, k, WIDTH)`` and transposes; prediction builds
 columns directly (:func:`graspkit.learn.features.contact_columns`).
 """
