@@ -456,13 +456,28 @@ def test_a_pass_holds_a_fixed_number_of_contacts_pairs_and_triples():
 def test_predictions_do_not_depend_on_how_the_batch_is_split_into_passes(shipped, monkeypatch):
     g = grasps(15, 23)
     whole = shipped.predict(g)
-    monkeypatch.setattr(model, "PREDICT_COLUMNS", 15 * 5)  # passes of 5, 4 contacts each
-    assert model.pass_grasps(4) == 5
+    rows = features.grasp_rows(g)
+    padded = np.concatenate(
+        [rows, np.random.default_rng(3).normal(size=(23, 1, features.WIDTH))], 1
+    )
+    real = np.arange(5) < 4
+    monkeypatch.setattr(model, "PREDICT_COLUMNS", 14 * 5)
+    assert model.pass_grasps(4) == 5 and model.pass_grasps(5) == 2  # 14 and 25 per grasp
     parts = shipped.predict(g)
     np.testing.assert_allclose(parts.closure_probability, whole.closure_probability, atol=1e-6)
     np.testing.assert_allclose(parts.epsilon, whole.epsilon, atol=1e-6)
-    rows, mask = features.grasp_rows(g), np.ones((23, 4), dtype=bool)
-    np.testing.assert_allclose(shipped.outputs(rows, mask)[:, 1], whole.epsilon, atol=1e-6)
+    masked = shipped.outputs(padded.astype(np.float32), np.tile(real, (23, 1)))  # with a mask
+    np.testing.assert_allclose(masked[:, 0], whole.closure_probability, atol=1e-5)
+    np.testing.assert_allclose(masked[:, 1], whole.epsilon, atol=1e-6)
+
+
+def test_empty_batches_give_empty_outputs(shipped):
+    assert model.pass_grasps(0) == model.PREDICT_COLUMNS
+    empty = np.zeros((0, 3, features.WIDTH), dtype=np.float32)
+    assert shipped.outputs(empty, np.zeros((0, 3), dtype=bool)).shape == (0, 3)
+    with torch.no_grad():
+        y = shipped.net(torch.from_numpy(empty), torch.zeros(0, 3, dtype=torch.bool))
+    assert y.shape == (0, len(network.OUTPUTS))
 
 
 def test_epsilon_is_zero_where_the_network_calls_the_grasp_not_closure(shipped):

@@ -40,7 +40,8 @@ SHIPPED = "grasp_net.pt"
 """The shipped weights' file name in ``graspkit/learn/weights``."""
 
 PREDICT_COLUMNS = 1 << 18
-"""Contacts, pairs and triples of contacts in one forward pass (:func:`pass_grasps`).
+"""At most this many contacts, pairs and triples in one forward pass (:func:`pass_grasps`; a
+pass holds at least one grasp).
 
 The network's intermediate tensors grow with these counts, ``k + C(k, 2) + C(k, 3)`` per grasp
 of ``k`` contacts, so this bounds a pass's memory whatever ``k`` (measured: a pass raised the
@@ -64,7 +65,7 @@ def pass_grasps(k: int) -> int:
         At least 1.
 
     """
-    return max(1, PREDICT_COLUMNS // (k + math.comb(k, 2) + math.comb(k, 3)))
+    return max(1, PREDICT_COLUMNS // max(1, k + math.comb(k, 2) + math.comb(k, 3)))
 
 
 CLOSURE_THRESHOLD = 0.5

@@ -134,7 +134,21 @@ def _linear(
     return y.reshape(weight.shape[0], *x.shape[1:])
 
 
-def _shares(real: torch.Tensor | float) -> tuple[torch.Tensor | float, torch.Tensor | float]:
+def _dot(a: torch.Tensor, b: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
+    """``out = Σ_x a[x] b[x]`` over the leading axis (the 3 coordinates; the rest broadcasts)."""
+    torch.mul(a[0], b[0], out=out)
+    out.addcmul_(a[1], b[1])
+    return out.addcmul_(a[2], b[2])
+
+
+def _all_real(weight: torch.Tensor, chosen: torch.Tensor) -> torch.Tensor:
+    """1 where every contact of a subset (a column of ``chosen``) is real, else 0: ``(C, B)``."""
+    return weight.index_select(0, chosen.reshape(-1)).view(*chosen.shape, weight.shape[1]).prod(0)
+
+
+def _mean_divisors(
+    real: torch.Tensor | float,
+) -> tuple[torch.Tensor | float, torch.Tensor | float]:
     """The pairs and the triples holding a contact, of ``real`` contacts (at least 1 each).
 
     ``k − 1`` and ``(k − 1)(k − 2) / 2``: the divisors of the means ``m_i`` and ``t_i``.
@@ -175,13 +189,6 @@ def pair_invariants(geometry: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor
     cosines.div_(distance.clamp(min=_TINY))
     e[7].neg_()
     return e
-
-
-def _dot(a: torch.Tensor, b: torch.Tensor, out: torch.Tensor) -> torch.Tensor:
-    """``out = Σ_x a[x] b[x]`` over the leading axis (the 3 coordinates; the rest broadcasts)."""
-    torch.mul(a[0], b[0], out=out)
-    out.addcmul_(a[1], b[1])
-    return out.addcmul_(a[2], b[2])
 
 
 def triple_invariants(geometry: torch.Tensor, triples: torch.Tensor) -> torch.Tensor:
@@ -302,11 +309,13 @@ class GraspNet(nn.Module):
         sums = inputs[2:].zero_()
         self._triples(geometry, weight, sums[:TRIPLE_INVARIANTS])
         self._messages(geometry, scalars, weight, sums[TRIPLE_INVARIANTS:])
-        pair_share, triple_share = _shares(real)
+        pair_share, triple_share = _mean_divisors(real)
         contact = self.contact.weight
         if weight is None:  # the same counts everywhere: divide the weights, not the sums
             divisors = (
-                [1.0] * 2 + [triple_share] * TRIPLE_INVARIANTS + [pair_share] * self.pair_width
+                [1.0] * (CONTACT_INVARIANTS - TRIPLE_INVARIANTS)
+                + [triple_share] * TRIPLE_INVARIANTS
+                + [pair_share] * self.pair_width
             )
             contact = contact / torch.tensor(divisors, dtype=contact.dtype, device=contact.device)
         else:
@@ -348,7 +357,7 @@ class GraspNet(nn.Module):
         a += own[0] + own[1].flip(1) + self.pair.bias[:, None, None, None]
         a.relu_()
         if weight is not None:
-            a = a * weight.index_select(0, ends).view(2, q, count).prod(0)
+            a = a * _all_real(weight, pairs)
         message.index_add_(1, ends, a.view(width, 2 * q, count))
 
     @staticmethod
@@ -363,5 +372,5 @@ class GraspNet(nn.Module):
         members = triples.reshape(-1)
         t = triple_invariants(geometry, triples)  # (3, 3, t, B)
         if weight is not None:
-            t = t * weight.index_select(0, members).view(3, -1, weight.shape[1]).prod(0)
+            t = t * _all_real(weight, triples)
         features.index_add_(1, members, t.reshape(TRIPLE_INVARIANTS, members.shape[0], -1))
