@@ -16,7 +16,6 @@ import numpy as np
 from graspkit.io.format import NOT_COMPUTABLE, json_array, json_number, number, vector
 from graspkit.io.report import closure_reason, json_report
 from graspkit.statics.closure import ClosureStatus
-from graspkit.statics.contact import EllipticSoftFinger, Frictionless, HardFinger, SoftFinger
 from graspkit.statics.forces import ForceStatus
 from graspkit.tolerances import DISPLAY_NOISE_RTOL
 
@@ -26,15 +25,6 @@ VERDICTS = {
     ClosureStatus.INCONCLUSIVE: "inconclusive",
 }
 """How a closure status reads in the text report."""
-
-
-MODEL_NAMES_OF = {
-    Frictionless: "frictionless",
-    HardFinger: "hard",
-    SoftFinger: "soft",
-    EllipticSoftFinger: "elliptic",
-}
-"""The name :func:`graspkit.statics.contact.contact_model` knows each contact model by."""
 
 
 def contact_model_json(models: Any) -> dict[str, Any] | list[dict[str, Any]]:
@@ -54,7 +44,7 @@ def contact_model_json(models: Any) -> dict[str, Any] | list[dict[str, Any]]:
     """
     rows = [
         {
-            "model": MODEL_NAMES_OF.get(type(m), type(m).__name__),
+            "model": m.name,
             "mu": json_number(getattr(m, "mu", None)),
             "gamma": json_number(getattr(m, "gamma", None)),
         }

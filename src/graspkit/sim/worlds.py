@@ -31,7 +31,6 @@ from graspkit.geometry.objects import Box, Cylinder, GraspObject, MeshObject, Sp
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene import OBJECT_BODY, add_object, build_spec, compile_spec
 from graspkit.sim.protocol import DexGraspBench
-from graspkit.statics.contact import ContactModel, EllipticSoftFinger, Frictionless, SoftFinger
 
 __all__ = ["HandWorld", "PointWorld", "finger_damping", "object_inertia", "trial"]
 
@@ -397,15 +396,6 @@ def finger_damping(protocol: DexGraspBench, mass: float = FINGER_MASS) -> float:
     return 2.0 * float(np.sqrt(protocol.finger_stiffness * mass))
 
 
-def _pair_terms(model: ContactModel) -> tuple[int, list[float]]:
-    """MuJoCo's contact dimension and friction ``(μ, μ, γ, 0, 0)`` for a contact model."""
-    if isinstance(model, Frictionless):
-        return 1, [0.0, 0.0, 0.0, 0.0, 0.0]
-    if isinstance(model, SoftFinger | EllipticSoftFinger):
-        return 4, [model.mu, model.mu, model.gamma, 0.0, 0.0]
-    return 3, [model.mu, model.mu, 0.0, 0.0, 0.0]
-
-
 class PointWorld(_World):
     """An object and spheres standing in for point contacts (module docstring).
 
@@ -448,13 +438,13 @@ class PointWorld(_World):
                 contype=0,
                 conaffinity=0,
             )
-            condim, friction = _pair_terms(model)
+            condim, friction = model.mujoco_contact()
             for geom in object_geoms:
                 spec.add_pair(
                     geomname1=geom,
                     geomname2=sphere,
                     condim=condim,
-                    friction=friction,
+                    friction=list(friction),
                     solref=SOLREF,
                     solimp=[*SOLIMP, 0.5, 2.0],
                 )

@@ -21,7 +21,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -40,9 +39,8 @@ from graspkit.statics._formulation import (
 )
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
-from graspkit.statics.contact import EllipticSoftFinger, HardFinger, SoftFinger
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import INRADIUS_RTOL, LEAST_SQUARES_RTOL, MARGIN_TOL
+from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
 from graspkit.validation import check_choice
 
 BATCH_CHUNK = 8192
@@ -458,7 +456,7 @@ def _pyramids(layout: ConeLayout, edges: int) -> tuple[ConeLayout, ConeLayout]:
     * elliptic soft fingers: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃`` is the unit ball in the coordinates
       ``u = (x₁/μ, x₂/μ, x₄/γ)`` at unit normal force. The ``cone="linear"`` generators are
       points on that sphere, so their hull is inscribed; divided by the inradius ``r`` of the
-      hull of those unit vectors (:func:`_sphere_inradius`, the least distance of its facets
+      hull of those unit vectors (the least distance of its facets
       from the centre), every facet lies at distance ≥ 1 and the scaled hull contains the
       ball: circumscribed;
     * frictionless contacts and planar hard fingers: their generators are exact; both
@@ -468,14 +466,7 @@ def _pyramids(layout: ConeLayout, edges: int) -> tuple[ConeLayout, ConeLayout]:
     """
     grasp = layout.grasp
     inner = cone_layout(grasp, "linear", edges)
-    factors = np.ones(grasp.offsets[-1])
-    for model, start in zip(grasp.models, grasp.offsets[:-1], strict=True):
-        if grasp.planar:
-            continue
-        if isinstance(model, HardFinger | SoftFinger):
-            factors[start : start + 2] = 1.0 / np.cos(np.pi / edges)
-        elif isinstance(model, EllipticSoftFinger):
-            factors[[start, start + 1, start + 3]] = 1.0 / _sphere_inradius(edges)
+    factors = np.concatenate([model.pyramid_scale(edges, grasp.planar) for model in grasp.models])
     outer = ConeLayout(
         grasp,
         "linear",
@@ -485,19 +476,6 @@ def _pyramids(layout: ConeLayout, edges: int) -> tuple[ConeLayout, ConeLayout]:
         inner.rows,
     )
     return inner, outer
-
-
-@lru_cache(maxsize=8)
-def _sphere_inradius(edges: int) -> float:
-    """Inradius of the hull of the elliptic generators' unit vectors (μ = γ = 1), by qhull.
-
-    Shrunk by :data:`INRADIUS_RTOL` so that rounding in qhull's offsets cannot overstate it.
-    """
-    from scipy.spatial import ConvexHull  # scipy loads only when an elliptic finger needs it
-
-    points = EllipticSoftFinger(1.0, 1.0).generators(edges, planar=False)[[0, 1, 3]].T
-    offsets = ConvexHull(points).equations[:, -1]
-    return float(np.min(-offsets)) * (1.0 - INRADIUS_RTOL)
 
 
 @dataclass(frozen=True)

@@ -25,12 +25,15 @@ matching components to zero; margins then measure the relative interior of the c
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
+from graspkit.tolerances import INRADIUS_RTOL
 from graspkit.validation import check_nonnegative, check_positive_int
 
 MIN_EDGES = 3
@@ -105,7 +108,23 @@ def _rows(size: int, pairs: list[tuple[list[float], float]]) -> tuple[NDArray, N
 
 
 class ContactModel(ABC):
-    """A contact model: which wrenches a contact transmits and its friction cone."""
+    """A contact model: which wrenches a contact transmits and its friction cone.
+
+    The one interface every part of graspkit uses to ask a model what it is (the way jaxlie's
+    ``MatrixLieGroup`` is the one interface of its groups): its wrench basis (:meth:`columns`),
+    its cone (:meth:`generators`, :meth:`cone_rows`, :meth:`dual_margin`,
+    :meth:`slice_terms`, :meth:`support`, :meth:`pyramid_scale`), its friction
+    (:attr:`frictional`, :meth:`with_mu`, :meth:`least_closing_mu`), its MuJoCo contact
+    (:meth:`mujoco_contact`) and its names (:attr:`name`, :meth:`describe`). Code outside this
+    module never tests a model's concrete class; a new model implements these methods and is
+    added to :data:`MODEL_NAMES` through :func:`contact_model`.
+    """
+
+    name: ClassVar[str]
+    """The model's name as spec files, reports and the command line spell it."""
+
+    frictional: ClassVar[bool] = True
+    """Whether the model has a tangential friction coefficient μ (all but frictionless)."""
 
     @abstractmethod
     def columns(self, planar: bool) -> tuple[int, ...]:
@@ -253,6 +272,84 @@ class ContactModel(ABC):
         return value, force
 
     @abstractmethod
+    def with_mu(self, mu: float) -> ContactModel:
+        """The same kind of model with friction coefficient ``mu``; other coefficients kept.
+
+        Parameters
+        ----------
+        mu : float
+            The new friction coefficient, ≥ 0 (ignored by frictionless contacts).
+
+        Returns
+        -------
+        ContactModel
+
+        """
+
+    @abstractmethod
+    def least_closing_mu(
+        self, x: NDArray[np.float64], planar: bool, margin: float = 0.0
+    ) -> NDArray[np.float64]:
+        r"""The least μ at which forces ``x`` keep ``margin`` in the μ-dependent cone constraints.
+
+        Hard and soft fingers: ``(‖x_t‖ + τ) / x_n`` (from ``‖x_t‖ ≤ μ x_n − τ``); elliptic
+        soft fingers: ``‖x_t‖ / √((x_n − τ)² − (x₄/γ)²)`` (from ``‖(x_t/μ, x₄/γ)‖ ≤ x_n − τ``);
+        frictionless contacts: 0 (docs/conventions.md §4). ``inf`` where no μ is enough. The
+        constraints that do not involve μ (``x_n ≥ τ``, ``|x₄| ≤ γ x_n − τ``) are left out.
+
+        Parameters
+        ----------
+        x : ndarray, shape (..., m_i)
+            The contact's force components.
+        planar : bool
+            Whether the grasp is planar.
+        margin : float
+            The margin τ ≥ 0.
+
+        Returns
+        -------
+        ndarray, shape (...)
+
+        """
+
+    @abstractmethod
+    def pyramid_scale(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        r"""Per force component, the factor that makes the inscribed pyramid circumscribed.
+
+        The ``cone="linear"`` generators (:meth:`generators`) span a pyramid inscribed in the
+        exact cone; multiplying their components by these factors gives one circumscribed
+        about it (docs/conventions.md §4): ``1 / cos(π/k)`` on the tangential components of
+        round cones (a regular k-gon of circumradius ``R`` has inradius ``R cos(π/k)``),
+        ``1 / r`` on the ellipsoid's axes (``r`` the inradius of the hull of the unit
+        generators), 1 where the generators are exact.
+
+        Parameters
+        ----------
+        edges : int
+            The number k of pyramid edges.
+        planar : bool
+            Whether the grasp is planar.
+
+        Returns
+        -------
+        ndarray, shape (m_i,)
+
+        """
+
+    @abstractmethod
+    def mujoco_contact(self) -> tuple[int, tuple[float, float, float, float, float]]:
+        """MuJoCo's contact dimension ``condim`` and friction ``(μ, μ, γ, 0, 0)`` for this model.
+
+        Returns
+        -------
+        int
+            1 (frictionless), 3 (sliding friction) or 4 (sliding and torsional).
+        tuple of 5 floats
+            Sliding, sliding, torsional, rolling, rolling coefficients.
+
+        """
+
+    @abstractmethod
     def describe(self) -> str:
         """A short human-readable name with coefficients, for reports.
 
@@ -312,6 +409,9 @@ def _edge_angles(edges: int) -> NDArray[np.float64]:
 class Frictionless(ContactModel):
     """Frictionless point contact: only a pushing normal force, ``B_i = e₃``, ``x ≥ 0``."""
 
+    name: ClassVar[str] = "frictionless"
+    frictional: ClassVar[bool] = False
+
     def columns(self, planar: bool) -> tuple[int, ...]:
         """The normal-force column."""
         return (1,) if planar else (2,)
@@ -332,22 +432,71 @@ class Frictionless(ContactModel):
         """The slice is the single point ``x_n = 1``."""
         return np.ones(1), ()
 
+    def with_mu(self, mu: float) -> ContactModel:
+        """Itself: a frictionless contact has no μ."""
+        return self
+
+    def least_closing_mu(
+        self, x: NDArray[np.float64], planar: bool, margin: float = 0.0
+    ) -> NDArray[np.float64]:
+        """0: no constraint involves μ."""
+        return np.zeros(np.shape(x)[:-1])
+
+    def pyramid_scale(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """1: the single generator is exact."""
+        return np.ones(1)
+
+    def mujoco_contact(self) -> tuple[int, tuple[float, float, float, float, float]]:
+        """``condim = 1``, no friction."""
+        return 1, (0.0, 0.0, 0.0, 0.0, 0.0)
+
     def describe(self) -> str:
         """Name for reports."""
         return "frictionless"
 
 
 @dataclass(frozen=True)
-class HardFinger(ContactModel):
-    """Point contact with Coulomb friction coefficient ``mu``: ``‖(x₁, x₂)‖ ≤ μ x₃``.
-
-    ``B_i = [I₃; 0]`` (docs/conventions.md §4). In the plane the force is ``(x_t, x_n)``.
-    """
+class _CoulombContact(ContactModel, ABC):
+    """A contact with Coulomb friction coefficient ``mu`` on its tangential force."""
 
     mu: float
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mu", check_nonnegative(self.mu, "mu"))
+
+    def with_mu(self, mu: float) -> ContactModel:
+        """The same model with friction coefficient ``mu``."""
+        return replace(self, mu=mu)
+
+    def least_closing_mu(
+        self, x: NDArray[np.float64], planar: bool, margin: float = 0.0
+    ) -> NDArray[np.float64]:
+        """``(‖x_t‖ + τ) / x_n``, inf where ``x_n ≤ 0``."""
+        tangential = np.linalg.norm(x[..., : 1 if planar else 2], axis=-1)
+        normal = x[..., self.normal_index(planar)]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(normal > 0.0, (tangential + margin) / normal, np.inf)
+
+    def pyramid_scale(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """``1 / cos(π/k)`` on the tangential components in 3-D; the planar edges are exact."""
+        factors = np.ones(self.size(planar))
+        if not planar:
+            factors[:2] = 1.0 / np.cos(np.pi / check_positive_int(edges, "edges", MIN_EDGES))
+        return factors
+
+
+@dataclass(frozen=True)
+class HardFinger(_CoulombContact):
+    """Point contact with Coulomb friction coefficient ``mu``: ``‖(x₁, x₂)‖ ≤ μ x₃``.
+
+    ``B_i = [I₃; 0]`` (docs/conventions.md §4). In the plane the force is ``(x_t, x_n)``.
+    """
+
+    name: ClassVar[str] = "hard"
+
+    def mujoco_contact(self) -> tuple[int, tuple[float, float, float, float, float]]:
+        """``condim = 3``: sliding friction μ."""
+        return 3, (self.mu, self.mu, 0.0, 0.0, 0.0)
 
     def columns(self, planar: bool) -> tuple[int, ...]:
         """The force columns."""
@@ -422,24 +571,27 @@ def _soft_rows(mu: float, gamma: float, elliptic: bool) -> ConeRows:
 
 
 @dataclass(frozen=True)
-class _TorsionalContact(ContactModel, ABC):
+class _TorsionalContact(_CoulombContact, ABC):
     """A soft contact: friction ``mu`` and torsional friction ``gamma`` (a length, in m).
 
     ``B_i = [[I₃, 0], [0, e₃]]``: the force and the moment about the normal
     (docs/conventions.md §4).
     """
 
-    mu: float
     gamma: float
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mu", check_nonnegative(self.mu, "mu"))
+        super().__post_init__()
         object.__setattr__(self, "gamma", check_nonnegative(self.gamma, "gamma"))
 
     def columns(self, planar: bool) -> tuple[int, ...]:
         """The force columns and the moment about the normal."""
         _planar_only_frictionless_or_hard(self, planar)
         return (0, 1, 2, 5)
+
+    def mujoco_contact(self) -> tuple[int, tuple[float, float, float, float, float]]:
+        """``condim = 4``: sliding friction μ and torsional friction γ."""
+        return 4, (self.mu, self.mu, self.gamma, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -449,6 +601,8 @@ class SoftFinger(_TorsionalContact):
     ``FC_i``: ``‖(x₁, x₂)‖ ≤ μ x₃`` and ``|x₄| ≤ γ x₃`` (docs/conventions.md §4). For a contact
     disk of radius a under uniform pressure, γ = (2/3) μ a.
     """
+
+    name: ClassVar[str] = "soft"
 
     def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
         """Each pyramid edge ``(μ cos, μ sin, 1)`` combined with torsion ``±γ``: 2k generators."""
@@ -489,6 +643,30 @@ class EllipticSoftFinger(_TorsionalContact):
 
     The margin of this model is measured in normal-force units: ``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d``.
     """
+
+    name: ClassVar[str] = "elliptic"
+
+    def least_closing_mu(
+        self, x: NDArray[np.float64], planar: bool, margin: float = 0.0
+    ) -> NDArray[np.float64]:
+        """``‖x_t‖ / √((x_n − τ)² − (x₄/γ)²)``, inf where the root is not real and positive.
+
+        With γ = 0 the cone is the soft finger's, and so is the answer.
+        """
+        if self.gamma == 0.0:
+            return super().least_closing_mu(x, planar, margin)
+        tangential = np.linalg.norm(x[..., :2], axis=-1)
+        normal = x[..., 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room = (normal - margin) ** 2 - (x[..., 3] / self.gamma) ** 2
+            return np.where((normal > margin) & (room > 0.0), tangential / np.sqrt(room), np.inf)
+
+    def pyramid_scale(self, edges: int, planar: bool) -> NDArray[np.float64]:
+        """``1 / r`` on ``(x₁, x₂, x₄)``, ``r`` the inradius of the unit generators' hull."""
+        _planar_only_frictionless_or_hard(self, planar)
+        factors = np.ones(4)
+        factors[[0, 1, 3]] = 1.0 / _sphere_inradius(check_positive_int(edges, "edges", MIN_EDGES))
+        return factors
 
     def generators(self, edges: int, planar: bool) -> NDArray[np.float64]:
         """Points ``(μ sin s cos t, μ sin s sin t, 1, γ cos s)`` on the ellipsoid's boundary.
@@ -534,7 +712,26 @@ class EllipticSoftFinger(_TorsionalContact):
         return f"elliptic soft finger (mu = {self.mu:g}, gamma = {self.gamma:g} m)"
 
 
-MODEL_NAMES = ("frictionless", "hard", "soft", "elliptic")
+@lru_cache(maxsize=8)
+def _sphere_inradius(edges: int) -> float:
+    """Inradius of the hull of the elliptic generators' unit vectors (μ = γ = 1), by qhull.
+
+    Shrunk by :data:`~graspkit.tolerances.INRADIUS_RTOL` so that rounding in qhull's offsets
+    cannot overstate it.
+    """
+    from scipy.spatial import ConvexHull  # scipy loads only when an elliptic finger needs it
+
+    points = EllipticSoftFinger(1.0, 1.0).generators(edges, planar=False)[[0, 1, 3]].T
+    offsets = ConvexHull(points).equations[:, -1]
+    return float(np.min(-offsets)) * (1.0 - INRADIUS_RTOL)
+
+
+_MODELS: dict[str, type[ContactModel]] = {
+    model.name: model for model in (Frictionless, HardFinger, SoftFinger, EllipticSoftFinger)
+}
+"""The registry: each model class by its :attr:`ContactModel.name`."""
+
+MODEL_NAMES = tuple(_MODELS)
 """The names of the contact models, as spec files and the command line spell them."""
 
 
@@ -570,12 +767,13 @@ def contact_model(
         raise InputError(
             f"{where}: unknown contact model {name!r}; one of {', '.join(MODEL_NAMES)}"
         )
-    if name == "frictionless":
-        return Frictionless()
+    model = _MODELS[name]
+    if not model.frictional:
+        return model()
     if mu is None:
         raise InputError(f"{where}.mu: a {name} contact needs a friction coefficient `mu`")
-    if name == "hard":
-        return HardFinger(mu)
+    if not issubclass(model, _TorsionalContact):
+        return model(mu)
     if gamma is None:
         raise InputError(f"{where}.gamma: a {name} contact needs a torsional coefficient `gamma`")
-    return SoftFinger(mu, gamma) if name == "soft" else EllipticSoftFinger(mu, gamma)
+    return model(mu, gamma)

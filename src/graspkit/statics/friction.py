@@ -11,7 +11,7 @@ the grasp is decided first and exactly, on the grasp with unbounded tangential f
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -32,13 +32,7 @@ from graspkit.statics.closure import (
     force_closure,
     obstructed,
 )
-from graspkit.statics.contact import (
-    ContactModel,
-    EllipticSoftFinger,
-    Frictionless,
-    HardFinger,
-    SoftFinger,
-)
+from graspkit.statics.contact import ContactModel, Frictionless
 from graspkit.statics.grasp import Grasp, frames_from_normals
 from graspkit.tolerances import FRICTION_TOL, MARGIN_TOL
 from graspkit.validation import check_positive
@@ -104,15 +98,6 @@ class FrictionResult:
         return f"FrictionResult(batch shape {values.shape}: min mu {value_range(values)})"
 
 
-def _with_mu(model: ContactModel, mu: float) -> ContactModel:
-    """``model`` with friction coefficient ``mu``; its kind and its γ are kept."""
-    if isinstance(model, Frictionless):
-        return model
-    if isinstance(model, (HardFinger, SoftFinger, EllipticSoftFinger)):
-        return replace(model, mu=mu)
-    raise InputError(f"models: min_friction does not know how to vary the friction of {model!r}")
-
-
 def infinite_friction_grasp(grasp: Grasp) -> tuple[Grasp, NDArray[np.intp]]:
     r"""The grasp with unbounded tangential friction ("μ = ∞"), as a grasp of bounded models.
 
@@ -144,12 +129,12 @@ def infinite_friction_grasp(grasp: Grasp) -> tuple[Grasp, NDArray[np.intp]]:
     planar = grasp.planar
     tangents = 1 if planar else 2
     positions, rotations = grasp.positions, grasp.rotations
-    bases = [_with_mu(model, 0.0) for model in grasp.models]
+    bases = [model.with_mu(0.0) for model in grasp.models]
     extra_positions, extra_normals = [], []
     groups = np.full((grasp.num_contacts, 1 + 2 * tangents), -1, dtype=np.intp)
     groups[:, 0] = np.arange(grasp.num_contacts)
     for index, model in enumerate(grasp.models):
-        if isinstance(model, Frictionless):
+        if not model.frictional:
             continue
         slot = 1
         for axis in range(tangents):
@@ -186,19 +171,15 @@ def _finite_forces(
 
 
 def _certified_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Per grasp, ``max_i ‖x_{i,t}‖ / x_{i,n}`` of forces ``x`` from :func:`_finite_forces`.
+    """Per grasp, the least μ whose cones hold forces ``x`` from :func:`_finite_forces`.
 
-    Above this coefficient the same internal force lies strictly inside every cone of
+    The largest :meth:`~graspkit.statics.contact.ContactModel.least_closing_mu` (margin 0)
+    over the contacts; above it the same internal force lies strictly inside every cone of
     ``grasp``.
     """
-    tangents = 1 if grasp.planar else 2
     ratio = np.zeros(forces.shape[:-1])
-    for model, start, normal in zip(
-        grasp.models, grasp.offsets[:-1], grasp.normal_components, strict=True
-    ):
-        if not isinstance(model, Frictionless):
-            tangential = np.linalg.norm(forces[..., start : start + tangents], axis=-1)
-            ratio = np.maximum(ratio, tangential / forces[..., normal])
+    for model, start, end in zip(grasp.models, grasp.offsets[:-1], grasp.offsets[1:], strict=True):
+        ratio = np.maximum(ratio, model.least_closing_mu(forces[..., start:end], grasp.planar))
     return ratio
 
 
@@ -381,7 +362,7 @@ class _Search:
 
 def _models_at(grasp: Grasp, mu: float) -> tuple[ContactModel, ...]:
     """The models of ``grasp`` with friction coefficient ``mu``."""
-    return tuple(_with_mu(model, mu) for model in grasp.models)
+    return tuple(model.with_mu(mu) for model in grasp.models)
 
 
 def _layout_at(grasp: Grasp, mu: float) -> ConeLayout:
@@ -650,29 +631,15 @@ def _interpolate(mus: NDArray[np.float64], margins: NDArray[np.float64]) -> NDAr
 def _least_closing_mu(grasp: Grasp, forces: NDArray[np.float64]) -> NDArray[np.float64]:
     r"""Per row of ``forces``, the least μ at which they keep the margin τ in every cone.
 
-    With τ = :data:`DESCENT_MARGIN`, per frictional contact (docs/conventions.md §4): hard and
-    soft fingers ``(‖x_t‖ + τ) / x_n`` (from ``‖x_t‖ ≤ μ x_n − τ``); elliptic soft fingers
-    ``‖x_t‖ / √((x_n − τ)² − (x₄/γ)²)`` (from ``‖(x_t/μ, x₄/γ)‖ ≤ x_n − τ``; inf where the
-    root is not real and positive). The constraints that do not involve μ (``x_n ≥ τ``,
-    ``|x₄| ≤ γ x_n − τ``) are left out: the trial at this μ decides anyway.
+    With τ = :data:`DESCENT_MARGIN`, the largest
+    :meth:`~graspkit.statics.contact.ContactModel.least_closing_mu` over the contacts
+    (docs/conventions.md §4). The constraints that do not involve μ are left out: the trial
+    at this μ decides anyway.
     """
-    tau = DESCENT_MARGIN
-    tangents = 1 if grasp.planar else 2
     least = np.zeros(forces.shape[0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for model, start, normal_index in zip(
-            grasp.models, grasp.offsets[:-1], grasp.normal_components, strict=True
-        ):
-            if isinstance(model, Frictionless):
-                continue
-            tangential = np.linalg.norm(forces[:, start : start + tangents], axis=-1)
-            normal = forces[:, normal_index]
-            if isinstance(model, EllipticSoftFinger) and model.gamma > 0.0:
-                room = (normal - tau) ** 2 - (forces[:, start + 3] / model.gamma) ** 2
-                need = np.where((normal > tau) & (room > 0.0), tangential / np.sqrt(room), np.inf)
-            else:
-                need = np.where(normal > 0.0, (tangential + tau) / normal, np.inf)
-            least = np.maximum(least, need)
+    for model, start, end in zip(grasp.models, grasp.offsets[:-1], grasp.offsets[1:], strict=True):
+        need = model.least_closing_mu(forces[:, start:end], grasp.planar, DESCENT_MARGIN)
+        least = np.maximum(least, need)
     return np.where(np.isnan(least), np.inf, least)
 
 
