@@ -28,7 +28,6 @@ LAYERS = {
     "graspkit.statics": 3,
     "graspkit.kinematics": 4,
     "graspkit.scene": 5,
-    "graspkit.hand_search": 6,
     "graspkit.sim": 6,
     "graspkit.learn": 6,
     "graspkit.synthesis": 7,
@@ -184,11 +183,22 @@ def test_import_graspkit_is_cheap():
         ("wrench_space", "graspkit.statics.wrench_space"),
     ],
 )
-def test_short_module_paths_are_the_layered_modules(short, layered):
+def test_short_module_names_are_the_layered_modules(short, layered):
     import importlib
 
     assert getattr(graspkit, short) is importlib.import_module(layered)
-    assert importlib.import_module(f"graspkit.{short}") is importlib.import_module(layered)
+    namespace: dict = {}
+    exec(f"from graspkit import {short} as module", namespace)
+    assert namespace["module"] is importlib.import_module(layered)
+
+
+def test_import_graspkit_changes_no_import_machinery():
+    """No meta-path finder or path hook is installed: ``import graspkit`` has no side effects."""
+    changed = run_python(
+        "import sys; before = (list(sys.meta_path), list(sys.path_hooks)); import graspkit; "
+        "print((list(sys.meta_path), list(sys.path_hooks)) != before)"
+    )
+    assert changed == "False"
 
 
 def test_readme_names_stay_importable():
@@ -214,14 +224,6 @@ def test_readme_names_stay_importable():
     assert callable(graspkit.quality.epsilon)
     assert hand.models.names()
     assert sorted(dir(graspkit)) == sorted(graspkit.__all__)
-
-
-def test_submodule_of_a_short_path_is_not_loaded_twice():
-    same = run_python(
-        "import graspkit.hand.finger as a, graspkit.kinematics.hand.finger as b; "
-        "print(a is b and a.Finger is b.Finger)"
-    )
-    assert same == "True"
 
 
 def test_unknown_attribute_is_an_attribute_error():

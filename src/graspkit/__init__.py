@@ -6,16 +6,16 @@ and hand kinematics (fingers, the hand Jacobian, Ω = (G, FC, J_h)). Formulas fo
 ``docs/conventions.md``.
 
 Every public name is loaded on first use (PEP 562), so ``import graspkit`` imports no solver,
-mesh or physics library. The subpackages show the layers: ``geometry`` → ``statics`` →
-``kinematics`` → applications (``scene``, ``synthesis``, ``dataset``, ``viz``, ``cli``).
+mesh or physics library and changes no global state (no import hooks). Short module names are
+attributes (``graspkit.quality``, ``from graspkit import hand``), not import paths: ``import
+graspkit.statics.quality`` is the module's one path. The subpackages show the layers:
+``geometry`` → ``statics`` → ``kinematics`` → applications (``scene``, ``synthesis``,
+``dataset``, ``viz``, ``cli``).
 """
 
 from __future__ import annotations
 
 import importlib
-import importlib.abc
-import importlib.util
-import sys
 from typing import Any
 
 __version__ = "0.1.0"
@@ -89,32 +89,3 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return __all__
-
-
-class _ShortPathFinder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
-    """Makes ``import graspkit.quality`` (and the other short paths) load the layered module.
-
-    Only names under ``graspkit.<short name>`` of :data:`_MODULES` are answered; the module
-    object is the layered one, so both paths give the same classes.
-    """
-
-    def find_spec(self, fullname, path=None, target=None):
-        head, _, rest = fullname.removeprefix("graspkit.").partition(".")
-        if not fullname.startswith("graspkit.") or head not in _MODULES:
-            return None
-        target_name = _MODULES[head] + ("." + rest if rest else "")
-        if target_name == fullname:
-            return None
-        return importlib.util.spec_from_loader(fullname, self, origin=target_name)
-
-    def create_module(self, spec):
-        module = importlib.import_module(spec.origin)
-        sys.modules[spec.name] = module
-        return module
-
-    def exec_module(self, module) -> None:
-        """The layered module has run already."""
-
-
-if not any(isinstance(finder, _ShortPathFinder) for finder in sys.meta_path):
-    sys.meta_path.insert(0, _ShortPathFinder())  # before the path finder, or it loads twice
