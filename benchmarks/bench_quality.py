@@ -8,9 +8,10 @@ normals −p + 0.3·N(0, I), renormalised; about half are force closure. Every t
 of three calls after a warm-up call (the baselines' too). Prints throughput of both paths,
 their ratio and the largest difference of their results.
 
-Exact cones: the baseline is graspkit's own per-grasp path (``force_closure`` on each single
-grasp, one Clarabel solve each), timed once after a warm-up; the batched call is
-``force_closure(grasps, "exact", margin="bound")``, the pyramid filter.
+Exact cones: the baseline is a plain per-grasp Clarabel loop (the closure SOCP
+``max d s.t. G x = 0, Σ x_n = 1, ‖x_t‖ ≤ μ x_n − d`` built and solved for each grasp, no
+certificate), against ``force_closure(grasps, "exact")`` with its default optimal margins and
+with ``margin="bound"`` (the pyramid filter).
 """
 
 from __future__ import annotations
@@ -22,13 +23,16 @@ import subprocess
 import sys
 import time
 
+import clarabel
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 import graspkit as gk
 
 EDGES = 8
+MU = 0.5
 
 
 def random_grasps(count: int, seed: int = 0) -> gk.Grasp:
@@ -36,7 +40,7 @@ def random_grasps(count: int, seed: int = 0) -> gk.Grasp:
     points = rng.normal(size=(count, 4, 3))
     points /= np.linalg.norm(points, axis=-1, keepdims=True)
     normals = -points + 0.3 * rng.normal(size=points.shape)
-    return gk.Grasp.from_normals(points, normals, gk.HardFinger(0.5))
+    return gk.Grasp.from_normals(points, normals, gk.HardFinger(MU))
 
 
 def timed(function, *args, repeat: int = 3):
@@ -72,6 +76,72 @@ def linprog_closure(wrenches: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         decisions.append(np.linalg.matrix_rank(w) == p and margin > gk.tolerances.MARGIN_TOL)
         margins.append(margin)
     return np.array(decisions), np.array(margins)
+
+
+def clarabel_closure(grasps: gk.Grasp, mu: float) -> np.ndarray:
+    """Per grasp: d* of the exact-cone closure SOCP of hard fingers, by Clarabel, no checks.
+
+    Variables ``(x, d)``, ``x`` the 3 k contact forces: ``G x = 0``, ``Σ x_n = 1`` and
+    ``(μ x_n − d, x_t) ∈ SOC`` per contact; ``d* = −inf`` where Clarabel says infeasible.
+    """
+    k = grasps.num_contacts
+    n = 3 * k
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.tol_feas = settings.tol_gap_abs = settings.tol_gap_rel = gk.tolerances.SOLVER_TOL
+    cones = [clarabel.ZeroConeT(7)] + [clarabel.SecondOrderConeT(3)] * k
+    q = np.zeros(n + 1)
+    q[n] = -1.0
+    hessian = sparse.csc_matrix((n + 1, n + 1))
+    b = np.zeros(7 + n)
+    b[6] = 1.0
+    cone_rows = np.zeros((n, n + 1))  # s = −A z: rows (μ x_n − d, x_1, x_2) of each contact
+    for i in range(k):
+        cone_rows[3 * i, 3 * i + 2], cone_rows[3 * i, n] = -mu, 1.0
+        cone_rows[3 * i + 1, 3 * i] = cone_rows[3 * i + 2, 3 * i + 1] = -1.0
+    margins = []
+    for grasp_map in grasps.G:
+        a = np.zeros((7 + n, n + 1))
+        a[:6, :n] = grasp_map
+        a[6, 2:n:3] = 1.0
+        a[7:] = cone_rows
+        solver = clarabel.DefaultSolver(hessian, q, sparse.csc_matrix(a), b, cones, settings)
+        answer = solver.solve()
+        status = str(answer.status)
+        if status == "Solved":
+            margins.append(answer.x[n])
+        elif status == "PrimalInfeasible":
+            margins.append(-np.inf)
+        else:
+            margins.append(np.nan)
+    return np.array(margins)
+
+
+def bench_exact_closure(grasps: gk.Grasp) -> None:
+    """Exact-cone closure: the plain Clarabel loop against force_closure, both margins."""
+    count = grasps.batch_shape[0]
+    base_margins, base_time = timed(clarabel_closure, grasps, MU, repeat=1)
+    for margin in ("optimal", "bound"):
+        exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, margin)
+        conic = ~np.char.startswith(exact.solver_status.astype(str), "batched LP filter")
+        both = conic & np.isfinite(base_margins) & np.isfinite(exact.margin)
+        same_sign = (base_margins > gk.tolerances.MARGIN_TOL) == exact.is_closure
+        bounded = ~conic & exact.is_closure
+        excess = np.max(exact.margin[bounded] - base_margins[bounded], initial=-np.inf)
+        difference = np.max(np.abs(base_margins[both] - exact.margin[both]), initial=0.0)
+        report(
+            f"force closure, exact cones, margin={margin!r}, {count} grasps "
+            f"({np.mean(exact.is_closure):.1%} closure; baseline: plain Clarabel loop)",
+            count,
+            base_time,
+            fast_time,
+            f"max |margin difference| {difference:.2e} on the {int(conic.sum())} solved by "
+            f"Clarabel; the filter's closure margins exceed the loop's d* by at most "
+            f"{excess:.1e}; decisions agree with "
+            f"d* > MARGIN_TOL: {int(same_sign.sum())}/{count}; "
+            f"all verify: {bool(np.all(exact.verify()))}; "
+            f"inconclusive: {int(np.sum(exact.status == gk.ClosureStatus.INCONCLUSIVE))}",
+        )
 
 
 def hull_epsilon(wrenches: np.ndarray) -> np.ndarray:
@@ -244,20 +314,7 @@ def main() -> None:
         f"{np.max(np.abs(base_margins[finite] - result.margin[finite])):.2e}",
     )
 
-    exact_loop = lambda: [gk.force_closure(grasps[i]) for i in range(args.grasps)]  # noqa: E731
-    singles, base_time = timed(exact_loop, repeat=1)
-    exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, "bound")
-    reference = np.array([single.status for single in singles], dtype=object)
-    by_filter = np.char.startswith(exact.solver_status.astype(str), "batched LP filter")
-    report(
-        f"force closure, exact cones, {args.grasps} grasps (Clarabel per grasp vs batched filter)",
-        args.grasps,
-        base_time,
-        fast_time,
-        f"identical decisions: {int(np.sum(exact.status == reference))}/{args.grasps}; "
-        f"all verify: {bool(np.all(exact.verify()))}; "
-        f"{args.grasps - int(by_filter.sum())} left to Clarabel",
-    )
+    bench_exact_closure(grasps)
 
     base_eps, base_time = timed(hull_epsilon, wrenches, repeat=2)
     eps, fast_time = timed(gk.quality.epsilon, grasps, "L1", "linear", EDGES, 1.0)
