@@ -288,6 +288,35 @@ def test_urdf_loads_through_mujoco_and_matches_pinocchio(tmp_path) -> None:
         )
 
 
+TIP_URDF = URDF.replace(
+    "</robot>",
+    """  <link name="tip_link"/>
+  <joint name="tip_fixed" type="fixed">
+    <parent link="l2"/><child link="tip_link"/>
+    <origin xyz="0.02 -0.01 0.015" rpy="0.4 -0.2 0.7"/>
+  </joint>
+</robot>""",
+)
+
+
+def test_a_urdf_fixed_tip_link_is_the_default_tip_with_its_pose(tmp_path) -> None:
+    """MuJoCo fuses a URDF's fixed links by default; the loader keeps them as frames."""
+    path = tmp_path / "tipped.urdf"
+    path.write_text(TIP_URDF)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    frame = model.getFrameId("tip_link")
+    for h in (hand.load(path), hand.load(path, tips=["tip_link"])):
+        assert [f.tip for f in h.fingers] == ["tip_link"]
+        assert h.palm == "palm"
+        for theta in ([0.3, 0.01], [-0.8, 0.025]):
+            pin.forwardKinematics(model, data, np.array(theta))
+            pin.updateFramePlacements(model, data)
+            np.testing.assert_allclose(
+                h.fingertip_poses(theta)[0], data.oMf[frame].homogeneous, atol=1e-9
+            )
+
+
 def test_hand_command(capsys: pytest.CaptureFixture) -> None:
     from graspkit.cli import main
 

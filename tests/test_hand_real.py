@@ -76,6 +76,8 @@ SHADOW_FINGER_JOINTS = tuple(
     + [f"robot0:LFJ{j}" for j in (4, 3, 2, 1, 0)]
     + [f"robot0:THJ{j}" for j in (4, 3, 2, 1, 0)]
 )
+ALLEGRO_TIPS = tuple(f"link_{n}.0_tip" for n in (3, 7, 11, 15))
+"""The Allegro URDF's fingertips: fixed links below each finger's last link."""
 ADROIT_ARM = ("ARTx", "ARTy", "ARTz", "ARRx", "ARRy", "ARRz", "WRJ1", "WRJ0")
 
 
@@ -138,14 +140,14 @@ CASES = {
         base=frozenset(ADROIT_ARM),
         options={"base_joints": {"ARTz": 0.1, "ARRx": 0.2, "WRJ1": -0.3}},
     ),
-    "allegro_urdf": Case(ALLEGRO, "world", ("link_3.0", "link_7.0", "link_11.0", "link_15.0"), 16),
+    "allegro_urdf": Case(ALLEGRO, "palm_link", ALLEGRO_TIPS, 16),
     "urdf_without_inertias": Case(
-        DATA / "two_finger_no_inertial.urdf", "world", ("f1_dist", "f2_roll"), 5
+        DATA / "two_finger_no_inertial.urdf", "palm", ("f1_tip", "f2_tip"), 5
     ),
     "urdf_mimic": Case(
         DATA / "mimic_wrist.urdf",
         "palm",
-        ("a3", "b2", "c3"),
+        ("a_tip", "b2", "c3"),
         6,
         base=frozenset({"wrist"}),
         dependent=frozenset({"a_dip", "c_dip"}),
@@ -153,7 +155,7 @@ CASES = {
     "urdf_mimic_wrist_turned": Case(
         DATA / "mimic_wrist.urdf",
         "palm",
-        ("a3", "b2", "c3"),
+        ("a_tip", "b2", "c3"),
         6,
         base=frozenset({"wrist"}),
         dependent=frozenset({"a_dip", "c_dip"}),
@@ -196,14 +198,18 @@ CASES = {
 
 
 def reference_model(path: Path) -> mujoco.MjModel:
-    """MuJoCo's compile of the file; with bounded/balanced inertias where MuJoCo refuses it.
+    """MuJoCo's compile of the file, static bodies kept; bounded inertias where MuJoCo refuses.
 
-    Inertias change no frame, so the kinematics are those of the file either way.
+    Static bodies are not fused (``fusestatic`` off), so a URDF's fixed links stay bodies with
+    their frames. Inertias change no frame, so the kinematics are those of the file either way.
     """
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.compiler.fusestatic = False
     try:
-        return mujoco.MjModel.from_xml_path(str(path))
+        return spec.compile()
     except ValueError:
         spec = mujoco.MjSpec.from_file(str(path))  # a fresh spec: a failed compile edits it
+        spec.compiler.fusestatic = False
         spec.compiler.balanceinertia = True
         spec.compiler.boundmass = 1e-6
         spec.compiler.boundinertia = 1e-9
@@ -586,6 +592,55 @@ def test_continuous_urdf_joint_is_unlimited() -> None:
     h = load_case("urdf_without_inertias").hand
     row = h.joint_limits[list(h.joint_names).index("f2_spin")]
     np.testing.assert_array_equal(row, [-np.inf, np.inf])
+
+
+@pytest.mark.parametrize(
+    "name", case_params(["allegro_urdf", "urdf_without_inertias", "urdf_mimic_wrist_turned"])
+)
+def test_urdf_fixed_tip_links_are_tips_at_pinocchios_poses(name: str) -> None:
+    """A URDF's fixed ``*_tip`` links are the default tips, where pinocchio puts those frames.
+
+    Pinocchio reads the URDF on its own (fixed links become frames), so this checks the tip
+    poses against a second parser; both fix the root link at the world origin.
+    """
+    loaded_case = load_case(name)
+    h, case = loaded_case.hand, loaded_case.case
+    import pinocchio as pin
+
+    model = pin.buildModelFromUrdf(str(case.path))
+    data = model.createData()
+    frames = [model.frames[model.getFrameId(f.tip)] for f in h.fingers]
+    behind = [model.frames[frame.parentFrame].type for frame in frames]  # the link's joint
+    assert pin.FIXED_JOINT in behind, "every case here has a fixed tip link"
+    for seed in (2, 3):
+        theta = loaded_case.sample((), seed=seed)
+        q = pin.neutral(model)
+        positions = {**loaded_case.base_values, **h.file_positions(theta)}
+        for joint, value in positions.items():
+            index, angle = model.joints[model.getJointId(joint)], float(value)
+            if index.nq == 2:  # a continuous joint: pinocchio's q is (cos, sin)
+                q[index.idx_q : index.idx_q + 2] = np.cos(angle), np.sin(angle)
+            else:
+                q[index.idx_q] = angle
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        tips = h.fingertip_poses(theta)
+        for finger, tip in zip(h.fingers, tips, strict=True):
+            expected = data.oMf[model.getFrameId(finger.tip)].homogeneous
+            np.testing.assert_allclose(tip, expected, atol=POSE_TOL, err_msg=finger.tip)
+
+
+@pytest.mark.parametrize("name", case_params(["allegro_urdf"]))
+def test_urdf_fixed_tip_links_can_be_named(name: str) -> None:
+    path = CASES[name].path
+    h = hand.load(path, tips=["link_3.0_tip", "link_15.0_tip"])
+    assert [f.tip for f in h.fingers] == ["link_3.0_tip", "link_15.0_tip"]
+    assert h.palm == "palm_link"
+    default = load_case(name).hand
+    poses = default.fingertip_poses(np.zeros(default.num_joints))
+    by_tip = {f.tip: g for f, g in zip(default.fingers, poses, strict=True)}
+    expected = [by_tip[f.tip] for f in h.fingers]
+    np.testing.assert_allclose(h.fingertip_poses(np.zeros(h.num_joints)), expected, atol=POSE_TOL)
 
 
 def test_touch_sensor_sites_are_not_fingertips() -> None:

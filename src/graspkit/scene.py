@@ -41,7 +41,7 @@ from graspkit.errors import InputError, MissingExtraError
 from graspkit.geometry.objects import Box, Cylinder, GraspObject, MeshObject, Sphere
 from graspkit.geometry.spatial import inverse_transform
 from graspkit.kinematics.hand.hand import Hand
-from graspkit.kinematics.hand.loader import BOUND_INERTIA, BOUND_MASS
+from graspkit.kinematics.hand.loader import model_spec
 from graspkit.validation import check_transform
 
 if TYPE_CHECKING:  # for annotations only: the evaluation imports them when it runs
@@ -291,16 +291,11 @@ def build_spec(hand: Hand, obj: GraspObject) -> Any:
         If the hand has no source file or the object is of an unknown kind.
 
     """
-    import mujoco
-
     if not isinstance(hand, Hand) or hand.source is None:
         raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
     if not isinstance(obj, GraspObject):
         raise InputError(f"obj: a graspkit object, got {type(obj).__name__}")
-    spec = mujoco.MjSpec.from_file(str(hand.source))
-    spec.compiler.balanceinertia = True
-    spec.compiler.boundmass = BOUND_MASS
-    spec.compiler.boundinertia = BOUND_INERTIA
+    spec = model_spec(hand.source)  # compiled as hand.load compiles it: the same bodies
     _mark_hand_collision_geoms(spec, hand.palm)
     add_object(spec, obj)
     return spec

@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- graspkit test fixture, written by hand: two fingers and no <inertial> anywhere (masses
-     must not matter). The root link is fixed, so MuJoCo fuses it into the world; the fixed
-     tip links are fused into their parents. f2_spin is continuous (no limit). -->
+     must not matter). The root link and the tip links are fixed: MuJoCo would fuse them into
+     their parents, the loader keeps them as bodies. f2_spin is continuous (no limit). -->
 <robot name="two_finger_no_inertial">
   <link name="palm">
     <collision><geometry><box size="0.08 0.06 0.02"/></geometry></collision>

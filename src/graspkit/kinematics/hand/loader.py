@@ -2,12 +2,17 @@
 
 What a real model file holds and how it becomes a :class:`Hand` (docs/conventions.md §11):
 
+- **Frames**: the file is compiled without fusing static bodies (MuJoCo's ``fusestatic``,
+  on by default for URDF, is turned off; :func:`model_spec`), so every link stays a body: a
+  URDF's fixed ``*_tip`` link (how Allegro, LEAP and most URDF hands mark fingertips) and its
+  fixed root link keep their names and poses.
 - **Tips**: by default the sites whose names contain ``tip`` (one per body; sites that a sensor
   reads, such as touch pads, are skipped), else every leaf body that ends a chain holding at
-  least one hinge or slide joint. ``tips=`` names sites or bodies instead.
-- **Palm**: by default the deepest body that is an ancestor of every tip (``"world"`` when the
-  palm link was fused into the world, as MuJoCo does with a URDF's fixed root link); for a
-  single finger, the last body above its first hinge or slide joint.
+  least one hinge or slide joint (for a URDF, the leaf link the file defines, fixed tip links
+  included). ``tips=`` names sites or bodies instead.
+- **Palm**: by default the deepest body that is an ancestor of every tip (a URDF's root link;
+  ``"world"`` when the fingers hang from the world itself); for a single finger, the last body
+  above its first hinge or slide joint.
 - **Base joints**: the joints of the palm and of the bodies above it (a floating hand's free
   joint, wrist or arm joints) are not finger joints. They are held at their reference values
   (``qpos0``, or ``base_joints=``) and give the palm's pose ``h.base``.
@@ -28,6 +33,7 @@ What a real model file holds and how it becomes a :class:`Hand` (docs/convention
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -88,14 +94,44 @@ def load(
     if not file.is_file():
         raise InputError(f"{file}: no such model file")
     try:
-        spec = mujoco.MjSpec.from_file(str(file))
-        spec.compiler.balanceinertia = True
-        spec.compiler.boundmass = BOUND_MASS
-        spec.compiler.boundinertia = BOUND_INERTIA
-        model = spec.compile()
+        model = model_spec(file).compile()
     except ValueError as exc:
         raise InputError(f"{file}: cannot load model: {str(exc).splitlines()[0]}") from exc
     return _Reader(mujoco, model, file).hand(palm, tips, base_joints)
+
+
+def model_spec(path: str | Path) -> Any:
+    """The file's :class:`mujoco.MjSpec` with the compiler options every graspkit model uses.
+
+    Static bodies are not fused (fixed links stay bodies, so their names and frames survive)
+    and inertias are balanced and bounded (:data:`BOUND_MASS`, :data:`BOUND_INERTIA`), so
+    kinematics-only files compile (module docstring). :func:`load` and the scenes built on a
+    loaded hand compile this same spec, so a hand's tip and palm names are bodies of both.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``.urdf`` or MJCF ``.xml`` file.
+
+    Returns
+    -------
+    mujoco.MjSpec
+        Not compiled.
+
+    Raises
+    ------
+    ValueError
+        MuJoCo's, if the file cannot be parsed.
+
+    """
+    import mujoco
+
+    spec = mujoco.MjSpec.from_file(str(path))
+    spec.compiler.fusestatic = False
+    spec.compiler.balanceinertia = True
+    spec.compiler.boundmass = BOUND_MASS
+    spec.compiler.boundinertia = BOUND_INERTIA
+    return spec
 
 
 class _Reader:
