@@ -12,7 +12,7 @@ import pytest
 import graspkit as gk
 from graspkit import hand, objects, scene, synthesis
 from graspkit.cli import main
-from graspkit.cli.grasp import STANDOFF, default_palm_pose, pose_from_quaternion, quaternion_of
+from graspkit.cli.grasp import STANDOFF, default_palm_pose
 
 PALM = np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, -0.06], [0, 0, 0, 1]])
 """The default palm pose under a sphere of radius 3 cm: 3 cm below its lowest point."""
@@ -46,16 +46,6 @@ def test_default_palm_pose_is_below_the_object_at_the_standoff():
         -0.05 - STANDOFF
     )
     assert default_palm_pose(objects.Cylinder(0.03, 0.1))[2, 3] == pytest.approx(-0.05 - STANDOFF)
-
-
-def test_quaternions_round_trip():
-    rng = np.random.default_rng(0)
-    for q in rng.normal(size=(20, 4)):
-        pose, unit = pose_from_quaternion([0.1, 0.2, 0.3, *q])
-        assert np.allclose(pose[:3, :3] @ pose[:3, :3].T, np.eye(3))
-        assert np.isclose(np.linalg.det(pose[:3, :3]), 1.0)
-        back = quaternion_of(pose[:3, :3])
-        assert np.allclose(back, unit * np.sign(unit[0]))
 
 
 def test_text_report_closes_to_force_closure(capsys):

@@ -45,9 +45,6 @@ PRIMITIVES = {"sphere": ("R", 1), "box": ("X,Y,Z", 3), "cylinder": ("R,H", 2)}
 
 _PRIMITIVE = re.compile(r"^(sphere|box|cylinder):(.*)$", re.IGNORECASE)
 
-QUATERNION_ATOL = 1e-9
-"""A ``--palm-pose`` quaternion shorter than this cannot be normalised."""
-
 
 def add_parser(
     commands: Any, command: Any, integer: Any, real: Any, tables: str, pictures: str
@@ -248,79 +245,6 @@ def default_palm_pose(obj: Any) -> NDArray[np.float64]:
     return pose
 
 
-def pose_from_quaternion(values: list[float]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """A 4×4 pose from ``x y z qw qx qy qz``, the quaternion normalised.
-
-    Parameters
-    ----------
-    values : list of float
-        Seven numbers.
-
-    Returns
-    -------
-    pose : ndarray, shape (4, 4)
-    quaternion : ndarray, shape (4,)
-        The unit quaternion used.
-
-    Raises
-    ------
-    InputError
-        For a quaternion of (near) zero length, naming ``--palm-pose``.
-
-    """
-    import numpy as np
-
-    position, q = np.asarray(values[:3], dtype=float), np.asarray(values[3:], dtype=float)
-    length = float(np.linalg.norm(q))
-    if length < QUATERNION_ATOL:
-        raise InputError(f"--palm-pose: the quaternion (qw, qx, qy, qz) must not be zero, got {q}")
-    w, x, y, z = q / length
-    rotation = np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-    pose = np.eye(4)
-    pose[:3, :3], pose[:3, 3] = rotation, position
-    return pose, q / length
-
-
-def quaternion_of(rotation: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The unit quaternion ``(w, x, y, z)``, w ≥ 0, of a rotation matrix (Shepperd's method).
-
-    Parameters
-    ----------
-    rotation : ndarray, shape (3, 3)
-
-    Returns
-    -------
-    ndarray, shape (4,)
-
-    """
-    import numpy as np
-
-    r = np.asarray(rotation, dtype=float)
-    trace = np.trace(r)
-    candidates = [trace, r[0, 0], r[1, 1], r[2, 2]]
-    k = int(np.argmax(candidates))
-    if k == 0:
-        s = 2.0 * np.sqrt(1.0 + trace)
-        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
-    elif k == 1:
-        s = 2.0 * np.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2])
-        q = [(r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s]
-    elif k == 2:
-        s = 2.0 * np.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2])
-        q = [(r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s]
-    else:
-        s = 2.0 * np.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1])
-        q = [(r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s]
-    out = np.asarray(q)
-    return (out if out[0] >= 0 else -out) + 0.0
-
-
 def _check_options(args: argparse.Namespace) -> None:
     """Refuse options that do not go together, before any work."""
     if args.search:
@@ -392,6 +316,7 @@ def grasp(args: argparse.Namespace) -> int:
 
     from graspkit import scene as scenes
     from graspkit.cli.kinematics import _load_hand
+    from graspkit.geometry import spatial
     from graspkit.io.grasp_report import contact_columns, hand_grasp_report, hand_search_rows
     from graspkit.io.tables import check_output, write_table
     from graspkit.kinematics import hand as hands
@@ -405,10 +330,11 @@ def grasp(args: argparse.Namespace) -> int:
     loaded = _load_hand(hands, args.hand, args.palm)
     obj = parse_object(args.object)
     if args.palm_pose is not None:
-        pose, quaternion = pose_from_quaternion(args.palm_pose)
+        quaternion = spatial.unit_quaternion(args.palm_pose[3:], "--palm-pose")
+        pose = spatial.pose(spatial.rotation_from_quaternion(quaternion), args.palm_pose[:3])
     else:
         pose = default_palm_pose(obj)
-        quaternion = quaternion_of(pose[:3, :3])
+        quaternion = spatial.quaternion_from_rotation(pose[:3, :3])
     if args.theta is None:
         theta = loaded.neutral_theta()
     else:
@@ -420,7 +346,7 @@ def grasp(args: argparse.Namespace) -> int:
         if len(found.scores) == 0:
             raise InputError("--search: no palm pose closed to a grasp; try a larger --budget")
         pose = np.asarray(found.palm_poses[0], dtype=float)
-        quaternion = quaternion_of(pose[:3, :3])
+        quaternion = spatial.quaternion_from_rotation(pose[:3, :3])
         theta = np.asarray(found.thetas[0], dtype=float)
     elif args.close:
         closed = scene.close(theta, pose, max_penetration=args.max_penetration)

@@ -8,7 +8,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.tolerances import ZERO_AXIS_ATOL
+from graspkit.errors import InputError
+from graspkit.tolerances import ZERO_AXIS_ATOL, ZERO_QUATERNION_ATOL
+from graspkit.validation import check_finite_array
 
 
 def hat(vectors: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -152,3 +154,122 @@ def rotation_angle(rotations: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     trace = np.trace(np.asarray(rotations, dtype=float), axis1=-2, axis2=-1)
     return np.arccos(np.clip((trace - 1.0) / 2.0, -1.0, 1.0))
+
+
+def unit_quaternion(
+    quaternions: NDArray[np.float64], name: str = "quaternion"
+) -> NDArray[np.float64]:
+    """Quaternions ``(w, x, y, z)`` divided by their lengths (docs/conventions.md §2).
+
+    Parameters
+    ----------
+    quaternions : array_like, shape (..., 4)
+        Scalar part first.
+    name : str
+        The argument, for messages.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    Raises
+    ------
+    InputError
+        For a shape other than ``(..., 4)``, non-finite entries, or a quaternion shorter than
+        :data:`~graspkit.tolerances.ZERO_QUATERNION_ATOL`, which has no direction.
+
+    """
+    q = check_finite_array(quaternions, name, 1)
+    if q.shape[-1] != 4:
+        raise InputError(f"{name} must have shape (..., 4), got {q.shape}")
+    length = np.linalg.norm(q, axis=-1, keepdims=True)
+    short = length[..., 0] < ZERO_QUATERNION_ATOL
+    if np.any(short):
+        zero = q.reshape(-1, 4)[short.reshape(-1)][0]
+        raise InputError(f"{name}: the quaternion (qw, qx, qy, qz) must not be zero, got {zero}")
+    return q / length
+
+
+def rotation_from_quaternion(quaternions: NDArray[np.float64]) -> NDArray[np.float64]:
+    r"""The rotations ``(..., 3, 3)`` of unit quaternions ``(w, x, y, z)``, ``(..., 4)``.
+
+    .. math:: R = \begin{bmatrix}
+        1 - 2(y^2 + z^2) & 2(xy - wz) & 2(xz + wy) \\
+        2(xy + wz) & 1 - 2(x^2 + z^2) & 2(yz - wx) \\
+        2(xz - wy) & 2(yz + wx) & 1 - 2(x^2 + y^2)
+        \end{bmatrix}
+
+    (docs/conventions.md §2); normalise first with :func:`unit_quaternion`.
+    """
+    q = np.asarray(quaternions, dtype=float)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
+
+
+def quaternion_from_rotation(rotations: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The unit quaternions ``(w, x, y, z)``, ``w ≥ 0``, of rotations ``(..., 3, 3)``.
+
+    Shepperd's method (docs/conventions.md §2): of ``4w², 4x², 4y², 4z²`` (read off the trace and
+    the diagonal) the largest gives one component by a square root far from zero, and the
+    off-diagonal sums and differences divided by it give the other three. Of the pair ``±q``
+    standing for a rotation the one with ``w ≥ 0`` is returned (``w = 0``: as found).
+
+    Parameters
+    ----------
+    rotations : ndarray, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+
+    """
+    r = np.asarray(rotations, dtype=float)
+    flat = r.reshape(-1, 3, 3)
+    trace = np.trace(flat, axis1=-2, axis2=-1)
+    candidates = np.concatenate([trace[:, None], np.diagonal(flat, axis1=-2, axis2=-1)], axis=1)
+    case = np.argmax(candidates, axis=1)
+    out = np.empty((len(flat), 4))
+    for k in range(4):
+        m = flat[case == k]
+        if k == 0:
+            s = 2.0 * np.sqrt(1.0 + trace[case == k])
+            q = [
+                0.25 * s,
+                (m[:, 2, 1] - m[:, 1, 2]) / s,
+                (m[:, 0, 2] - m[:, 2, 0]) / s,
+                (m[:, 1, 0] - m[:, 0, 1]) / s,
+            ]
+        elif k == 1:
+            s = 2.0 * np.sqrt(1.0 + m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2])
+            q = [
+                (m[:, 2, 1] - m[:, 1, 2]) / s,
+                0.25 * s,
+                (m[:, 0, 1] + m[:, 1, 0]) / s,
+                (m[:, 0, 2] + m[:, 2, 0]) / s,
+            ]
+        elif k == 2:
+            s = 2.0 * np.sqrt(1.0 + m[:, 1, 1] - m[:, 0, 0] - m[:, 2, 2])
+            q = [
+                (m[:, 0, 2] - m[:, 2, 0]) / s,
+                (m[:, 0, 1] + m[:, 1, 0]) / s,
+                0.25 * s,
+                (m[:, 1, 2] + m[:, 2, 1]) / s,
+            ]
+        else:
+            s = 2.0 * np.sqrt(1.0 + m[:, 2, 2] - m[:, 0, 0] - m[:, 1, 1])
+            q = [
+                (m[:, 1, 0] - m[:, 0, 1]) / s,
+                (m[:, 0, 2] + m[:, 2, 0]) / s,
+                (m[:, 1, 2] + m[:, 2, 1]) / s,
+                0.25 * s,
+            ]
+        out[case == k] = np.stack(q, axis=-1)
+    out = np.where(out[:, :1] >= 0, out, -out) + 0.0
+    return out.reshape(*r.shape[:-2], 4)
