@@ -28,6 +28,10 @@ UNIT_TWIST_ATOL = 1e-9
 ZERO_AXIS_ATOL = 1e-12
 """A twist whose ``‖ω‖`` is at most this is a prismatic joint (a pure translation)."""
 
+ZERO_QUATERNION_ATOL = 1e-9
+"""A quaternion shorter than this has no direction and cannot be normalised to a rotation
+(:func:`graspkit.geometry.spatial.unit_quaternion`)."""
+
 # --- linear algebra ---------------------------------------------------------------------------
 
 RANK_RTOL = 1e-9
