@@ -20,7 +20,7 @@ PACKAGE = Path(graspkit.__file__).resolve().parent
 LAYERS = {
     "graspkit.errors": 0,
     "graspkit.tolerances": 0,
-    "graspkit.defaults": 0,
+    "graspkit.defaults": 1,
     "graspkit.validation": 1,
     "graspkit._linalg": 1,
     "graspkit.geometry": 2,
@@ -229,3 +229,62 @@ def test_readme_names_stay_importable():
 def test_unknown_attribute_is_an_attribute_error():
     with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
         _ = graspkit.nonexistent
+
+
+PARAMETERS = {
+    "SOLIMP": "MuJoCo's contact impedance (DexGraspBench's values), a physical parameter",
+    "ROLLING": "rolling friction of the object's geoms (m), a physical parameter",
+    "TOUCH_DISTANCE": "the signed distance (m) at which a link touches: a contact model",
+    "PREGRASP_DEPTH": "the penetration (m) a pre-grasp may have: part of the protocol",
+    "BOUND_MASS": "the least mass (kg) MuJoCo's compiler gives a massless link",
+    "BOUND_INERTIA": "the least inertia (kg m²) MuJoCo's compiler gives a massless link",
+    "SPEC_LIMIT": "the largest number a spec file may hold: an input range",
+    "DIVERGENCE_FACTOR": "when the interior-point method stops a diverging problem: a step rule",
+}
+"""Module-level constants outside tolerances.py allowed a tiny or huge value, and why: each is a
+physical quantity, an input range or an algorithm parameter, not a numerical tolerance."""
+
+
+def tiny_or_huge_literals(source: str, label: str) -> list[str]:
+    """Float literals ``0 < |x| < 10⁻³`` or ``|x| ≥ 10⁵`` in ``source``, except the values of the
+    module-level constants named in :data:`PARAMETERS`."""
+    module = ast.parse(source)
+    allowed = set()
+    for node in module.body:
+        targets = node.targets if isinstance(node, ast.Assign) else []
+        if isinstance(node, ast.AnnAssign):
+            targets = [node.target]
+        if any(isinstance(t, ast.Name) and t.id in PARAMETERS for t in targets):
+            allowed.update(id(n) for n in ast.walk(node))
+    return [
+        f"{label}:{node.lineno}: {node.value!r}"
+        for node in ast.walk(module)
+        if isinstance(node, ast.Constant)
+        and type(node.value) is float
+        and node.value != 0.0
+        and not 1e-3 <= abs(node.value) < 1e5
+        and id(node) not in allowed
+    ]
+
+
+def test_tolerance_literals_live_only_in_tolerances_py():
+    """Every tiny or huge number is a named tolerance in graspkit/tolerances.py (or one of the
+    named physical and algorithm parameters of :data:`PARAMETERS`), in the whole package."""
+    found = [
+        line
+        for path in sorted(PACKAGE.rglob("*.py"))
+        if path.name != "tolerances.py" or path.parent != PACKAGE
+        for line in tiny_or_huge_literals(
+            path.read_text(encoding="utf-8"), str(path.relative_to(PACKAGE))
+        )
+    ]
+    assert found == []
+
+
+def test_the_literal_finder_finds_literals():
+    source = "X = 1e-9\nROLLING = 1e-4\n\ndef f(a):\n    return a > 1e-12 or a < 2e6 or a == 0.5\n"
+    assert tiny_or_huge_literals(source, "probe.py") == [
+        "probe.py:1: 1e-09",
+        "probe.py:5: 1e-12",
+        "probe.py:5: 2000000.0",
+    ]

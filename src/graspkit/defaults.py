@@ -1,8 +1,11 @@
 """User-facing defaults shared by the library and the ``graspkit`` command.
 
 The command line shows these in ``--help`` and passes them on, so a command and the function it
-calls never disagree. This module imports nothing, so the parser can read it cheaply.
+calls never disagree. This module imports only :mod:`graspkit.tolerances` (itself import-free),
+so the parser can read it cheaply.
 """
+
+from graspkit import tolerances
 
 MU = 0.5
 """Friction coefficient where a command or an object spec lets ``mu`` be left out."""
@@ -17,8 +20,9 @@ CONTACT_MODEL = "hard"
 EDGES = 8
 """Edges of a linearised friction cone."""
 
-EPSILON_TOL = 1e-6
-"""Relative width ``(upper − lower) / max(1, ε)`` at which an exact-cone ε bracket stops."""
+EPSILON_TOL = tolerances.EPSILON_TOL
+"""Relative width ``(upper − lower) / max(1, ε)`` at which an exact-cone ε bracket stops (the
+tolerance itself lives in :mod:`graspkit.tolerances`)."""
 
 FINGERS = 3
 """Contacts per grasp in sampling and search."""

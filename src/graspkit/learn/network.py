@@ -71,6 +71,7 @@ import math
 from graspkit import defaults
 from graspkit.learn._torch import torch
 from graspkit.learn.features import GEOMETRY, SCALARS
+from graspkit.tolerances import LEARN_DISTANCE_FLOOR
 from graspkit.validation import check_positive_int
 
 nn = torch.nn
@@ -92,10 +93,6 @@ CONTACT_INVARIANTS = 2 + TRIPLE_INVARIANTS
 
 OUTPUTS = ("closure_logit", "epsilon_score", "success_logit")
 """The head's outputs, in order."""
-
-_TINY = 1e-6
-"""Distances are clamped at this (scaled) before dividing by them: nearly coincident contacts
-get a bounded, meaningless direction."""
 
 PLANE_SOFTENING = 1e-3
 """``τ`` of the triple normal ``ν_T = w_T / sqrt(‖w_T‖² + τ²)``, in the scaled units of
@@ -186,7 +183,7 @@ def pair_invariants(geometry: torch.Tensor, pairs: torch.Tensor) -> torch.Tensor
     _dot(difference, difference, e[4])
     distance = torch.sqrt(e[4], out=e[5])
     cosines = _dot(sides[1], difference[:, None], e[6:])  # n_i·(p_j − p_i), n_j·(p_j − p_i)
-    cosines.div_(distance.clamp(min=_TINY))
+    cosines.div_(distance.clamp(min=LEARN_DISTANCE_FLOOR))
     e[7].neg_()
     return e
 
