@@ -107,6 +107,10 @@ the least friction coefficient is bracketed by a proven non-closure ``lower`` an
 
 # --- quality ----------------------------------------------------------------------------------
 
+EPSILON_TOL = 1e-6
+"""Relative width ``(upper − lower) / max(1, ε)`` at which an exact-cone ε bracket stops (the
+default of ``quality.epsilon(..., tol=)``; :mod:`graspkit.defaults` re-exports it)."""
+
 EPA_VISIBILITY_RTOL = 1e-12
 """A point sees a facet of the expanding polytope when it lies more than this times the
 polytope's size beyond the facet's plane (docs/conventions.md §8); closer, it counts as on it."""
@@ -171,3 +175,22 @@ SIGNED_VOLUME_RTOL = 1e-9
 diagonal of its bounding box, encloses no measurable volume (a flat, double-sided sheet): the
 sign of V is rounding noise, so its orientation is not judged (float64 rounding makes
 ``|V| / L³`` of order 1e-13 per thousand faces; a solid ball has ``V / L³ ≈ 0.1``)."""
+
+# --- hand search ------------------------------------------------------------------------------
+
+PARALLEL_SINE_ATOL = 1e-12
+"""The hand search's approach axis and an inward surface normal (unit vectors) are parallel or
+opposite when the sine of their angle is below this: the turn between them has no axis of its
+own, and a half turn about a perpendicular (or none) is taken instead."""
+
+FINGER_DIRECTION_ATOL = 1e-9
+"""The fingers of a hand have no direction across its palm when the fingertips' centroid lies
+within this distance (m) of the approach axis; the hand search then rolls the palm at random
+instead of laying the fingers across the object."""
+
+
+# --- learn --------------------------------------------------------------------------------------
+
+LEARN_DISTANCE_FLOOR = 1e-6
+"""The learned network clamps contact distances (in its scaled units) at this before dividing by
+them: nearly coincident contacts get a bounded, meaningless direction."""
