@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -114,6 +115,25 @@ def test_a_local_cluster_gives_the_same_rows(reference, tmp_path):
     summary = dataset.generate(MESHES, tmp_path / "dask", workers=2, progress=False, **SMALL)
     assert summary.computed == 6
     same_rows(dataset.read(tmp_path / "dask"), dataset.read(reference))
+
+
+def test_a_script_without_a_main_guard_generates(tmp_path):
+    # The LocalCluster's workers run the main script again: unguarded, they failed to start.
+    script = tmp_path / "plain.py"
+    tiny = {**SMALL, "per_object": 4, "chunk": 2}
+    script.write_text(
+        "from graspkit import dataset\n"
+        f"summary = dataset.generate({str(MESHES[0])!r}, {str(tmp_path / 'out')!r}, "
+        f"workers=2, progress=False, **{tiny!r})\n"
+        "print('computed', summary.computed)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["computed 2"]
+    assert done.stderr.count("UserWarning: dataset.generate runs in this process") == 1
+    assert dataset.read(tmp_path / "out").num_rows == 4
 
 
 def test_a_killed_worker_changes_no_row(tmp_path):

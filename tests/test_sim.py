@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+
 import mujoco
 import numpy as np
 import pytest
@@ -110,6 +113,31 @@ def test_batches_have_the_batch_shape_and_do_not_depend_on_the_workers() -> None
     np.testing.assert_array_equal(here.rotation, pooled.rotation)
     alone = sim.evaluate(bad, BALL)  # the same grasp alone: the same replay
     np.testing.assert_array_equal(alone.displacement, here.displacement[1, 0])
+
+
+UNGUARDED = """
+import numpy as np
+import graspkit as gk
+from graspkit import objects, sim
+
+points = 0.03 * np.array([[1.0, 0, 0], [-0.5, 0.866, 0], [-0.5, -0.866, 0]])
+one = gk.Grasp.from_normals(points, -points / 0.03, gk.HardFinger(0.5))
+batch = gk.Grasp(np.stack([one.positions] * 2), np.stack([one.rotations] * 2), gk.HardFinger(0.5))
+print("held", sim.evaluate(batch, objects.Sphere(0.03), workers=2).success.tolist())
+"""
+
+
+def test_a_script_without_a_main_guard_evaluates_a_batch(tmp_path) -> None:
+    # spawn's workers run the main script again: unguarded, they broke the pool.
+    script = tmp_path / "plain.py"
+    script.write_text(UNGUARDED)
+    done = subprocess.run(
+        [sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["held [True, True]"]
+    assert done.stderr.count("UserWarning: sim.evaluate runs in this process") == 1
+    assert 'if __name__ == "__main__":' in done.stderr
 
 
 def test_a_diverging_simulation_is_a_failure_not_a_hold(tmp_path, monkeypatch) -> None:

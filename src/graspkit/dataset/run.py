@@ -87,7 +87,16 @@ def _run(
     workers: int | None,
     done: Callable[[dict[str, Any]], None],
 ) -> None:
-    """Make the partitions ``todo``, calling ``done`` with each one's result as it lands."""
+    """Make the partitions ``todo``, calling ``done`` with each one's result as it lands.
+
+    A new LocalCluster's workers run the main script again, so a call from an unguarded
+    script's top level makes the partitions here instead (:func:`graspkit.sim.replay.run_here`).
+    """
+    if scheduler is None and todo:
+        from graspkit.sim.replay import run_here
+
+        if run_here("dataset.generate", workers or os.cpu_count() or 1):
+            scheduler = IN_PROCESS
     if scheduler == IN_PROCESS:
         for part in todo:
             done(make(part, parameters))

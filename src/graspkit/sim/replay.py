@@ -18,17 +18,24 @@ and then press: each sphere's servo target moves by ``f_i / finger_stiffness``.
 Every grasp is replayed once per disturbance from a fresh reset. Batches run in a pool of
 processes (``concurrent.futures``, started once and kept; each process builds a world once per
 object, hand and protocol and reuses it, one MjData each); the result does not depend on how
-many workers there are.
+many workers there are. Worker processes start by ``spawn``, which runs the main script again;
+a script that calls in from its top level without an ``if __name__ == "__main__":`` guard would
+start workers without end, so such a call runs here instead, with one warning
+(:func:`run_here`).
 """
 
 from __future__ import annotations
 
+import ast
 import hashlib
 import os
 import pickle
+import sys
+import warnings
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -64,6 +71,74 @@ _WORLDS: dict[str, Any] = {}
 
 _POOL: list = []
 """The pool of worker processes, kept between calls: ``[(size, executor)]`` or empty."""
+
+_WARNED: dict = {}
+"""The warnings registry of :func:`run_here`: each script line is warned about once."""
+
+
+def _is_main_test(test: ast.expr) -> bool:
+    """Whether ``test`` is ``__name__ == "__main__"`` (either way round)."""
+    if not (isinstance(test, ast.Compare) and len(test.ops) == 1):
+        return False
+    sides = [test.left, *test.comparators]
+    names = [s.id for s in sides if isinstance(s, ast.Name)]
+    texts = [s.value for s in sides if isinstance(s, ast.Constant)]
+    return isinstance(test.ops[0], ast.Eq) and names == ["__name__"] and texts == ["__main__"]
+
+
+def run_here(what: str, workers: int) -> bool:
+    """Whether work meant for ``workers`` processes must run in this process instead.
+
+    A worker started by ``spawn`` (and Dask's, and ``forkserver``'s) first runs the main
+    script again as ``__mp_main__``. That is harmless behind ``if __name__ == "__main__":``,
+    but a call made from the script's top level outside such a block would run again in every
+    worker, which then starts workers of its own: Python refuses, and the pool breaks. So when
+    this call comes from the main script's top-level code outside the guard, the work runs
+    here, and a warning (once per script line) says how to get the workers back.
+
+    Parameters
+    ----------
+    what : str
+        The call, as the warning names it (``"sim.evaluate"``).
+    workers : int
+        The processes it would have used.
+
+    Returns
+    -------
+    bool
+        True for a script without the guard around the call; False otherwise (a guarded
+        script, a module, an interactive session or notebook, whose ``__main__`` has no file).
+
+    """
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or path is None:
+        return False
+    line = None
+    frame = sys._getframe(1)
+    while frame is not None:  # the outermost frame of the script's top-level code
+        if frame.f_globals is vars(main) and frame.f_code.co_name == "<module>":
+            line = frame.f_lineno
+        frame = frame.f_back
+    if line is None:
+        return False
+    try:
+        tree = ast.parse(Path(path).read_bytes())
+    except (OSError, SyntaxError, ValueError):
+        return False
+    guards = [n for n in ast.walk(tree) if isinstance(n, ast.If) and _is_main_test(n.test)]
+    if any(n.lineno <= line <= (n.end_lineno or n.lineno) for n in guards):
+        return False
+    warnings.warn_explicit(
+        f"{what} runs in this process, not in {workers} worker processes: each would run "
+        f'{path} again from its top; put its work under `if __name__ == "__main__":` to use '
+        "them",
+        UserWarning,
+        path,
+        line,
+        registry=_WARNED,
+    )
+    return True
 
 
 def _world(key: str, recipe: tuple, protocol: DexGraspBench) -> Any:
@@ -329,7 +404,7 @@ def evaluate(
 
 
 def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[tuple]:
-    """Run the tasks here (one worker, or one task) or in the pool of processes, in order.
+    """Run the tasks here (one worker, one task, or :func:`run_here`) or in the pool, in order.
 
     The tasks of one world go in chunks (a few per worker), each with its recipe and the
     recipe's digest, so that a worker builds a world once and keeps it (:data:`WORLD_CACHE`);
@@ -339,7 +414,7 @@ def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[
         raise InputError(f"workers must be a positive integer, got {workers!r}")
     size = min(workers or os.cpu_count() or 1, len(tasks))
     keys = [hashlib.sha256(pickle.dumps((r, tasks[0][1]))).hexdigest() for r in recipes]
-    if size <= 1:
+    if size <= 1 or run_here("sim.evaluate", size):
         return [_run(_world(keys[t[0]], recipes[t[0]], t[1]), t) for t in tasks]
     if not _POOL or _POOL[0][0] != size:
         if _POOL:
