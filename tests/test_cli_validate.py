@@ -214,3 +214,61 @@ def test_bad_input_is_one_line_and_status_2(capsys, tmp_path, grasp_report, argv
     assert out == ""
     assert err.count("\n") == 1 and err.startswith("graspkit: error: ")
     assert words in err and "Traceback" not in err
+
+
+def test_a_report_is_read_with_its_models_and_search_rows(tmp_path):
+    from graspkit.io.validate_input import is_hand_report, read_hand_report
+
+    pose = np.eye(4).tolist()
+    data = {
+        "hand": "three_finger",
+        "object": 3,
+        "contact_model": [
+            {"model": "hard", "mu": 0.5},
+            {"model": "soft", "mu": 0.4, "gamma": 0.01},
+        ],
+        "palm_pose": pose,
+        "theta": [0.1, 0.2],
+        "search": [
+            {"rank": 4, "palm_pose": pose, "theta": [0.3]},
+            {"palm_pose": pose, "theta": []},
+        ],
+    }
+    assert is_hand_report(data) and not is_hand_report({"theta": [0.1]})
+    report = read_hand_report(tmp_path / "r.json", data)
+    assert report.hand == "three_finger" and report.object is None  # not a name: not recorded
+    assert report.models == [gk.HardFinger(0.5), gk.SoftFinger(0.4, 0.01)]
+    assert [g.label for g in report.grasps] == ["rank 4", "rank 2"]
+    assert [g.source for g in report.grasps] == [
+        f"{tmp_path / 'r.json'}: search[{i}]" for i in (0, 1)
+    ]
+    assert report.grasps[0].theta.tolist() == [0.3] and report.grasps[0].palm_pose.shape == (4, 4)
+    (only,) = read_hand_report(tmp_path / "r.json", {**data, "search": None}).grasps
+    assert only.label == "grasp" and only.theta.tolist() == [0.1, 0.2]
+    default = read_hand_report(tmp_path / "r.json", {"palm_pose": pose, "theta": [0.0]})
+    assert default.models == gk.HardFinger(gk.defaults.MU)
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        ({"palm_pose": [[1, 0], [0, 1]]}, "r.json: palm_pose: expected finite numbers, 4 x 4"),
+        ({"theta": "x"}, "r.json: theta: expected numbers"),
+        ({"theta": [0.1, float("nan")]}, "r.json: theta: expected finite numbers, N"),
+        (
+            {"contact_model": [{"model": "hard", "mu": 0.5}, 3]},
+            "r.json: contact_model[1]: expected a mapping",
+        ),
+        ({"contact_model": {"model": "nope"}}, "r.json: contact_model: unknown contact model"),
+        ({"search": []}, "r.json: search: expected a list of grasps"),
+        ({"search": [{"palm_pose": np.eye(4).tolist(), "theta": [0]}, 1]}, "search[1]: expected"),
+        ({"search": [{"palm_pose": np.eye(4).tolist()}]}, "r.json: search[0]: theta: expected"),
+    ],
+)
+def test_report_errors_name_the_file_and_the_field(tmp_path, change, words):
+    from graspkit.io.validate_input import read_hand_report
+
+    data = {"hand": "three_finger", "palm_pose": np.eye(4).tolist(), "theta": [0.1], **change}
+    with pytest.raises(gk.InputError) as caught:
+        read_hand_report(tmp_path / "r.json", data)
+    assert words in str(caught.value) and str(tmp_path) in str(caught.value)

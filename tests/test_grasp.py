@@ -121,6 +121,25 @@ def test_batches_broadcast_and_index() -> None:
     assert centered.batch_shape == (4,)
 
 
+def test_stack_makes_one_batch_of_single_grasps() -> None:
+    rng = np.random.default_rng(4)
+    points = rng.normal(size=(4, 3, 3))
+    models = [gk.HardFinger(0.5), gk.SoftFinger(0.4, 0.01), gk.HardFinger(0.3)]
+    singles = [gk.Grasp.from_normals(p, -p, models, center=rng.normal(size=3)) for p in points]
+    stacked = gk.Grasp.stack(singles)
+    assert stacked.batch_shape == (4,) and stacked.models == singles[0].models
+    for i, single in enumerate(singles):
+        np.testing.assert_array_equal(stacked[i].G, single.G)
+        np.testing.assert_array_equal(stacked.center[i], single.center)
+    assert gk.Grasp.stack([stacked[:2], stacked[2:]]).batch_shape == (2, 2)
+    with pytest.raises(gk.InputError, match="same contact models"):
+        gk.Grasp.stack([singles[0], singles[1].with_models(gk.HardFinger(0.5))])
+    with pytest.raises(gk.InputError, match="one batch shape"):
+        gk.Grasp.stack([singles[0], stacked[:2]])
+    with pytest.raises(gk.InputError, match="at least one grasp"):
+        gk.Grasp.stack([])
+
+
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [

@@ -117,14 +117,9 @@ def rank(args: argparse.Namespace) -> int:
         groups.setdefault(key, []).append(index)
     rows = []
     with progress_bar(len(entries), "ranking") as bar:
-        for (models, _, edges, scale), members in groups.items():
+        for (_, _, edges, scale), members in groups.items():
             for batch in batches(members, bar, RANK_BATCH):
-                grasps = Grasp(
-                    np.stack([entries[i][2].positions for i in batch]),
-                    np.stack([entries[i][2].rotations for i in batch]),
-                    models,
-                    np.stack([entries[i][2].center for i in batch]),
-                )
+                grasps = Grasp.stack([entries[i][2] for i in batch])
                 with blame(entries[batch[0]][1].source):
                     details = epsilon(
                         grasps,

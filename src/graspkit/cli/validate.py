@@ -172,11 +172,6 @@ def _protocol(args: argparse.Namespace) -> Any:
         raise InputError(message) from exc
 
 
-def _is_hand_report(data: dict) -> bool:
-    """Whether a file's mapping is what ``graspkit grasp --json`` prints."""
-    return "theta" in data and "palm_pose" in data
-
-
 def _load_object(text: str, where: str) -> Any:
     """The object of ``text`` (:func:`graspkit.cli.grasp.parse_object`); errors name ``where``."""
     from graspkit.cli.grasp import parse_object
@@ -189,86 +184,40 @@ def _load_object(text: str, where: str) -> Any:
         raise InputError(f"{where}: {exc} (give --object)") from exc
 
 
-def _report_models(file: Path, data: dict) -> Any:
-    """The contact model(s) a report records (a hard finger of the default μ if none)."""
-    from graspkit.statics.contact import contact_model
-
-    recorded = data.get("contact_model")
-    if recorded is None:
-        return contact_model(defaults.CONTACT_MODEL, defaults.MU, defaults.GAMMA)
-    rows = recorded if isinstance(recorded, list) else [recorded]
-    models = []
-    for i, row in enumerate(rows):
-        where = f"{file}: contact_model" + (f"[{i}]" if isinstance(recorded, list) else "")
-        if not isinstance(row, dict):
-            raise InputError(f"{where}: expected a mapping of model, mu, gamma")
-        models.append(contact_model(row.get("model"), row.get("mu"), row.get("gamma"), where))
-    return models[0] if not isinstance(recorded, list) else models
-
-
-def _array(value: Any, shape: tuple[int, ...], where: str) -> Any:
-    """A finite float array of ``shape`` (``-1``: any length) from a report's field."""
-    import numpy as np
-
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{where}: expected numbers") from exc
-    fits = array.ndim == len(shape) and all(
-        want in (-1, got) for want, got in zip(shape, array.shape, strict=True)
-    )
-    if not fits or not np.all(np.isfinite(array)):
-        described = " x ".join("N" if n == -1 else str(n) for n in shape)
-        raise InputError(f"{where}: expected finite numbers, {described}")
-    return array
-
-
 def _hand_grasps(args: argparse.Namespace, file: Path, data: dict) -> tuple[dict, list, list]:
     """The hand grasps of a ``graspkit grasp --json`` report: (what, labels, HandGrasps)."""
     from graspkit import scene as scenes
     from graspkit.cli.common import blame
     from graspkit.cli.kinematics import _load_hand
+    from graspkit.io.validate_input import is_hand_report, read_hand_report
     from graspkit.kinematics import hand as hands
     from graspkit.kinematics.handgrasp import HandGrasp
 
-    if not _is_hand_report(data):
+    if not is_hand_report(data):
         raise InputError(
             f"{file}: not a hand grasp report (`graspkit grasp HAND OBJECT --json`): it has "
             "no `theta` and `palm_pose`; drop --hand for a spec of point contacts"
         )
-    hand_name = args.hand if args.hand is not None else data.get("hand")
-    if not isinstance(hand_name, str):
+    report = read_hand_report(file, data)
+    hand_name = args.hand if args.hand is not None else report.hand
+    if hand_name is None:
         raise InputError(f"{file}: the report names no hand; give --hand")
-    object_name = args.object if args.object is not None else data.get("object")
-    if not isinstance(object_name, str):
+    object_name = args.object if args.object is not None else report.object
+    if object_name is None:
         raise InputError(f"{file}: the report names no object; give --object")
     where = "--object" if args.object is not None else f"{file}: object {object_name!r}"
     obj = _load_object(object_name, where)
-    loaded = _load_hand(hands, hand_name, args.palm)
-    models = _report_models(file, data)
-    search = data.get("search")
-    if search is not None and not (isinstance(search, list) and search):
-        raise InputError(f"{file}: search: expected a list of grasps")
-    rows = [(f"{file}", data, "grasp")] if search is None else []
-    for i, row in enumerate(search or []):
-        if not isinstance(row, dict):
-            raise InputError(f"{file}: search[{i}]: expected a mapping")
-        rows.append((f"{file}: search[{i}]", row, f"rank {row.get('rank', i + 1)}"))
-    scene = scenes.Scene(loaded, obj)
-    labels, grasps = [], []
-    for source, row, label in rows:
-        pose = _array(row.get("palm_pose"), (4, 4), f"{source}: palm_pose")
-        theta = _array(row.get("theta"), (-1,), f"{source}: theta")
-        with blame(source):
-            grasps.append(HandGrasp.from_scene(scene, theta, pose, models))
-        labels.append(label)
-    return {"hand": hand_name, "object": object_name}, labels, grasps
+    scene = scenes.Scene(_load_hand(hands, hand_name, args.palm), obj)
+    grasps = []
+    for row in report.grasps:
+        with blame(row.source):
+            grasps.append(HandGrasp.from_scene(scene, row.theta, row.palm_pose, report.models))
+    what = {"hand": hand_name, "object": object_name}
+    return what, [row.label for row in report.grasps], grasps
 
 
 def _point_groups(args: argparse.Namespace, file: Path) -> tuple[dict, list, Any, list]:
     """A spec's point grasps: (what, labels, object, [(indices, batched Grasp, source)])."""
-    import numpy as np
-
     from graspkit.io.spec import build_grasp, load_specs
     from graspkit.statics.grasp import Grasp
 
@@ -286,15 +235,10 @@ def _point_groups(args: argparse.Namespace, file: Path) -> tuple[dict, list, Any
     groups: dict[tuple, list[int]] = {}
     for index, (_, grasp) in enumerate(built):
         groups.setdefault((grasp.models, grasp.planar), []).append(index)
-    batches = []
-    for (models, _), members in groups.items():
-        batch = Grasp(
-            np.stack([built[i][1].positions for i in members]),
-            np.stack([built[i][1].rotations for i in members]),
-            models,
-            np.stack([built[i][1].center for i in members]),
-        )
-        batches.append((members, batch, built[members[0]][0]))
+    batches = [
+        (members, Grasp.stack([built[i][1] for i in members]), built[members[0]][0])
+        for members in groups.values()
+    ]
     return {"object": args.object}, labels, obj, batches
 
 
@@ -475,6 +419,7 @@ def validate(args: argparse.Namespace) -> int:
     from graspkit.io.format import json_number
     from graspkit.io.spec import read_mapping
     from graspkit.io.tables import check_output, write_table
+    from graspkit.io.validate_input import is_hand_report
 
     if args.out:
         check_output(args.out)
@@ -482,7 +427,7 @@ def validate(args: argparse.Namespace) -> int:
     file, data = read_mapping(args.file)
     options = {"protocol": protocol, "seed": args.seed, "workers": args.workers}
     chunked = protocol.pose_noise == 0
-    if args.hand is not None or _is_hand_report(data):
+    if args.hand is not None or is_hand_report(data):
         what, labels, grasps = _hand_grasps(args, file, data)
         began = time.perf_counter()
         with progress_bar(len(grasps), "simulating") as bar:
@@ -508,12 +453,7 @@ def validate(args: argparse.Namespace) -> int:
             for members, batch, source in batches:
 
                 def run(a: int, b: int, batch: Any = batch) -> Any:
-                    from graspkit.statics.grasp import Grasp
-
-                    part = Grasp(
-                        batch.positions[a:b], batch.rotations[a:b], batch.models, batch.center[a:b]
-                    )
-                    return sim.evaluate(part, obj, **options)
+                    return sim.evaluate(batch[a:b], obj, **options)
 
                 with blame(source):
                     found = _simulate(run, len(members), args.workers, chunked, bar)

@@ -367,6 +367,42 @@ class Grasp:
             raise InputError(f"index {index!r} selects inside a grasp, not among grasps")
         return Grasp(self._positions[index], self._rotations[index], self._models, centers)
 
+    @classmethod
+    def stack(cls, grasps: Sequence[Grasp]) -> Grasp:
+        """One batch of grasps, stacked along a new first batch axis.
+
+        Parameters
+        ----------
+        grasps : sequence of Grasp
+            Grasps of the same batch shape, contact models and dimension (a batch holds one
+            model per contact for all its grasps).
+
+        Returns
+        -------
+        Grasp
+            ``result[i]`` is ``grasps[i]``.
+
+        Raises
+        ------
+        InputError
+            For no grasps, or grasps whose models, dimension or batch shapes differ.
+
+        """
+        if not grasps:
+            raise InputError("grasps: expected at least one grasp to stack")
+        first = grasps[0]
+        if any(g.models != first.models or g.planar != first.planar for g in grasps):
+            raise InputError("grasps: a batch needs the same contact models in every grasp")
+        if any(g.batch_shape != first.batch_shape for g in grasps):
+            shapes = sorted({g.batch_shape for g in grasps})
+            raise InputError(f"grasps: a stack needs one batch shape, got {shapes}")
+        return cls(
+            np.stack([g.positions for g in grasps]),
+            np.stack([g.rotations for g in grasps]),
+            first.models,
+            np.stack([g.center for g in grasps]),
+        )
+
     def with_models(self, models: ContactModel | Sequence[ContactModel]) -> Grasp:
         """The same contacts (and batch) with other contact models.
 
