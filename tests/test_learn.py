@@ -471,6 +471,54 @@ def test_predictions_do_not_depend_on_how_the_batch_is_split_into_passes(shipped
     np.testing.assert_allclose(masked[:, 1], whole.epsilon, atol=1e-6)
 
 
+def test_small_batches_predict_on_one_thread_and_leave_the_count_as_it_was(shipped, monkeypatch):
+    # With another process busy, two threads had made 1,500 grasps some 200 times slower.
+    seen = []
+    forward = shipped.net.forward_columns
+
+    def observed(*args):
+        seen.append(torch.get_num_threads())
+        return forward(*args)
+
+    monkeypatch.setattr(shipped.net, "forward_columns", observed)
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        small = grasps(21, 1500)  # 4 contacts: 14 contacts, pairs and triples a grasp
+        shipped.predict(small)
+        assert seen == [1] and torch.get_num_threads() == 2
+        monkeypatch.setattr(model, "SERIAL_COLUMNS", 14 * 1500)  # now it is a long pass
+        seen.clear()
+        shipped.predict(small)
+        assert seen == [2] and torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
+
+
+def test_the_thread_rule_counts_the_longest_pass():
+    below = (model.SERIAL_COLUMNS - 1) // 7  # grasps of 3 contacts: 7 columns each
+    assert model.inference_threads(below, 3) == 1
+    assert model.inference_threads(below + 1, 3) == torch.get_num_threads()
+    assert model.inference_threads(10**7, 3) == torch.get_num_threads()  # passes of 37,449
+    assert model.inference_threads(1, 100) == torch.get_num_threads()  # 166,750 columns
+    assert model.inference_threads(0, 3) == 1
+
+
+def test_predictions_do_not_depend_on_the_thread_count(shipped, monkeypatch):
+    g = grasps(22, 600)
+    monkeypatch.setattr(model, "SERIAL_COLUMNS", 0)  # every pass on PyTorch's count
+    found = []
+    before = torch.get_num_threads()
+    try:
+        for threads in (1, 2):
+            torch.set_num_threads(threads)
+            found.append(shipped.predict(g))
+    finally:
+        torch.set_num_threads(before)
+    np.testing.assert_array_equal(found[0].closure_probability, found[1].closure_probability)
+    np.testing.assert_array_equal(found[0].epsilon, found[1].epsilon)
+
+
 def test_empty_batches_give_empty_outputs(shipped):
     assert model.pass_grasps(0) == model.PREDICT_COLUMNS
     empty = np.zeros((0, 3, features.WIDTH), dtype=np.float32)

@@ -29,9 +29,8 @@ from numpy.typing import NDArray
 from scipy import stats
 
 from graspkit.errors import InputError, MissingExtraError
-from graspkit.learn._torch import torch
 from graspkit.learn.data import LabelledGrasps, read
-from graspkit.learn.model import LearnedModel
+from graspkit.learn.model import LearnedModel, inference_threads
 from graspkit.statics import quality
 
 BINS = 10
@@ -75,8 +74,8 @@ class Evaluation:
         Wall time of ``model.predict`` and of exact ε on that batch (the fastest of
         :data:`REPEATS` runs each).
     threads : int
-        PyTorch's intra-op threads during the timing (``torch.get_num_threads()``; exact ε
-        runs its own thread pool).
+        PyTorch's intra-op threads of the timed prediction
+        (:func:`~graspkit.learn.model.inference_threads`; exact ε runs its own thread pool).
 
     """
 
@@ -229,8 +228,8 @@ def _seconds(run) -> float:
     return time.perf_counter() - began
 
 
-def _timing(model: LearnedModel, examples: LabelledGrasps) -> tuple[int, float, float]:
-    """Seconds of prediction and of exact ε on the largest group of grasps (at most TIMING).
+def _timing(model: LearnedModel, examples: LabelledGrasps) -> tuple[int, float, float, int]:
+    """Grasps, seconds of prediction and exact ε, and threads, on the largest group (≤ TIMING).
 
     The two alternate, :data:`REPEATS` runs each, so a slow spell of the machine meets both;
     the fastest run of each counts.
@@ -243,7 +242,8 @@ def _timing(model: LearnedModel, examples: LabelledGrasps) -> tuple[int, float, 
     for _ in range(REPEATS):
         predict = min(predict, _seconds(lambda: model.predict(batch)))
         exact = min(exact, _seconds(lambda: quality.epsilon(batch, cone="exact")))
-    return int(batch.batch_shape[0]), predict, exact
+    count = int(batch.batch_shape[0])
+    return count, predict, exact, inference_threads(count, batch.positions.shape[-2])
 
 
 def evaluate(
@@ -281,7 +281,7 @@ def evaluate(
     closed = known & (held.closure == 1)
     table, error = calibration_table(held.closure, y[:, 0])
     success = roc_auc(held.success, y[:, 2]) if model.has_success else float("nan")
-    timed, predict, exact = _timing(model, held)
+    timed, predict, exact, threads = _timing(model, held)
     return Evaluation(
         tuple(chosen),
         len(held),
@@ -300,7 +300,7 @@ def evaluate(
         timed,
         predict,
         exact,
-        torch.get_num_threads(),
+        threads,
     )
 
 

@@ -10,9 +10,10 @@ epochs, seed, losses, and whether a success head was trained). It is read back w
 
 from __future__ import annotations
 
+import contextlib
 import math
 import pickle
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -51,6 +52,11 @@ fewer, longer passes pay less of their fixed cost: 37,449 grasps of 3 contacts m
 (measured on 32,000 grasps after exact ε: 0.36 µs a grasp in one pass, 0.44 in two)."""
 
 
+def _columns(k: int) -> int:
+    """Contacts, pairs and triples of one grasp of ``k`` contacts (at least 1)."""
+    return max(1, k + math.comb(k, 2) + math.comb(k, 3))
+
+
 def pass_grasps(k: int) -> int:
     """Grasps of ``k`` contacts per forward pass: ``PREDICT_COLUMNS // (k + C(k, 2) + C(k, 3))``.
 
@@ -65,7 +71,70 @@ def pass_grasps(k: int) -> int:
         At least 1.
 
     """
-    return max(1, PREDICT_COLUMNS // max(1, k + math.comb(k, 2) + math.comb(k, 3)))
+    return max(1, PREDICT_COLUMNS // _columns(k))
+
+
+SERIAL_COLUMNS = 1 << 17
+"""Passes of fewer contacts, pairs and triples than this run on one PyTorch thread
+(:func:`inference_threads`): 18,724 grasps of 3 contacts, 5,041 of 5, 1,424 of 8.
+
+A pass is a few hundred short operations, and with two threads each one ends at a barrier
+where a thread waits for the other; while another process keeps a core busy, that wait is a
+time slice of the scheduler, not microseconds. Measured on this project's 2-core machine, busy
+with other work (best of 15 to 25 runs, one thread against two): 1,500 grasps of 3 contacts
+1.7 ms against 18 ms, 1,600 of 5 contacts 3.0 ms against 557 ms, 12,000 of 3 (84,000 columns)
+14.5 ms against 18.3 ms. Longer passes are left to PyTorch's count: on an idle machine two
+threads predict 32,000 grasps of 3 contacts (224,000 columns) in 13.8 ms (the README)."""
+
+
+def inference_threads(count: int, k: int) -> int:
+    """PyTorch's intra-op threads for predicting ``count`` grasps of ``k`` contacts.
+
+    One while the longest pass (``min(count, pass_grasps(k))`` grasps) holds fewer than
+    :data:`SERIAL_COLUMNS` contacts, pairs and triples; otherwise ``torch.get_num_threads()``,
+    what PyTorch or the caller (``torch.set_num_threads``) chose.
+
+    Parameters
+    ----------
+    count : int
+        Grasps predicted.
+    k : int
+        Contacts per grasp (padding included).
+
+    Returns
+    -------
+    int
+        At least 1.
+
+    """
+    if min(count, pass_grasps(k)) * _columns(k) < SERIAL_COLUMNS:
+        return 1
+    return torch.get_num_threads()
+
+
+@contextlib.contextmanager
+def intra_op_threads(threads: int) -> Iterator[None]:
+    """Run the block on ``threads`` PyTorch intra-op threads, then restore the count.
+
+    ``torch.get_num_threads()`` is the same after the block as before it, so a prediction
+    changes no global state (the count is process-wide: threads of one process that predict at
+    the same time share it).
+
+    Parameters
+    ----------
+    threads : int
+        At least 1.
+
+    """
+    before = torch.get_num_threads()
+    if threads == before:
+        yield
+        return
+    torch.set_num_threads(threads)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
 
 
 CLOSURE_THRESHOLD = 0.5
@@ -141,11 +210,11 @@ class LearnedModel:
         """The outputs ``(count, 3)`` of ``count`` grasps of ``k`` contacts, in passes.
 
         ``columns(start, stop)`` gives the geometry, scalars and mask (or None) of grasps
-        start:stop.
+        start:stop. They run on :func:`inference_threads` threads.
         """
         self.net.eval()
         out = torch.zeros(3, count)
-        with torch.inference_mode():
+        with torch.inference_mode(), intra_op_threads(inference_threads(count, k)):
             size = pass_grasps(k)
             for start in range(0, count, size):
                 stop = min(start + size, count)
