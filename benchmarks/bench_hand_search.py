@@ -21,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from graspkit import hand, hand_search, objects, scene, synthesis
+from graspkit import hand, objects, scene, synthesis
+from graspkit.synthesis import palm_search
 
 OBJECTS = ("013_apple", "025_mug", "006_mustard_bottle", "011_banana", "055_baseball")
 """Five YCB objects of different shapes (a sphere-like, a handle, a bottle, a banana, a ball)."""
@@ -51,9 +52,9 @@ def load_hand(name: str):
 
 def run(in_scene, budget: int, seed: int, random_only: bool, opening, approach):
     start = time.perf_counter()
-    refine = 0.0 if random_only else hand_search.REFINE
+    refine = 0.0 if random_only else palm_search.REFINE
     found = synthesis.hand_search(
-        in_scene, budget, seed, 10, theta0=opening, approach=approach, refine=refine
+        in_scene, budget, seed=seed, top=10, theta0=opening, approach=approach, refine=refine
     )
     return found, time.perf_counter() - start
 

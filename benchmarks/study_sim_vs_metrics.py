@@ -210,7 +210,7 @@ def point_sets(per_object: int, seed: int):
             points, normals = synthesis.random_grasps(obj, fingers, per_object // 2, seed)
             yield f"{name}/random{fingers}", obj, gk.Grasp.from_normals(points, normals, model)
             found = synthesis.search(
-                obj, fingers, model, budget=400, seed=seed, top=per_object // 4
+                obj, fingers, model=model, budget=400, seed=seed, top=per_object // 4
             )
             yield f"{name}/search{fingers}", obj, found.grasps
 
@@ -224,7 +224,7 @@ def hand_sets(per_object: int, seed: int):
         ("cylinder", objects.Cylinder(0.025, 0.08)),
     ):
         found = synthesis.hand_search(
-            scene.Scene(three, obj), per_object, seed, top=per_object, models=HAND_MODEL
+            scene.Scene(three, obj), per_object, seed=seed, top=per_object, models=HAND_MODEL
         )
         yield f"three_finger/{label}", found.grasps
     try:
@@ -236,7 +236,7 @@ def hand_sets(per_object: int, seed: int):
         found = synthesis.hand_search(
             in_scene,
             per_object,
-            seed,
+            seed=seed,
             top=per_object,
             models=HAND_MODEL,
             theta0=opening,

@@ -681,7 +681,9 @@ def test_search_with_the_learned_proposer(shipped):
     assert np.all(np.diff(found.scores) <= 0)
     again = gk.quality.epsilon(found.grasps, edges=8, torque_scale=o.max_radius)
     np.testing.assert_allclose(found.scores, again, atol=1e-12)  # the metric decides
-    assert np.all(synthesis.min_gaps(found.grasps.positions) >= 0.01)
+    points = found.grasps.positions
+    first, second = np.triu_indices(points.shape[1], 1)
+    assert np.all(np.linalg.norm(points[:, first] - points[:, second], axis=-1) >= 0.01)
     assert found.history[-1, 0] == 64 and found.history[-1, 1] == found.scores[0]
 
 

@@ -11,7 +11,8 @@ import pytest
 import trimesh
 
 import graspkit as gk
-from graspkit import hand, hand_search, objects, scene, synthesis
+from graspkit import hand, objects, scene, synthesis
+from graspkit.synthesis import palm_search
 
 try:
     import gymnasium_robotics
@@ -200,15 +201,15 @@ def test_the_open_hand_stops_on_the_near_side_of_a_thin_rod(three_finger) -> Non
     # with the hand clear all the way back out.
     rod = scene.Scene(three_finger, objects.Box([0.008, 0.2, 0.008]))
     opening = three_finger.neutral_theta()
-    tips = hand_search._tips_in_palm(rod, opening)
+    tips = palm_search._tips_in_palm(rod, opening)
     centre, reach = tips.mean(axis=0), float(np.max(np.linalg.norm(tips, axis=1)))
     axis = centre / np.linalg.norm(centre)
     point, normal = np.array([0.0, 0.0, -0.004]), np.array([0.0, 0.0, 1.0])
     for roll in (0.0, 1.0, 2.5):
-        rotation = hand_search._palm_rotation(axis, normal, roll)
-        pose = hand_search._backed_off(rod, opening, rotation, centre, reach, point, normal)
+        rotation = palm_search._palm_rotation(axis, normal, roll)
+        pose = palm_search._backed_off(rod, opening, rotation, centre, reach, point, normal)
         assert pose is not None
-        for back in np.arange(0.0, 0.3, hand_search.APPROACH_STEP / 2):
+        for back in np.arange(0.0, 0.3, palm_search.APPROACH_STEP / 2):
             out = pose.copy()
             out[:3, 3] -= back * normal
             assert not rod.finger_distances(opening, out), back  # clear on the way out

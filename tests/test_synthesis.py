@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 import graspkit as gk
 from graspkit import defaults, objects, synthesis
 from graspkit.errors import InputError
+from graspkit.synthesis import contact_search
 
 MESHES = Path(__file__).resolve().parent.parent / "examples" / "objects"
 
@@ -176,9 +177,6 @@ def test_every_returned_grasp_meets_the_spacing(spacing: float, fingers: int, se
     )
     assert 1 <= len(found.scores) <= 8 and np.all(np.isfinite(found.scores))
     assert np.all(pairwise_gaps(found.grasps.positions) >= spacing)
-    np.testing.assert_allclose(
-        synthesis.min_gaps(found.grasps.positions), pairwise_gaps(found.grasps.positions)
-    )
     assert found.evaluations == 64 and 0 <= found.rejected <= 64 - 16
     if spacing == 0.0:
         assert found.rejected == 0
@@ -188,13 +186,13 @@ def test_every_returned_grasp_meets_the_spacing(spacing: float, fingers: int, se
 
 def test_rejected_proposals_are_not_scored(monkeypatch) -> None:
     scored = []
-    score = synthesis._score
+    score = contact_search._score
 
     def counting(o, points, *args):
         scored.append(len(points))
         return score(o, points, *args)
 
-    monkeypatch.setattr(synthesis, "_score", counting)
+    monkeypatch.setattr(contact_search, "_score", counting)
     found = synthesis.search(BOX, budget=200, seed=4, min_spacing=0.045, population=20)
     assert found.rejected > 0  # a tight spacing for this box: some moves break it
     assert sum(scored) == found.evaluations - found.rejected == 200 - found.rejected
@@ -267,7 +265,7 @@ def test_progress_counts_every_evaluated_grasp(capsys) -> None:
 
 def test_undecided_scores_are_never_kept_nor_returned(monkeypatch) -> None:
     produced = []
-    score = synthesis._score
+    score = contact_search._score
 
     def sometimes_undecided(o, points, *args):
         values = score(o, points, *args).copy()
@@ -275,7 +273,7 @@ def test_undecided_scores_are_never_kept_nor_returned(monkeypatch) -> None:
         produced.append(int(np.isnan(values).sum()))
         return values
 
-    monkeypatch.setattr(synthesis, "_score", sometimes_undecided)
+    monkeypatch.setattr(contact_search, "_score", sometimes_undecided)
     found = synthesis.search(BOX, budget=200, seed=2, population=20)
     assert found.undecided == sum(produced) > 0
     assert np.all(np.isfinite(found.scores)) and np.all(np.isfinite(found.history))
@@ -283,3 +281,38 @@ def test_undecided_scores_are_never_kept_nor_returned(monkeypatch) -> None:
     truth = gk.quality.epsilon(found.grasps, torque_scale=BOX.max_radius)
     np.testing.assert_allclose(found.scores, truth)
     assert found.scores[0] > 0
+
+
+def test_the_package_keeps_its_public_names_and_has_no_top_level_hand_search() -> None:
+    import importlib
+
+    from graspkit.synthesis import palm_search, sampling
+
+    assert synthesis.search is contact_search.search and callable(synthesis.search)
+    assert synthesis.hand_search is palm_search.hand_search  # the function, not a module
+    assert synthesis.HandSearchResult is palm_search.HandSearchResult
+    assert synthesis.random_grasps is sampling.random_grasps
+    assert synthesis.antipodal is sampling.antipodal
+    assert set(synthesis.__all__) <= set(dir(synthesis))
+    assert not hasattr(synthesis, "min_gaps")
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("graspkit.hand_search")
+
+
+@pytest.mark.parametrize(
+    ("function", "positional", "too_many"),
+    [
+        ("search", ["o", "fingers"], (BOX, 3, gk.HardFinger(0.5))),
+        ("hand_search", ["scene", "budget"], (None, 10, 0)),  # refused before the scene is read
+    ],
+)
+def test_long_signatures_take_keywords_after_the_first_arguments(
+    function, positional, too_many
+) -> None:
+    call = getattr(synthesis, function)
+    parameters = list(inspect.signature(call).parameters.values())
+    kinds = inspect.Parameter
+    assert [p.name for p in parameters if p.kind is kinds.POSITIONAL_OR_KEYWORD] == positional
+    assert all(p.kind is kinds.KEYWORD_ONLY for p in parameters[len(positional) :])
+    with pytest.raises(TypeError, match="positional"):
+        call(*too_many)

@@ -248,8 +248,8 @@ def hand_rows(part: Partition, parameters: Parameters, rng: np.random.Generator)
         One row per grasp the search kept, best first (contacts on any link).
 
     """
-    from graspkit.hand_search import hand_search
     from graspkit.statics.grasp import Grasp
+    from graspkit.synthesis import hand_search
 
     scene = _scene(str(parameters.hand), part.source)
     obj = scene.object

@@ -1,6 +1,7 @@
-r"""Hand-level grasp search: palm poses around an object, closed, scored and refined.
+r"""The hand search: palm poses of a real hand around an object, closed, scored and refined.
 
-The frames and rules are those of docs/conventions.md §12.
+:func:`hand_search` (re-exported as :func:`graspkit.synthesis.hand_search`). The frames and
+rules are those of docs/conventions.md §12.
 
 Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
 inward normal ``n``: the palm's approach axis ``a`` (given per hand, as GraspIt! does, or from
@@ -10,10 +11,9 @@ principal axis, so that they wrap it; the others at random), the grasp centre is
 line through ``p`` along ``n``, and the open hand comes in along that line from far out until
 a link is within :data:`CLEARANCE` of the object (GraspIt!'s approach). :meth:`Scene.close`
 then closes the hand and :func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0
-where not force closure. A
-grasp that penetrates deeper than ``max_penetration`` or whose hold torques exceed the file's
-limits is rejected (never among the results); one that cannot hold the object at all stays,
-with ε = 0 unless it is force closure.
+where not force closure. A grasp that penetrates deeper than ``max_penetration`` or whose hold
+torques exceed the file's limits is rejected (never among the results); one that cannot hold
+the object at all stays, with ε = 0 unless it is force closure.
 
 Refinement is an elitist **cross-entropy method** on the approach: after the random phase, each
 generation draws new approaches around the :data:`ELITE` best so far (the surface point moved
@@ -25,13 +25,15 @@ this score: closing makes it discontinuous in the pose (a finger finds or misses
 and flat in places (ε = 0 for every non-closure), so gradients are useless, while a population
 refitted to its elites spends the budget where closures are, and each generation is a batch
 that could be evaluated in parallel. Grasps of equal ε (every non-closure has 0) rank by the
-least friction coefficient that would make them closure (:func:`~graspkit.min_friction`, to
-:data:`MISS_TOL`), so that before the first closure the elites are the nearest misses.
+least friction coefficient that would make them closure
+(:func:`~graspkit.statics.friction.min_friction`, to :data:`MISS_TOL`), so that before the
+first closure the elites are the nearest misses.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,7 +44,12 @@ from graspkit.geometry.spatial import rotation_about
 from graspkit.scene import CONTACT_MARGIN, Scene, evaluate
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.friction import min_friction
+from graspkit.tolerances import FINGER_DIRECTION_ATOL, PARALLEL_SINE_ATOL
 from graspkit.validation import check_positive_int, check_seed
+
+if TYPE_CHECKING:
+    from graspkit.kinematics.handgrasp import HandGrasp
+    from graspkit.statics.grasp import Grasp
 
 __all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
 
@@ -112,13 +119,13 @@ class HandSearchResult:
     palm_poses: NDArray[np.float64]
     thetas: NDArray[np.float64]
     scores: NDArray[np.float64]
-    grasps: list
+    grasps: list[HandGrasp]
     evaluations: int
     closure: NDArray[np.bool_]
     penetration: NDArray[np.float64]
 
 
-def _least_friction(grasp) -> float:
+def _least_friction(grasp: Grasp) -> float:
     """The least μ that makes ``grasp`` closure (inf if none; a miss's distance to closure)."""
     value = float(min_friction(grasp, tol=MISS_TOL))
     return value if np.isfinite(value) else np.inf
@@ -135,7 +142,7 @@ def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.fl
     """A rotation taking the palm's approach ``axis`` onto the inward ``normal``, then ``roll``."""
     cross = np.cross(axis, normal)
     sine, cosine = np.linalg.norm(cross), float(axis @ normal)
-    if sine < 1e-12:
+    if sine < PARALLEL_SINE_ATOL:
         turn = np.eye(3) if cosine > 0 else rotation_about(_perpendicular(axis), np.pi)
     else:
         turn = rotation_about(cross / sine, float(np.arctan2(sine, cosine)))
@@ -150,14 +157,16 @@ def _long_axis(scene: Scene) -> NDArray[np.float64]:
     return vectors[:, -1]
 
 
-def _wrapping_roll(axis, fingers, normal, long_axis, fallback: float) -> float:
+def _wrapping_roll(
+    axis: NDArray, fingers: NDArray, normal: NDArray, long_axis: NDArray, fallback: float
+) -> float:
     """The roll about ``normal`` that lays the fingers across ``long_axis`` (so they wrap it).
 
     ``fallback`` where the approach runs along the long axis or the hand has no finger
     direction (fingers all around the approach axis).
     """
     across = long_axis - (long_axis @ normal) * normal
-    if np.linalg.norm(across) < 0.3 or np.linalg.norm(fingers) < 1e-9:
+    if np.linalg.norm(across) < 0.3 or np.linalg.norm(fingers) < FINGER_DIRECTION_ATOL:
         return fallback
     start = _palm_rotation(axis, normal, 0.0) @ (fingers / np.linalg.norm(fingers))
     target = np.cross(normal, across / np.linalg.norm(across))  # in the plane, ⟂ the long axis
@@ -167,13 +176,20 @@ def _wrapping_roll(axis, fingers, normal, long_axis, fallback: float) -> float:
 
 
 def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
+    """A unit vector perpendicular to ``vector``."""
     other = np.eye(3)[int(np.argmin(np.abs(vector)))]
     out = np.cross(vector, other)
     return out / np.linalg.norm(out)
 
 
 def _backed_off(
-    scene: Scene, theta0, rotation, centre, reach: float, point, normal
+    scene: Scene,
+    theta0: NDArray,
+    rotation: NDArray,
+    centre: NDArray,
+    reach: float,
+    point: NDArray,
+    normal: NDArray,
 ) -> NDArray[np.float64] | None:
     """The palm pose with its grasp centre on the line ``point − s·normal``, or None.
 
@@ -210,6 +226,7 @@ def _backed_off(
 def hand_search(
     scene: Scene,
     budget: int = 200,
+    *,
     seed: int = defaults.SEED,
     top: int = 10,
     models: ContactModel | None = None,
@@ -254,7 +271,8 @@ def hand_search(
     Raises
     ------
     InputError
-        For a budget, top or seed out of range.
+        For a budget, top, seed or refine out of range, an opening posture outside the joint
+        limits, or an approach axis that is not a non-zero 3-vector (the message names it).
 
     """
     budget = check_positive_int(budget, "budget")
