@@ -120,7 +120,7 @@ def clarabel_closure(grasps: gk.Grasp, mu: float) -> np.ndarray:
 def bench_exact_closure(grasps: gk.Grasp) -> None:
     """Exact-cone closure: the plain Clarabel loop against force_closure, both margins."""
     count = grasps.batch_shape[0]
-    base_margins, base_time = timed(clarabel_closure, grasps, MU, repeat=1)
+    base_margins, base_time = timed(clarabel_closure, grasps, MU, repeat=2)
     for margin in ("optimal", "bound"):
         exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, margin)
         conic = ~np.char.startswith(exact.solver_status.astype(str), "batched LP filter")

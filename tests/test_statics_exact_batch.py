@@ -16,7 +16,8 @@ from scipy.spatial import ConvexHull
 import graspkit as gk
 from graspkit.statics import closure as closure_module
 from graspkit.statics._formulation import cone_layout
-from graspkit.statics.closure import FILTER_EDGES, _pyramids, _sphere_inradius
+from graspkit.statics.closure import FILTER_EDGES, _pyramids
+from graspkit.statics.contact import _sphere_inradius
 
 from .conftest import random_rotation, random_sphere_grasps, sphere_points
 

@@ -236,6 +236,97 @@ class ReusedSolver:
         return program.solution(answer)
 
 
+@dataclass(frozen=True)
+class BatchConicSolution:
+    """The answers of :meth:`SharedPatternSolver.solve_each`, one row per program."""
+
+    status: NDArray[np.object_]
+    """:class:`SolveStatus` per program."""
+    solver_status: NDArray[np.object_]
+    """Clarabel's own status string per program."""
+    primal: NDArray[np.float64]
+    """``(count, num_vars)``."""
+    duals: dict[str, NDArray[np.float64]]
+    """The multipliers of each constraint block, ``(count, rows)``."""
+
+
+def solve_each(
+    program: ConicProgram,
+    linear: NDArray[np.float64],
+    values: NDArray[np.float64],
+    pattern: NDArray[np.bool_],
+) -> BatchConicSolution:
+    """Solve many LPs/SOCPs that share ``program``'s blocks but not their matrix values.
+
+    Every program has ``program``'s blocks (names, cones, shapes, offsets) and the objective
+    ``q = linear``; only Clarabel's matrix ``A = −M`` differs, ``values[k]`` for program k.
+    One solver is set up on ``pattern`` (entries zero in a program are kept as explicit
+    zeros) and each later program only updates the values, which skips the set-up (symbolic
+    factorisation), the larger part of a small program's solve. A pattern that does not depend
+    on the batch makes each program's answer the same whatever else is solved with it.
+    The programs should be scaled alike (no equilibration is applied). Answers are those of
+    :meth:`ConicProgram.solve` up to the solver's tolerance; a NaN point is ``FAILED``
+    whatever the status says.
+
+    Parameters
+    ----------
+    program : ConicProgram
+        The blocks; their own matrix is not used.
+    linear : ndarray, shape (num_vars,)
+        ``q``.
+    values : ndarray, shape (count, rows, num_vars)
+        Clarabel's ``A`` of each program (``count ≥ 1``).
+    pattern : ndarray of bool, shape (rows, num_vars)
+        The entries that may be nonzero: every nonzero of ``values`` must be in it.
+
+    Raises
+    ------
+    SolverError
+        As :meth:`ConicProgram.solve`.
+
+    """
+    count, rows, num_vars = values.shape
+    if np.any((values != 0.0) & ~pattern):
+        raise ValueError("a program has a nonzero outside the shared pattern")
+    columns, entries = np.nonzero(pattern.T)  # column-major: Clarabel's CSC order
+    nonzeros = values[:, entries, columns]
+    _, offset, cones = program.data()
+    matrix = sparse.csc_matrix((nonzeros[0], (entries, columns)), shape=(rows, num_vars))
+    # Clarabel equilibrates once, at set-up, and scales updated values by those factors: the
+    # first program's scaling would serve them all, so none is used (measured: margins of the
+    # closure programs then within 3e-11 of fresh solves, 2e-10 with the first one's scaling).
+    settings = _settings()
+    settings.equilibrate_enable = False
+    primal, multipliers, names = [], [], []
+    with _clarabel(num_vars, rows):
+        solver = clarabel.DefaultSolver(
+            sparse.csc_matrix((num_vars, num_vars)),
+            np.asarray(linear, float),
+            matrix,
+            offset,
+            cones,
+            settings,
+        )
+        for index in range(count):
+            if index:
+                solver.update(A=nonzeros[index])
+            answer = solver.solve()
+            primal.append(answer.x)
+            multipliers.append(answer.z)
+            names.append(str(answer.status))
+    points = np.array(primal, dtype=float).reshape(count, num_vars)
+    solver_status = np.array(names, dtype=object)
+    status = np.array([_STATUS.get(name, SolveStatus.FAILED) for name in names], dtype=object)
+    solved = np.isin(solver_status, ("Solved", "AlmostSolved"))
+    status[solved & ~np.all(np.isfinite(points), axis=1)] = SolveStatus.FAILED
+    stacked = np.array(multipliers, dtype=float).reshape(count, rows)
+    duals, start = {}, 0
+    for block_name, _, block, _ in program._blocks:
+        duals[block_name] = stacked[:, start : start + block.shape[0]]
+        start += block.shape[0]
+    return BatchConicSolution(status, solver_status, points, duals)
+
+
 def _settings() -> clarabel.DefaultSettings:
     """Clarabel's settings for every solve: quiet, feasibility and gap at :data:`SOLVER_TOL`."""
     settings = clarabel.DefaultSettings()

@@ -18,20 +18,18 @@ non-closure; only the grasps neither settles go to the conic solver.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from enum import Enum
 
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit._linalg import clearly_full_row_rank, lapack, numerical_rank
-from graspkit._solvers.conic import ConicProgram, ConicSolution, SolveStatus
+from graspkit._linalg import clearly_full_row_rank
 from graspkit._solvers.dispatch import solve_small_lps
 from graspkit.statics._certificates import (
     internal_force_holds,
     separating_wrench_holds,
 )
+from graspkit.statics._closure_conic import ClosureStatus, conic_decisions
 from graspkit.statics._formulation import (
     ConeLayout,
     cone_layout,
@@ -40,7 +38,7 @@ from graspkit.statics._formulation import (
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
+from graspkit.tolerances import MARGIN_TOL
 from graspkit.validation import check_choice
 
 BATCH_CHUNK = 8192
@@ -54,14 +52,6 @@ only grasps whose critical friction lies in that band are left to the next round
 
 MARGINS = ("optimal", "bound")
 """What ``margin`` of an exact-cone :func:`force_closure` reports: ``d*`` or a certified bound."""
-
-
-class ClosureStatus(Enum):
-    """Answer to "is this grasp force closure?"."""
-
-    CLOSURE = "force closure"
-    NOT_CLOSURE = "not force closure"
-    INCONCLUSIVE = "inconclusive"
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -235,11 +225,16 @@ def force_closure(
         margins[settled] = decided.margin[settled]
         variables[settled] = decided.weights[settled]
         wrench[settled] = decided.wrench[settled]
-    for flat in np.flatnonzero(pending.reshape(-1)):
-        index = np.unravel_index(flat, batch)
-        outcome = _decide(layout, maps[index])
-        status[index], solver[index], rank[index], margins[index] = outcome[:4]
-        variables[index], wrench[index] = outcome[4], outcome[5]
+    rows = np.flatnonzero(pending.reshape(-1))
+    flat_maps = maps.reshape(-1, *maps.shape[-2:])
+    if rows.size:
+        decided = conic_decisions(layout, flat_maps[rows])
+        # Flat views of the contiguous answer arrays, written in place.
+        status.reshape(-1)[rows] = decided.status
+        solver.reshape(-1)[rows] = decided.solver_status
+        rank.reshape(-1)[rows], margins.reshape(-1)[rows] = decided.rank, decided.margin
+        variables.reshape(-1, n)[rows] = decided.variables
+        wrench.reshape(-1, p)[rows] = decided.wrench
     return closure_result(grasp, layout, scale, status, solver, rank, margins, variables, wrench)
 
 
@@ -281,7 +276,7 @@ def closure_result(
 
 @dataclass(frozen=True)
 class _BatchedDecisions:
-    """Closure answers the batched LP settled (``settled``); the others go to :func:`_decide`."""
+    """Closure answers the batched LP settled (``settled``); the others go to the conic solver."""
 
     settled: NDArray[np.bool_]
     status: NDArray[np.object_]
@@ -302,7 +297,7 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
 
     Settled are the grasps whose LP converged with ``d* > MARGIN_TOL``, or with
     ``d* ≤ MARGIN_TOL`` and a separating wrench that passes the check; rank-deficient,
-    unconverged and unsettled borderline grasps are left to :func:`_decide`.
+    unconverged and unsettled borderline grasps are left to the conic solver.
     """
     batch = maps.shape[:-2]
     flat_maps = maps.reshape(-1, *maps.shape[-2:])
@@ -323,7 +318,7 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         length = np.linalg.norm(solution.y, axis=-1, keepdims=True)
         direction = -solution.y / np.where(length > 0.0, length, 1.0)
         separated = solution.converged & (d_star < -MARGIN_TOL)
-        # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in _decide).
+        # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in accept).
         band = solution.converged & ~closure & ~separated & (d_star <= MARGIN_TOL)
         band[band] = separating_wrench_holds(layout, flat_maps[chunk][band], direction[band])
         separated |= band
@@ -379,7 +374,7 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
     solver's own dual vector fails the check (it then says inconclusive, and this filter gives
     the proven answer). Nothing is decided without a certificate that passes its check.
     Everything else (rank-deficient grasps, unconverged LPs, grasps whose critical friction
-    lies between the two pyramids) is left unsettled for :func:`_decide`. ``weights`` holds the
+    lies between the two pyramids) is left unsettled for the conic solver. ``weights`` holds the
     exact-cone forces, ``maps`` the torque-normalised grasp maps.
     """
     batch = maps.shape[:-2]
@@ -476,148 +471,3 @@ def _pyramids(layout: ConeLayout, edges: int) -> tuple[ConeLayout, ConeLayout]:
         inner.rows,
     )
     return inner, outer
-
-
-@dataclass(frozen=True)
-class ClosureBasis:
-    """What :func:`_decide` learns of a grasp before the conic solve, from linear algebra alone.
-
-    It depends on the grasp map and on which variables the cones leave free, not on the
-    friction coefficients otherwise: :func:`~graspkit.statics.friction.min_friction` reuses it
-    for every μ > 0 of a grasp.
-    """
-
-    free: NDArray[np.intp]
-    rank: int
-    obstruction: NDArray[np.float64] | None
-    """A unit ``v`` with ``Gᵀv ∝ Σ_i e_{i,n}`` (no internal force has ``Σ x_n = 1``), or None."""
-
-
-def closure_basis(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> ClosureBasis:
-    """Rank of G over the free variables and the normalisation obstruction of one grasp."""
-    free_matrix = (grasp_map @ layout.to_forces)[:, layout.free]
-    total = layout.normal_rows.sum(axis=0)
-    return ClosureBasis(
-        free=layout.free,
-        rank=int(numerical_rank(free_matrix)),
-        obstruction=_kernel_normalisation_obstruction(free_matrix, total[layout.free]),
-    )
-
-
-def closure_program(
-    layout: ConeLayout, grasp_map: NDArray[np.float64]
-) -> tuple[ConicProgram, NDArray[np.float64]]:
-    """The closure SOCP of one grasp (module docstring) and its objective ``−d``.
-
-    Variables ``(z, d)``: ``G S z = 0``, ``Σ x_n = 1``, ``z`` in the cones shrunk by ``d``.
-    """
-    matrix = grasp_map @ layout.to_forces
-    p, n = matrix.shape
-    program = ConicProgram(n + 1)
-    program.add("wrench", "zero", np.hstack([matrix, np.zeros((p, 1))]), np.zeros(p))
-    total = layout.normal_rows.sum(axis=0)
-    program.add("normalise", "zero", np.append(total, 0.0)[None, :], -np.ones(1))
-    layout.add_cones(program, margin_index=n)
-    objective = np.zeros(n + 1)
-    objective[n] = -1.0
-    return program, objective
-
-
-def _decide(layout: ConeLayout, grasp_map: NDArray[np.float64]) -> tuple:
-    """Closure of one grasp: (status, solver status, rank, d*, variables, separating wrench).
-
-    ``grasp_map`` is the torque-normalised G of the grasp; the wrench returned is in the same
-    normalised coordinates.
-    """
-    basis = closure_basis(layout, grasp_map)
-    if basis.obstruction is not None:
-        return obstructed(layout, basis)
-    program, objective = closure_program(layout, grasp_map)
-    return accept(lambda: layout, grasp_map, basis, program.solve(objective))
-
-
-def obstructed(layout: ConeLayout, basis: ClosureBasis) -> tuple:
-    """:func:`_decide`'s answer when no x has ``G x = 0`` and ``Σ x_n = 1`` (``d* = −∞``).
-
-    ``Gᵀv = N`` (the obstruction) proves non-closure.
-    """
-    solver = "not run: no internal force has unit normal sum"
-    nan_vars = np.full(layout.num_vars, np.nan)
-    return ClosureStatus.NOT_CLOSURE, solver, basis.rank, -np.inf, nan_vars, basis.obstruction
-
-
-def accept(
-    layout_at: Callable[[], ConeLayout],
-    grasp_map: NDArray[np.float64],
-    basis: ClosureBasis,
-    solution: ConicSolution,
-) -> tuple:
-    """:func:`_decide`'s answer from the solution of :func:`closure_program`: the checks.
-
-    Closure needs rank p and ``d* > MARGIN_TOL``; not closure is rank < p (left null vector)
-    or ``d* ≤ MARGIN_TOL`` with the dual's separating wrench, checked when ``|d*| ≤
-    MARGIN_TOL``; an ``INACCURATE`` solve decides only with a certificate that checks out.
-    ``layout_at()`` gives the layout; it is called only when one of those checks needs it.
-    """
-    n = solution.primal.size - 1
-    p = grasp_map.shape[0]
-    nan_vars, nan_wrench = np.full(n, np.nan), np.full(p, np.nan)
-    if solution.status == SolveStatus.INFEASIBLE:
-        d_star, variables = -np.inf, nan_vars
-    elif solution.status in (SolveStatus.SOLVED, SolveStatus.INACCURATE):
-        d_star, variables = float(solution.primal[n]), solution.primal[:n]
-    else:
-        d_star, variables = np.nan, nan_vars
-    dual_wrench = -solution.duals["wrench"]
-
-    internal = variables if d_star > MARGIN_TOL else nan_vars
-    if basis.rank < p:  # decided by linear algebra alone, whatever the solver did
-        free_matrix = (grasp_map @ layout_at().to_forces)[:, basis.free]
-        status, wrench = ClosureStatus.NOT_CLOSURE, _left_null_vector(free_matrix)
-    elif d_star > MARGIN_TOL:
-        status, wrench = ClosureStatus.CLOSURE, nan_wrench
-    elif d_star <= MARGIN_TOL:
-        # d* < 0, or d* within the band: closure needs d* > MARGIN_TOL, and the dual vector
-        # separates (up to VERIFY_TOL) when d* ≤ MARGIN_TOL; the check below settles it.
-        norm = np.linalg.norm(dual_wrench)
-        wrench = dual_wrench / norm if norm > 0 else nan_wrench
-        status = ClosureStatus.NOT_CLOSURE
-        if d_star >= -MARGIN_TOL and not separating_wrench_holds(layout_at(), grasp_map, wrench):
-            status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
-    else:  # the solver failed
-        status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
-
-    if solution.status == SolveStatus.INACCURATE and status != ClosureStatus.INCONCLUSIVE:
-        # An inaccurate solve decides only if its certificate checks out independently.
-        proof = (
-            internal_force_holds(layout_at(), grasp_map, internal)
-            if status == ClosureStatus.CLOSURE
-            else separating_wrench_holds(layout_at(), grasp_map, wrench)
-        )
-        if not proof:
-            status, wrench = ClosureStatus.INCONCLUSIVE, nan_wrench
-    return status, solution.solver_status, basis.rank, d_star, internal, wrench
-
-
-def _kernel_normalisation_obstruction(
-    matrix: NDArray[np.float64], normal_sum: NDArray[np.float64]
-) -> NDArray[np.float64] | None:
-    """A unit ``v`` with ``matrixᵀ v ∝ normal_sum``, if there is one; else ``None``.
-
-    Such a ``v`` exists exactly when ``matrix z = 0, normal_sumᵀ z = 1`` has no solution
-    (Fredholm alternative), which makes the closure program infeasible. Since the normal-force
-    functional lies in the interior of every dual cone, ``v`` is then a separating wrench.
-    """
-    with lapack("the least-squares normalisation of the closure program"):
-        solution, *_ = np.linalg.lstsq(matrix.T, normal_sum, rcond=None)
-    residual = np.linalg.norm(matrix.T @ solution - normal_sum)
-    if residual > LEAST_SQUARES_RTOL * np.linalg.norm(normal_sum):
-        return None
-    return solution / np.linalg.norm(solution)
-
-
-def _left_null_vector(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The unit left singular vector of the smallest singular value (``‖matrixᵀ v‖ = σ_min``)."""
-    with lapack("a left null vector of the grasp map"):
-        left, _, _ = np.linalg.svd(matrix, full_matrices=True)
-    return left[:, -1]

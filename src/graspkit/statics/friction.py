@@ -19,19 +19,18 @@ from numpy.typing import NDArray
 
 from graspkit._solvers.conic import ReusedSolver
 from graspkit.errors import InputError
-from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_grasp_map
-from graspkit.statics._results import batch_value, value_range
-from graspkit.statics.closure import (
+from graspkit.statics._closure_conic import (
     ClosureBasis,
-    ClosureResult,
+    ClosureDecision,
     ClosureStatus,
     accept,
     closure_basis,
     closure_program,
-    closure_result,
-    force_closure,
     obstructed,
 )
+from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_grasp_map
+from graspkit.statics._results import batch_value, value_range
+from graspkit.statics.closure import ClosureResult, closure_result, force_closure
 from graspkit.statics.contact import ContactModel, Frictionless
 from graspkit.statics.grasp import Grasp, frames_from_normals
 from graspkit.tolerances import FRICTION_TOL, MARGIN_TOL
@@ -229,8 +228,8 @@ class _Trials:
         self.basis: ClosureBasis | None = None
         self.program: tuple | None = None
 
-    def decide(self, mu: float) -> tuple:
-        """``(status, solver status, rank, d*, forces, separating wrench)`` at ``mu > 0``."""
+    def decide(self, mu: float) -> ClosureDecision:
+        """The closure decision of the grasp at ``mu > 0``."""
 
         def layout_at() -> ConeLayout:
             return _layout_at(self.cones.template, mu)
@@ -254,7 +253,7 @@ class _Trial:
     """A decision of :class:`_Trials` at ``mu``, kept as the certificate of a bracket end."""
 
     mu: float
-    outcome: tuple
+    outcome: ClosureDecision
 
 
 _Ref = tuple[ClosureResult, int] | _Trial | None
@@ -307,8 +306,9 @@ class _Search:
             if row not in self.trials:
                 self.trials[row] = _Trials(self.cones, self.maps[row])
             outcome = self.trials[row].decide(mu)
-            status[slot] = outcome[0]
-            self._record(row, mu, outcome[0], _Trial(mu, outcome), outcome[3], outcome[4])
+            status[slot] = outcome.status
+            trial = _Trial(mu, outcome)
+            self._record(row, mu, outcome.status, trial, outcome.margin, outcome.variables)
         return status
 
     def release(self, rows: NDArray[np.intp]) -> None:
@@ -354,9 +354,18 @@ class _Search:
         if isinstance(ref, _Trial):
             grasp = self.grasp[row].with_models(_models_at(self.grasp, ref.mu))
             layout = _layout_at(grasp, ref.mu)
-            fields = [np.array(field, dtype=object) for field in ref.outcome[:2]]
-            numbers = [np.asarray(field) for field in ref.outcome[2:]]
-            return closure_result(grasp, layout, self.scale[row], *fields, *numbers)
+            outcome = ref.outcome
+            return closure_result(
+                grasp,
+                layout,
+                self.scale[row],
+                np.array(outcome.status, dtype=object),
+                np.array(outcome.solver_status, dtype=object),
+                np.asarray(outcome.rank),
+                np.asarray(outcome.margin),
+                outcome.variables,
+                outcome.wrench,
+            )
         return _single(ref)
 
 
