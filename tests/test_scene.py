@@ -241,7 +241,8 @@ def test_a_non_convex_mesh_is_decomposed_once_and_cached(three_finger, tmp_path,
     again = scene.convex_pieces(mesh)
     assert len(again) == len(pieces)
     in_scene = scene.Scene(three_finger, mesh)
-    assert len(in_scene._object_geoms) == len(pieces)
+    body = in_scene.model.body(scene.OBJECT_BODY).id
+    assert np.count_nonzero(in_scene.model.geom_bodyid == body) == len(pieces)
 
 
 @needs_gym

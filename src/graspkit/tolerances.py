@@ -194,3 +194,20 @@ instead of laying the fingers across the object."""
 LEARN_DISTANCE_FLOOR = 1e-6
 """The learned network clamps contact distances (in its scaled units) at this before dividing by
 them: nearly coincident contacts get a bounded, meaningless direction."""
+
+# --- scenes and simulation --------------------------------------------------------------------
+
+CLOSING_PROGRESS_ATOL = 1e-6
+"""A closing finger makes no progress when a step moves none of its joints by this much (rad,
+or m for a slide joint), or brings its fingertip no closer than this (m) to the object's centre
+(:meth:`graspkit.scene.Scene.close`)."""
+
+TORQUE_LIMIT_ATOL = 1e-12
+"""A hold's joint torque within this (N·m, or N for a slide joint) beyond a torque limit the
+hand's file sets still counts as within it (:func:`graspkit.scene.evaluate`): rounding of the
+contact-force solution, not a real excess."""
+
+CONTROL_PROBE_STEP = 1e-6
+"""Change of one servo's command by which the simulator's squeeze measures the generalised force
+that servo makes (:meth:`graspkit.sim.worlds.HandWorld.squeeze`): a servo's force is linear in
+its command, so the difference quotient is exact up to rounding."""

@@ -4,13 +4,13 @@ A world owns one compiled model and one :class:`mujoco.MjData`, reused for every
 turns a grasp into a start (``qpos``) and three control targets (pre-grasp, grasp, squeeze);
 :func:`trial` then runs one disturbance from a fresh reset.
 
-* :class:`HandWorld`: a hand and an object as in a scene (:func:`graspkit.scene.build_spec`) with
-  the protocol's physics. The palm is held where the file puts it (its base joints by joint
-  equalities at their values, a free or ball joint above it by a weld at ``qpos0``); the
-  fingers are position-servoed: the file's own position actuators are kept (tendons and
-  couplings included) and every finger joint none drives gets a servo of gain ``kp``. A
-  target posture becomes controls through MuJoCo's own transmission: ``ctrl =
-  actuator_length`` at that posture.
+* :class:`HandWorld`: a hand and an object as in a scene (:func:`graspkit.scene.build_spec`,
+  its ``qpos`` laid out as the scene's) with the protocol's physics. The palm is held where
+  the file puts it (its base joints by joint equalities at their values, a free or ball joint
+  above it by a weld at ``qpos0``); the fingers are position-servoed: the file's own
+  position actuators are kept (tendons and couplings included) and every finger joint none
+  drives gets a servo of gain ``kp``. A target posture becomes controls through MuJoCo's own
+  transmission: ``ctrl = actuator_length`` at that posture.
 * :class:`PointWorld`: the object alone, and per contact a sphere on three sliding joints
   (world x, y, z) with position servos of stiffness ``finger_stiffness``. Each sphere meets the
   object through an explicit contact pair whose dimension follows the contact model
@@ -29,8 +29,18 @@ from numpy.typing import NDArray
 from graspkit.errors import InputError
 from graspkit.geometry.objects import Box, Cylinder, GraspObject, MeshObject, Sphere
 from graspkit.kinematics.hand.hand import Hand
-from graspkit.scene import OBJECT_BODY, add_object, build_spec, compile_spec
+from graspkit.scene._model import (
+    OBJECT_BODY,
+    QposLayout,
+    add_object,
+    ancestors,
+    build_spec,
+    by_kind,
+    compile_spec,
+    palm_body,
+)
 from graspkit.sim.protocol import DexGraspBench
+from graspkit.tolerances import CONTROL_PROBE_STEP
 
 __all__ = ["HandWorld", "PointWorld", "finger_damping", "object_inertia", "trial"]
 
@@ -73,21 +83,25 @@ def object_inertia(obj: GraspObject, mass: float) -> tuple[NDArray, NDArray, NDA
         For a mesh whose mass properties are unknown (an open mesh left unrepaired).
 
     """
-    if isinstance(obj, Sphere):
-        tensor = np.eye(3) * 0.4 * mass * obj.r**2
-    elif isinstance(obj, Box):
-        a, b, c = 2.0 * np.asarray(obj.half)
-        tensor = np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) * mass / 12.0
-    elif isinstance(obj, Cylinder):
-        side = mass * (3.0 * obj.r**2 + obj.h**2) / 12.0
-        tensor = np.diag([side, side, 0.5 * mass * obj.r**2])
-    elif isinstance(obj, MeshObject):
-        if obj.mass_properties is None:
+
+    def sphere(ball: Sphere) -> NDArray:
+        return np.eye(3) * 0.4 * mass * ball.r**2
+
+    def box(cuboid: Box) -> NDArray:
+        a, b, c = 2.0 * np.asarray(cuboid.half)
+        return np.diag([b * b + c * c, a * a + c * c, a * a + b * b]) * mass / 12.0
+
+    def cylinder(rod: Cylinder) -> NDArray:
+        side = mass * (3.0 * rod.r**2 + rod.h**2) / 12.0
+        return np.diag([side, side, 0.5 * mass * rod.r**2])
+
+    def mesh(shape: MeshObject) -> NDArray:
+        if shape.mass_properties is None:
             raise InputError("obj: the mesh is open, its inertia is unknown (load with repair)")
-        mesh = obj.mesh if obj.mass_properties == "exact" else obj.mesh.convex_hull
-        tensor = np.asarray(mesh.moment_inertia) * mass / float(mesh.volume)
-    else:
-        raise InputError(f"obj: a Sphere, Box, Cylinder or MeshObject, got {type(obj).__name__}")
+        solid = shape.mesh if shape.mass_properties == "exact" else shape.mesh.convex_hull
+        return np.asarray(solid.moment_inertia) * mass / float(solid.volume)
+
+    tensor = by_kind(obj, sphere=sphere, box=box, cylinder=cylinder, mesh=mesh)
     moments, axes = np.linalg.eigh(tensor)
     if np.linalg.det(axes) < 0:
         axes[:, 0] = -axes[:, 0]
@@ -143,20 +157,16 @@ def _diverged(mujoco: Any, data: Any) -> bool:
 
 
 class _World:
-    """A compiled model, its data, and where the object's pose lives in them."""
+    """A compiled model, its data, and its ``qpos`` layout (the scene's, :mod:`graspkit.scene`)."""
 
-    def __init__(self, model: Any, protocol: DexGraspBench) -> None:
+    def __init__(self, model: Any, protocol: DexGraspBench, hand: Hand | None = None) -> None:
         import mujoco
 
         self._mj = mujoco
         self.model, self.protocol = model, protocol
         self.data = mujoco.MjData(model)
         self.body = int(model.body(OBJECT_BODY).id)
-        self.address = int(model.joint(OBJECT_BODY).qposadr[0])
-
-    def _place_object(self, qpos: NDArray, pose: NDArray) -> None:
-        qpos[self.address : self.address + 3] = pose[:3, 3]
-        self._mj.mju_mat2Quat(qpos[self.address + 3 : self.address + 7], pose[:3, :3].ravel())
+        self.layout = QposLayout(model, hand)
 
     def penetration(self, qpos: NDArray) -> float:
         """The deepest penetration (m, ≥ 0) between the object and anything at ``qpos``."""
@@ -253,26 +263,18 @@ class HandWorld(_World):
         first = compile_spec(spec, hand)
         self._hold_palm(spec, mujoco, first)
         self._servo_fingers(spec, mujoco, first, protocol)
-        super().__init__(compile_spec(spec, hand), protocol)
+        super().__init__(compile_spec(spec, hand), protocol, hand)
         # Every servo is a position servo (gain kp, bias −kp·length − kv·velocity): scale both.
         self.model.actuator_gainprm[:, 0] *= protocol.servo_scale
         self.model.actuator_biasprm[:, 1:3] *= protocol.servo_scale
         model = self.model
-        self._qpos = {
-            name: int(model.joint(name).qposadr[0])
-            for name in [*hand.joints.file_joints, *hand.base_joints]
-        }
         self._finger_dofs = np.array(
             [int(model.joint(name).dofadr[0]) for name in hand.joints.file_joints], dtype=int
         )
 
     def _hold_palm(self, spec: Any, mujoco: Any, model: Any) -> None:
         """Joint equalities at the base joints' values; welds for free or ball joints above."""
-        palm = 0 if self.hand.palm == "world" else int(model.body(self.hand.palm).id)
-        above, body = set(), palm
-        while body != 0:
-            above.add(body)
-            body = int(model.body_parentid[body])
+        above = set(ancestors(model, palm_body(model, self.hand)))
         for joint in range(model.njnt):
             if int(model.jnt_bodyid[joint]) not in above:
                 continue
@@ -323,11 +325,8 @@ class HandWorld(_World):
 
     def qpos(self, theta: NDArray, object_pose: NDArray) -> NDArray[np.float64]:
         """``qpos`` of a posture with the object at ``object_pose`` (world)."""
-        qpos = self.model.qpos0.copy()
-        values = self.hand.file_positions(theta)
-        for name, value in {**self.hand.base_joints, **values}.items():
-            qpos[self._qpos[name]] = value
-        self._place_object(qpos, object_pose)
+        qpos = np.empty(self.model.nq)
+        self.layout.write(qpos, object_pose, theta)
         return qpos
 
     def squeeze(
@@ -364,7 +363,7 @@ class HandWorld(_World):
             mj.mj_jac(model, data, jacobian, None, point, model.body(body).id)
             wanted += jacobian.T @ force
         dofs = self._finger_dofs
-        delta = 1e-6
+        delta = CONTROL_PROBE_STEP
         data.ctrl[:] = data.actuator_length
         mj.mj_fwdActuation(model, data)
         holding = data.qfrc_actuator[dofs].copy()
@@ -457,9 +456,9 @@ class PointWorld(_World):
 
     def qpos(self, centres: NDArray, object_pose: NDArray) -> NDArray[np.float64]:
         """``qpos`` with the spheres' centres at ``centres`` ``(k, 3)`` and the object placed."""
-        qpos = self.model.qpos0.copy()
+        qpos = np.empty(self.model.nq)
+        self.layout.write(qpos, object_pose)
         for index, centre in enumerate(centres):
             address = int(self.model.joint(f"graspkit_finger{index}_x").qposadr[0])
             qpos[address : address + 3] = centre
-        self._place_object(qpos, object_pose)
         return qpos
