@@ -1,6 +1,6 @@
 """Tiny grasp datasets in the layout of the datasets issue, with graspkit's real labels.
 
-``manifest.json`` (objects with ``id``, ``center_of_mass`` and ``size``) and one Parquet file
+``_manifest.json`` (objects with ``id``, ``center_of_mass`` and ``size``) and one Parquet file
 per object under ``data/<id>/part-00000.parquet``, rows of the dataset schema's columns that
 :mod:`graspkit.learn.data` reads: random grasps (``synthesis.random_grasps``) labelled by
 ``force_closure`` with exact cones.
@@ -17,6 +17,7 @@ import pyarrow.parquet as pq
 
 import graspkit as gk
 from graspkit import synthesis
+from graspkit.dataset.layout import MANIFEST
 
 
 def write_dataset(
@@ -65,5 +66,5 @@ def write_dataset(
                 "size": float(obj.max_radius),
             }
         )
-    (folder / "manifest.json").write_text(json.dumps({"objects": entries}), encoding="utf-8")
+    (folder / MANIFEST).write_text(json.dumps({"objects": entries}), encoding="utf-8")
     return folder

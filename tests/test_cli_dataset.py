@@ -84,7 +84,7 @@ def test_plot_without_matplotlib_names_the_extra(made, tmp_path, monkeypatch, ca
             "--scheduler",
         ),
         (["dataset", *MESHES, "--out", "{tmp}/no/x"], "out: directory"),
-        (["dataset-info", "{tmp}"], "holds no manifest.json"),
+        (["dataset-info", "{tmp}"], "holds no _manifest.json"),
         (["dataset-info", "{made}", "--plot", "{tmp}/e.gif"], "--plot"),
     ],
 )

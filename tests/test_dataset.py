@@ -245,23 +245,30 @@ def test_changed_objects_are_refused(reference, tmp_path):
 
 
 def test_readable_by_pyarrow_dataset_pandas_and_dask(reference):
+    """The folder itself, as a user passes it: the manifest's name starts with ``_``, so the
+    Parquet readers skip it (as they skip the temporary files, whose names start with ``.``)."""
     import pyarrow.dataset as ds
 
     expected = dataset.read(reference)
-    found = ds.dataset(reference / "data", format="parquet").to_table()
+    count, names = dataset.info(reference).grasps, dataset.schema.schema().names
+    assert count == expected.num_rows == 20
+    found = ds.dataset(reference, format="parquet").to_table()
+    assert found.num_rows == count and found.column_names == names
     order = pa.compute.sort_indices(found, [("object", "ascending"), ("grasp", "ascending")])
     same_rows(found.take(order).replace_schema_metadata(None), expected)
     frame = expected.to_pandas()
     assert list(frame["grasp"]) == list(range(10)) * 2
     pandas = pytest.importorskip("pandas")
-    read = pandas.read_parquet(reference / "data")
+    read = pandas.read_parquet(reference)
+    assert len(read) == count and list(read.columns) == names
     assert sorted(zip(read["object"], read["grasp"], strict=True)) == sorted(
         zip(frame["object"], frame["grasp"], strict=True)
     )
     dd = pytest.importorskip("dask.dataframe")
-    lazy = dd.read_parquet(str(reference / "data"))
+    lazy = dd.read_parquet(str(reference))
+    assert list(lazy.columns) == names
     computed = lazy.compute()
-    assert len(computed) == 20
+    assert len(computed) == count
     assert sorted(computed["epsilon_exact"]) == sorted(frame["epsilon_exact"])
 
 

@@ -14,6 +14,7 @@ torch = pytest.importorskip("torch")
 
 import graspkit as gk  # noqa: E402
 from graspkit import learn, objects, synthesis  # noqa: E402
+from graspkit.dataset.layout import MANIFEST  # noqa: E402
 from graspkit.learn import evaluation, features, model, network  # noqa: E402
 from graspkit.learn.network import GraspNet  # noqa: E402
 from tests.conftest import random_rotation  # noqa: E402
@@ -304,12 +305,12 @@ def test_read_labels_are_graspkit_exact_labels(examples):
 def test_read_refuses_what_is_not_a_dataset(tmp_path, folder):
     with pytest.raises(gk.InputError, match="not a folder"):
         learn.read(tmp_path / "missing")
-    with pytest.raises(gk.InputError, match=r"manifest\.json"):
+    with pytest.raises(gk.InputError, match=rf"holds no {MANIFEST}"):
         learn.read(tmp_path)
-    (tmp_path / "manifest.json").write_text('{"objects": []}')
+    (tmp_path / MANIFEST).write_text('{"objects": []}')
     with pytest.raises(gk.InputError, match="holds no rows"):
         learn.read(tmp_path)
-    (tmp_path / "manifest.json").write_text("not json")
+    (tmp_path / MANIFEST).write_text("not json")
     with pytest.raises(gk.InputError, match="not a dataset manifest"):
         learn.read(tmp_path)
 

@@ -36,7 +36,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
         "--hand, search hand grasps with that budget), score each (closure, epsilon exact, "
         "linear and Linf, min friction, volume, sigma_min, isotropy; --simulate also replays "
         "it in MuJoCo) and write them to DIR/data as Parquet partitions of --chunk grasps, "
-        "with DIR/manifest.json. Runs on a new Dask LocalCluster of --workers processes, on "
+        "with DIR/_manifest.json. Runs on a new Dask LocalCluster of --workers processes, on "
         "--scheduler ADDRESS, or in this process (--scheduler local). Run it again to resume: "
         "complete partitions are kept; a changed parameter is refused.",
     )

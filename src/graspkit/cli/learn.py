@@ -51,7 +51,7 @@ def add_parser(commands: Any, command: Any, integer: Any) -> None:
         actions,
         "train",
         "train a model on a dataset, holding out whole objects",
-        "Train the network on the grasps of a dataset folder (manifest.json and "
+        "Train the network on the grasps of a dataset folder (_manifest.json and "
         "data/<object>/part-*.parquet), holding out whole objects, and write the model.",
     )
     train.add_argument("dataset", metavar="DATASET", help="the dataset's folder")

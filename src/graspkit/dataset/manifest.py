@@ -1,6 +1,6 @@
 """The manifest of a dataset: what made it, so that the same command gives the same rows.
 
-``manifest.json`` in the dataset's folder (docs/conventions.md §15) records the parameters,
+``_manifest.json`` in the dataset's folder (docs/conventions.md §15) records the parameters,
 the seeding rule, the package versions and, per object, its source file, the file's SHA-256,
 its centre of mass and size (the largest distance from the centre of mass to the surface,
 which is also the torque scale of its metrics) and the repairs made when it was loaded. A run
@@ -18,11 +18,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from graspkit.dataset.layout import MANIFEST
+from graspkit.dataset.layout import MANIFEST, temporary
 from graspkit.dataset.sources import ObjectSource
 from graspkit.errors import InputError
 
-FORMAT = "graspkit-dataset/1"
+FORMAT = "graspkit-dataset/2"
 """The manifest's ``format`` field: which layout and schema the folder follows."""
 
 SEEDING = "numpy.random.default_rng([seed, object index, chunk index])"
@@ -208,7 +208,7 @@ def read(folder: Path) -> dict[str, Any] | None:
 
 
 def write(folder: Path, manifest: dict[str, Any]) -> None:
-    """Write ``manifest`` to ``folder/manifest.json`` atomically (temporary file, rename).
+    """Write ``manifest`` to ``folder/_manifest.json`` atomically (temporary file, rename).
 
     Parameters
     ----------
@@ -221,9 +221,9 @@ def write(folder: Path, manifest: dict[str, Any]) -> None:
     import os
 
     path = folder / MANIFEST
-    temporary = folder / f".{MANIFEST}.tmp-{os.getpid()}"
-    temporary.write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
-    os.replace(temporary, path)
+    writing = temporary(path)
+    writing.write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
+    os.replace(writing, path)
 
 
 def check_same(existing: dict[str, Any], manifest: dict[str, Any], folder: Path) -> None:

@@ -16,7 +16,6 @@ from __future__ import annotations
 import functools
 import os
 import time
-import uuid
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,12 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from graspkit.dataset.layout import DATA, partition_name
+from graspkit.dataset.layout import DATA, TEMPORARY, partition_name, temporary
 from graspkit.dataset.manifest import Parameters
 from graspkit.dataset.schema import digest, pyarrow, schema, table, vectors
-
-TEMPORARY = ".tmp-"
-"""Part of the name of a partition being written (after a leading dot)."""
 
 PARTITION_KEY = b"graspkit.partition"
 ROWS_KEY = b"graspkit.rows"
@@ -327,12 +323,12 @@ def write(data: Any, part: Partition) -> None:
             DIGEST_KEY: digest(data).encode(),
         }
     )
-    temporary = part.path.with_name(f".{part.path.name}{TEMPORARY}{uuid.uuid4().hex}")
+    writing = temporary(part.path)
     try:
-        pq.write_table(stamped, temporary)
-        os.replace(temporary, part.path)
+        pq.write_table(stamped, writing)
+        os.replace(writing, part.path)
     finally:
-        temporary.unlink(missing_ok=True)
+        writing.unlink(missing_ok=True)
 
 
 def make(part: Partition, parameters: Parameters) -> dict[str, Any]:

@@ -179,7 +179,7 @@ def generate(
     exact-cone closure and every metric (docs/conventions.md §15), computed batched per
     partition. Hand grasps: per partition, one :func:`graspkit.synthesis.hand_search` with the
     partition's share of ``per_object`` as its budget, every grasp it keeps a row. The rows go
-    to Parquet partitions under ``out/data`` with a manifest ``out/manifest.json``; the same
+    to Parquet partitions under ``out/data`` with a manifest ``out/_manifest.json``; the same
     call gives the same rows, whatever runs it.
 
     Parameters

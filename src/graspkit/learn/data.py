@@ -1,6 +1,6 @@
 """Training examples read from a grasp dataset's Parquet rows (docs/conventions.md §15, §16).
 
-A dataset is a folder with ``manifest.json`` (per object its ``id`` and ``center_of_mass``) and
+A dataset is a folder with ``_manifest.json`` (per object its ``id`` and ``center_of_mass``) and
 its rows under ``data/<object>/part-*.parquet``, one row per grasp. The labels are graspkit's
 own exact ones: the ``closure`` status of the row (exact cones; independent of any torque
 scale), ``sim_success`` where the dataset was simulated, and ε with exact cones at the default
@@ -137,7 +137,7 @@ def read(path: str | Path) -> LabelledGrasps:
     Parameters
     ----------
     path : str or Path
-        The dataset's folder (``manifest.json`` and ``data/<object>/part-*.parquet``).
+        The dataset's folder (``_manifest.json`` and ``data/<object>/part-*.parquet``).
 
     Returns
     -------
