@@ -134,43 +134,51 @@ def closure_program(
 def conic_decisions(layout: ConeLayout, grasp_maps: NDArray[np.float64]) -> ClosureDecision:
     """The closure decisions of a flat batch of grasp maps ``(N, p, Σ m_i)``, ``N ≥ 1``.
 
-    Per grasp that of :func:`closure_program` checked by :func:`accept`, or of
-    :func:`obstructed` where the linear algebra already proves non-closure; the programs
+    Per grasp the decision of :func:`closure_program` checked by :func:`accept`, or of
+    :func:`obstructed` where the normalisation obstruction proves non-closure. The programs
     differ only in their G rows, so :func:`solve_each` solves them with one solver per
-    :data:`SOLVER_CHUNK` grasps.
+    :data:`SOLVER_CHUNK` grasps. The linear algebra runs batched: the rank, and the
+    obstruction only where the program did not prove closure (a proven ``d* > MARGIN_TOL``
+    has a point with ``G x = 0``, ``Σ x_n = 1``).
     """
     count, p = grasp_maps.shape[:2]
     n = layout.num_vars
-    ranks, obstructions = closure_bases(layout, grasp_maps)
-    blocked = np.all(np.isfinite(obstructions), axis=-1)
-    status = np.full(count, ClosureStatus.NOT_CLOSURE, dtype=object)
-    solver_status = np.full(count, OBSTRUCTED, dtype=object)
-    margin = np.full(count, -np.inf)
-    variables = np.full((count, n), np.nan)
-    wrench = np.where(blocked[:, None], obstructions, np.nan)
-    rows = np.flatnonzero(~blocked)
-    for start in range(0, rows.size, SOLVER_CHUNK):
-        chunk = rows[start : start + SOLVER_CHUNK]
-        maps = grasp_maps[chunk]
-        program, objective = closure_program(layout, maps[0])
-        fixed = program.data()[0]
-        values = np.broadcast_to(fixed, (chunk.size, *fixed.shape)).copy()
+    free_matrix = (grasp_maps @ layout.to_forces)[..., layout.free]
+    ranks = numerical_rank(free_matrix)
+    program, objective = closure_program(layout, grasp_maps[0])
+    fixed = program.data()[0]
+    # The cone and normalisation rows' own nonzeros, and a dense block for G S.
+    pattern = fixed != 0.0
+    pattern[:p, :n] = True
+    parts = []
+    for start in range(0, count, SOLVER_CHUNK):
+        maps = grasp_maps[start : start + SOLVER_CHUNK]
+        values = np.broadcast_to(fixed, (maps.shape[0], *fixed.shape)).copy()
         values[:, :p, :n] = -(maps @ layout.to_forces)
-        # The cone and normalisation rows' own nonzeros, and a dense block for G S.
-        pattern = fixed != 0.0
-        pattern[:p, :n] = True
         solution = solve_each(program, objective, values, pattern)
-        decided = accept_each(lambda: layout, maps, ranks[chunk], solution)
-        status[chunk], solver_status[chunk] = decided.status, decided.solver_status
-        margin[chunk], variables[chunk], wrench[chunk] = (
-            decided.margin,
-            decided.variables,
-            decided.wrench,
+        parts.append(
+            accept_each(lambda: layout, maps, ranks[start : start + SOLVER_CHUNK], solution)
         )
+    status = np.concatenate([part.status for part in parts])
+    solver_status = np.concatenate([part.solver_status for part in parts])
+    margin = np.concatenate([part.margin for part in parts])
+    variables = np.concatenate([part.variables for part in parts])
+    wrench = np.concatenate([part.wrench for part in parts])
+    open_rows = np.flatnonzero(status != ClosureStatus.CLOSURE)
+    total = layout.normal_rows.sum(axis=0)[layout.free]
+    obstructions = _kernel_normalisation_obstructions(free_matrix[open_rows], total)
+    found = np.all(np.isfinite(obstructions), axis=-1)
+    rows = open_rows[found]
+    status[rows], solver_status[rows], margin[rows] = (
+        ClosureStatus.NOT_CLOSURE,
+        OBSTRUCTED,
+        -np.inf,
+    )
+    variables[rows], wrench[rows] = np.nan, obstructions[found]
     return ClosureDecision(status, solver_status, ranks, margin, variables, wrench)
 
 
-OBSTRUCTED = "not run: no internal force has unit normal sum"
+OBSTRUCTED = "linear algebra: no internal force has unit normal sum"
 """The solver status of a grasp whose normalisation obstruction proves non-closure."""
 
 

@@ -45,10 +45,15 @@ BATCH_CHUNK = 8192
 """Grasps per chunk of the batched LP: bounds its memory (about 0.5 MB per 100 grasps)."""
 
 FILTER_EDGES = (8, 48)
-"""Edges of the inscribed and circumscribed pyramids of the exact-cone filter
-(``margin="bound"``), one round each on the grasps still undecided. The pyramids of a round lie
-within a factor ``1/cos(π/k)`` in friction of each other (1.08 at 8 edges, 1.002 at 48), so
-only grasps whose critical friction lies in that band are left to the next round."""
+"""Edges of the inscribed and circumscribed pyramids of an exact-cone filter, one round each on
+the grasps still undecided (the force filter of :mod:`graspkit.statics.forces`). The pyramids of
+a round lie within a factor ``1/cos(π/k)`` in friction of each other (1.08 at 8 edges, 1.002 at
+48), so only grasps whose critical friction lies in that band are left to the next round."""
+
+CLOSURE_FILTER_EDGES = (8,)
+"""The rounds of :func:`force_closure`'s filter (``margin="bound"``), as :data:`FILTER_EDGES`:
+one. The few grasps it leaves (about 4 % of random ones) cost less in the shared conic solver
+(:func:`~graspkit.statics._closure_conic.conic_decisions`) than a 48-edge round (measured)."""
 
 MARGINS = ("optimal", "bound")
 """What ``margin`` of an exact-cone :func:`force_closure` reports: ``d*`` or a certified bound."""
@@ -347,7 +352,7 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
 def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
     r"""Decide exact-cone closure by inscribed and circumscribed pyramids, batched (§4, §6).
 
-    In rounds over ``k`` in :data:`FILTER_EDGES`, with ``I ⊂ FC ⊂ C`` per contact
+    In rounds over ``k`` in :data:`CLOSURE_FILTER_EDGES`, with ``I ⊂ FC ⊂ C`` per contact
     (:func:`_pyramids`), on the grasps no earlier round settled:
 
     * *Inscribed closure.* The LP over ``I`` (:func:`_linear_closure_batched`) gives weights
@@ -400,7 +405,7 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         solver[rows] = how
         wrench[rows] = direction[proven]
 
-    for edges in FILTER_EDGES:
+    for edges in CLOSURE_FILTER_EDGES:
         inner, outer = _pyramids(layout, edges)
         rest = np.flatnonzero(~settled)
         if not rest.size:
