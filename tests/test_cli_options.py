@@ -234,7 +234,7 @@ def test_analyze_with_twenty_contacts_is_quick_and_says_what_is_not_computable(
     def never_build(*args, **kwargs):
         raise AssertionError("the Minkowski points of a too-large wrench space were built")
 
-    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
+    monkeypatch.setattr("graspkit.statics._quality_hull.linf_points", never_build)
     assert main(["analyze", str(path)]) == 0
     out = capsys.readouterr().out
     lines = {line.split(":")[0].strip(): line for line in out.splitlines()}

@@ -246,7 +246,7 @@ def test_twenty_contacts_linf_needs_no_minkowski_points(monkeypatch) -> None:
     def never_build(*args, **kwargs):
         raise AssertionError("Minkowski points were built")
 
-    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
+    monkeypatch.setattr("graspkit.statics._quality_hull.linf_points", never_build)
     grasp = random_sphere_grasps(seed=11, count=3, contacts=20, model=gk.HardFinger(0.5))
     linf = q.epsilon(grasp, "Linf", edges=16, return_details=True)
     l1 = q.epsilon(grasp, "L1", edges=16)

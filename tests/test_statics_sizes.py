@@ -43,7 +43,7 @@ def never_build(*args, **kwargs):
 )
 def test_a_too_large_linf_wrench_space_is_refused_quickly(index, monkeypatch) -> None:
     grasp = twenty_contacts()
-    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
+    monkeypatch.setattr("graspkit.statics._quality_hull.linf_points", never_build)
     with pytest.raises(gk.InputError) as info:
         index(grasp, norm="Linf")
     message = str(info.value)
@@ -68,7 +68,7 @@ def test_max_points_moves_the_limit_both_ways() -> None:
 
 def test_summary_of_twenty_contacts_returns_quickly_with_notes(monkeypatch) -> None:
     grasp = twenty_contacts()
-    monkeypatch.setattr("graspkit.statics.quality.linf_points", never_build)
+    monkeypatch.setattr("graspkit.statics._quality_hull.linf_points", never_build)
     result = q.summary(grasp, external_wrench=[0, 0, -1.0, 0, 0, 0], task_wrenches=np.eye(6))
     # L∞ ε comes from the support function: no Minkowski points, and a value.
     assert result.epsilon_linf == pytest.approx(

@@ -15,8 +15,8 @@ from scipy.spatial import ConvexHull
 
 import graspkit as gk
 from graspkit._solvers import conic
+from graspkit.statics import _quality_hull as hull_module
 from graspkit.statics import closure as closure_module
-from graspkit.statics import quality as quality_module
 from graspkit.statics.wrench_space import Facets
 
 from .conftest import equator
@@ -126,7 +126,7 @@ def test_resistance_is_nan_when_the_force_solver_stops_short(solvers_stop_short)
 
 def test_a_hull_qhull_cannot_build_gives_nan_not_zero(monkeypatch) -> None:
     monkeypatch.setattr(
-        quality_module, "map_hulls", lambda sets, indices, volume=True: [None] * len(indices)
+        hull_module, "map_hulls", lambda sets, indices, volume=True: [None] * len(indices)
     )
     details = q.epsilon(both(), edges=4, return_details=True, method="hull")
     assert np.isnan(details.value[0]) and details.status[0] == INCONCLUSIVE
@@ -152,7 +152,7 @@ def test_a_hull_that_contradicts_a_proven_closure_gives_nan(monkeypatch) -> None
     offsets[0] = 0.0  # the origin on a facet
     fake = Facets(normals, offsets, float("nan"))
     monkeypatch.setattr(
-        quality_module, "map_hulls", lambda sets, indices, volume=True: [fake] * len(indices)
+        hull_module, "map_hulls", lambda sets, indices, volume=True: [fake] * len(indices)
     )
     details = q.epsilon(three_fingers(), return_details=True, method="hull")
     assert np.isnan(details.value) and details.status == INCONCLUSIVE

@@ -23,20 +23,33 @@ the rank tolerance are exactly 0 (:func:`graspkit._linalg.singular_values`), so 
 are 0 or ``inf``, not rounding noise. Hull indices whose L∞ wrench space is too large to build
 (:data:`LINF_POINT_LIMIT`) raise :class:`InputError` saying so, and :func:`summary` records them
 as not computable in :attr:`QualitySummary.notes`.
+
+This module is the public front: argument checks and the dispatch over private backends, the
+expanding polytope (:mod:`._quality_support`), the qhull oracle, volume and task ε
+(:mod:`._quality_hull`) and the summary (:mod:`._quality_summary`), which share
+:mod:`._quality_common`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from graspkit._linalg import lapack, numerical_rank
 from graspkit.defaults import EDGES, EPSILON_TOL
 from graspkit.errors import InputError
+from graspkit.statics._batch import BatchAnswers
 from graspkit.statics._formulation import CONES
+from graspkit.statics._quality_common import (
+    LINF_POINT_LIMIT,
+    closure_answers,
+    linf_size_problem,
+    resistance_values,
+)
+from graspkit.statics._quality_hull import hull_epsilon_index, task_index, volume_index
+from graspkit.statics._quality_summary import QualitySummary, summarise
+from graspkit.statics._quality_support import support_epsilon_index
 from graspkit.statics._results import batch_value as _shape
 from graspkit.statics._results import status_counts, value_range
 from graspkit.statics._singular_indices import (
@@ -47,26 +60,10 @@ from graspkit.statics._singular_indices import (
     singularity_distance,
     transformation_uniformity,
 )
-from graspkit.statics._torque_scale import divide_torques, torque_factors, torque_scales
-from graspkit.statics.closure import ClosureStatus, force_closure
-from graspkit.statics.forces import ForceStatus, contact_forces
+from graspkit.statics._torque_scale import torque_scales
+from graspkit.statics.closure import ClosureStatus
 from graspkit.statics.friction import min_friction
 from graspkit.statics.grasp import Grasp
-from graspkit.statics.support import (
-    CONVERGED,
-    FAILED,
-    ITERATION_LIMIT,
-    MAX_POINTS,
-    boundary_distance,
-)
-from graspkit.statics.wrench_space import (
-    Facets,
-    l1_points,
-    linf_point_count,
-    linf_points,
-    map_hulls,
-)
-from graspkit.tolerances import EPA_POLYTOPE_RTOL, FACET_REACH_ATOL, LEAST_SQUARES_RTOL
 from graspkit.validation import (
     check_choice,
     check_finite_array,
@@ -97,11 +94,6 @@ NORMS = ("L1", "Linf")
 
 METHODS = ("support", "hull")
 """How :func:`epsilon` is computed: the expanding polytope, or qhull's hull (the oracle)."""
-
-LINF_POINT_LIMIT = 20_000
-"""Largest number of Minkowski-sum points (``Π_i (n_i + 1)``) for which an L∞ index is built by
-default: 9⁴ = 6561 for four hard fingers with 8 edges. Its hull in 6-D takes about a second;
-the count grows exponentially with the number of contacts."""
 
 
 @dataclass(frozen=True, repr=False)
@@ -163,107 +155,11 @@ class QualityResult:
         )
 
 
-# -- shared machinery ------------------------------------------------------------------------
-
-
-@dataclass
-class _Index:
-    """One index over a flat batch: values, statuses and, where NaN, the reason why."""
-
-    values: NDArray[np.float64]
-    status: NDArray[np.object_]
-    reasons: list[str | None]
-    weakest: NDArray[np.float64] | None = None
-    lower: NDArray[np.float64] | None = None
-    upper: NDArray[np.float64] | None = None
-
-    def undecided(self, flat: int, reason: str) -> None:
-        self.values[flat] = np.nan
-        self.status[flat] = ClosureStatus.INCONCLUSIVE
-        self.reasons[flat] = reason
-
-
-@dataclass(frozen=True)
-class _Closure:
-    """The linearised force-closure answers of a flat batch, and why undecided ones are."""
-
-    status: NDArray[np.object_]
-    solver: NDArray[np.object_]
-    certificate: NDArray[np.float64]
-    cone: str = "linear"
-
-    def reason(self, flat: int) -> str:
-        cones = "exact cones" if self.cone == "exact" else "linearised cones"
-        return (
-            f"force closure for the {cones} is undecided (solver: "
-            f"{self.solver[flat]}), so is whether the origin is inside the wrench space"
-        )
-
-
-def _closure(grasp: Grasp, edges: int, cone: str = "linear") -> _Closure:
-    """Closure answers over the flat batch with their certificates (§6).
-
-    Exact cones use the batched pyramid filter (``margin="bound"``): its decisions are those of
-    the conic program, and every closure it settles carries a checked internal force.
-    """
-    if cone == "exact":
-        result = force_closure(grasp, cone="exact", margin="bound")
-        certificate = result.internal_force
-    else:
-        result = force_closure(grasp, cone="linear", edges=edges)
-        certificate = result.weights
-    status = np.asarray(result.status, dtype=object).reshape(-1)
-    solver = np.asarray(result.solver_status, dtype=object).reshape(-1)
-    certificate = np.asarray(certificate, dtype=float).reshape(status.size, -1)
-    return _Closure(status=status, solver=solver, certificate=certificate, cone=cone)
-
-
-def _scaled_wrenches(grasp: Grasp, edges: int, scales: NDArray) -> NDArray[np.float64]:
-    """Primitive wrenches with torques divided by the per-grasp λ, flat ``(count, p, n)``."""
-    wrenches = divide_torques(grasp, grasp.G @ grasp.generator_matrix(edges), scales)
-    return wrenches.reshape(-1, *wrenches.shape[-2:])
-
-
-def _point_sets(grasp: Grasp, norm: str, edges: int, wrenches: NDArray):
-    """A function from a flat batch index to the wrench-space points of that grasp."""
-    if norm == "L1":
-        return lambda i: l1_points(wrenches[i])
-    groups = grasp.generator_contacts(edges)
-    return lambda i: linf_points(wrenches[i], groups)
-
-
-def _hulls(
-    point_sets, count: int, wanted: NDArray[np.bool_] | None, volume: bool = False
-) -> list[Facets | None]:
-    """Hull facets per flat batch index (``None`` where not wanted or not computable)."""
-    indices = list(range(count)) if wanted is None else np.flatnonzero(wanted).tolist()
-    facets = map_hulls(point_sets, indices, volume)
-    out: list[Facets | None] = [None] * count
-    for index, facet in zip(indices, facets, strict=True):
-        out[index] = facet
-    return out
-
-
-def _linf_size_problem(grasp: Grasp, edges: int, limit: int) -> tuple[int, str | None]:
-    """The exact L∞ point count and, where it exceeds ``limit``, a one-line reason."""
-    generators = [m.generators(edges, grasp.planar).shape[1] for m in grasp.models]
-    points = linf_point_count(generators)
-    if points <= limit:
-        return points, None
-    kinds = sorted(set(generators))
-    per = f"{kinds[0]}" if len(kinds) == 1 else f"{kinds[0]} to {kinds[-1]}"
-    return points, (
-        f"the L-infinity wrench space of {grasp.num_contacts} contacts with {per} cone "
-        f"generators each needs {points:,} Minkowski points (product of n_i + 1), over the "
-        f"limit of {limit:,}; use fewer contacts or cone edges, or the L1 index"
-    )
-
-
 def _check_linf_size(grasp: Grasp, edges: int, max_points: int | None) -> None:
     limit = LINF_POINT_LIMIT
     if max_points is not None:
         limit = check_positive_int(max_points, "max_points")
-    _, problem = _linf_size_problem(grasp, edges, limit)
+    _, problem = linf_size_problem(grasp, edges, limit)
     if problem is not None:
         raise InputError(
             f"norm='Linf': {problem} (norm='L1'), or raise max_points if the time and memory "
@@ -271,134 +167,12 @@ def _check_linf_size(grasp: Grasp, edges: int, max_points: int | None) -> None:
         )
 
 
-_HULL_FAILED = "qhull could not build the hull of a full-dimensional wrench set"
-
-
-def _full_dimensional(points: NDArray[np.float64]) -> bool:
-    """Whether points ``(count, p)`` span ℝᵖ affinely (by the one numerical rank)."""
-    centred = points - points.mean(axis=0)
-    return int(numerical_rank(centred)) == points.shape[1]
-
-
-# -- ε -----------------------------------------------------------------------------------------
-
-
-def _hull_epsilon_index(
-    grasp: Grasp,
-    norm: str,
-    edges: int,
-    scales: NDArray,
-    closure: _Closure,
-    hulls: list[Facets | None] | None = None,
-    wanted: NDArray[np.bool_] | None = None,
-) -> _Index:
-    """ε from qhull's hulls of the closure grasps (linearised cones): the test oracle.
-
-    ``hulls`` (per flat index, at least for the closure grasps) are computed when not given;
-    ``wanted`` limits the grasps computed (default: every proven closure).
-    """
-    wrenches = _scaled_wrenches(grasp, edges, scales)
-    count = wrenches.shape[0]
-    index = _Index(
-        values=np.zeros(count),
-        status=closure.status.copy(),
-        reasons=[None] * count,
-        weakest=np.full((count, grasp.wrench_dim), np.nan),
-    )
-    proven = closure.status == ClosureStatus.CLOSURE
-    if wanted is not None:
-        proven &= wanted
-    if hulls is None:
-        hulls = _hulls(_point_sets(grasp, norm, edges, wrenches), count, proven)
-    for flat in range(count):
-        if closure.status[flat] == ClosureStatus.INCONCLUSIVE:
-            index.undecided(flat, closure.reason(flat))
-        if not proven[flat]:
-            continue
-        facets = hulls[flat]
-        if facets is None:
-            index.undecided(
-                flat,
-                "qhull could not build the wrench space of this force-closure grasp, "
-                "so the distance to its boundary is unknown",
-            )
-            continue
-        closest = int(np.argmax(facets.offsets))
-        distance = -float(facets.offsets[closest])
-        if distance > 0.0:
-            index.values[flat] = distance
-            index.weakest[flat] = facets.normals[closest]
-        else:
-            index.undecided(
-                flat,
-                "the wrench-space hull puts the origin on its boundary although force "
-                "closure was proven: the grasp is numerically borderline",
-            )
-    index.lower = index.values.copy()
-    index.upper = index.values.copy()
-    return index
-
-
-def _support_epsilon_index(
-    grasp: Grasp,
-    norm: str,
-    cone: str,
-    edges: int,
-    scales: NDArray,
-    closure: _Closure,
-    tol: float,
-) -> _Index:
-    """ε over the flat batch by the expanding polytope on the support function (§8).
-
-    Closure grasps get the bracket; a bracket that did not close within
-    :data:`~graspkit.statics.support.MAX_POINTS` points, or an iteration that lost its
-    polytope, leaves ε NaN with the reason (linearised cones fall back to the hull first).
-    """
-    count = closure.status.size
-    index = _Index(
-        values=np.zeros(count),
-        status=closure.status.copy(),
-        reasons=[None] * count,
-        weakest=np.full((count, grasp.wrench_dim), np.nan),
-        lower=np.zeros(count),
-        upper=np.zeros(count),
-    )
-    proven = closure.status == ClosureStatus.CLOSURE
-    run_tol = EPA_POLYTOPE_RTOL if cone == "linear" else tol
-    bracket = boundary_distance(
-        grasp, norm, cone, edges, scales, closure.certificate, proven, run_tol
-    )
-    converged = proven & (bracket.outcome == CONVERGED)
-    index.values[converged] = bracket.lower[converged]
-    index.lower[proven] = bracket.lower[proven]
-    index.upper[proven] = bracket.upper[proven]
-    index.weakest[converged] = bracket.normal[converged]
-    failed = proven & (bracket.outcome == FAILED)
-    if cone == "linear" and failed.any():
-        hull = _hull_epsilon_index(grasp, norm, edges, scales, closure, wanted=failed)
-        for flat in np.flatnonzero(failed):
-            index.values[flat] = index.lower[flat] = index.upper[flat] = hull.values[flat]
-            index.weakest[flat] = hull.weakest[flat]
-            if hull.reasons[flat] is not None:
-                index.undecided(flat, hull.reasons[flat])
-        failed[:] = False
-    for flat in range(count):
-        if closure.status[flat] == ClosureStatus.INCONCLUSIVE:
-            index.undecided(flat, closure.reason(flat))
-            index.lower[flat] = index.upper[flat] = np.nan
-        elif failed[flat]:
-            index.undecided(
-                flat,
-                "the expanding polytope lost its structure on this numerically degenerate "
-                "wrench space, so the distance to its boundary is unknown",
-            )
-        elif proven[flat] and bracket.outcome[flat] == ITERATION_LIMIT:
-            index.undecided(
-                flat,
-                f"the bracket [{bracket.lower[flat]:.9g}, {bracket.upper[flat]:.9g}] did not "
-                f"close to tol = {tol:g} within {MAX_POINTS} support points; raise tol",
-            )
-    return index
+def _checked_tasks(task_wrenches: ArrayLike, p: int) -> NDArray[np.float64]:
+    """Task wrenches as an ``(m, p)`` array, or an :class:`InputError` saying what is wrong."""
+    tasks = check_finite_array(task_wrenches, "task_wrenches", min_ndim=2)
+    if tasks.ndim != 2 or tasks.shape[1] != p:
+        raise InputError(f"task_wrenches must have shape (m, {p}), got {tasks.shape}")
+    return tasks
 
 
 def epsilon(
@@ -488,76 +262,33 @@ def epsilon(
             )
         if norm == "Linf":
             _check_linf_size(grasp, edges, max_points)
-        index = _hull_epsilon_index(grasp, norm, edges, scales, _closure(grasp, edges))
+        index = hull_epsilon_index(grasp, norm, edges, scales, closure_answers(grasp, edges))
     else:
         if max_points is not None:
             raise InputError("max_points applies to method='hull' only")
-        closure = _closure(grasp, edges, cone)
-        index = _support_epsilon_index(grasp, norm, cone, edges, scales, closure, tol)
+        closure = closure_answers(grasp, edges, cone)
+        index = support_epsilon_index(grasp, norm, cone, edges, scales, closure, tol)
     return _pack(grasp, index, scales, name, return_details)
 
 
-def _pack(grasp: Grasp, index: _Index, scales: NDArray, name: str, return_details: bool):
+def _pack(
+    grasp: Grasp, index: BatchAnswers, scales: NDArray, name: str, return_details: bool
+) -> float | NDArray[np.float64] | QualityResult:
     """The value of an index in the grasp's batch shape, or its :class:`QualityResult`."""
     batch = grasp.batch_shape
-    value = _shape(index.values, batch)
+    value = _shape(index["value"], batch)
     if not return_details:
         return value
+    bracket = "lower" in index
     return QualityResult(
         value=value,
         torque_scale=_shape(scales.reshape(-1), batch),
-        weakest_wrench=None if index.weakest is None else index.weakest.reshape(*batch, -1),
-        status=_shape(index.status, batch),
+        weakest_wrench=index["weakest"].reshape(*batch, -1) if "weakest" in index else None,
+        status=_shape(index["status"], batch),
         index=name,
-        lower=None if index.lower is None else _shape(index.lower, batch),
-        upper=None if index.upper is None else _shape(index.upper, batch),
+        lower=_shape(index["lower"], batch) if bracket else None,
+        upper=_shape(index["upper"], batch) if bracket else None,
     )
-
-
-def _wrench_space_index(
-    grasp: Grasp,
-    norm: str,
-    edges: int,
-    torque_scale: float | None,
-    max_points: int | None,
-    compute,
-    name: str,
-    return_details: bool,
-):
-    """Validate, compute one hull index (the volume) and pack it as its caller returns."""
-    check_choice(norm, "norm", NORMS)
-    edges = check_positive_int(edges, "edges", 3)
-    scales = torque_scales(grasp, torque_scale)
-    if norm == "Linf":
-        _check_linf_size(grasp, edges, max_points)
-    index = compute(grasp, norm, edges, scales, _closure(grasp, edges))
-    return _pack(grasp, index, scales, f"{name} {norm}", return_details)
-
-
-# -- volume ------------------------------------------------------------------------------------
-
-
-def _volume_index(
-    grasp: Grasp,
-    norm: str,
-    edges: int,
-    scales: NDArray,
-    closure: _Closure,
-    hulls: list[Facets | None] | None = None,
-) -> _Index:
-    """Volumes over the flat batch; ``hulls`` (with volumes) are computed when not given."""
-    wrenches = _scaled_wrenches(grasp, edges, scales)
-    count = wrenches.shape[0]
-    point_sets = _point_sets(grasp, norm, edges, wrenches)
-    if hulls is None:
-        hulls = _hulls(point_sets, count, None, volume=True)
-    index = _Index(np.zeros(count), closure.status.copy(), [None] * count)
-    for flat, facets in enumerate(hulls):
-        if facets is not None:
-            index.values[flat] = facets.volume
-        elif _full_dimensional(point_sets(flat)):
-            index.undecided(flat, _HULL_FAILED)
-    return index
 
 
 def volume(
@@ -604,51 +335,13 @@ def volume(
         As :func:`epsilon`.
 
     """
-    return _wrench_space_index(
-        grasp, norm, edges, torque_scale, max_points, _volume_index, "volume", return_details
-    )
-
-
-# -- task ε ------------------------------------------------------------------------------------
-
-
-def _outside_span(points: NDArray[np.float64], tasks: NDArray[np.float64]) -> bool:
-    """Whether some task wrench has a component outside the linear span of ``points``."""
-    with lapack("the span of a flat wrench space"):
-        coefficients, *_ = np.linalg.lstsq(points.T, tasks.T, rcond=None)
-    residual = np.linalg.norm(points.T @ coefficients - tasks.T, axis=0)
-    return bool(np.any(residual > LEAST_SQUARES_RTOL * np.linalg.norm(tasks, axis=1)))
-
-
-def _task_index(
-    grasp: Grasp, tasks: NDArray, edges: int, scales: NDArray, closure: _Closure
-) -> _Index:
-    wrenches = _scaled_wrenches(grasp, edges, scales)
-    count = wrenches.shape[0]
-    with_origin = np.concatenate([wrenches, np.zeros((*wrenches.shape[:-1], 1))], axis=-1)
-    point_sets = _point_sets(grasp, "L1", edges, with_origin)
-    hulls = _hulls(point_sets, count, None)
-    factors = torque_factors(grasp, scales).reshape(-1, grasp.wrench_dim)
-    index = _Index(np.zeros(count), closure.status.copy(), [None] * count)
-    for flat, facets in enumerate(hulls):
-        scaled = tasks / factors[flat]
-        if not np.any(scaled):
-            index.values[flat] = np.inf  # s · {0} lies in every wrench space
-        elif facets is not None:
-            reach = scaled @ facets.normals.T  # a_f · t_k
-            with np.errstate(divide="ignore"):
-                limits = np.where(reach > FACET_REACH_ATOL, -facets.offsets / reach, np.inf)
-            index.values[flat] = max(0.0, float(np.min(limits)))
-        elif _full_dimensional(point_sets(flat)):
-            index.undecided(flat, _HULL_FAILED)
-        elif not _outside_span(point_sets(flat), scaled):
-            index.undecided(
-                flat,
-                "the wrench space is flat and the task wrenches lie in its span: task epsilon "
-                "inside a flat wrench space is not computed",
-            )
-        # else: a flat wrench space and a task wrench off its span: s* = 0 exactly.
-    return index
+    check_choice(norm, "norm", NORMS)
+    edges = check_positive_int(edges, "edges", 3)
+    scales = torque_scales(grasp, torque_scale)
+    if norm == "Linf":
+        _check_linf_size(grasp, edges, max_points)
+    index = volume_index(grasp, norm, edges, scales, closure_answers(grasp, edges))
+    return _pack(grasp, index, scales, f"volume {norm}", return_details)
 
 
 def task_epsilon(
@@ -693,30 +386,10 @@ def task_epsilon(
 
     """
     edges = check_positive_int(edges, "edges", 3)
-    tasks = check_finite_array(task_wrenches, "task_wrenches", min_ndim=2)
-    p = grasp.wrench_dim
-    if tasks.ndim != 2 or tasks.shape[1] != p:
-        raise InputError(f"task_wrenches must have shape (m, {p}), got {tasks.shape}")
+    tasks = _checked_tasks(task_wrenches, grasp.wrench_dim)
     scales = torque_scales(grasp, torque_scale)
-    index = _task_index(grasp, tasks, edges, scales, _closure(grasp, edges))
+    index = task_index(grasp, tasks, edges, scales, closure_answers(grasp, edges))
     return _pack(grasp, index, scales, "task epsilon", return_details)
-
-
-# -- resistance --------------------------------------------------------------------------------
-
-
-def _resistance_values(
-    grasp: Grasp, wrench: ArrayLike, cone: str, edges: int
-) -> tuple[NDArray[np.float64], NDArray[np.object_]]:
-    target = -check_finite_array(wrench, "wrench", min_ndim=1)
-    result = contact_forces(grasp, target, objective="min_normal_sum", cone=cone, edges=edges)
-    status = np.asarray(result.status, dtype=object).reshape(-1)
-    values = np.where(
-        status == ForceStatus.FEASIBLE,
-        np.asarray(result.value, dtype=float).reshape(-1),
-        np.where(status == ForceStatus.INFEASIBLE, np.inf, np.nan),
-    )
-    return values, np.asarray(result.solver_status, dtype=object).reshape(-1)
 
 
 def resistance(
@@ -752,86 +425,8 @@ def resistance(
         :func:`~graspkit.statics.forces.contact_forces`).
 
     """
-    values, _ = _resistance_values(grasp, wrench, cone, edges)
+    values, _ = resistance_values(grasp, wrench, cone, edges)
     return _shape(values, grasp.batch_shape)
-
-
-# -- summary -----------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, repr=False)
-class QualitySummary:
-    """Every quality index of one grasp (see the functions of the same names).
-
-    Attributes
-    ----------
-    torque_scale : float
-        λ used by every index.
-    edges : int
-        Edges of the linearised cones.
-    epsilon_l1, epsilon_linf : float
-        ε for both norms, linearised cones; NaN when not computable (see ``notes``).
-    epsilon_exact : float
-        ε (L1) with the exact cones: the lower end of a bracket of relative width at most
-        :data:`~graspkit.defaults.EPSILON_TOL`. It rests on exact-cone closure, which may
-        hold where ``status`` (linearised cones) does not.
-    volume_l1, volume_linf : float
-        Wrench-space volumes; NaN when not computable.
-    linf_points : int
-        The exact L∞ point count ``Π (n_i + 1)``.
-    min_singular, isotropy, ellipsoid_volume : float
-        Singular-value indices of G with torques divided by λ.
-    resistance : float or None
-        Least total normal force resisting the external wrench (``inf`` when impossible);
-        ``None`` when none was given.
-    task_epsilon : float or None
-        Task ε; ``None`` when no task was given.
-    status : ClosureStatus or None
-        The force-closure answer for the linearised cones, which ε rests on.
-    notes : dict of str to str
-        For each index that is NaN (not computable): its field name (``"epsilon_linf"``) and a
-        one-line reason, such as an L∞ wrench space over :data:`LINF_POINT_LIMIT` points or
-        an undecided force-closure test.
-
-    """
-
-    torque_scale: float
-    edges: int
-    epsilon_l1: float
-    epsilon_linf: float
-    epsilon_exact: float
-    volume_l1: float
-    volume_linf: float
-    linf_points: int
-    min_singular: float
-    isotropy: float
-    ellipsoid_volume: float
-    resistance: float | None
-    task_epsilon: float | None
-    status: ClosureStatus | None = None
-    notes: dict[str, str] = field(default_factory=dict)
-
-    def __repr__(self) -> str:
-        def show(name: str) -> str:
-            value = getattr(self, name)
-            return "not computable" if name in self.notes else f"{value:.4g}"
-
-        status = "" if self.status is None else f"{self.status.value}; "
-        parts = [
-            f"epsilon L1 {show('epsilon_l1')}",
-            f"epsilon Linf {show('epsilon_linf')}",
-            f"epsilon exact {show('epsilon_exact')}",
-            f"isotropy {show('isotropy')}",
-        ]
-        if self.resistance is not None:
-            parts.append(f"resistance {show('resistance')}")
-        if self.task_epsilon is not None:
-            parts.append(f"task epsilon {show('task_epsilon')}")
-        notes = f"; {len(self.notes)} not computable" if self.notes else ""
-        return (
-            f"QualitySummary({status}{', '.join(parts)}; torque scale {self.torque_scale:.4g}, "
-            f"{self.edges} edges{notes})"
-        )
 
 
 def summary(
@@ -878,65 +473,5 @@ def summary(
         raise InputError("grasp: summary takes a single grasp; index the batch")
     edges = check_positive_int(edges, "edges", 3)
     scales = torque_scales(grasp, torque_scale)
-    closure = _closure(grasp, edges)
-    notes: dict[str, str] = {}
-
-    def record(name: str, index: _Index) -> float:
-        if index.reasons[0] is not None:
-            notes[name] = index.reasons[0]
-        return float(index.values[0])
-
-    values: dict[str, Any] = {}
-    exact = _closure(grasp, edges, "exact")
-    for norm, suffix in (("L1", "l1"), ("Linf", "linf")):
-        values[f"epsilon_{suffix}"] = record(
-            f"epsilon_{suffix}",
-            _support_epsilon_index(grasp, norm, "linear", edges, scales, closure, EPSILON_TOL),
-        )
-    values["epsilon_exact"] = record(
-        "epsilon_exact",
-        _support_epsilon_index(grasp, "L1", "exact", edges, scales, exact, EPSILON_TOL),
-    )
-    points, problem = _linf_size_problem(grasp, edges, LINF_POINT_LIMIT)
-    for norm, suffix in (("L1", "l1"), ("Linf", "linf")):
-        if norm == "Linf" and problem is not None:
-            values["volume_linf"] = float("nan")
-            notes["volume_linf"] = problem
-            continue
-        values[f"volume_{suffix}"] = record(
-            f"volume_{suffix}", _volume_index(grasp, norm, edges, scales, closure)
-        )
-    scale = float(scales)
-    resisting = None
-    if external_wrench is not None:
-        forces, solver = _resistance_values(grasp, external_wrench, cone, edges)
-        resisting = float(forces[0])
-        if np.isnan(resisting):
-            notes["resistance"] = (
-                f"the force solver stopped short of a verified answer (solver: {solver[0]})"
-            )
-    task = None
-    if task_wrenches is not None:
-        tasks = check_finite_array(task_wrenches, "task_wrenches", min_ndim=2)
-        if tasks.ndim != 2 or tasks.shape[1] != grasp.wrench_dim:
-            raise InputError(
-                f"task_wrenches must have shape (m, {grasp.wrench_dim}), got {tasks.shape}"
-            )
-        task = record("task_epsilon", _task_index(grasp, tasks, edges, scales, closure))
-    return QualitySummary(
-        torque_scale=scale,
-        edges=edges,
-        epsilon_l1=values["epsilon_l1"],
-        epsilon_linf=values["epsilon_linf"],
-        epsilon_exact=values["epsilon_exact"],
-        volume_l1=values["volume_l1"],
-        volume_linf=values["volume_linf"],
-        linf_points=points,
-        min_singular=min_singular(grasp, scale),
-        isotropy=isotropy(grasp, scale),
-        ellipsoid_volume=ellipsoid_volume(grasp, scale),
-        resistance=resisting,
-        task_epsilon=task,
-        status=closure.status[0],
-        notes=notes,
-    )
+    tasks = None if task_wrenches is None else _checked_tasks(task_wrenches, grasp.wrench_dim)
+    return summarise(grasp, edges, scales, external_wrench, tasks, cone)
