@@ -15,7 +15,8 @@ from scipy.spatial import ConvexHull
 
 import graspkit as gk
 from graspkit.statics import closure as closure_module
-from graspkit.statics._formulation import cone_layout
+from graspkit.statics._closure_conic import closure_program
+from graspkit.statics._formulation import cone_layout, normalised_grasp_map
 from graspkit.statics.closure import FILTER_EDGES, _pyramids
 from graspkit.statics.contact import _sphere_inradius
 
@@ -218,3 +219,32 @@ def test_pyramids_are_inscribed_and_circumscribed(edges: int) -> None:
     assert 0.5 < _sphere_inradius(edges) < 1.0
     # A round cone's boundary lies inside the circumscribed pyramid and outside the inscribed.
     assert Counter(np.round(inner_margin, 9).tolist())[0.0] == inner.to_forces.shape[1]
+
+
+def test_batched_conic_decisions_match_fresh_solves_and_do_not_depend_on_the_batch() -> None:
+    """The shared Clarabel solver (one set-up, updated values) gives each grasp's fresh answer.
+
+    Margins agree with a fresh ``ConicProgram.solve`` per grasp to the solver's tolerance, and
+    a grasp's answer is the same, bit for bit, alone or in any batch (the solver's pattern does
+    not depend on the batch).
+    """
+    grasps = random_sphere_grasps(seed=21, count=60, contacts=4, model=gk.HardFinger(0.5))
+    batch = gk.force_closure(grasps, "exact")
+    layout = cone_layout(grasps, "exact", 8)
+    maps, _ = normalised_grasp_map(grasps)
+    fresh = []
+    for grasp_map in maps:
+        program, objective = closure_program(layout, grasp_map)
+        fresh.append(program.solve(objective).primal[-1])
+    np.testing.assert_allclose(batch.margin, fresh, rtol=0.0, atol=1e-9)
+    for index in (0, 17, 59):
+        alone = gk.force_closure(grasps[index], "exact")
+        assert alone.margin == batch.margin[index]
+        assert alone.status == batch.status[index]
+        if alone.is_closure:
+            np.testing.assert_array_equal(alone.internal_force, batch.internal_force[index])
+        else:
+            np.testing.assert_array_equal(alone.separating_wrench, batch.separating_wrench[index])
+    reversed_batch = gk.force_closure(grasps[::-1], "exact")
+    np.testing.assert_array_equal(reversed_batch.margin[::-1], batch.margin)
+    assert np.all(batch.verify())
