@@ -287,3 +287,48 @@ def test_genuine_bugs_are_not_swallowed(monkeypatch) -> None:
     monkeypatch.setattr(statics, "analyze", broken)
     with pytest.raises(ZeroDivisionError):
         main(["analyze", str(SPHERE)])
+
+
+def _commands(parser):
+    """Every (sub)command's parser, by its full name (``learn train`` included)."""
+    import argparse
+
+    found = {}
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                found[name] = sub
+                found.update({f"{name} {k}": v for k, v in _commands(sub).items()})
+    return found
+
+
+def test_shared_options_read_the_same_in_every_command() -> None:
+    """--seed, --workers, --mu, --edges and --min-spacing come from cli.common: one type, one
+    range and one default wherever a command takes them."""
+    import argparse
+
+    commands = _commands(_parser())
+    seen = {"seed": [], "workers": [], "mu": [], "edges": [], "min_spacing": []}
+    for name, sub in commands.items():
+        for action in sub._actions:
+            if action.dest in seen:
+                seen[action.dest].append((name, action))
+    assert {n for n, _ in seen["seed"]} == {
+        "sample", "search", "grasp", "validate", "dataset", "learn train",
+    }  # fmt: skip
+    assert {n for n, _ in seen["workers"]} == {"validate", "dataset"}
+    for name, action in seen["seed"]:
+        assert action.default == defaults.SEED and action.type("7") == 7, name
+        with pytest.raises(argparse.ArgumentTypeError, match="integer >= 0"):
+            action.type("-1")
+    for name, action in seen["workers"]:
+        assert action.default is None and action.metavar == "N", name
+        with pytest.raises(argparse.ArgumentTypeError, match="integer >= 1"):
+            action.type("0")
+    for name, action in seen["mu"]:
+        assert action.default == defaults.MU, name
+        assert action.help == "friction coefficient (>= 0)", name
+        with pytest.raises(argparse.ArgumentTypeError, match="finite number from 0"):
+            action.type("-0.1")
+    for name, action in seen["edges"] + seen["min_spacing"]:
+        assert action.type.__name__ in ("integer", "number"), name

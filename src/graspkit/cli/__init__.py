@@ -21,19 +21,25 @@ Progress bars (tqdm, on standard error) show on long runs when standard error is
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import sys
 from collections.abc import Sequence
 
 from graspkit import __version__, defaults
-from graspkit.cli.common import contact_options
+from graspkit.cli.common import (
+    PICTURES,
+    TABLES,
+    HelpFormatter,
+    command,
+    contact_options,
+    edges_option,
+    integer,
+    mu_option,
+    palm_option,
+    seed_option,
+    spacing_option,
+)
 from graspkit.errors import InputError, MissingExtraError, SolverError
-from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
-from graspkit.statics.contact import MIN_EDGES
-
-TABLES = ".csv, .json or .parquet"
-PICTURES = ".png, .svg, .pdf or .html"
 
 
 class UsageError(Exception):
@@ -48,118 +54,17 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(f"{message} (see `{self.prog} --help`)")
 
 
-class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
-    """``--help`` shows each option's default, except where there is none."""
-
-    def _get_help_string(self, action: argparse.Action) -> str:
-        missing = action.default is None or action.default is False
-        if missing or action.default == argparse.SUPPRESS or action.required:
-            return action.help or ""
-        return super()._get_help_string(action) or ""
-
-
-def integer(minimum: int, maximum: int | None = None):
-    """An argparse type: an integer in ``[minimum, maximum]``.
-
-    Parameters
-    ----------
-    minimum : int
-        The smallest value accepted.
-    maximum : int, optional
-        The largest value accepted.
-
-    Returns
-    -------
-    callable
-        Converts the option's text, raising ``argparse.ArgumentTypeError`` with the range.
-
-    """
-
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            value = None
-        if value is None or value < minimum or (maximum is not None and value > maximum):
-            bound = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
-            raise argparse.ArgumentTypeError(f"must be an integer {bound}, got {text!r}")
-        return value
-
-    convert.__name__ = "integer"
-    return convert
-
-
-def real(minimum: float = -SPEC_LIMIT, maximum: float = SPEC_LIMIT):
-    """An argparse type: a finite number in ``[minimum, maximum]``.
-
-    Parameters
-    ----------
-    minimum, maximum : float
-        The range accepted.
-
-    Returns
-    -------
-    callable
-        Converts the option's text, raising ``argparse.ArgumentTypeError`` with the range.
-
-    """
-
-    def convert(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            value = math.nan
-        if not math.isfinite(value) or not minimum <= value <= maximum:
-            raise argparse.ArgumentTypeError(
-                f"must be a finite number from {minimum:g} to {maximum:g}, got {text!r}"
-            )
-        return value
-
-    convert.__name__ = "number"
-    return convert
-
-
-def _command(commands, name: str, help: str, description: str) -> argparse.ArgumentParser:
-    return commands.add_parser(
-        name, help=help, description=description, formatter_class=_HelpFormatter
-    )
-
-
-def _seed(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--seed",
-        type=integer(0),
-        default=defaults.SEED,
-        help="seed of the random choices (an integer >= 0); the same seed, the same result",
-    )
-
-
-def _spacing(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--min-spacing",
-        type=real(0.0),
-        default=0.0,
-        help="least distance between two contacts of a grasp (m, >= 0)",
-    )
-
-
-def _edges(parser: argparse.ArgumentParser, default: int | None, help: str) -> None:
-    parser.add_argument(
-        "--edges", type=integer(MIN_EDGES, MAX_EDGES), default=default, metavar="N", help=help
-    )
-
-
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="graspkit",
         description="Mechanics of multifingered grasping.",
         epilog="Exit status: 0 done, 1 main answer not computable, 2 bad input. "
         "GRASPKIT_PROGRESS=1 forces progress bars on (0: off).",
-        formatter_class=_HelpFormatter,
+        formatter_class=HelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"graspkit {__version__}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    analyze = _command(
+    analyze = command(
         commands,
         "analyze",
         "force closure, contact forces and quality of a grasp spec (YAML or JSON)",
@@ -168,11 +73,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     analyze.add_argument("spec", help="path to a .yaml, .yml or .json spec")
     analyze.add_argument("--cone", choices=("exact", "linear"), help="override the spec's cone")
-    _edges(analyze, None, "override the spec's number of cone edges")
+    edges_option(analyze, None, "override the spec's number of cone edges")
     analyze.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     analyze.add_argument("--json", action="store_true", help="print one JSON object")
 
-    rank = _command(
+    rank = command(
         commands,
         "rank",
         "rank grasps by Ferrari-Canny epsilon",
@@ -187,12 +92,12 @@ def _parser() -> argparse.ArgumentParser:
         default="linear",
         help="linearised cones (exact polytope answer) or the round cones (certified bracket)",
     )
-    _edges(rank, None, "cone edges (default: each spec's)")
+    edges_option(rank, None, "cone edges (default: each spec's)")
     rank.add_argument("--top", type=integer(1), metavar="N", help="keep only the best N")
     rank.add_argument("--out", help=f"also write the table: {TABLES}")
     rank.add_argument("--json", action="store_true", help="print a JSON list")
 
-    hand = _command(
+    hand = command(
         commands,
         "hand",
         "hand Jacobian, manipulability, contact forces and joint torques of a hand posture",
@@ -210,15 +115,13 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="list the palm, base joints, fingers, tips, joints, limits and couplings",
     )
-    hand.add_argument(
-        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
-    )
+    palm_option(hand)
     hand.add_argument(
         "--theta",
         help="independent joint values in --list-joints order, comma separated "
         "(default: mid-range)",
     )
-    contact_options(hand, real, "--contact")
+    contact_options(hand, "--contact")
     hand.add_argument("--wrench", help="external wrench fx,fy,fz,tx,ty,tz to resist (N, N m)")
     hand.add_argument(
         "--object", help="object spec: pose, contact frames per fingertip, model, wrench"
@@ -226,7 +129,7 @@ def _parser() -> argparse.ArgumentParser:
     hand.add_argument("--plot", help=f"also draw a picture: {PICTURES}")
     hand.add_argument("--json", action="store_true", help="print one JSON object")
 
-    sample = _command(
+    sample = command(
         commands,
         "sample",
         "sample grasps on a mesh, score them and write the table",
@@ -237,17 +140,15 @@ def _parser() -> argparse.ArgumentParser:
     sample.add_argument(
         "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per grasp"
     )
-    sample.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
+    mu_option(sample)
     sample.add_argument("-n", type=integer(1), default=1000, help="number of grasps")
-    _edges(sample, defaults.EDGES, "cone edges of the metrics")
-    _seed(sample)
-    _spacing(sample)
+    edges_option(sample, defaults.EDGES, "cone edges of the metrics")
+    seed_option(sample)
+    spacing_option(sample)
     sample.add_argument("--out", required=True, help=f"output table: {TABLES}")
     sample.add_argument("--json", action="store_true", help="print the summary as JSON")
 
-    search = _command(
+    search = command(
         commands,
         "search",
         "search a mesh for high-epsilon grasps and print them ranked",
@@ -257,9 +158,7 @@ def _parser() -> argparse.ArgumentParser:
     search.add_argument(
         "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per grasp"
     )
-    search.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
+    mu_option(search)
     search.add_argument(
         "--budget", type=integer(1), default=defaults.SEARCH_BUDGET, help="metric evaluations"
     )
@@ -271,14 +170,14 @@ def _parser() -> argparse.ArgumentParser:
         help="hill climbing on epsilon, or the learned model ranking many random grasps "
         "(the 'learn' extra; the shipped weights)",
     )
-    _edges(search, defaults.EDGES, "cone edges of epsilon")
-    _seed(search)
-    _spacing(search)
+    edges_option(search, defaults.EDGES, "cone edges of epsilon")
+    seed_option(search)
+    spacing_option(search)
     search.add_argument("--out", help=f"also write the ranked grasps: {TABLES}")
     search.add_argument("--plot", help=f"also draw the best grasp: {PICTURES}")
     search.add_argument("--json", action="store_true", help="print one JSON object")
 
-    roll = _command(
+    roll = command(
         commands,
         "roll",
         "integrate a rolling/sliding motion of a finger surface on an object surface",
@@ -292,10 +191,10 @@ def _parser() -> argparse.ArgumentParser:
 
     from graspkit.cli import dataset, grasp, learn, validate
 
-    grasp.add_parser(commands, _command, integer, real, TABLES, PICTURES)
-    validate.add_parser(commands, _command, integer, real, TABLES)
-    dataset.add_parser(commands, _command, integer, real)
-    learn.add_parser(commands, _command, integer)
+    grasp.add_parser(commands)
+    validate.add_parser(commands)
+    dataset.add_parser(commands)
+    learn.add_parser(commands)
     return parser
 
 

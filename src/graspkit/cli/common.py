@@ -1,7 +1,14 @@
-"""Helpers shared by the commands: output paths, pictures, number lists, progress bars."""
+"""Helpers shared by the commands: shared options, number types, outputs, progress bars.
+
+Each command module builds its parser from these (:func:`command`, the argparse number types
+:func:`integer` and :func:`real`, :func:`seed_option`, :func:`workers_option`, ...), so that an
+option means and reads the same in every command; the rest are output paths, pictures, number
+lists and progress bars.
+"""
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import sys
@@ -10,8 +17,16 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
+from graspkit import defaults
 from graspkit.errors import InputError, MissingExtraError, SpecError
-from graspkit.io.limits import SPEC_LIMIT
+from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
+from graspkit.statics.contact import MIN_EDGES, MODEL_NAMES
+
+TABLES = ".csv, .json or .parquet"
+"""What ``--out`` of a table writes, for the help."""
+
+PICTURES = ".png, .svg, .pdf or .html"
+"""What ``--plot`` writes, for the help."""
 
 PICTURE_SUFFIXES = (".png", ".svg", ".pdf", ".html")
 """What ``--plot`` writes."""
@@ -21,28 +36,207 @@ STEP_SECONDS = 0.1
 bar moves several times a second."""
 
 
-def contact_options(parser: Any, real: Any, option: str = "--model") -> None:
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """``--help`` shows each option's default, except where there is none."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        missing = action.default is None or action.default is False
+        if missing or action.default == argparse.SUPPRESS or action.required:
+            return action.help or ""
+        return super()._get_help_string(action) or ""
+
+
+def command(commands: Any, name: str, help: str, description: str) -> argparse.ArgumentParser:
+    """Add the subcommand ``name``, whose ``--help`` shows the defaults.
+
+    Parameters
+    ----------
+    commands : argparse subparsers action
+        Where commands are added.
+    name, help, description : str
+        The command, its line in the list of commands, and its ``--help`` text.
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The command's parser.
+
+    """
+    return commands.add_parser(
+        name, help=help, description=description, formatter_class=HelpFormatter
+    )
+
+
+def integer(minimum: int, maximum: int | None = None):
+    """An argparse type: an integer in ``[minimum, maximum]``.
+
+    Parameters
+    ----------
+    minimum : int
+        The smallest value accepted.
+    maximum : int, optional
+        The largest value accepted.
+
+    Returns
+    -------
+    callable
+        Converts the option's text, raising ``argparse.ArgumentTypeError`` with the range.
+
+    """
+
+    def convert(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum or (maximum is not None and value > maximum):
+            bound = f">= {minimum}" if maximum is None else f"from {minimum} to {maximum}"
+            raise argparse.ArgumentTypeError(f"must be an integer {bound}, got {text!r}")
+        return value
+
+    convert.__name__ = "integer"
+    return convert
+
+
+def real(minimum: float = -SPEC_LIMIT, maximum: float = SPEC_LIMIT):
+    """An argparse type: a finite number in ``[minimum, maximum]``.
+
+    Parameters
+    ----------
+    minimum, maximum : float
+        The range accepted.
+
+    Returns
+    -------
+    callable
+        Converts the option's text, raising ``argparse.ArgumentTypeError`` with the range.
+
+    """
+
+    def convert(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value) or not minimum <= value <= maximum:
+            raise argparse.ArgumentTypeError(
+                f"must be a finite number from {minimum:g} to {maximum:g}, got {text!r}"
+            )
+        return value
+
+    convert.__name__ = "number"
+    return convert
+
+
+def seed_option(
+    parser: Any,
+    help: str = "seed of the random choices (an integer >= 0); the same seed, the same result",
+) -> None:
+    """Add ``--seed``: an integer >= 0, by default :data:`graspkit.defaults.SEED`.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    help : str
+        What the seed draws.
+
+    """
+    parser.add_argument("--seed", type=integer(0), default=defaults.SEED, help=help)
+
+
+def workers_option(parser: Any, help: str) -> None:
+    """Add ``--workers N``: how many processes (>= 1; no default: the command chooses).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser or argument group
+        Where the option goes.
+    help : str
+        What the processes do and how many there are by default.
+
+    """
+    parser.add_argument("--workers", type=integer(1), metavar="N", help=help)
+
+
+def spacing_option(parser: Any) -> None:
+    """Add ``--min-spacing``: the least distance (m, >= 0) between two contacts of a grasp.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+
+    """
+    parser.add_argument(
+        "--min-spacing",
+        type=real(0.0),
+        default=0.0,
+        help="least distance between two contacts of a grasp (m, >= 0)",
+    )
+
+
+def edges_option(parser: Any, default: int | None, help: str) -> None:
+    """Add ``--edges N``: the edges of the linearised cones, in the range the specs take.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    default : int or None
+        The default (None: the spec's).
+    help : str
+        What the edges are for.
+
+    """
+    parser.add_argument(
+        "--edges", type=integer(MIN_EDGES, MAX_EDGES), default=default, metavar="N", help=help
+    )
+
+
+def palm_option(parser: Any) -> None:
+    """Add ``--palm BODY``: the palm body of a hand model file (default: found).
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+
+    """
+    parser.add_argument(
+        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
+    )
+
+
+def mu_option(parser: Any) -> None:
+    """Add ``--mu``: the friction coefficient (>= 0), by default :data:`graspkit.defaults.MU`.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+
+    """
+    parser.add_argument(
+        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
+    )
+
+
+def contact_options(parser: Any, option: str = "--model") -> None:
     """Add the contact model options: ``option`` (a model name), ``--mu`` and ``--gamma``.
 
     Parameters
     ----------
     parser : argparse.ArgumentParser
         The command's parser.
-    real : callable
-        ``graspkit.cli.real``, the argparse number type.
     option : str
         The model option's name (``--model``; ``graspkit hand`` calls it ``--contact``).
 
     """
-    from graspkit import defaults
-    from graspkit.statics.contact import MODEL_NAMES
-
     parser.add_argument(
         option, choices=MODEL_NAMES, default=defaults.CONTACT_MODEL, help="contact model"
     )
-    parser.add_argument(
-        "--mu", type=real(0.0), default=defaults.MU, help="friction coefficient (>= 0)"
-    )
+    mu_option(parser)
     parser.add_argument(
         "--gamma",
         type=real(0.0),
@@ -169,6 +363,19 @@ def blame(source: str | None) -> Iterator[None]:
         raise SpecError(f"{source}: {exc}") from exc
 
 
+def progress_setting() -> bool | None:
+    """Whether progress bars show: ``GRASPKIT_PROGRESS`` 1 (True) or 0 (False), else None.
+
+    Returns
+    -------
+    bool or None
+        None where the variable is unset or anything else: the bars show only when standard
+        error is a terminal.
+
+    """
+    return {"1": True, "0": False}.get(os.environ.get("GRASPKIT_PROGRESS") or "")
+
+
 def progress_bar(total: int, label: str):
     """A tqdm bar on standard error for ``total`` items.
 
@@ -190,8 +397,8 @@ def progress_bar(total: int, label: str):
     """
     from tqdm import tqdm
 
-    setting = os.environ.get("GRASPKIT_PROGRESS")
-    disable = {"1": False, "0": True}.get(setting or "")
+    setting = progress_setting()
+    disable = None if setting is None else not setting
     return tqdm(
         total=total,
         desc=label,

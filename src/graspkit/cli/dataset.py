@@ -8,24 +8,26 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 from typing import Any
 
 from graspkit import defaults
-from graspkit.cli.common import contact_options
+from graspkit.cli.common import (
+    command,
+    contact_options,
+    integer,
+    progress_setting,
+    seed_option,
+    workers_option,
+)
 
 
-def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
+def add_parser(commands: Any) -> None:
     """Add ``graspkit dataset`` and ``graspkit dataset-info`` to the subcommands.
 
     Parameters
     ----------
     commands : argparse subparsers action
         Where commands are added.
-    command : callable
-        ``graspkit.cli._command`` (subparsers, name, help, description → parser).
-    integer, real : callable
-        ``graspkit.cli.integer`` and ``graspkit.cli.real``, the argparse number types.
 
     """
     make = command(
@@ -49,7 +51,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
     make.add_argument(
         "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per point grasp"
     )
-    contact_options(make, real)
+    contact_options(make)
     make.add_argument(
         "--per-object",
         type=integer(1),
@@ -61,12 +63,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
     make.add_argument(
         "--simulate", action="store_true", help="also replay each grasp in MuJoCo (slow)"
     )
-    make.add_argument(
-        "--seed",
-        type=integer(0),
-        default=defaults.SEED,
-        help="seed of the dataset (an integer >= 0); the same seed, the same rows",
-    )
+    seed_option(make, "seed of the dataset (an integer >= 0); the same seed, the same rows")
     make.add_argument(
         "--chunk",
         type=integer(1),
@@ -75,12 +72,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
         help="grasps per partition",
     )
     where = make.add_mutually_exclusive_group()
-    where.add_argument(
-        "--workers",
-        type=integer(1),
-        metavar="N",
-        help="worker processes of the local Dask cluster (default: one per core)",
-    )
+    workers_option(where, "worker processes of the local Dask cluster (default: one per core)")
     where.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -98,11 +90,6 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any) -> None:
     info.add_argument("dir", metavar="DIR", help="the dataset's folder")
     info.add_argument("--plot", help="also draw epsilon histograms per object: .png, .svg, .pdf")
     info.add_argument("--json", action="store_true", help="print one JSON object")
-
-
-def _progress() -> bool | None:
-    """Whether to show the bar: ``GRASPKIT_PROGRESS`` 1 or 0, else only on a terminal."""
-    return {"1": True, "0": False}.get(os.environ.get("GRASPKIT_PROGRESS", ""))
 
 
 def dataset(args: argparse.Namespace) -> int:
@@ -136,7 +123,7 @@ def dataset(args: argparse.Namespace) -> int:
         chunk=args.chunk,
         scheduler=args.scheduler,
         workers=args.workers,
-        progress=_progress(),
+        progress=progress_setting(),
     )
     print(summary.table())
     return 0

@@ -17,12 +17,18 @@ import re
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from graspkit import defaults
 from graspkit.cli.common import (
+    PICTURES,
+    TABLES,
     check_plot,
+    command,
     contact_options,
+    integer,
     numbers,
+    palm_option,
     plot,
+    real,
+    seed_option,
     warn_not_computable,
 )
 from graspkit.errors import InputError
@@ -46,21 +52,13 @@ PRIMITIVES = {"sphere": ("R", 1), "box": ("X,Y,Z", 3), "cylinder": ("R,H", 2)}
 _PRIMITIVE = re.compile(r"^(sphere|box|cylinder):(.*)$", re.IGNORECASE)
 
 
-def add_parser(
-    commands: Any, command: Any, integer: Any, real: Any, tables: str, pictures: str
-) -> None:
+def add_parser(commands: Any) -> None:
     """Add ``graspkit grasp`` to the subcommands.
 
     Parameters
     ----------
     commands : argparse subparsers action
         Where commands are added.
-    command : callable
-        ``graspkit.cli._command`` (subparsers, name, help, description → parser).
-    integer, real : callable
-        ``graspkit.cli.integer`` and ``graspkit.cli.real``, the argparse number types.
-    tables, pictures : str
-        The suffixes ``--out`` and ``--plot`` take, for the help.
 
     """
     parser = command(
@@ -85,9 +83,7 @@ def add_parser(
         metavar="OBJECT",
         help="mesh file (STL, OBJ, PLY) or sphere:R, box:X,Y,Z, cylinder:R,H (m)",
     )
-    parser.add_argument(
-        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
-    )
+    palm_option(parser)
     parser.add_argument(
         "--palm-pose",
         nargs=7,
@@ -113,7 +109,7 @@ def add_parser(
         default=1e-3,
         help="deepest penetration (m) a closing step may reach",
     )
-    contact_options(parser, real)
+    contact_options(parser)
     parser.add_argument(
         "--mass",
         type=real(0.0),
@@ -135,12 +131,7 @@ def add_parser(
         type=integer(1),
         help="grasps the search reports (with --search; default: hand_search's)",
     )
-    parser.add_argument(
-        "--seed",
-        type=integer(0),
-        default=defaults.SEED,
-        help="seed of the search's random choices (with --search)",
-    )
+    seed_option(parser, "seed of the search's random choices (with --search)")
     parser.add_argument(
         "--approach",
         type=float,
@@ -149,8 +140,8 @@ def add_parser(
         help="the palm's approach axis in palm coordinates (with --search; default: from the "
         "palm to the fingertips' centroid); --theta is then the opening posture",
     )
-    parser.add_argument("--out", help=f"also write the contacts table: {tables}")
-    parser.add_argument("--plot", help=f"also draw the hand grasp: {pictures}")
+    parser.add_argument("--out", help=f"also write the contacts table: {TABLES}")
+    parser.add_argument("--plot", help=f"also draw the hand grasp: {PICTURES}")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

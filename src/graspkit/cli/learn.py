@@ -13,10 +13,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 from typing import Any
 
 from graspkit import defaults
+from graspkit.cli.common import command, integer, progress_setting, seed_option
 from graspkit.errors import InputError
 
 MODEL_SUFFIXES = (".pt",)
@@ -26,17 +26,13 @@ PLOT_SUFFIXES = (".png", ".svg", ".pdf")
 """What ``--plot`` of ``learn eval`` writes (matplotlib)."""
 
 
-def add_parser(commands: Any, command: Any, integer: Any) -> None:
+def add_parser(commands: Any) -> None:
     """Add ``graspkit learn`` with its ``train`` and ``eval`` subcommands.
 
     Parameters
     ----------
     commands : argparse subparsers action
         Where commands are added.
-    command : callable
-        ``graspkit.cli._command`` (subparsers, name, help, description → parser).
-    integer : callable
-        ``graspkit.cli.integer``, the argparse integer type.
 
     """
     learn = command(
@@ -80,8 +76,8 @@ def add_parser(commands: Any, command: Any, integer: Any) -> None:
         help=f"objects to hold out, comma separated, or the share of them held out at random "
         f"(default {defaults.LEARN_HOLDOUT})",
     )
-    train.add_argument("--seed", type=integer(0), default=defaults.SEED, help="seed (>= 0)")
-    _threads(train, integer)
+    seed_option(train, "seed (>= 0)")
+    _threads(train)
     train.add_argument("--json", action="store_true", help="print the summary as JSON")
     evaluate = command(
         actions,
@@ -96,11 +92,11 @@ def add_parser(commands: Any, command: Any, integer: Any) -> None:
     evaluate.add_argument(
         "--plot", help=f"also draw the calibration plot: {', '.join(PLOT_SUFFIXES)}"
     )
-    _threads(evaluate, integer)
+    _threads(evaluate)
     evaluate.add_argument("--json", action="store_true", help="print one JSON object")
 
 
-def _threads(parser: argparse.ArgumentParser, integer: Any) -> None:
+def _threads(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--threads",
         type=integer(1, 1024),
@@ -123,11 +119,6 @@ def _holdout(text: str | None) -> list[str] | float | None:
     if not (math.isfinite(share) and 0.0 < share < 1.0):
         raise InputError(f"--holdout: a share must lie strictly between 0 and 1, got {text!r}")
     return share
-
-
-def _progress() -> bool | None:
-    """The progress setting of ``GRASPKIT_PROGRESS`` (None: on a terminal only)."""
-    return {"1": True, "0": False}.get(os.environ.get("GRASPKIT_PROGRESS") or "")
 
 
 def learn(args: argparse.Namespace) -> int:
@@ -176,7 +167,7 @@ def _train(args: argparse.Namespace) -> int:
         holdout=holdout,
         width=args.width,
         pair=args.pair,
-        progress=_progress(),
+        progress=progress_setting(),
     )
     result.model.save(args.out)
     summary = {

@@ -20,7 +20,14 @@ import time
 from pathlib import Path
 from typing import Any
 
-from graspkit import defaults
+from graspkit.cli.common import (
+    TABLES,
+    command,
+    palm_option,
+    real,
+    seed_option,
+    workers_option,
+)
 from graspkit.errors import InputError
 
 AXIS_LABELS = ("-x", "+x", "-y", "+y", "-z", "+z")
@@ -80,19 +87,13 @@ PROTOCOL_OPTIONS = {field: option for option, field, _ in NUMERIC_OPTIONS} | {"c
 """The :class:`~graspkit.sim.DexGraspBench` fields the command line sets, and their options."""
 
 
-def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str) -> None:
+def add_parser(commands: Any) -> None:
     """Add ``graspkit validate`` to the subcommands.
 
     Parameters
     ----------
     commands : argparse subparsers action
         Where commands are added.
-    command : callable
-        ``graspkit.cli._command`` (subparsers, name, help, description → parser).
-    integer, real : callable
-        ``graspkit.cli.integer`` and ``graspkit.cli.real``, the argparse number types.
-    tables : str
-        The suffixes ``--out`` takes, for the help.
 
     """
     parser = command(
@@ -121,9 +122,7 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str
         help="shipped model name or .urdf/.xml file: FILE holds hand grasps (default: the "
         "hand a `graspkit grasp` report records)",
     )
-    parser.add_argument(
-        "--palm", metavar="BODY", help="the palm body of a model file (default: found)"
-    )
+    palm_option(parser)
     parser.add_argument(
         "--object",
         metavar="OBJECT",
@@ -138,19 +137,9 @@ def add_parser(commands: Any, command: Any, integer: Any, real: Any, tables: str
         default=ProtocolDefault("cone"),
         help="MuJoCo's friction cones",
     )
-    parser.add_argument(
-        "--seed",
-        type=integer(0),
-        default=defaults.SEED,
-        help="seed of the random start (--pose-noise); the same seed, the same result",
-    )
-    parser.add_argument(
-        "--workers",
-        type=integer(1),
-        metavar="N",
-        help="processes simulating (default: one per core, at most one per grasp)",
-    )
-    parser.add_argument("--out", help=f"also write the table: {tables}")
+    seed_option(parser, "seed of the random start (--pose-noise); the same seed, the same result")
+    workers_option(parser, "processes simulating (default: one per core, at most one per grasp)")
+    parser.add_argument("--out", help=f"also write the table: {TABLES}")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
