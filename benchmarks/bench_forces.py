@@ -21,7 +21,7 @@ import os
 import numpy as np
 
 import graspkit as gk
-from bench_quality import random_grasps, timed
+from _common import random_grasps, timed
 
 EDGES = 8
 LINEAR_OBJECTIVES = ("min_normal_sum", "min_max_normal", "max_margin", None)

@@ -18,7 +18,6 @@ a warm-up call. Prints throughput of both paths, their ratio and the largest dif
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
 import time
 from pathlib import Path
@@ -26,20 +25,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from _common import shadow_hand
 from graspkit import hand
 from graspkit.errors import InputError
 
 HINGE_OR_SLIDE = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
-
-
-def shadow_hand() -> Path:
-    """gymnasium-robotics' Shadow hand MJCF, found without importing its environments."""
-    spec = importlib.util.find_spec("gymnasium_robotics")
-    if spec is None or not spec.submodule_search_locations:
-        raise SystemExit(
-            "needs gymnasium-robotics (the test extra): pip install gymnasium-robotics"
-        )
-    return Path(spec.submodule_search_locations[0]) / "envs" / "assets" / "hand" / "reach.xml"
 
 
 def timed(functions: dict, repeat: int = 3) -> tuple[dict, dict]:

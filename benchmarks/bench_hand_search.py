@@ -15,39 +15,16 @@ evaluations per second.
 from __future__ import annotations
 
 import argparse
-import os
 import time
-from pathlib import Path
 
 import numpy as np
 
-from graspkit import hand, objects, scene, synthesis
+from _common import load_hand
+from graspkit import objects, scene, synthesis
 from graspkit.synthesis import palm_search
 
 OBJECTS = ("013_apple", "025_mug", "006_mustard_bottle", "011_banana", "055_baseball")
 """Five YCB objects of different shapes (a sphere-like, a handle, a bottle, a banana, a ball)."""
-
-
-SHADOW_PREGRASP = {"robot0:THJ4": -1.0, "robot0:THJ3": 1.2}
-"""The Shadow hand's opening posture: fingers straight (0), the thumb turned to oppose them;
-with the palm facing along its −y axis (SHADOW_APPROACH). GraspIt! keeps such a pre-grasp and
-approach direction per hand; graspkit takes them as arguments."""
-
-SHADOW_APPROACH = (0.0, -1.0, 0.0)
-
-
-def load_hand(name: str):
-    """The hand and its (theta0, approach) for the search; None means graspkit's defaults."""
-    if name == "three_finger":
-        return hand.models.load("three_finger"), None, None
-    import gymnasium_robotics
-
-    assets = Path(os.path.dirname(gymnasium_robotics.__file__)) / "envs" / "assets"
-    shadow = hand.load(assets / "hand" / "reach.xml")
-    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
-    for joint, value in SHADOW_PREGRASP.items():
-        opening[shadow.joint_names.index(joint)] = value
-    return shadow, opening, SHADOW_APPROACH
 
 
 def run(in_scene, budget: int, seed: int, random_only: bool, opening, approach):

@@ -21,7 +21,6 @@ import os
 import resource
 import subprocess
 import sys
-import time
 
 import clarabel
 import numpy as np
@@ -30,28 +29,10 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
 import graspkit as gk
+from _common import random_grasps, timed
 
 EDGES = 8
 MU = 0.5
-
-
-def random_grasps(count: int, seed: int = 0) -> gk.Grasp:
-    rng = np.random.default_rng(seed)
-    points = rng.normal(size=(count, 4, 3))
-    points /= np.linalg.norm(points, axis=-1, keepdims=True)
-    normals = -points + 0.3 * rng.normal(size=points.shape)
-    return gk.Grasp.from_normals(points, normals, gk.HardFinger(MU))
-
-
-def timed(function, *args, repeat: int = 3):
-    """Result and the best wall time of ``repeat`` calls, after a warm-up call."""
-    function(*args)
-    best = np.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        result = function(*args)
-        best = min(best, time.perf_counter() - start)
-    return result, best
 
 
 def linprog_closure(wrenches: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

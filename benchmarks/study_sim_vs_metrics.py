@@ -33,7 +33,7 @@ import numpy as np
 from scipy.stats import mannwhitneyu
 
 import graspkit as gk
-from bench_hand_search import load_hand  # the Shadow hand with its pre-grasp and approach
+from _common import load_hand  # the Shadow hand with its pre-grasp and approach
 from graspkit import hand, objects, scene, sim, synthesis
 from graspkit.sim import DexGraspBench, replay, worlds
 from graspkit.sim.linear import step_response

@@ -1,0 +1,67 @@
+"""What the benchmarks share: timing, the random sphere grasps, the Shadow hand.
+
+Each benchmark imports these from here (``from _common import ...``: the scripts run from
+``benchmarks/``, which Python puts first on the path) instead of from another benchmark.
+The test suite keeps its own generators (tests/conftest.py), so that it never needs
+``benchmarks/`` to be importable.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from pathlib import Path
+
+import numpy as np
+
+import graspkit as gk
+
+SHADOW_PREGRASP = {"robot0:THJ4": -1.0, "robot0:THJ3": 1.2}
+"""The Shadow hand's opening posture: fingers straight (0), the thumb turned to oppose them;
+with the palm facing along its −y axis (SHADOW_APPROACH). GraspIt! keeps such a pre-grasp and
+approach direction per hand; graspkit takes them as arguments."""
+
+SHADOW_APPROACH = (0.0, -1.0, 0.0)
+
+
+def timed(function, *args, repeat: int = 3):
+    """Result and the best wall time of ``repeat`` calls, after a warm-up call."""
+    function(*args)
+    best = np.inf
+    for _ in range(repeat):
+        start = time.perf_counter()
+        result = function(*args)
+        best = min(best, time.perf_counter() - start)
+    return result, best
+
+
+def random_grasps(count: int, seed: int = 0, mu: float = 0.5, contacts: int = 4) -> gk.Grasp:
+    """Hard fingers at random points of the unit sphere, inward normals −p + 0.3·N(0, I)."""
+    rng = np.random.default_rng(seed)
+    points = rng.normal(size=(count, contacts, 3))
+    points /= np.linalg.norm(points, axis=-1, keepdims=True)
+    normals = -points + 0.3 * rng.normal(size=points.shape)
+    return gk.Grasp.from_normals(points, normals, gk.HardFinger(mu))
+
+
+def shadow_hand() -> Path:
+    """gymnasium-robotics' Shadow hand MJCF, found without importing its environments."""
+    spec = importlib.util.find_spec("gymnasium_robotics")
+    if spec is None or not spec.submodule_search_locations:
+        raise SystemExit(
+            "needs gymnasium-robotics (the test extra): pip install gymnasium-robotics"
+        )
+    return Path(spec.submodule_search_locations[0]) / "envs" / "assets" / "hand" / "reach.xml"
+
+
+def load_hand(name: str):
+    """The hand and its (theta0, approach) for the search; None means graspkit's defaults."""
+    from graspkit import hand
+
+    if name == "three_finger":
+        return hand.models.load("three_finger"), None, None
+    shadow = hand.load(shadow_hand())
+    opening = np.clip(0.0, shadow.joint_limits[:, 0], shadow.joint_limits[:, 1])
+    for joint, value in SHADOW_PREGRASP.items():
+        opening[shadow.joint_names.index(joint)] = value
+    return shadow, opening, SHADOW_APPROACH
