@@ -242,8 +242,9 @@ def accept_each(
     d_star = np.where(infeasible, -np.inf, np.where(point, solution.primal[:, n], np.nan))
     internal = np.where((d_star > MARGIN_TOL)[:, None], solution.primal[:, :n], np.nan)
     dual = -solution.duals["wrench"]
-    norm = np.linalg.norm(dual, axis=-1, keepdims=True)
-    unit = np.where(norm > 0.0, dual / np.where(norm > 0.0, norm, 1.0), np.nan)
+    with np.errstate(over="ignore", invalid="ignore"):  # a failed solve's duals: NaN rows
+        norm = np.linalg.norm(dual, axis=-1, keepdims=True)
+        unit = np.where(norm > 0.0, dual / np.where(norm > 0.0, norm, 1.0), np.nan)
 
     status = np.full(count, ClosureStatus.INCONCLUSIVE, dtype=object)  # the solver failed
     wrench = np.full((count, p), np.nan)
