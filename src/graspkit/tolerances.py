@@ -105,6 +105,11 @@ FRICTION_TOL = 1e-9
 the least friction coefficient is bracketed by a proven non-closure ``lower`` and a proven closure
 ``upper`` with ``upper − lower ≤ FRICTION_TOL · max(1, upper)``."""
 
+CERTIFICATE_COST = 1e8
+"""Cost ``K`` of the homogenising variable in the batched certificate LP of the contact forces:
+its dual leaves the dual cones by at most ``1/‖y‖ ≈ vᵀw / K`` (see
+:func:`graspkit.statics._forces_batched.linear_batched`)."""
+
 # --- quality ----------------------------------------------------------------------------------
 
 EPSILON_TOL = 1e-6

@@ -22,6 +22,7 @@ from graspkit.statics._certificates import forces_hold, infeasibility_holds
 from graspkit.statics._forces_common import ForceStatus, as_reported
 from graspkit.statics._formulation import ConeLayout
 from graspkit.statics.closure import FILTER_EDGES, _pyramids
+from graspkit.tolerances import CERTIFICATE_COST
 
 BATCHED_OBJECTIVES = (None, "min_normal_sum", "min_max_normal", "max_margin")
 """Objectives a batch of grasps with linearised cones solves as one batched LP (``min_norm``,
@@ -38,14 +39,6 @@ BATCHED_INFEASIBLE_STATUS = "batched LP: infeasible"
 
 FILTER_STATUS_PREFIX = "batched LP filter"
 """Start of the ``solver_status`` of the exact-cone answers the pyramid filter settled."""
-
-CERTIFICATE_COST = 1e8
-"""Cost ``K`` of the homogenising variable in the batched certificate LP: its dual leaves the
-dual cones by at most ``1/‖y‖ ≈ vᵀw / K`` (see :func:`linear_batched`)."""
-
-
-BATCHED_COLUMNS = ("status", "variables", "direction", "multipliers", "solver")
-"""The fields of :class:`BatchedAnswers`, the columns its :class:`BatchAnswers` fills."""
 
 
 @dataclass(frozen=True)

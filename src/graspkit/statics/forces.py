@@ -25,7 +25,6 @@ from graspkit.statics._forces_batched import (
     BATCHED_INFEASIBLE_STATUS,
     BATCHED_OBJECTIVES,
     BATCHED_SOLVER_STATUS,
-    CERTIFICATE_COST,
     FILTER_STATUS_PREFIX,
     exact_filtered,
     linear_batched,
@@ -36,7 +35,7 @@ from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_gr
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import LOAD_LIMIT, OBJECTIVE_RTOL
+from graspkit.tolerances import CERTIFICATE_COST, LOAD_LIMIT, OBJECTIVE_RTOL
 from graspkit.validation import check_choice, check_finite_array, check_positive
 
 __all__ = [
