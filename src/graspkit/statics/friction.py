@@ -354,18 +354,11 @@ class _Search:
         if isinstance(ref, _Trial):
             grasp = self.grasp[row].with_models(_models_at(self.grasp, ref.mu))
             layout = _layout_at(grasp, ref.mu)
-            outcome = ref.outcome
-            return closure_result(
-                grasp,
-                layout,
-                self.scale[row],
-                np.array(outcome.status, dtype=object),
-                np.array(outcome.solver_status, dtype=object),
-                np.asarray(outcome.rank),
-                np.asarray(outcome.margin),
-                outcome.variables,
-                outcome.wrench,
-            )
+            got = ref.outcome
+            texts = [np.array(field, dtype=object) for field in (got.status, got.solver_status)]
+            numbers = [np.asarray(field) for field in (got.rank, got.margin)]
+            certificate = (got.variables, got.wrench)
+            return closure_result(grasp, layout, self.scale[row], *texts, *numbers, *certificate)
         return _single(ref)
 
 
