@@ -25,7 +25,7 @@ matching components to zero; margins then measure the relative interior of the c
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from typing import ClassVar
 
@@ -33,78 +33,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
+from graspkit.statics._cones import ConeRows, rows_from_pairs, slice_support, soft_rows
 from graspkit.tolerances import INRADIUS_RTOL
 from graspkit.validation import check_nonnegative, check_positive_int
 
 MIN_EDGES = 3
 """The fewest edges a linearised 3-D cone may have: fewer span no open set."""
-
-
-@dataclass(frozen=True)
-class ConeRows:
-    """A contact cone shrunk by a margin ``d``, written as conic constraints on ``x_i``.
-
-    The shrunk cone is the set of ``x`` with ``x[zero] = 0``,
-    ``nonneg @ x − nonneg_margin · d ≥ 0`` and, for each ``(M, m)`` in ``socs``,
-    ``M @ x − m · d ∈ SOC`` (the second-order cone ``{(t, u) : ‖u‖ ≤ t}``). At ``d = 0`` it is
-    ``FC_i``; ``d > 0`` keeps ``x`` away from the boundary of the cone's relative interior.
-    """
-
-    size: int
-    zero: tuple[int, ...] = ()
-    nonneg: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
-    nonneg_margin: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
-    socs: tuple[tuple[NDArray[np.float64], NDArray[np.float64]], ...] = ()
-
-    def margin(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Largest ``d`` for which ``x`` satisfies the shrunk constraints (docs/conventions.md §4).
-
-        The forced-zero components are not part of this number; see :meth:`forced_residual`.
-
-        Parameters
-        ----------
-        x : ndarray, shape (..., size)
-            Force components.
-
-        Returns
-        -------
-        ndarray, shape (...)
-            Positive strictly inside the cone.
-
-        """
-        candidates = []
-        if self.nonneg.size:
-            candidates.append((x @ self.nonneg.T) / self.nonneg_margin)
-        for matrix, margin in self.socs:
-            image = x @ matrix.T
-            slack = image[..., 0] - np.linalg.norm(image[..., 1:], axis=-1)
-            candidates.append((slack / margin[0])[..., None])
-        return np.min(np.concatenate(candidates, axis=-1), axis=-1)
-
-    def forced_residual(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Largest absolute value among the components the cone forces to zero.
-
-        Parameters
-        ----------
-        x : ndarray, shape (..., size)
-            Force components.
-
-        Returns
-        -------
-        ndarray, shape (...)
-            0 where no component is forced to zero.
-
-        """
-        if not self.zero:
-            return np.zeros(x.shape[:-1])
-        return np.max(np.abs(x[..., list(self.zero)]), axis=-1)
-
-
-def _rows(size: int, pairs: list[tuple[list[float], float]]) -> tuple[NDArray, NDArray]:
-    """Stack ``(coefficients, margin)`` pairs into the ``nonneg`` matrix and margin vector."""
-    if not pairs:
-        return np.zeros((0, size)), np.zeros(0)
-    return np.array([c for c, _ in pairs], dtype=float), np.array([m for _, m in pairs])
 
 
 class ContactModel(ABC):
@@ -256,20 +190,7 @@ class ContactModel(ABC):
 
         """
         center, terms = self.slice_terms(planar)
-        y = np.asarray(y, dtype=float)
-        value = y @ center
-        force = np.broadcast_to(center, y.shape).copy()
-        for term in terms:
-            image = y @ term.T
-            # ‖A_b y‖ of the image scaled to a largest entry of 1: squaring a tiny entry
-            # (1e-161) would underflow and spoil the unit direction.
-            largest = np.max(np.abs(image), axis=-1, keepdims=True)
-            scaled = np.divide(image, largest, out=np.zeros_like(image), where=largest > 0.0)
-            norm = np.linalg.norm(scaled, axis=-1, keepdims=True)
-            value = value + (largest * norm)[..., 0]
-            direction = np.divide(scaled, norm, out=np.zeros_like(scaled), where=norm > 0.0)
-            force += direction @ term
-        return value, force
+        return slice_support(center, terms, y)
 
     @abstractmethod
     def with_mu(self, mu: float) -> ContactModel:
@@ -516,7 +437,7 @@ class HardFinger(_CoulombContact):
                 return ConeRows(
                     2, zero=(0,), nonneg=np.array([[0.0, 1.0]]), nonneg_margin=np.ones(1)
                 )
-            matrix, margin = _rows(2, [([-1.0, self.mu], 1.0), ([1.0, self.mu], 1.0)])
+            matrix, margin = rows_from_pairs(2, [([-1.0, self.mu], 1.0), ([1.0, self.mu], 1.0)])
             return ConeRows(2, nonneg=matrix, nonneg_margin=margin)
         if self.mu == 0.0:
             return ConeRows(
@@ -541,33 +462,6 @@ class HardFinger(_CoulombContact):
     def describe(self) -> str:
         """Name for reports."""
         return f"hard finger (mu = {self.mu:g})"
-
-
-def _soft_rows(mu: float, gamma: float, elliptic: bool) -> ConeRows:
-    """Cone rows of the soft-finger models on ``x = (x₁, x₂, x₃, x₄)``."""
-    if elliptic and mu > 0.0 and gamma > 0.0:
-        # ‖(γx₁, γx₂, μx₄)‖ ≤ μγ (x₃ − d), the ellipsoid scaled to avoid dividing by μ or γ.
-        soc = np.array(
-            [[0.0, 0.0, mu * gamma, 0.0], [gamma, 0, 0, 0], [0, gamma, 0, 0], [0, 0, 0, mu]]
-        )
-        return ConeRows(4, socs=((soc, np.array([mu * gamma, 0.0, 0.0, 0.0])),))
-    # Elliptic with μ = 0 or γ = 0 is the same set as the MLS soft finger.
-    zero: list[int] = []
-    socs = ()
-    pairs: list[tuple[list[float], float]] = []
-    if mu > 0.0:
-        soc = np.array([[0.0, 0.0, mu, 0.0], [1.0, 0, 0, 0], [0, 1.0, 0, 0]])
-        socs = ((soc, np.array([1.0, 0.0, 0.0])),)
-    else:
-        zero += [0, 1]
-    if gamma > 0.0:
-        pairs += [([0.0, 0.0, gamma, -1.0], 1.0), ([0.0, 0.0, gamma, 1.0], 1.0)]
-    else:
-        zero.append(3)
-    if mu == 0.0 and gamma == 0.0:
-        pairs.append(([0.0, 0.0, 1.0, 0.0], 1.0))
-    matrix, margin = _rows(4, pairs)
-    return ConeRows(4, zero=tuple(zero), nonneg=matrix, nonneg_margin=margin, socs=socs)
 
 
 @dataclass(frozen=True)
@@ -616,7 +510,7 @@ class SoftFinger(_TorsionalContact):
     def cone_rows(self, planar: bool) -> ConeRows:
         """``‖x_t‖ ≤ μ x_n − d`` and ``|x₄| ≤ γ x_n − d``."""
         _planar_only_frictionless_or_hard(self, planar)
-        return _soft_rows(self.mu, self.gamma, elliptic=False)
+        return soft_rows(self.mu, self.gamma, elliptic=False)
 
     def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
         """``y₃ − μ ‖(y₁, y₂)‖ − γ |y₄|``, the dual of a product of a cone and an interval."""
@@ -694,7 +588,7 @@ class EllipticSoftFinger(_TorsionalContact):
     def cone_rows(self, planar: bool) -> ConeRows:
         """``‖(x₁/μ, x₂/μ, x₄/γ)‖ ≤ x₃ − d`` (the MLS rows when μ or γ is zero)."""
         _planar_only_frictionless_or_hard(self, planar)
-        return _soft_rows(self.mu, self.gamma, elliptic=True)
+        return soft_rows(self.mu, self.gamma, elliptic=True)
 
     def dual_margin(self, y: NDArray[np.float64], planar: bool) -> NDArray[np.float64]:
         """``y₃ − ‖(μ y₁, μ y₂, γ y₄)‖``: the dual ellipsoidal cone."""
