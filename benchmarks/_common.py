@@ -1,9 +1,9 @@
-"""What the benchmarks share: timing, the random sphere grasps, the Shadow hand.
+"""What the benchmarks and the tests share: timing, the random sphere grasps, the Shadow hand.
 
 Each benchmark imports these from here (``from _common import ...``: the scripts run from
-``benchmarks/``, which Python puts first on the path) instead of from another benchmark.
-The test suite keeps its own generators (tests/conftest.py), so that it never needs
-``benchmarks/`` to be importable.
+``benchmarks/``, which Python puts first on the path) instead of from another benchmark. The
+test suite imports the grasp generators from here too (``benchmarks._common``: pytest puts the
+repository root on the path), so the tests measure on the very grasps the benchmarks time.
 """
 
 from __future__ import annotations
@@ -35,13 +35,25 @@ def timed(function, *args, repeat: int = 3):
     return result, best
 
 
-def random_grasps(count: int, seed: int = 0, mu: float = 0.5, contacts: int = 4) -> gk.Grasp:
-    """Hard fingers at random points of the unit sphere, inward normals −p + 0.3·N(0, I)."""
+def sphere_points(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
+    """Random points on the unit sphere, ``shape + (3,)``."""
+    points = rng.normal(size=(*shape, 3))
+    return points / np.linalg.norm(points, axis=-1, keepdims=True)
+
+
+def random_sphere_grasps(
+    seed: int, count: int, contacts: int, model: gk.ContactModel, noise: float = 0.3
+) -> gk.Grasp:
+    """Contacts on the unit sphere with inward normals −p + noise·N(0, I) (the benchmark's set)."""
     rng = np.random.default_rng(seed)
-    points = rng.normal(size=(count, contacts, 3))
-    points /= np.linalg.norm(points, axis=-1, keepdims=True)
-    normals = -points + 0.3 * rng.normal(size=points.shape)
-    return gk.Grasp.from_normals(points, normals, gk.HardFinger(mu))
+    points = sphere_points(rng, (count, contacts))
+    normals = -points + noise * rng.normal(size=points.shape)
+    return gk.Grasp.from_normals(points, normals, model)
+
+
+def random_grasps(count: int, seed: int = 0, mu: float = 0.5, contacts: int = 4) -> gk.Grasp:
+    """Hard fingers of friction ``mu`` at random points of the unit sphere."""
+    return random_sphere_grasps(seed, count, contacts, gk.HardFinger(mu))
 
 
 def shadow_hand() -> Path:

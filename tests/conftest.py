@@ -6,6 +6,8 @@ import dataclasses
 import os
 
 import numpy as np
+from benchmarks._common import random_sphere_grasps as random_sphere_grasps  # the one generator
+from benchmarks._common import sphere_points as sphere_points
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
@@ -19,22 +21,6 @@ settings.register_profile(
 )
 settings.register_profile("thorough", parent=settings.get_profile("default"), max_examples=600)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
-
-
-def sphere_points(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
-    """Random points on the unit sphere, ``shape + (3,)``."""
-    points = rng.normal(size=(*shape, 3))
-    return points / np.linalg.norm(points, axis=-1, keepdims=True)
-
-
-def random_sphere_grasps(
-    seed: int, count: int, contacts: int, model: gk.ContactModel, noise: float = 0.3
-) -> gk.Grasp:
-    """Contacts on the unit sphere with inward normals −p + noise·N(0, I) (the benchmark's set)."""
-    rng = np.random.default_rng(seed)
-    points = sphere_points(rng, (count, contacts))
-    normals = -points + noise * rng.normal(size=points.shape)
-    return gk.Grasp.from_normals(points, normals, model)
 
 
 def random_rotation(rng: np.random.Generator) -> np.ndarray:
