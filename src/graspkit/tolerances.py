@@ -216,3 +216,11 @@ CONTROL_PROBE_STEP = 1e-6
 """Change of one servo's command by which the simulator's squeeze measures the generalised force
 that servo makes (:meth:`graspkit.sim.worlds.HandWorld.squeeze`): a servo's force is linear in
 its command, so the difference quotient is exact up to rounding."""
+
+OPENING_SPEED_ATOL = 1e-9
+"""A link moves away from the object in the pre-grasp's linear opening step when its normal
+speed is below −this (m per unit step; :mod:`graspkit.sim.replay`): slower is rounding."""
+
+SQUEEZE_FORCE_ATOL = 1e-9
+"""An internal force (normal sum 1) whose largest normal push is at most this pushes nowhere: the
+simulator's squeeze then presses every contact equally (:mod:`graspkit.sim.replay`)."""

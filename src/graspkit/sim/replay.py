@@ -49,6 +49,7 @@ from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.sim.worlds import HandWorld, PointWorld, trial
 from graspkit.statics.forces import contact_forces
 from graspkit.statics.grasp import Grasp
+from graspkit.tolerances import OPENING_SPEED_ATOL, SQUEEZE_FORCE_ATOL
 from graspkit.validation import check_seed
 
 __all__ = ["evaluate", "squeeze_forces"]
@@ -247,7 +248,7 @@ def _pregrasp(grasp: HandGrasp, object_pose: NDArray, distance: float) -> NDArra
         return grasp.theta.copy()  # palm contacts only: nothing to open
     step = np.linalg.pinv(rows, rcond=PREGRASP_RCOND) @ np.full(len(rows), -1.0)
     speeds = rows @ step
-    moving = speeds < -1e-9
+    moving = speeds < -OPENING_SPEED_ATOL
     scale = distance / float(np.max(-speeds[moving])) if moving.any() else 0.0
     scene = grasp.scene
     for _ in range(PREGRASP_HALVINGS):  # a link the linear step swings into the object
@@ -305,7 +306,7 @@ def squeeze_forces(grasp: Grasp, protocol: DexGraspBench) -> NDArray[np.float64]
             column += 1
     for row, ok in zip(forces, solved, strict=True):
         largest = float(np.max(row[normal])) if ok else 0.0
-        if largest > 1e-9:
+        if largest > SQUEEZE_FORCE_ATOL:
             row *= protocol.grip_force / largest
         else:
             row[:] = 0.0
