@@ -288,3 +288,72 @@ def test_the_literal_finder_finds_literals():
         "probe.py:5: 1e-12",
         "probe.py:5: 2000000.0",
     ]
+
+
+BASE_MODULES = {"__init__", "errors", "tolerances", "defaults", "validation", "_linalg"}
+"""The only modules at the top of the package: everything else lives in a layer's folder."""
+
+
+def test_the_top_level_holds_only_base_modules():
+    top = {path.stem for path in PACKAGE.glob("*.py")}
+    assert top == BASE_MODULES
+
+
+MAX_MODULE_LINES = 700
+"""The longest a source module may be: past it, a module does more than one job."""
+
+
+def test_no_source_module_is_longer_than_the_limit():
+    long = {
+        str(path.relative_to(PACKAGE)): lines
+        for path in PACKAGE.rglob("*.py")
+        if (lines := len(path.read_text(encoding="utf-8").splitlines())) > MAX_MODULE_LINES
+    }
+    assert long == {}
+
+
+CONCRETE_MODELS = {"Frictionless", "HardFinger", "SoftFinger", "EllipticSoftFinger"}
+
+
+def concrete_model_checks(source: str) -> list[int]:
+    """Lines of ``isinstance``/``issubclass`` calls, ``type(x) is`` comparisons and dict keys
+    that name a concrete contact model: per-model logic outside the model interface."""
+    lines = []
+    for node in ast.walk(ast.parse(source)):
+        names: set[str] = set()
+        if isinstance(node, ast.Call) and getattr(node.func, "id", "") in (
+            "isinstance",
+            "issubclass",
+        ):
+            names = {getattr(n, "id", getattr(n, "attr", "")) for n in ast.walk(node.args[1])}
+        elif isinstance(node, ast.Compare) and any(
+            isinstance(op, ast.Is | ast.IsNot | ast.Eq) for op in node.ops
+        ):
+            names = {getattr(n, "attr", getattr(n, "id", "")) for n in node.comparators}
+        elif isinstance(node, ast.Dict):
+            names = {getattr(k, "attr", getattr(k, "id", "")) for k in node.keys if k}
+        elif isinstance(node, ast.MatchClass):
+            names = {getattr(node.cls, "attr", getattr(node.cls, "id", ""))}
+        if names & CONCRETE_MODELS:
+            lines.append(node.lineno)
+    return lines
+
+
+def test_no_per_model_logic_outside_the_contact_module():
+    found = {
+        str(path.relative_to(PACKAGE)): lines
+        for path in PACKAGE.rglob("*.py")
+        if path != PACKAGE / "statics" / "contact.py"
+        and (lines := concrete_model_checks(path.read_text(encoding="utf-8")))
+    }
+    assert found == {}
+
+
+def test_the_model_check_finder_finds_checks():
+    source = (
+        "if isinstance(m, HardFinger | SoftFinger):\n    pass\n"
+        "names = {Frictionless: 'f'}\n"
+        "ok = isinstance(m, ContactModel)\n"
+        "same = type(m) is gk.EllipticSoftFinger\n"
+    )
+    assert concrete_model_checks(source) == [1, 3, 5]
