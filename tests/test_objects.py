@@ -83,6 +83,42 @@ def test_mesh_objects_agree_with_their_primitive() -> None:
     np.testing.assert_allclose(projected, points, atol=2e-3)
 
 
+SECTIONS = 64
+"""Sections of trimesh's tessellated sphere and cylinder: a vertex every 2π/64 about z."""
+
+
+@pytest.mark.parametrize(
+    ("obj", "tessellated"),
+    [
+        (PRIMITIVES[0], trimesh.creation.uv_sphere(0.05, count=[SECTIONS, SECTIONS])),
+        (PRIMITIVES[1], trimesh.creation.box([0.1, 0.06, 0.04])),
+        (PRIMITIVES[2], trimesh.creation.cylinder(0.03, 0.1, sections=SECTIONS)),
+    ],
+    ids=lambda o: type(o).__name__,
+)
+def test_primitive_bounds_are_trimeshs_bounds_of_the_same_shape(obj, tessellated) -> None:
+    # A tessellation's vertices lie on the surface and are 2π/SECTIONS apart, so its bounds
+    # are within r (1 − cos(π/SECTIONS)) of the exact ones (exact for the box).
+    radius = getattr(obj, "r", 0.0)
+    gap = radius * (1 - np.cos(np.pi / SECTIONS))
+    assert obj.bounds.shape == (2, 3)
+    np.testing.assert_allclose(obj.bounds, tessellated.bounds, rtol=0, atol=gap + 1e-15)
+    # Every surface sample lies in the box, and the extremes are reached.
+    points, _ = obj.sample_surface(20000, seed=2)
+    assert np.all(points >= obj.bounds[0] - 1e-15) and np.all(points <= obj.bounds[1] + 1e-15)
+    size = obj.bounds[1] - obj.bounds[0]
+    np.testing.assert_allclose(points.min(axis=0), obj.bounds[0], atol=0.01 * size.max())
+    np.testing.assert_allclose(points.max(axis=0), obj.bounds[1], atol=0.01 * size.max())
+
+
+def test_mesh_bounds_are_the_extremes_of_its_vertices() -> None:
+    mesh = trimesh.load(MESHES / "l_bracket.stl", force="mesh")
+    mesh.apply_translation([0.01, -0.02, 0.03])  # off the origin: no symmetry to hide behind
+    obj = objects.from_trimesh(mesh)
+    vertices = np.asarray(mesh.vertices)
+    np.testing.assert_array_equal(obj.bounds, [vertices.min(axis=0), vertices.max(axis=0)])
+
+
 @pytest.mark.parametrize("name", ["cup", "l_bracket", "cone", "torus"])
 def test_shipped_meshes_load_watertight(name: str) -> None:
     with warnings.catch_warnings():
