@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import SolverError
-from graspkit.tolerances import CLEAR_RANK_PIVOT_RTOL, RANK_RTOL
+from graspkit.tolerances import CLEAR_RANK_RTOL, RANK_RTOL
 
 
 @contextmanager
@@ -110,33 +110,72 @@ def singular_ratio(values: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def clearly_full_row_rank(A: NDArray[np.float64]) -> NDArray[np.bool_]:
-    """Whether each ``A (N, m, n)`` has full row rank by a wide margin (a fast filter).
+    """Whether each ``A (..., m, n)`` has full row rank by a wide margin (a fast filter).
 
-    True where the Cholesky factor of ``A Aᵀ`` has every squared pivot above
-    ``CLEAR_RANK_PIVOT_RTOL`` of its diagonal entry (roughly σ_min/σ_max above the square root
-    of that). False means "not clearly": such matrices need :func:`numerical_rank`, not a
+    From the Cholesky factor ``L`` of ``A Aᵀ`` (:func:`clearly_nonsingular_factor`): True
+    where the guaranteed bound ``σ_min/σ_max ≥ 1 / (‖L⁻¹‖_F ‖A‖_F)`` exceeds
+    ``CLEAR_RANK_RTOL``. The bound compares every row with the largest scale of the whole
+    matrix, so rows of round-off (a frictionless grasp map's torques at 1e-17) never count as
+    independent. False means "not clearly": such matrices need :func:`numerical_rank`, not a
     verdict from here.
 
     Parameters
     ----------
-    A : ndarray, shape (N, m, n)
+    A : ndarray, shape (..., m, n)
         A batch of matrices.
 
     Returns
     -------
-    ndarray of bool, shape (N,)
+    ndarray of bool, shape (...)
 
     """
     gram = A @ np.swapaxes(A, -1, -2)
-    diagonal = np.einsum("kii->ki", gram)
+    flat = gram.reshape(-1, *gram.shape[-2:])
     try:
-        factor = np.linalg.cholesky(gram)
+        factor = np.linalg.cholesky(flat)
     except np.linalg.LinAlgError:
-        factor = np.zeros_like(gram)
-        for k in range(gram.shape[0]):
+        factor = np.zeros_like(flat)
+        for k in range(flat.shape[0]):
             try:
-                factor[k] = np.linalg.cholesky(gram[k])
+                factor[k] = np.linalg.cholesky(flat[k])
             except np.linalg.LinAlgError:
-                continue
-    pivots = np.einsum("kii->ki", factor) ** 2
-    return np.all(pivots > CLEAR_RANK_PIVOT_RTOL * diagonal, axis=-1)
+                continue  # a zero factor: not clear
+    size = np.sqrt(np.einsum("...ii->...", gram)).reshape(-1)
+    upper = np.swapaxes(factor, -1, -2)  # L Lᵀ = A Aᵀ: Lᵀ has the singular values of A
+    return clearly_nonsingular_factor(upper, size).reshape(gram.shape[:-2])
+
+
+def clearly_nonsingular_factor(
+    upper: NDArray[np.float64], size: NDArray[np.float64]
+) -> NDArray[np.bool_]:
+    """Whether triangular ``R (..., m, m)``, with the singular values of some ``A``, is clear.
+
+    ``σ_min(A) = σ_min(R) ≥ 1/‖R⁻¹‖_F`` and ``σ_max(A) ≤ size`` (``‖A‖_F``): True where
+    ``‖R⁻¹‖_F · size < 1 / CLEAR_RANK_RTOL``, which proves ``σ_min/σ_max > CLEAR_RANK_RTOL``
+    (a thousand times :data:`~graspkit.tolerances.RANK_RTOL`). ``R⁻¹`` comes from back
+    substitution, row by row; a zero or non-finite pivot gives False.
+
+    Parameters
+    ----------
+    upper : ndarray, shape (..., m, m)
+        Upper triangular factors (``A = Q R`` of ``Aᵀ``, or ``Lᵀ`` of ``A Aᵀ = L Lᵀ``).
+    size : ndarray, shape (...)
+        ``‖A‖_F`` (any upper bound on ``σ_max(A)``).
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+
+    """
+    m = upper.shape[-1]
+    pivots = np.einsum("...ii->...i", upper)
+    usable = np.all(np.isfinite(upper), axis=(-2, -1)) & np.all(pivots != 0.0, axis=-1)
+    safe = np.where(usable[..., None, None], upper, np.eye(m))
+    inverse = np.zeros(safe.shape)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for i in range(m - 1, -1, -1):  # row i of R⁻¹: (e_i − R_{i,>i} R⁻¹_{>i}) / R_ii
+            row = -np.einsum("...k,...kj->...j", safe[..., i, i + 1 :], inverse[..., i + 1 :, :])
+            row[..., i] += 1.0
+            inverse[..., i, :] = row / safe[..., i, i, None]
+        bound = np.linalg.norm(inverse, axis=(-2, -1)) * size
+    return usable & np.isfinite(bound) & (bound * CLEAR_RANK_RTOL < 1.0)

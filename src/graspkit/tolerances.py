@@ -42,6 +42,11 @@ CLEAR_RANK_PIVOT_RTOL = 1e-12
 """Squared Cholesky pivots of ``A Aᵀ`` above this fraction of their diagonal entry show full row
 rank by a wide margin (roughly σ_min/σ_max > 1e-6); below, an SVD has to decide."""
 
+CLEAR_RANK_RTOL = 1e-6
+"""A matrix has full row rank *clearly* when a guaranteed lower bound on its ``σ_min / σ_max``
+exceeds this (:func:`graspkit._linalg.clearly_full_row_rank`): a thousand times
+``RANK_RTOL``, so that the SVD's rank is full too; below, an SVD has to decide."""
+
 LEAST_SQUARES_RTOL = 1e-9
 """A least-squares solution solves its system when the residual is at most this fraction of the
 right-hand side's norm (at least 1 where stated)."""

@@ -300,9 +300,9 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
     ``w_j·v ≥ −n d* ≥ 0`` when ``d* ≤ 0``. Closure also needs rank W = p, settled here only
     where it is clear (:func:`clearly_full_row_rank`).
 
-    Settled are the grasps whose LP converged with ``d* > MARGIN_TOL``, or with
-    ``d* ≤ MARGIN_TOL`` and a separating wrench that passes the check; rank-deficient,
-    unconverged and unsettled borderline grasps are left to the conic solver.
+    Settled are the grasps of clearly full rank whose LP converged with ``d* > MARGIN_TOL``,
+    or with ``d* ≤ MARGIN_TOL`` and a separating wrench that passes the check; the others
+    (their rank unclear, the LP unconverged, or borderline) are left to the conic solver.
     """
     batch = maps.shape[:-2]
     flat_maps = maps.reshape(-1, *maps.shape[-2:])
@@ -318,13 +318,15 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         mean = wrenches.mean(axis=-1)
         solution = solve_small_lps(wrenches - mean[..., None], -mean, np.ones(wrenches.shape[::2]))
         d_star = (1.0 - solution.objective) / n
-        # Closure needs rank W = p too (the LP alone accepts two antipodal hard fingers).
-        closure = solution.converged & (d_star > MARGIN_TOL) & clearly_full_row_rank(wrenches)
+        # Closure needs rank W = p too (the LP alone accepts two antipodal hard fingers), and
+        # the rank reported for a separated grasp is p: both only where it is clear.
+        clear = solution.converged & clearly_full_row_rank(wrenches)
+        closure = clear & (d_star > MARGIN_TOL)
         length = np.linalg.norm(solution.y, axis=-1, keepdims=True)
         direction = -solution.y / np.where(length > 0.0, length, 1.0)
-        separated = solution.converged & (d_star < -MARGIN_TOL)
+        separated = clear & (d_star < -MARGIN_TOL)
         # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in accept).
-        band = solution.converged & ~closure & ~separated & (d_star <= MARGIN_TOL)
+        band = clear & ~closure & ~separated & (d_star <= MARGIN_TOL)
         band[band] = separating_wrench_holds(layout, flat_maps[chunk][band], direction[band])
         separated |= band
         rows = np.arange(count)[chunk]
