@@ -12,7 +12,7 @@ import pytest
 import graspkit as gk
 from graspkit import hand, objects, scene, synthesis
 from graspkit.cli import main
-from graspkit.cli.grasp import STANDOFF, default_palm_pose
+from graspkit.defaults import MAX_PENETRATION, PALM_STANDOFF
 
 PALM = np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, -0.06], [0, 0, 0, 1]])
 """The default palm pose under a sphere of radius 3 cm: 3 cm below its lowest point."""
@@ -40,12 +40,20 @@ def library():
     return s, closed, evaluation
 
 
-def test_default_palm_pose_is_below_the_object_at_the_standoff():
-    assert np.allclose(default_palm_pose(objects.Sphere(0.03)), PALM)
-    assert default_palm_pose(objects.Box([0.02, 0.04, 0.1]))[2, 3] == pytest.approx(
-        -0.05 - STANDOFF
-    )
-    assert default_palm_pose(objects.Cylinder(0.03, 0.1))[2, 3] == pytest.approx(-0.05 - STANDOFF)
+def test_the_default_palm_pose_is_the_librarys():
+    assert np.allclose(synthesis.default_palm_pose(objects.Sphere(0.03)), PALM)
+
+
+def test_the_penetration_limit_is_one_default_for_the_command_and_the_library():
+    import inspect
+
+    from graspkit.cli import _parser
+
+    args = _parser().parse_args(["grasp", "three_finger", "sphere:0.03"])
+    assert args.max_penetration == MAX_PENETRATION
+    for function in (scene.Scene.close, synthesis.hand_search):
+        default = inspect.signature(function).parameters["max_penetration"].default
+        assert default == MAX_PENETRATION
 
 
 def test_text_report_closes_to_force_closure(capsys):
@@ -150,9 +158,9 @@ def test_primitives_and_a_mesh_file(capsys, tmp_path: Path):
 
     box = run_json(capsys, "grasp", "three_finger", "box:0.05,0.05,0.05")
     assert box["closure"]["is_closure"]
-    assert np.allclose(box["palm_position"], [0, 0, -0.025 - STANDOFF])
+    assert np.allclose(box["palm_position"], [0, 0, -0.025 - PALM_STANDOFF])
     cylinder = run_json(capsys, "grasp", "three_finger", "cylinder:0.03,0.1")
-    assert np.allclose(cylinder["palm_position"], [0, 0, -0.05 - STANDOFF])
+    assert np.allclose(cylinder["palm_position"], [0, 0, -0.05 - PALM_STANDOFF])
     mesh = tmp_path / "ball.stl"
     trimesh.creation.icosphere(3, 0.03).export(mesh)
     ball = run_json(capsys, "grasp", "three_finger", str(mesh))

@@ -12,6 +12,7 @@ import trimesh
 
 import graspkit as gk
 from graspkit import hand, objects, scene, synthesis
+from graspkit.defaults import PALM_STANDOFF
 from graspkit.synthesis import palm_search
 
 try:
@@ -181,6 +182,34 @@ def test_evaluation_holds_against_gravity_within_unbounded_limits(ball_scene) ->
     np.testing.assert_allclose(result.grasp.grasp.G @ forces.forces, -weight, atol=1e-6)
     np.testing.assert_allclose(result.hold.torques, result.grasp.J_h.T @ forces.forces)
     assert np.all(np.isinf(result.torque_limits))  # the shipped model has no actuators
+
+
+@pytest.mark.parametrize(
+    ("obj", "lowest"),
+    [
+        (objects.Sphere(0.03), -0.03),
+        (objects.Box([0.02, 0.04, 0.1]), -0.05),
+        (objects.Cylinder(0.03, 0.1), -0.05),
+    ],
+    ids=lambda o: type(o).__name__,
+)
+def test_the_default_palm_pose_is_the_standoff_below_a_primitive(obj, lowest) -> None:
+    expected = below(-lowest + PALM_STANDOFF)
+    np.testing.assert_allclose(synthesis.default_palm_pose(obj), expected, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(
+        synthesis.default_palm_pose(obj, standoff=0.0), below(-lowest), rtol=0, atol=1e-15
+    )
+
+
+def test_the_default_palm_pose_is_under_a_meshs_centre_of_mass_below_its_lowest_vertex() -> None:
+    # A 2 x 4 x 6 cm box moved to (1, −2, 3) cm: centre of mass there, lowest face at z = 0.
+    mesh = trimesh.creation.box([0.02, 0.04, 0.06])
+    mesh.apply_translation([0.01, -0.02, 0.03])
+    pose = synthesis.default_palm_pose(objects.from_trimesh(mesh), standoff=0.01)
+    np.testing.assert_allclose(pose[:3, :3], np.eye(3))
+    np.testing.assert_allclose(pose[:3, 3], [0.01, -0.02, -0.01], rtol=0, atol=1e-12)
+    with pytest.raises(gk.InputError, match="standoff"):
+        synthesis.default_palm_pose(objects.Sphere(0.03), standoff=-0.01)
 
 
 def test_search_finds_force_closure_grasps_best_first_and_is_deterministic(ball_scene) -> None:

@@ -30,6 +30,15 @@ FINGERS = 3
 SEARCH_BUDGET = 2000
 """Metric evaluations of a grasp search (:func:`graspkit.synthesis.search`)."""
 
+MAX_PENETRATION = 1e-3
+"""Deepest penetration (m) of a hand into the object that closing may reach and a hand search
+may keep (:meth:`graspkit.scene.Scene.close`, :func:`graspkit.synthesis.hand_search`,
+``graspkit grasp --max-penetration``)."""
+
+PALM_STANDOFF = 0.03
+"""Gap (m) between the default palm pose and the object's lowest point
+(:func:`graspkit.synthesis.palm_search.default_palm_pose`, ``graspkit grasp``)."""
+
 SEED = 0
 """Seed of every random choice (sampling, search); the same seed gives the same result."""
 

@@ -3,9 +3,10 @@
 The hand (a shipped model name or a MuJoCo/URDF file, as for ``graspkit hand``) and the object
 (a mesh file, or a primitive ``sphere:R``, ``box:X,Y,Z``, ``cylinder:R,H``) are put in one
 :class:`graspkit.scene.Scene`. The palm sits at ``--palm-pose`` (by default
-:func:`default_palm_pose`), the hand starts at ``--theta`` (default: mid-range) and, unless
-``--no-close``, closes on the object (:meth:`~graspkit.scene.Scene.close`). The grasp it makes
-is evaluated by :func:`graspkit.scene.evaluate`; ``--search`` instead asks
+:func:`graspkit.synthesis.default_palm_pose`), the hand starts at ``--theta`` (default:
+mid-range) and, unless ``--no-close``, closes on the object
+(:meth:`~graspkit.scene.Scene.close`). The grasp it makes is evaluated by
+:func:`graspkit.scene.evaluate`; ``--search`` instead asks
 :func:`graspkit.synthesis.hand_search` for the best palm poses and reports the best one.
 """
 
@@ -15,8 +16,9 @@ import argparse
 import json
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from graspkit import defaults
 from graspkit.cli.common import (
     PICTURES,
     TABLES,
@@ -32,13 +34,6 @@ from graspkit.cli.common import (
     warn_not_computable,
 )
 from graspkit.errors import InputError
-
-if TYPE_CHECKING:
-    import numpy as np
-    from numpy.typing import NDArray
-
-STANDOFF = 0.03
-"""Default gap (m) between the palm and the object's lowest point along the object's z."""
 
 MASS = 0.1
 """Default mass (kg) of the object the hold resists gravity for."""
@@ -69,8 +64,8 @@ def add_parser(commands: Any) -> None:
         "Put a hand (a shipped model name or a .xml/.urdf file) and an object (a mesh file, "
         "or sphere:R, box:X,Y,Z (side lengths), cylinder:R,H (axis z), in metres) in one "
         "MuJoCo scene. The palm sits at --palm-pose in the object frame (default: approaching "
-        f"from below along +z, its axes the object's, {STANDOFF:g} m below the object's "
-        "lowest point, centred under its centre of mass); the hand starts at --theta "
+        f"from below along +z, its axes the object's, {defaults.PALM_STANDOFF:g} m below the "
+        "object's lowest point, centred under its centre of mass); the hand starts at --theta "
         "(default: mid-range) and by default closes on the object until each finger touches "
         "(--no-close: judge --theta as it is). Reports the contacts per link, force closure "
         "with its certificate, epsilon (L1, exact cones), the joint torques holding the "
@@ -90,7 +85,7 @@ def add_parser(commands: Any) -> None:
         type=real(),
         metavar=("X", "Y", "Z", "QW", "QX", "QY", "QZ"),
         help="the palm in the object frame: position (m) and unit quaternion (w, x, y, z) "
-        f"(default: {STANDOFF:g} m below the object, approaching along +z)",
+        f"(default: {defaults.PALM_STANDOFF:g} m below the object, approaching along +z)",
     )
     parser.add_argument(
         "--theta",
@@ -106,7 +101,7 @@ def add_parser(commands: Any) -> None:
     parser.add_argument(
         "--max-penetration",
         type=real(0.0),
-        default=1e-3,
+        default=defaults.MAX_PENETRATION,
         help="deepest penetration (m) a closing step may reach",
     )
     contact_options(parser)
@@ -187,55 +182,6 @@ def parse_object(text: str):
     return load_mesh(text)
 
 
-def lowest_point(obj: Any) -> float:
-    """The smallest z of the object's surface in its own frame (m).
-
-    Parameters
-    ----------
-    obj : GraspObject
-
-    Returns
-    -------
-    float
-
-    """
-    import numpy as np
-
-    from graspkit.geometry import objects
-
-    if isinstance(obj, objects.Sphere):
-        return -obj.r
-    if isinstance(obj, objects.Box):
-        return -float(obj.half[2])
-    if isinstance(obj, objects.Cylinder):
-        return -obj.h / 2.0
-    return float(np.asarray(obj.mesh.bounds)[0, 2])
-
-
-def default_palm_pose(obj: Any) -> NDArray[np.float64]:
-    """The default palm pose: below the object, approaching along +z at :data:`STANDOFF`.
-
-    The palm's axes are the object's (the shipped hands' fingers point along the palm's +z),
-    its origin under the object's centre of mass, :data:`STANDOFF` below its lowest point.
-
-    Parameters
-    ----------
-    obj : GraspObject
-
-    Returns
-    -------
-    ndarray, shape (4, 4)
-        The palm in the object frame.
-
-    """
-    import numpy as np
-
-    pose = np.eye(4)
-    centre = np.asarray(obj.center_of_mass, dtype=float)
-    pose[:3, 3] = [centre[0], centre[1], lowest_point(obj) - STANDOFF]
-    return pose
-
-
 def _check_options(args: argparse.Namespace) -> None:
     """Refuse options that do not go together, before any work."""
     if args.search:
@@ -312,6 +258,7 @@ def grasp(args: argparse.Namespace) -> int:
     from graspkit.io.tables import check_output, write_table
     from graspkit.kinematics import hand as hands
     from graspkit.statics.contact import contact_model
+    from graspkit.synthesis import palm_search
 
     _check_options(args)
     if args.out:
@@ -324,7 +271,7 @@ def grasp(args: argparse.Namespace) -> int:
         quaternion = spatial.unit_quaternion(args.palm_pose[3:], "--palm-pose")
         pose = spatial.pose(spatial.rotation_from_quaternion(quaternion), args.palm_pose[:3])
     else:
-        pose = default_palm_pose(obj)
+        pose = palm_search.default_palm_pose(obj)
         quaternion = spatial.quaternion_from_rotation(pose[:3, :3])
     if args.theta is None:
         theta = loaded.neutral_theta()

@@ -28,7 +28,7 @@ def load_mesh(path: str) -> MeshObject:
     -------
     MeshObject
         The mesh, an open one mended by trimesh's repairs or with a convex-hull estimate of
-        its mass properties (``graspkit.geometry.objects``, "Repairing open meshes").
+        its mass properties (``graspkit.geometry.objects.meshes``, "Repairing open meshes").
 
     """
     import warnings

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from graspkit import defaults
 from graspkit.geometry.objects import GraspObject
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene import closing
@@ -131,7 +132,7 @@ class Scene:
         theta0: ArrayLike,
         palm_pose: ArrayLike,
         direction: ArrayLike | None = None,
-        max_penetration: float = 1e-3,
+        max_penetration: float = defaults.MAX_PENETRATION,
     ) -> closing.CloseResult:
         """Close the hand on the object, GraspIt!-style (:mod:`graspkit.scene.closing`).
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from graspkit import defaults
 from graspkit.errors import InputError
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene._model import object_pose
@@ -97,7 +98,7 @@ def close(
     theta0: ArrayLike,
     palm_pose: ArrayLike,
     direction: ArrayLike | None = None,
-    max_penetration: float = 1e-3,
+    max_penetration: float = defaults.MAX_PENETRATION,
 ) -> CloseResult:
     """Close the hand on the object (module docstring; :meth:`graspkit.scene.Scene.close`).
 

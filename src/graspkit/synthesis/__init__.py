@@ -40,7 +40,8 @@ One module per job:
 - :mod:`~graspkit.synthesis.contact_search`: :func:`search` and :class:`SearchResult`;
 - :mod:`~graspkit.synthesis.climb`: the climb, the default proposer;
 - :mod:`~graspkit.synthesis.learned`: the learned proposer;
-- :mod:`~graspkit.synthesis.palm_search`: :func:`hand_search` and :class:`HandSearchResult`.
+- :mod:`~graspkit.synthesis.palm_search`: :func:`hand_search`, :class:`HandSearchResult` and
+  :func:`default_palm_pose`.
 """
 
 from graspkit.synthesis.climb import (
@@ -60,7 +61,7 @@ from graspkit.synthesis.contact_search import (
     search,
 )
 from graspkit.synthesis.learned import LEARNED_CANDIDATES, LEARNED_STEPS
-from graspkit.synthesis.palm_search import HandSearchResult, hand_search
+from graspkit.synthesis.palm_search import HandSearchResult, default_palm_pose, hand_search
 from graspkit.synthesis.sampling import (
     ANTIPODAL_CANDIDATES,
     DRAW_BATCH,
@@ -90,6 +91,7 @@ __all__ = [
     "Progress",
     "SearchResult",
     "antipodal",
+    "default_palm_pose",
     "hand_search",
     "random_grasps",
     "search",

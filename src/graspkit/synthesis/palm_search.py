@@ -45,13 +45,14 @@ from graspkit.scene import CONTACT_MARGIN, Scene, evaluate
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.friction import min_friction
 from graspkit.tolerances import FINGER_DIRECTION_ATOL, PARALLEL_SINE_ATOL
-from graspkit.validation import check_positive_int, check_seed
+from graspkit.validation import check_nonnegative, check_positive_int, check_seed
 
 if TYPE_CHECKING:
+    from graspkit.geometry.objects import GraspObject
     from graspkit.kinematics.handgrasp import HandGrasp
     from graspkit.statics.grasp import Grasp
 
-__all__ = ["CLEARANCE", "HandSearchResult", "hand_search"]
+__all__ = ["CLEARANCE", "HandSearchResult", "default_palm_pose", "hand_search"]
 
 CLEARANCE = CONTACT_MARGIN
 """Gap (m) between the open hand and the object at the start of closing (the scene's contact
@@ -223,6 +224,41 @@ def _backed_off(
     return pose.copy()
 
 
+def default_palm_pose(
+    obj: GraspObject, standoff: float = defaults.PALM_STANDOFF
+) -> NDArray[np.float64]:
+    """The palm below the object, approaching along +z, ``standoff`` under its lowest point.
+
+    The palm's axes are the object's (the shipped hands' fingers point along the palm's +z) and
+    its origin is under the object's centre of mass, at the height ``bounds[0, 2] − standoff``
+    (:attr:`~graspkit.geometry.objects.GraspObject.bounds`), in the object frame
+    (docs/conventions.md §12).
+
+    Parameters
+    ----------
+    obj : GraspObject
+        The object.
+    standoff : float
+        Gap (m) between the palm and the object's lowest point, ``≥ 0``.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        The palm pose in the object frame.
+
+    Raises
+    ------
+    InputError
+        If ``standoff`` is negative or not finite.
+
+    """
+    gap = check_nonnegative(standoff, "standoff")
+    centre = np.asarray(obj.center_of_mass, dtype=float)
+    pose = np.eye(4)
+    pose[:3, 3] = [centre[0], centre[1], float(obj.bounds[0, 2]) - gap]
+    return pose
+
+
 def hand_search(
     scene: Scene,
     budget: int = 200,
@@ -232,7 +268,7 @@ def hand_search(
     models: ContactModel | None = None,
     theta0: NDArray[np.float64] | None = None,
     approach: NDArray[np.float64] | None = None,
-    max_penetration: float = 1e-3,
+    max_penetration: float = defaults.MAX_PENETRATION,
     mass: float = 0.1,
     refine: float = REFINE,
 ) -> HandSearchResult:
