@@ -12,7 +12,7 @@ import pytest
 import graspkit as gk
 from graspkit import hand, objects, scene, synthesis
 from graspkit.cli import main
-from graspkit.defaults import MAX_PENETRATION, PALM_STANDOFF
+from graspkit.defaults import MAX_PENETRATION, OBJECT_MASS, PALM_STANDOFF
 
 PALM = np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, -0.06], [0, 0, 0, 1]])
 """The default palm pose under a sphere of radius 3 cm: 3 cm below its lowest point."""
@@ -44,7 +44,7 @@ def test_the_default_palm_pose_is_the_librarys():
     assert np.allclose(synthesis.default_palm_pose(objects.Sphere(0.03)), PALM)
 
 
-def test_the_penetration_limit_is_one_default_for_the_command_and_the_library():
+def test_the_penetration_limit_and_mass_are_one_default_for_the_command_and_the_library():
     import inspect
 
     from graspkit.cli import _parser
@@ -54,6 +54,9 @@ def test_the_penetration_limit_is_one_default_for_the_command_and_the_library():
     for function in (scene.Scene.close, synthesis.hand_search):
         default = inspect.signature(function).parameters["max_penetration"].default
         assert default == MAX_PENETRATION
+    assert args.mass == OBJECT_MASS
+    for function in (scene.evaluate, synthesis.hand_search):
+        assert inspect.signature(function).parameters["mass"].default == OBJECT_MASS
 
 
 def test_text_report_closes_to_force_closure(capsys):

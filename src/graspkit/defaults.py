@@ -35,6 +35,11 @@ MAX_PENETRATION = 1e-3
 may keep (:meth:`graspkit.scene.Scene.close`, :func:`graspkit.synthesis.hand_search`,
 ``graspkit grasp --max-penetration``)."""
 
+OBJECT_MASS = 0.1
+"""Mass (kg) of the object a hand grasp's hold resists gravity for, where none is given
+(:func:`graspkit.scene.evaluate`, :func:`graspkit.synthesis.hand_search`, ``graspkit grasp
+--mass``)."""
+
 PALM_STANDOFF = 0.03
 """Gap (m) between the default palm pose and the object's lowest point
 (:func:`graspkit.synthesis.palm_search.default_palm_pose`, ``graspkit grasp``)."""

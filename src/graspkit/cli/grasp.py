@@ -35,9 +35,6 @@ from graspkit.cli.common import (
 )
 from graspkit.errors import InputError
 
-MASS = 0.1
-"""Default mass (kg) of the object the hold resists gravity for."""
-
 GRAVITY = (0.0, 0.0, -9.81)
 """Gravity in the object frame (m/s²): along −z, the palm approaching from below."""
 
@@ -108,7 +105,7 @@ def add_parser(commands: Any) -> None:
     parser.add_argument(
         "--mass",
         type=real(0.0),
-        default=MASS,
+        default=defaults.OBJECT_MASS,
         help="object mass (kg) held against gravity (along -z of the object frame)",
     )
     parser.add_argument(

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from graspkit import defaults
 from graspkit.tolerances import TORQUE_LIMIT_ATOL
 
 if TYPE_CHECKING:  # for annotations only: the evaluation imports them when it runs
@@ -122,7 +123,7 @@ def evaluate(
     theta: ArrayLike,
     palm_pose: ArrayLike,
     models: ContactModel | list[ContactModel],
-    mass: float = 0.1,
+    mass: float = defaults.OBJECT_MASS,
     gravity: ArrayLike = (0.0, 0.0, -9.81),
 ) -> Evaluation:
     """Closure, ε, the hold against gravity and the torque limits of a hand grasp.

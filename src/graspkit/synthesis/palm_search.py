@@ -269,7 +269,7 @@ def hand_search(
     theta0: NDArray[np.float64] | None = None,
     approach: NDArray[np.float64] | None = None,
     max_penetration: float = defaults.MAX_PENETRATION,
-    mass: float = 0.1,
+    mass: float = defaults.OBJECT_MASS,
     refine: float = REFINE,
 ) -> HandSearchResult:
     """Search palm poses around the object for the best hand grasps (module docstring).
