@@ -12,81 +12,221 @@ feasible for the dual ``max bᵀy s.t. Aᵀy ≤ c``.
    negative, that row leaves and the ratio test on the reduced costs picks the entering
    column; the basis inverse is kept by rank-one updates.
 
-All problems step together, each step a few vector operations over the batch; finished
-problems drop out of the working set. On random grasp problems the crash vertex is nearly
-optimal (about two dual pivots on average). A problem whose final basis does not pass an
-independent optimality check — ``x_B = A_B⁻¹ b ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0``
-with residuals recomputed from the original data — is reported as not converged, for a more
-robust solver to take; nothing is guessed. A problem found primal infeasible (a crash ray
-that nothing blocks, or a leaving row with no entering column) stops at once and reports its
-Farkas ray, unchecked, for the caller to verify.
+Each problem runs on its own in a compiled kernel (numba, one thread), a few microseconds
+for a grasp's LP. On random grasp problems the crash vertex is nearly optimal (about two dual
+pivots on average). A problem whose final basis does not pass an independent optimality check
+— ``x_B = A_B⁻¹ b ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0`` with residuals recomputed from the
+original data, in NumPy — is reported as not converged, for a more robust solver to take;
+nothing is guessed. A problem found primal infeasible (a crash ray that nothing blocks, or a
+leaving row with no entering column) stops at once and reports its Farkas ray, unchecked, for
+the caller to verify.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from graspkit._solvers.solution import BatchLPSolution
 from graspkit.tolerances import SIMPLEX_FEASIBILITY_RTOL, SIMPLEX_PIVOT_RTOL
 
 MAX_PIVOTS = 60
-"""Dual simplex pivots after which problems still running are reported as not converged."""
-
-COMPACT_ABOVE = 0.25
-"""The working state is compacted once more than this fraction of its problems has finished."""
+"""Dual simplex pivots after which a problem still running is reported as not converged."""
 
 
-def _project_out(frame: NDArray, vectors: NDArray) -> NDArray:
-    """``v − Q Qᵀ v`` for orthonormal columns ``frame (B, m, r)`` and ``vectors (B, m)``."""
-    if frame.shape[2] == 0:
-        return vectors.copy()
-    return vectors - np.einsum("kij,kj->ki", frame, np.einsum("kij,ki->kj", frame, vectors))
+@njit(cache=True, nogil=True, inline="always")
+def _dot(x, y):  # pragma: no cover - compiled
+    """``x · y`` by a loop: for vectors of a few entries, cheaper than a BLAS call."""
+    total = 0.0
+    for i in range(x.size):
+        total += x[i] * y[i]
+    return total
 
 
-def _crash(
-    A: NDArray[np.float64], b: NDArray[np.float64], c: NDArray[np.float64]
-) -> tuple[NDArray[np.intp], NDArray[np.float64], NDArray[np.bool_], NDArray[np.float64]]:
-    """Ray shooting from ``y = 0`` to a dual vertex: (basis, slacks ``c − Aᵀy``, usable, rays).
+@njit(cache=True, nogil=True, inline="always")
+def _apply(matrix, vector, out):  # pragma: no cover - compiled
+    """``out = matrix @ vector`` by loops (small matrices)."""
+    for i in range(matrix.shape[0]):
+        out[i] = _dot(matrix[i], vector)
 
-    A ray that no constraint blocks, ``d`` with ``Aᵀd ≤ 0`` (up to the rate floor) and
-    ``bᵀd = ‖d‖² > 0``, makes the dual unbounded and the primal infeasible: ``v = −d`` is a
-    Farkas ray (``Aᵀv ≥ 0``, ``bᵀv < 0``), returned in ``rays`` (NaN rows elsewhere).
+
+@njit(cache=True, nogil=True)
+def _crash(cols, b, c, scale, basis, slack, tight, ray):  # pragma: no cover - compiled
+    """Ray shooting from ``y = 0`` to a dual vertex; fills ``basis``, ``slack``, ``tight``.
+
+    ``cols (n, m)`` holds the columns ``a_j`` of ``A`` as rows.
+
+    Each of the m steps moves ``y`` along ``b`` projected off the normals already tight until
+    a new constraint (the largest rate / slack) becomes tight; rates at round-off level
+    (normals in the span of the tight ones) never block. Returns False where the basis is
+    unusable; a ray that nothing blocks, ``d`` with ``Aᵀd ≤ 0`` (up to the rate floor), makes
+    the primal infeasible and ``v = −d`` is written to ``ray``.
     """
-    count, m, n = A.shape
-    rows = np.arange(count)
-    slack = c.copy()
-    tight = np.zeros((count, n), dtype=bool)
-    basis = np.zeros((count, m), dtype=np.intp)
-    frame = np.zeros((count, m, m))
-    usable = np.ones(count, dtype=bool)
-    scale = 1.0 + float(np.max(np.abs(A), initial=0.0))
-    direction = b.copy()  # b projected off the tight normals, updated one normal at a time
-    rays = np.full((count, m), np.nan)
+    n, m = cols.shape
+    frame = np.zeros((m, m))  # orthonormal rows spanning the tight normals
+    direction = b.copy()
+    rate = np.empty(n)
+    tiny = np.finfo(np.float64).tiny
+    for j in range(n):
+        slack[j] = c[j]
+        tight[j] = False
     for step in range(m):
-        rate = np.einsum("kij,ki->kj", A, direction)  # a_j · d
-        # The largest rate / slack blocks first; tight constraints never do, nor do rates at
-        # round-off level (normals in the span of the tight ones).
-        floor = SIMPLEX_PIVOT_RTOL * scale * np.linalg.norm(direction, axis=1, keepdims=True)
-        moving = (rate > floor) & ~tight
-        pressure = np.where(moving, rate / np.maximum(slack, np.finfo(float).tiny), -np.inf)
-        entering = np.argmax(pressure, axis=1)
-        top = pressure[rows, entering]
-        unblocked = usable & ~np.isfinite(top)
-        rays[unblocked] = -direction[unblocked]
-        usable &= np.isfinite(top) & (top > 0.0)
-        length = np.where(usable, 1.0 / np.where(usable, top, 1.0), 0.0)
-        slack -= length[:, None] * rate
-        tight[rows, entering] = True
-        basis[:, step] = entering
-        normal = _project_out(frame[:, :, :step], A[rows, :, entering])
-        length = np.linalg.norm(normal, axis=1, keepdims=True)
-        usable &= length[:, 0] > 0.0
-        unit = normal / np.where(length > 0.0, length, 1.0)
-        frame[:, :, step] = unit
-        direction -= np.sum(unit * direction, axis=1, keepdims=True) * unit
-    slack = np.where(tight, 0.0, np.maximum(slack, 0.0))
-    return basis, slack, usable, rays
+        floor = SIMPLEX_PIVOT_RTOL * scale * np.sqrt(_dot(direction, direction))
+        entering, top = -1, -np.inf
+        for j in range(n):
+            rate[j] = _dot(cols[j], direction)
+            if not tight[j] and rate[j] > floor:
+                pressure = rate[j] / max(slack[j], tiny)
+                if pressure > top:
+                    entering, top = j, pressure
+        if entering < 0:
+            for i in range(m):
+                ray[i] = -direction[i]
+            return False
+        for j in range(n):
+            slack[j] -= rate[j] / top
+        tight[entering] = True
+        basis[step] = entering
+        normal = frame[step]
+        normal[:] = cols[entering]
+        for i in range(step):
+            along = _dot(frame[i], normal)
+            for r in range(m):
+                normal[r] -= along * frame[i, r]
+        length = np.sqrt(_dot(normal, normal))
+        if not length > 0.0:
+            return False
+        along = _dot(normal, direction) / (length * length)
+        for r in range(m):
+            direction[r] -= along * normal[r]
+            normal[r] /= length
+    for j in range(n):
+        slack[j] = 0.0 if tight[j] else max(slack[j], 0.0)
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _invert(cols, basis, inverse):  # pragma: no cover - compiled
+    """``inverse = B⁻¹``, ``B = A[:, basis]``, by Gauss–Jordan with partial pivoting.
+
+    Returns False on a zero or non-finite pivot (``inverse`` is then garbage).
+    """
+    m = basis.size
+    work = np.empty((m, m))
+    for i in range(m):
+        for r in range(m):
+            work[i, r] = cols[basis[r], i]
+            inverse[i, r] = 1.0 if i == r else 0.0
+    for col in range(m):
+        best = col
+        for row in range(col + 1, m):
+            if abs(work[row, col]) > abs(work[best, col]):
+                best = row
+        pivot = work[best, col]
+        if pivot == 0.0 or not np.isfinite(pivot):
+            return False
+        for k in range(m):
+            work[col, k], work[best, k] = work[best, k], work[col, k]
+            inverse[col, k], inverse[best, k] = inverse[best, k], inverse[col, k]
+            work[col, k] /= pivot
+            inverse[col, k] /= pivot
+        for row in range(m):
+            factor = work[row, col]
+            if row != col and factor != 0.0:
+                for k in range(m):
+                    work[row, k] -= factor * work[col, k]
+                    inverse[row, k] -= factor * inverse[col, k]
+    for i in range(m):
+        for r in range(m):
+            if not np.isfinite(inverse[i, r]):
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _dual_simplex(cols, b, c, scale, basis, values, duals, ray):  # pragma: no cover - compiled
+    """The crash, then dual simplex pivots (Chvátal, ch. 10) on one problem, in place.
+
+    While some ``x_B = B⁻¹b`` is negative, its row ``r`` leaves; ``α_j = (B⁻¹)_r a_j`` and the
+    entering column minimises ``z_j / −α_j`` over ``α_j < 0``; ``B⁻¹`` is kept by rank-one
+    updates. No entering column proves primal infeasibility: ``v = (B⁻¹)_r`` has
+    ``Aᵀv = α ≥ 0`` (up to the pivot tolerance) and ``bᵀv = x_{B_r} < 0``, written to ``ray``.
+    Returns ``(finished, pivots)``; ``values`` and ``duals`` are meaningful where finished.
+    """
+    n, m = cols.shape
+    slack = np.empty(n)
+    tight = np.empty(n, dtype=np.bool_)
+    if not _crash(cols, b, c, scale, basis, slack, tight, ray):
+        return False, 0
+    inverse = np.empty((m, m))
+    if not _invert(cols, basis, inverse):
+        return False, 0
+    _apply(inverse, b, values)
+    column, row = np.empty(m), np.empty(m)
+    alpha = np.empty(n)
+    for pivots in range(MAX_PIVOTS + 1):
+        leaving, largest = 0, 0.0
+        for i in range(m):
+            largest = max(largest, abs(values[i]))
+            if values[i] < values[leaving]:
+                leaving = i
+        lowest = values[leaving]
+        if lowest >= -SIMPLEX_FEASIBILITY_RTOL * (1.0 + largest):
+            for r in range(m):
+                duals[r] = 0.0
+                for i in range(m):
+                    duals[r] += inverse[i, r] * c[basis[i]]
+            return True, pivots
+        if pivots == MAX_PIVOTS:
+            break
+        row[:] = inverse[leaving]
+        largest = 0.0
+        for j in range(n):
+            alpha[j] = _dot(row, cols[j])
+            largest = max(largest, abs(alpha[j]))
+        floor = -SIMPLEX_PIVOT_RTOL * (1.0 + largest)
+        entering, theta = -1, np.inf
+        for j in range(n):
+            if alpha[j] < floor and not tight[j] and slack[j] / -alpha[j] < theta:
+                entering, theta = j, slack[j] / -alpha[j]
+        if entering < 0:
+            ray[:] = row
+            return False, pivots
+        _apply(inverse, cols[entering], column)
+        pivot = column[leaving]
+        if pivot == 0.0:
+            return False, pivots
+        for j in range(n):
+            slack[j] += theta * alpha[j]
+        step = lowest / pivot
+        for i in range(m):
+            values[i] -= step * column[i]
+            for r in range(m):
+                inverse[i, r] -= column[i] * row[r] / pivot
+        values[leaving] = step
+        for r in range(m):
+            inverse[leaving, r] = row[r] / pivot
+        tight[basis[leaving]] = False
+        tight[entering] = True
+        slack[entering] = 0.0
+        basis[leaving] = entering
+    return False, MAX_PIVOTS
+
+
+@njit(cache=True, nogil=True)
+def _solve_all(cols, b, c, scale, basis, values, duals, finished, rays):  # pragma: no cover
+    """:func:`_dual_simplex` on every problem of the batch ``cols (N, n, m)`` (``Aᵀ``).
+
+    Returns the most pivots a problem took.
+    """
+    most = 0
+    for k in range(cols.shape[0]):
+        finished[k], pivots = _dual_simplex(
+            cols[k], b[k], c[k], scale, basis[k], values[k], duals[k], rays[k]
+        )
+        most = max(most, pivots)
+    return most
 
 
 def solve_by_simplex(
@@ -119,142 +259,17 @@ def solve_by_simplex(
     """
     if not np.all(c > 0.0):
         raise ValueError("c: the dual simplex crash needs positive costs")
+    b, c = np.ascontiguousarray(b, dtype=np.float64), np.ascontiguousarray(c, dtype=np.float64)
     count, m, _ = A.shape
-    basis, slack, usable, rays = _crash(A, b, c)
-    basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
-    basic = np.where(usable[:, None, None], basic, np.eye(m))
-    inverse, invertible = _solve_flagged(basic, np.broadcast_to(np.eye(m), basic.shape))
-    good = usable & invertible
-    values = np.einsum("kij,kj->ki", inverse, b)
+    basis = np.zeros((count, m), dtype=np.intp)
+    values, duals = np.zeros((count, m)), np.zeros((count, m))
     finished = np.zeros(count, dtype=bool)
-    final_basis, final_values, final_duals = (
-        basis.copy(),
-        np.zeros((count, m)),
-        np.zeros((count, m)),
-    )
-    # Working state of the problems still pivoting, compacted as problems finish.
-    index = np.flatnonzero(good)
-    cols, inverse, values, slack, basis = (
-        A[index],
-        inverse[index],
-        values[index],
-        slack[index],
-        basis[index],
-    )
-    tight = np.zeros(slack.shape, dtype=bool)
-    np.put_along_axis(tight, basis, True, axis=1)
-    done = np.zeros(index.size, dtype=bool)
-    pivots = 0
-    for pivots in range(MAX_PIVOTS + 1):
-        local = np.arange(index.size)
-        leaving = np.argmin(values, axis=1)
-        lowest = values[local, leaving]
-        optimal = (
-            lowest >= -SIMPLEX_FEASIBILITY_RTOL * (1.0 + np.abs(values).max(axis=1))
-        ) & ~done
-        if np.any(optimal):
-            ids = index[optimal]
-            final_basis[ids], final_values[ids] = basis[optimal], values[optimal]
-            basis_costs = np.take_along_axis(c[ids], basis[optimal], axis=1)
-            final_duals[ids] = np.einsum("kij,ki->kj", inverse[optimal], basis_costs)
-            finished[ids] = True
-        done |= optimal
-        if np.all(done) or pivots == MAX_PIVOTS:
-            break
-        if np.count_nonzero(done) > COMPACT_ABOVE * done.size:
-            keep = ~done
-            index, cols, inverse, values = index[keep], cols[keep], inverse[keep], values[keep]
-            slack, basis, tight, done = slack[keep], basis[keep], tight[keep], done[keep]
-            leaving, lowest = leaving[keep], lowest[keep]
-            local = np.arange(index.size)
-        stuck, ray = _dual_pivot(
-            cols, inverse, values, slack, basis, tight, leaving, lowest, ~done
-        )
-        # A problem that did not move would repeat the same step forever: it leaves the set,
-        # not converged, with its Farkas ray where the ratio test found no column.
-        rays[index[ray]] = inverse[local[ray], leaving[ray], :]
-        done |= stuck
-    return _checked(A, b, c, final_basis, final_values, final_duals, finished, pivots, rays)
-
-
-def _dual_pivot(
-    cols: NDArray[np.float64],
-    inverse: NDArray[np.float64],
-    values: NDArray[np.float64],
-    slack: NDArray[np.float64],
-    basis: NDArray[np.intp],
-    tight: NDArray[np.bool_],
-    leaving: NDArray[np.intp],
-    lowest: NDArray[np.float64],
-    pivoting: NDArray[np.bool_],
-) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-    """One dual simplex pivot, in place, for the problems marked ``pivoting``.
-
-    Row ``r = leaving`` (with ``x_{B_r} < 0``) leaves; ``α_j = (B⁻¹)_r a_j`` and the entering
-    column minimises ``z_j / −α_j`` over ``α_j < 0``. A problem with no such column is primal
-    infeasible: ``v = (B⁻¹)_r`` has ``Aᵀv = α ≥ 0`` (up to the pivot tolerance) and
-    ``bᵀv = x_{B_r} < 0``, a Farkas ray. Such a problem, and one whose pivot entry is zero, is
-    left unchanged.
-
-    Returns
-    -------
-    stuck : ndarray of bool
-        The problems marked ``pivoting`` that did not move.
-    ray : ndarray of bool
-        Those of them with no entering column (their row ``r`` of ``B⁻¹`` is a Farkas ray).
-
-    """
-    local = np.arange(cols.shape[0])
-    row = inverse[local, leaving, :]
-    alpha = np.einsum("ki,kij->kj", row, cols)
-    scale = 1.0 + np.max(np.abs(alpha), axis=1, keepdims=True)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratios = np.where((alpha < -SIMPLEX_PIVOT_RTOL * scale) & ~tight, slack / -alpha, np.inf)
-    entering = np.argmin(ratios, axis=1)
-    theta = ratios[local, entering]
-    column = np.einsum("kij,kj->ki", inverse, cols[local, :, entering])  # B⁻¹ a_q
-    pivot = column[local, leaving]  # equals α_q < 0 where the ratio test found a column
-    blocked = ~np.isfinite(theta)  # no entering column
-    move = pivoting & ~blocked & (pivot != 0.0)
-    theta = np.where(move, theta, 0.0)
-    slack += theta[:, None] * alpha
-    pivot = np.where(move, pivot, 1.0)
-    step = np.where(move, lowest / pivot, 0.0)
-    values -= step[:, None] * column
-    values[local, leaving] = np.where(move, step, values[local, leaving])
-    pivot_row = inverse[local, leaving, :] / pivot[:, None]
-    inverse -= (column * move[:, None])[:, :, None] * pivot_row[:, None, :]
-    inverse[local, leaving, :] = np.where(move[:, None], pivot_row, inverse[local, leaving, :])
-    old = basis[local, leaving]
-    moved = local[move]
-    tight[moved, old[move]] = False
-    tight[moved, entering[move]] = True
-    slack[moved, entering[move]] = 0.0
-    basis[local, leaving] = np.where(move, entering, old)
-    stuck = pivoting & ~move
-    return stuck, stuck & blocked
-
-
-def _solve_flagged(
-    matrices: NDArray[np.float64], rhs: NDArray[np.float64]
-) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
-    """Batched ``matrices⁻¹ rhs`` for ``rhs (B, m)`` or ``(B, m, k)``, flagging singular ones.
-
-    NumPy's batched solve raises if any matrix is singular; the batch is then bisected, so a
-    few singular matrices cost a few extra batched calls, not one call per matrix.
-    """
-    vector = rhs.ndim == 2
-    try:
-        solved = np.linalg.solve(matrices, rhs[..., None] if vector else rhs)
-        solved = solved[..., 0] if vector else solved
-        return solved, np.all(np.isfinite(solved.reshape(len(solved), -1)), axis=-1)
-    except np.linalg.LinAlgError:
-        if matrices.shape[0] == 1:
-            return np.zeros(rhs.shape), np.zeros(1, dtype=bool)
-    half = matrices.shape[0] // 2
-    first, good_first = _solve_flagged(matrices[:half], rhs[:half])
-    second, good_second = _solve_flagged(matrices[half:], rhs[half:])
-    return np.concatenate([first, second]), np.concatenate([good_first, good_second])
+    rays = np.full((count, m), np.nan)
+    scale = 1.0 + float(np.max(np.abs(A), initial=0.0))
+    cols = np.ascontiguousarray(np.swapaxes(A, 1, 2))
+    pivots = _solve_all(cols, b, c, scale, basis, values, duals, finished, rays)
+    values[~finished], duals[~finished] = 0.0, 0.0
+    return _checked(A, b, c, basis, values, duals, finished, pivots, rays)
 
 
 def _checked(

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit._linalg import lapack, numerical_rank
+from graspkit._linalg import clearly_nonsingular_factor, lapack, numerical_rank
 from graspkit.statics._formulation import ConeLayout
 from graspkit.tolerances import UNIT_DIRECTION_ATOL, VERIFY_TOL
 
@@ -24,19 +24,27 @@ def internal_force_holds(
 ) -> NDArray[np.bool_]:
     """Whether ``variables`` prove force closure: full rank and a kernel point inside the cones.
 
-    ``variables`` (``(..., n)``, forces or generator weights) are projected onto
-    ``ker(G S)`` exactly (``z − A⁺ A z``) and must then lie strictly inside the cones, and
-    ``G S`` restricted to the free variables must have rank p. NaN rows are False.
+    With ``A = G S`` restricted to the free variables and ``Aᵀ = Q R`` (a batched QR), the
+    rank is p where ``R`` shows it clearly (:func:`clearly_nonsingular_factor`), else by the
+    SVD (:func:`numerical_rank`); at rank p, ``variables`` (``(..., n)``, forces or generator
+    weights) are projected onto ``ker A`` exactly (``z − Q Qᵀ z``) and must then lie strictly
+    inside the cones. NaN rows are False.
     """
     free = layout.free
     matrix = (grasp_map @ layout.to_forces)[..., free]
+    p, columns = matrix.shape[-2:]
+    if columns < p:
+        return np.zeros(variables.shape[:-1], dtype=bool)
     point = np.nan_to_num(variables[..., free])
     with lapack("the projection onto ker G"):
-        projected = point - (np.linalg.pinv(matrix) @ (matrix @ point[..., None]))[..., 0]
+        basis, upper = np.linalg.qr(np.swapaxes(matrix, -1, -2))
+    projected = point - (basis @ (np.swapaxes(basis, -1, -2) @ point[..., None]))[..., 0]
     full = np.zeros(variables.shape)
     full[..., free] = projected
     inside = layout.rows.margin(full) > 0.0
-    full_rank = numerical_rank(matrix) == grasp_map.shape[-2]
+    full_rank = np.array(clearly_nonsingular_factor(upper, np.linalg.norm(matrix, axis=(-2, -1))))
+    unclear = ~full_rank & inside
+    full_rank[unclear] = numerical_rank(matrix[unclear]) == p
     return inside & full_rank & np.all(np.isfinite(variables), axis=-1)
 
 
