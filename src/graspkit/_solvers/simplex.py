@@ -45,78 +45,80 @@ def _dot(x, y):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _apply(matrix, vector, out):  # pragma: no cover - compiled
-    """``out = matrix @ vector`` by loops (small matrices)."""
-    for i in range(matrix.shape[0]):
-        out[i] = _dot(matrix[i], vector)
+def _transposed_product(A, vector, out):  # pragma: no cover - compiled
+    """``out = Aᵀ vector``, row by row of ``A``: the inner loop runs along a row (SIMD)."""
+    out[:] = 0.0
+    for i in range(A.shape[0]):
+        weight = vector[i]
+        for j in range(A.shape[1]):
+            out[j] += A[i, j] * weight
 
 
 @njit(cache=True, nogil=True)
-def _crash(cols, b, c, scale, basis, slack, tight, ray):  # pragma: no cover - compiled
+def _crash(A, b, c, scale, basis, slack, tight, ray, frame, direction, rate):  # pragma: no cover
     """Ray shooting from ``y = 0`` to a dual vertex; fills ``basis``, ``slack``, ``tight``.
-
-    ``cols (n, m)`` holds the columns ``a_j`` of ``A`` as rows.
 
     Each of the m steps moves ``y`` along ``b`` projected off the normals already tight until
     a new constraint (the largest rate / slack) becomes tight; rates at round-off level
     (normals in the span of the tight ones) never block. Returns False where the basis is
     unusable; a ray that nothing blocks, ``d`` with ``Aᵀd ≤ 0`` (up to the rate floor), makes
-    the primal infeasible and ``v = −d`` is written to ``ray``.
+    the primal infeasible and ``v = −d`` is written to ``ray``. ``frame (m, m)`` (orthonormal
+    rows spanning the tight normals), ``direction (m,)`` and ``rate (n,)`` are scratch.
     """
-    n, m = cols.shape
-    frame = np.zeros((m, m))  # orthonormal rows spanning the tight normals
-    direction = b.copy()
-    rate = np.empty(n)
+    m, n = A.shape
+    direction[:] = b
     tiny = np.finfo(np.float64).tiny
     for j in range(n):
         slack[j] = c[j]
         tight[j] = False
     for step in range(m):
         floor = SIMPLEX_PIVOT_RTOL * scale * np.sqrt(_dot(direction, direction))
-        entering, top = -1, -np.inf
-        for j in range(n):
-            rate[j] = _dot(cols[j], direction)
-            if not tight[j] and rate[j] > floor:
-                pressure = rate[j] / max(slack[j], tiny)
-                if pressure > top:
-                    entering, top = j, pressure
+        _transposed_product(A, direction, rate)
+        entering, best_rate, best_slack = -1, 0.0, 1.0
+        for j in range(n):  # the largest rate / slack, compared without dividing
+            moving = rate[j] > floor and not tight[j]
+            room = max(slack[j], tiny)
+            if moving and (entering < 0 or rate[j] * best_slack > best_rate * room):
+                entering, best_rate, best_slack = j, rate[j], room
         if entering < 0:
             for i in range(m):
                 ray[i] = -direction[i]
             return False
+        length = best_slack / best_rate
         for j in range(n):
-            slack[j] -= rate[j] / top
+            slack[j] -= length * rate[j]
         tight[entering] = True
         basis[step] = entering
         normal = frame[step]
-        normal[:] = cols[entering]
+        for r in range(m):
+            normal[r] = A[r, entering]
         for i in range(step):
             along = _dot(frame[i], normal)
             for r in range(m):
                 normal[r] -= along * frame[i, r]
-        length = np.sqrt(_dot(normal, normal))
-        if not length > 0.0:
+        norm = np.sqrt(_dot(normal, normal))
+        if not norm > 0.0:
             return False
-        along = _dot(normal, direction) / (length * length)
+        along = _dot(normal, direction) / (norm * norm)
         for r in range(m):
             direction[r] -= along * normal[r]
-            normal[r] /= length
+            normal[r] /= norm
     for j in range(n):
         slack[j] = 0.0 if tight[j] else max(slack[j], 0.0)
     return True
 
 
 @njit(cache=True, nogil=True)
-def _invert(cols, basis, inverse):  # pragma: no cover - compiled
+def _invert(A, basis, inverse, work):  # pragma: no cover - compiled
     """``inverse = B⁻¹``, ``B = A[:, basis]``, by Gauss–Jordan with partial pivoting.
 
-    Returns False on a zero or non-finite pivot (``inverse`` is then garbage).
+    ``work (m, m)`` is scratch. Returns False on a zero or non-finite pivot (``inverse`` is
+    then garbage).
     """
     m = basis.size
-    work = np.empty((m, m))
     for i in range(m):
         for r in range(m):
-            work[i, r] = cols[basis[r], i]
+            work[i, r] = A[i, basis[r]]
             inverse[i, r] = 1.0 if i == r else 0.0
     for col in range(m):
         best = col
@@ -145,7 +147,7 @@ def _invert(cols, basis, inverse):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _dual_simplex(cols, b, c, scale, basis, values, duals, ray):  # pragma: no cover - compiled
+def _dual_simplex(A, b, c, scale, basis, values, duals, ray, scratch):  # pragma: no cover
     """The crash, then dual simplex pivots (Chvátal, ch. 10) on one problem, in place.
 
     While some ``x_B = B⁻¹b`` is negative, its row ``r`` leaves; ``α_j = (B⁻¹)_r a_j`` and the
@@ -153,18 +155,16 @@ def _dual_simplex(cols, b, c, scale, basis, values, duals, ray):  # pragma: no c
     updates. No entering column proves primal infeasibility: ``v = (B⁻¹)_r`` has
     ``Aᵀv = α ≥ 0`` (up to the pivot tolerance) and ``bᵀv = x_{B_r} < 0``, written to ``ray``.
     Returns ``(finished, pivots)``; ``values`` and ``duals`` are meaningful where finished.
+    ``scratch`` holds the work arrays: slack, tight, α, B⁻¹, and scratch of m×m, m and m.
     """
-    n, m = cols.shape
-    slack = np.empty(n)
-    tight = np.empty(n, dtype=np.bool_)
-    if not _crash(cols, b, c, scale, basis, slack, tight, ray):
+    m, n = A.shape
+    slack, tight, alpha, inverse, work, column, row = scratch
+    if not _crash(A, b, c, scale, basis, slack, tight, ray, work, column, alpha):
         return False, 0
-    inverse = np.empty((m, m))
-    if not _invert(cols, basis, inverse):
+    if not _invert(A, basis, inverse, work):
         return False, 0
-    _apply(inverse, b, values)
-    column, row = np.empty(m), np.empty(m)
-    alpha = np.empty(n)
+    for i in range(m):
+        values[i] = _dot(inverse[i], b)
     for pivots in range(MAX_PIVOTS + 1):
         leaving, largest = 0, 0.0
         for i in range(m):
@@ -181,32 +181,38 @@ def _dual_simplex(cols, b, c, scale, basis, values, duals, ray):  # pragma: no c
         if pivots == MAX_PIVOTS:
             break
         row[:] = inverse[leaving]
+        _transposed_product(A, row, alpha)
         largest = 0.0
         for j in range(n):
-            alpha[j] = _dot(row, cols[j])
             largest = max(largest, abs(alpha[j]))
         floor = -SIMPLEX_PIVOT_RTOL * (1.0 + largest)
-        entering, theta = -1, np.inf
-        for j in range(n):
-            if alpha[j] < floor and not tight[j] and slack[j] / -alpha[j] < theta:
-                entering, theta = j, slack[j] / -alpha[j]
+        entering, best_slack, best_rate = -1, 0.0, 1.0
+        for j in range(n):  # the least z_j / −α_j, compared without dividing
+            blocking = alpha[j] < floor and not tight[j]
+            if blocking and (entering < 0 or slack[j] * best_rate < best_slack * -alpha[j]):
+                entering, best_slack, best_rate = j, slack[j], -alpha[j]
         if entering < 0:
             ray[:] = row
             return False, pivots
-        _apply(inverse, cols[entering], column)
+        for i in range(m):
+            column[i] = 0.0
+            for r in range(m):
+                column[i] += inverse[i, r] * A[r, entering]
         pivot = column[leaving]
         if pivot == 0.0:
             return False, pivots
+        theta = best_slack / best_rate
         for j in range(n):
             slack[j] += theta * alpha[j]
         step = lowest / pivot
+        for r in range(m):
+            row[r] /= pivot
         for i in range(m):
             values[i] -= step * column[i]
             for r in range(m):
-                inverse[i, r] -= column[i] * row[r] / pivot
+                inverse[i, r] -= column[i] * row[r]
         values[leaving] = step
-        for r in range(m):
-            inverse[leaving, r] = row[r] / pivot
+        inverse[leaving] = row
         tight[basis[leaving]] = False
         tight[entering] = True
         slack[entering] = 0.0
@@ -215,15 +221,25 @@ def _dual_simplex(cols, b, c, scale, basis, values, duals, ray):  # pragma: no c
 
 
 @njit(cache=True, nogil=True)
-def _solve_all(cols, b, c, scale, basis, values, duals, finished, rays):  # pragma: no cover
-    """:func:`_dual_simplex` on every problem of the batch ``cols (N, n, m)`` (``Aᵀ``).
+def _solve_all(A, b, c, scale, basis, values, duals, finished, rays):  # pragma: no cover
+    """:func:`_dual_simplex` on every problem of the batch ``A (N, m, n)``.
 
     Returns the most pivots a problem took.
     """
     most = 0
-    for k in range(cols.shape[0]):
+    m, n = A.shape[1:]
+    scratch = (
+        np.empty(n),
+        np.empty(n, dtype=np.bool_),
+        np.empty(n),
+        np.empty((m, m)),
+        np.empty((m, m)),
+        np.empty(m),
+        np.empty(m),
+    )
+    for k in range(A.shape[0]):
         finished[k], pivots = _dual_simplex(
-            cols[k], b[k], c[k], scale, basis[k], values[k], duals[k], rays[k]
+            A[k], b[k], c[k], scale, basis[k], values[k], duals[k], rays[k], scratch
         )
         most = max(most, pivots)
     return most
@@ -266,8 +282,8 @@ def solve_by_simplex(
     finished = np.zeros(count, dtype=bool)
     rays = np.full((count, m), np.nan)
     scale = 1.0 + float(np.max(np.abs(A), initial=0.0))
-    cols = np.ascontiguousarray(np.swapaxes(A, 1, 2))
-    pivots = _solve_all(cols, b, c, scale, basis, values, duals, finished, rays)
+    A = np.ascontiguousarray(A, dtype=np.float64)
+    pivots = _solve_all(A, b, c, scale, basis, values, duals, finished, rays)
     values[~finished], duals[~finished] = 0.0, 0.0
     return _checked(A, b, c, basis, values, duals, finished, pivots, rays)
 
