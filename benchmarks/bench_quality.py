@@ -1,7 +1,7 @@
 """Batched grasp analysis against per-grasp SciPy loops, on the same grasps in one process.
 
     python benchmarks/bench_quality.py [--grasps 2000] [--memory-grasps 100000]
-        [--linf-baseline 3] [--many-grasps 50]
+        [--linf-baseline 3] [--many-grasps 50] [--only exact-closure]
 
 Grasps: 4 hard fingers (μ = 0.5, 8 edges) at random points of the unit sphere with inward
 normals −p + 0.3·N(0, I), renormalised; about half are force closure. Every timing is the best
@@ -269,9 +269,15 @@ def main() -> None:
     parser.add_argument("--linf-baseline", type=int, default=3, help="grasps for the L∞ hull")
     parser.add_argument("--many-grasps", type=int, default=50, help="20-contact grasps")
     parser.add_argument("--memory-child", type=int, help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--only", choices=["exact-closure"], help="run only this part (the exact-cone closure)"
+    )
     args = parser.parse_args()
     if args.memory_child:
         peak_memory_child(args.memory_child)
+        return
+    if args.only == "exact-closure":
+        bench_exact_closure(random_grasps(args.grasps))
         return
 
     threads = gk.wrench_space.hull_threads()

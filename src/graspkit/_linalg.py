@@ -152,9 +152,9 @@ def clearly_nonsingular_factor(
 
     ``σ_min(A) = σ_min(R) ≥ 1/‖R⁻¹‖_F`` and ``σ_max(A) ≤ size`` (``‖A‖_F``): True where
     ``‖R⁻¹‖_F · size < 1 / CLEAR_RANK_RTOL``, which proves ``σ_min/σ_max > CLEAR_RANK_RTOL``
-    (a thousand times :data:`~graspkit.tolerances.RANK_RTOL`). A zero or non-finite pivot
-    gives False; otherwise LAPACK's LU of ``R`` needs no row exchange and no pivot is zero,
-    so the batched inverse cannot fail.
+    (a thousand times :data:`~graspkit.tolerances.RANK_RTOL`). ``R⁻¹`` comes from back
+    substitution, row by row over the batch (cheaper than LAPACK's batched inverse at this
+    size); a zero or non-finite pivot gives False.
 
     Parameters
     ----------
@@ -172,9 +172,11 @@ def clearly_nonsingular_factor(
     pivots = np.einsum("...ii->...i", upper)
     usable = np.all(np.isfinite(upper), axis=(-2, -1)) & np.all(pivots != 0.0, axis=-1)
     safe = np.where(usable[..., None, None], upper, np.eye(m))
-    with (
-        np.errstate(over="ignore", invalid="ignore"),
-        lapack("the inverse of a triangular factor"),
-    ):
-        bound = np.linalg.norm(np.linalg.inv(safe), axis=(-2, -1)) * size
+    inverse = np.zeros(safe.shape)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for i in range(m - 1, -1, -1):  # row i of R⁻¹: (e_i − R_{i,>i} R⁻¹_{>i}) / R_ii
+            row = -np.einsum("...k,...kj->...j", safe[..., i, i + 1 :], inverse[..., i + 1 :, :])
+            row[..., i] += 1.0
+            inverse[..., i, :] = row / safe[..., i, i, None]
+        bound = np.linalg.norm(inverse, axis=(-2, -1)) * size
     return usable & np.isfinite(bound) & (bound * CLEAR_RANK_RTOL < 1.0)

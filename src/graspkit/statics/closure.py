@@ -50,10 +50,12 @@ the grasps still undecided (the force filter of :mod:`graspkit.statics.forces`).
 a round lie within a factor ``1/cos(π/k)`` in friction of each other (1.08 at 8 edges, 1.002 at
 48), so only grasps whose critical friction lies in that band are left to the next round."""
 
-CLOSURE_FILTER_EDGES = (8,)
-"""The rounds of :func:`force_closure`'s filter (``margin="bound"``), as :data:`FILTER_EDGES`:
-one. The few grasps it leaves (about 4 % of random ones) cost less in the shared conic solver
-(:func:`~graspkit.statics._closure_conic.conic_decisions`) than a 48-edge round (measured)."""
+CLOSURE_FILTER_EDGES = (6, 24)
+"""The rounds of :func:`force_closure`'s filter (``margin="bound"``), as :data:`FILTER_EDGES`.
+Measured on random sphere grasps (``benchmarks/bench_quality.py``): 6 edges settle about 93 %
+in the cheapest LPs, 24 edges all but a few of the rest (the band ``1/cos(π/24)`` is 1.009),
+and those few (0.1 %) go to the conic solver; (8,), (8, 48), (4, 24) and (6, 16, 64) were
+slower."""
 
 MARGINS = ("optimal", "bound")
 """What ``margin`` of an exact-cone :func:`force_closure` reports: ``d*`` or a certified bound."""
@@ -291,14 +293,18 @@ class _BatchedDecisions:
     solver: NDArray[np.object_]
 
 
-def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
+def _linear_closure_batched(
+    layout: ConeLayout, maps: NDArray[np.float64], clear: NDArray[np.bool_] | None = None
+) -> _BatchedDecisions:
     """Solve the linearised closure LP of every grasp at once (:func:`solve_small_lps`).
 
     With ``s = λ − d 1`` the LP ``max d s.t. Wλ = 0, Σλ = 1, λ ≥ d`` becomes the standard form
     ``min 1ᵀs s.t. (W − w̄ 1ᵀ) s = −w̄, s ≥ 0`` with ``w̄ = W 1 / n`` and
     ``d* = (1 − 1ᵀs*) / n``. Its dual ``y`` gives the separating wrench ``v = −y``:
     ``w_j·v ≥ −n d* ≥ 0`` when ``d* ≤ 0``. Closure also needs rank W = p, settled here only
-    where it is clear (:func:`clearly_full_row_rank`).
+    where it is clear (:func:`clearly_full_row_rank`), unless the caller passes ``clear``
+    (per grasp of the flat batch: the rank it needs is clearly p; the exact-cone filter's, of
+    G, checked again with each certificate).
 
     Settled are the grasps of clearly full rank whose LP converged with ``d* > MARGIN_TOL``,
     or with ``d* ≤ MARGIN_TOL`` and a separating wrench that passes the check; the others
@@ -314,19 +320,23 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
     wrench = np.full((count, flat_maps.shape[1]), np.nan)
 
     def solve_chunk(chunk: slice) -> None:
-        wrenches = flat_maps[chunk] @ layout.to_forces
+        grasp_maps = flat_maps[chunk]
+        # One GEMM over the stacked rows (a stacked matmul loops over the small matrices).
+        rows_of_maps = grasp_maps.reshape(-1, grasp_maps.shape[-1]) @ layout.to_forces
+        wrenches = rows_of_maps.reshape(*grasp_maps.shape[:-1], -1)
         mean = wrenches.mean(axis=-1)
         solution = solve_small_lps(wrenches - mean[..., None], -mean, np.ones(wrenches.shape[::2]))
         d_star = (1.0 - solution.objective) / n
         # Closure needs rank W = p too (the LP alone accepts two antipodal hard fingers), and
         # the rank reported for a separated grasp is p: both only where it is clear.
-        clear = solution.converged & clearly_full_row_rank(wrenches)
-        closure = clear & (d_star > MARGIN_TOL)
+        full = clearly_full_row_rank(wrenches) if clear is None else clear[chunk]
+        settles = solution.converged & full
+        closure = settles & (d_star > MARGIN_TOL)
         length = np.linalg.norm(solution.y, axis=-1, keepdims=True)
         direction = -solution.y / np.where(length > 0.0, length, 1.0)
-        separated = clear & (d_star < -MARGIN_TOL)
+        separated = settles & (d_star < -MARGIN_TOL)
         # Within the band |d*| ≤ MARGIN_TOL the dual vector must pass the check (as in accept).
-        band = clear & ~closure & ~separated & (d_star <= MARGIN_TOL)
+        band = settles & ~closure & ~separated & (d_star <= MARGIN_TOL)
         band[band] = separating_wrench_holds(layout, flat_maps[chunk][band], direction[band])
         separated |= band
         rows = np.arange(count)[chunk]
@@ -354,14 +364,17 @@ def _linear_closure_batched(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
 def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _BatchedDecisions:
     r"""Decide exact-cone closure by inscribed and circumscribed pyramids, batched (§4, §6).
 
-    In rounds over ``k`` in :data:`CLOSURE_FILTER_EDGES`, with ``I ⊂ FC ⊂ C`` per contact
-    (:func:`_pyramids`), on the grasps no earlier round settled:
+    Every answer here needs ``rank G = p``; grasps where it is not clear
+    (:func:`clearly_full_row_rank`, once for the batch) are left to the conic path, which
+    computes the rank (and a left null vector) itself. In rounds over ``k`` in
+    :data:`CLOSURE_FILTER_EDGES`, with ``I ⊂ FC ⊂ C`` per contact (:func:`_pyramids`), on the
+    grasps no earlier round settled:
 
     * *Inscribed closure.* The LP over ``I`` (:func:`_linear_closure_batched`) gives weights
-      ``λ ≥ d > 0`` with ``G S λ = 0``, ``Σλ = 1`` and ``rank G S = p`` (hence rank G = p).
-      The forces ``x = S λ`` have ``G x = 0``, ``Σ x_n = 1`` and lie strictly inside
-      ``I ⊂ FC``: exact closure, with ``x`` as the exact certificate. Its exact-cone margin
-      ``m(x) ≤ d*`` is reported, a certified lower bound. The grasp is settled only when
+      ``λ ≥ d > 0`` with ``G S λ = 0`` and ``Σλ = 1``. The forces ``x = S λ`` have
+      ``G x = 0``, ``Σ x_n = 1`` and lie strictly inside ``I ⊂ FC``: exact closure, with
+      ``x`` as the exact certificate. Its exact-cone margin ``m(x) ≤ d*`` is reported, a
+      certified lower bound. The grasp is settled only when
       ``m(x) > MARGIN_TOL``, so that the conic program (``d* ≥ m(x)``) answers closure too,
       and ``x`` passes the exact check (:func:`internal_force_holds`, what ``verify()``
       applies).
@@ -370,10 +383,8 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
       result). Over ``C`` this holds by construction: ``FC ⊂ C`` gives ``C* ⊂ FC*``. Over
       ``I`` it often holds too when the grasp is far from closure (all ``vᵀ G s_j`` clearly
       positive), which spares most grasps the second LP. The acceptance test is the one
-      the conic path and ``verify()`` apply (:func:`separating_wrench_holds`), and
-      ``rank G = p`` must be clear (:func:`clearly_full_row_rank`; rank-deficient grasps keep
-      the conic path's left null vector). The margin is NaN: ``d* ≤ 0`` is proven, its value
-      is not computed.
+      the conic path and ``verify()`` apply (:func:`separating_wrench_holds`). The margin is
+      NaN: ``d* ≤ 0`` is proven, its value is not computed.
 
     Decisions agree with the conic path: a closure settled here has ``d* > MARGIN_TOL``; a
     separation settled here is a checked certificate that ``d* ≤ 0``, which the conic path
@@ -394,13 +405,13 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
     forces = np.full((count, layout.num_vars), np.nan)
     wrench = np.full((count, p), np.nan)
 
+    clear = clearly_full_row_rank(flat_maps[..., layout.free])
+
     def separate(decided: _BatchedDecisions, rows: NDArray[np.intp], how: str) -> None:
-        """Settle ``rows`` whose LP wrench separates for the exact cones, at clear full rank."""
+        """Settle ``rows`` whose LP wrench separates for the exact cones."""
         found = decided.settled & (decided.status == ClosureStatus.NOT_CLOSURE)
         rows, direction = rows[found], decided.wrench[found]
-        grasp_maps = flat_maps[rows]
-        proven = separating_wrench_holds(layout, grasp_maps, direction)
-        proven[proven] = clearly_full_row_rank(grasp_maps[proven][..., layout.free])
+        proven = separating_wrench_holds(layout, flat_maps[rows], direction)
         rows = rows[proven]
         settled[rows] = True
         status[rows] = ClosureStatus.NOT_CLOSURE
@@ -409,10 +420,10 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
 
     for edges in CLOSURE_FILTER_EDGES:
         inner, outer = _pyramids(layout, edges)
-        rest = np.flatnonzero(~settled)
+        rest = np.flatnonzero(~settled & clear)
         if not rest.size:
             break
-        first = _linear_closure_batched(inner, flat_maps[rest])
+        first = _linear_closure_batched(inner, flat_maps[rest], clear[rest])
         found = first.settled & (first.status == ClosureStatus.CLOSURE)
         rows = rest[found]
         candidate = first.weights[found] @ inner.to_forces.T
@@ -429,9 +440,9 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         separate(
             first, rest, f"batched LP filter: separated over inscribed pyramids ({edges} edges)"
         )
-        rest = np.flatnonzero(~settled)
+        rest = np.flatnonzero(~settled & clear)
         if rest.size:
-            second = _linear_closure_batched(outer, flat_maps[rest])
+            second = _linear_closure_batched(outer, flat_maps[rest], clear[rest])
             how = f"batched LP filter: separated over circumscribed pyramids ({edges} edges)"
             separate(second, rest, how)
     return _BatchedDecisions(
