@@ -34,6 +34,9 @@ from graspkit.tolerances import SIMPLEX_FEASIBILITY_RTOL, SIMPLEX_PIVOT_RTOL
 MAX_PIVOTS = 60
 """Dual simplex pivots after which a problem still running is reported as not converged."""
 
+_TINY = float(np.finfo(np.float64).tiny)
+"""The least slack a crash step weighs a rate against (a zero slack still blocks first)."""
+
 
 @njit(cache=True, nogil=True, inline="always")
 def _dot(x, y):  # pragma: no cover - compiled
@@ -67,7 +70,6 @@ def _crash(A, b, c, scale, basis, slack, tight, ray, frame, direction, rate):  #
     """
     m, n = A.shape
     direction[:] = b
-    tiny = np.finfo(np.float64).tiny
     for j in range(n):
         slack[j] = c[j]
         tight[j] = False
@@ -77,7 +79,7 @@ def _crash(A, b, c, scale, basis, slack, tight, ray, frame, direction, rate):  #
         entering, best_rate, best_slack = -1, 0.0, 1.0
         for j in range(n):  # the largest rate / slack, compared without dividing
             moving = rate[j] > floor and not tight[j]
-            room = max(slack[j], tiny)
+            room = max(slack[j], _TINY)
             if moving and (entering < 0 or rate[j] * best_slack > best_rate * room):
                 entering, best_rate, best_slack = j, rate[j], room
         if entering < 0:
