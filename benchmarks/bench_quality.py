@@ -5,8 +5,9 @@
 
 Grasps: 4 hard fingers (μ = 0.5, 8 edges) at random points of the unit sphere with inward
 normals −p + 0.3·N(0, I), renormalised; about half are force closure. Every timing is the best
-of three calls after a warm-up call (the baselines' too). Prints throughput of both paths,
-their ratio and the largest difference of their results.
+of three calls after a warm-up call (the baselines' too; exact-cone closure: the best of ten
+calls of graspkit's, tens of milliseconds each and easily disturbed, and of two of the loop).
+Prints throughput of both paths, their ratio and the largest difference of their results.
 
 Exact cones: the baseline is a plain per-grasp Clarabel loop (the closure SOCP
 ``max d s.t. G x = 0, Σ x_n = 1, ‖x_t‖ ≤ μ x_n − d`` built and solved for each grasp, no
@@ -103,7 +104,7 @@ def bench_exact_closure(grasps: gk.Grasp) -> None:
     count = grasps.batch_shape[0]
     base_margins, base_time = timed(clarabel_closure, grasps, MU, repeat=2)
     for margin in ("optimal", "bound"):
-        exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, margin)
+        exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, margin, repeat=10)
         conic = ~np.char.startswith(exact.solver_status.astype(str), "batched LP filter")
         both = conic & np.isfinite(base_margins) & np.isfinite(exact.margin)
         same_sign = (base_margins > gk.tolerances.MARGIN_TOL) == exact.is_closure
