@@ -307,17 +307,17 @@ def _checked(
     ``x_B ≥ 0`` with residual ``A_B x_B − b ≈ 0``, reduced costs ``c − Aᵀy ≥ 0``, and ``≈ 0``
     on the basis (``A_Bᵀ y = c_B``). The residuals catch any drift of the rank-one updated inverse.
     """
-    count, m, n = A.shape
-    basic = np.take_along_axis(A, np.repeat(basis[:, None, :], m, axis=1), axis=2)
-    residual = np.einsum("kij,kj->ki", basic, values) - b
-    reduced = c - np.einsum("kij,ki->kj", A, duals)
+    count, _, n = A.shape
+    signed = np.zeros((count, n))  # x with its basic values as they are, negative ones too
+    np.put_along_axis(signed, basis, values, axis=1)
+    residual = (A @ signed[:, :, None])[:, :, 0] - b
+    reduced = c - (duals[:, None, :] @ A)[:, 0, :]
     tolerance = SIMPLEX_FEASIBILITY_RTOL * (1.0 + np.abs(b).max(axis=1) + np.abs(c).max(axis=1))
     primal = np.all(values >= -tolerance[:, None], axis=1)
     primal &= np.all(np.abs(residual) <= tolerance[:, None], axis=1)
     dual = np.all(reduced >= -tolerance[:, None], axis=1)
     dual &= np.all(np.abs(np.take_along_axis(reduced, basis, axis=1)) <= tolerance[:, None], 1)
-    x = np.zeros((count, n))
-    np.put_along_axis(x, basis, np.maximum(values, 0.0), axis=1)
+    x = np.maximum(signed, 0.0)
     return BatchLPSolution(
         converged=finished & primal & dual,
         x=x,
