@@ -43,10 +43,11 @@ class BatchAnswers:
 
     def __init__(self, count: int, **columns: Column) -> None:
         self.count = count
-        self.columns: dict[str, NDArray[Any]] = {
-            name: np.full((count, *column.shape), column.fill, dtype=column.dtype)
-            for name, column in columns.items()
-        }
+        self.columns: dict[str, NDArray[Any]] = {}
+        for name, column in columns.items():
+            array = np.empty((count, *column.shape), dtype=column.dtype)
+            array.fill(column.fill)
+            self.columns[name] = array
         self.settled = np.zeros(count, dtype=bool)
 
     def __getitem__(self, name: str) -> NDArray[Any]:
