@@ -12,9 +12,10 @@ feasible for the dual ``max bᵀy s.t. Aᵀy ≤ c``.
    negative, that row leaves and the ratio test on the reduced costs picks the entering
    column; the basis inverse is kept by rank-one updates.
 
-Each problem runs on its own in a compiled kernel (numba, one thread), a few microseconds
-for a grasp's LP. On random grasp problems the crash vertex is nearly optimal (about two dual
-pivots on average). A problem whose final basis does not pass an independent optimality check
+Each problem runs on its own in a compiled kernel (numba, one thread, NumPy's error model: a
+division by zero gives inf or NaN, never an exception), a few microseconds for a grasp's LP.
+On random grasp problems the crash vertex is nearly optimal (about two dual pivots on
+average). A problem whose final basis does not pass an independent optimality check
 — ``x_B = A_B⁻¹ b ≥ 0`` and reduced costs ``c − Aᵀy ≥ 0`` with residuals recomputed from the
 original data, in NumPy — is reported as not converged, for a more robust solver to take;
 nothing is guessed. A problem found primal infeasible (a crash ray that nothing blocks, or a
@@ -38,7 +39,7 @@ _TINY = float(np.finfo(np.float64).tiny)
 """The least slack a crash step weighs a rate against (a zero slack still blocks first)."""
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _dot(x, y):  # pragma: no cover - compiled
     """``x · y`` by a loop: for vectors of a few entries, cheaper than a BLAS call."""
     total = 0.0
@@ -47,7 +48,7 @@ def _dot(x, y):  # pragma: no cover - compiled
     return total
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True, inline="always", error_model="numpy")
 def _transposed_product(A, vector, out):  # pragma: no cover - compiled
     """``out = Aᵀ vector``, row by row of ``A``: the inner loop runs along a row (SIMD)."""
     out[:] = 0.0
@@ -57,7 +58,7 @@ def _transposed_product(A, vector, out):  # pragma: no cover - compiled
             out[j] += A[i, j] * weight
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _crash(A, b, c, scale, basis, slack, tight, ray, frame, direction, rate):  # pragma: no cover
     """Ray shooting from ``y = 0`` to a dual vertex; fills ``basis``, ``slack``, ``tight``.
 
@@ -110,7 +111,7 @@ def _crash(A, b, c, scale, basis, slack, tight, ray, frame, direction, rate):  #
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _invert(A, basis, inverse, work):  # pragma: no cover - compiled
     """``inverse = B⁻¹``, ``B = A[:, basis]``, by Gauss–Jordan with partial pivoting.
 
@@ -148,7 +149,7 @@ def _invert(A, basis, inverse, work):  # pragma: no cover - compiled
     return True
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _dual_simplex(A, b, c, scale, basis, values, duals, ray, scratch):  # pragma: no cover
     """The crash, then dual simplex pivots (Chvátal, ch. 10) on one problem, in place.
 
@@ -222,7 +223,7 @@ def _dual_simplex(A, b, c, scale, basis, values, duals, ray, scratch):  # pragma
     return False, MAX_PIVOTS
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _solve_all(A, b, c, scale, basis, values, duals, finished, rays):  # pragma: no cover
     """:func:`_dual_simplex` on every problem of the batch ``A (N, m, n)``.
 
