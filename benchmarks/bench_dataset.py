@@ -54,7 +54,7 @@ def metric_costs(name: str) -> None:
         "epsilon_linear": lambda: quality.epsilon(grasp, torque_scale=scale),
         "epsilon_linf": lambda: quality.epsilon(grasp, "Linf", torque_scale=scale),
         "min_friction": lambda: quality.min_friction(grasp),
-        "volume": lambda: quality.volume(grasp, "L1", 8, scale),
+        "volume": lambda: quality.volume(grasp, "L1", edges=8, torque_scale=scale),
         "sigma_min": lambda: quality.min_singular(grasp, scale),
         "isotropy": lambda: quality.isotropy(grasp, scale),
     }

@@ -33,7 +33,7 @@ def per_grasp_loop(
 ) -> list[gk.ForceResult]:
     """``contact_forces`` on each grasp alone."""
     return [
-        gk.contact_forces(grasps[i], wrench[i], objective, cone, EDGES)
+        gk.contact_forces(grasps[i], wrench[i], objective, cone, edges=EDGES)
         for i in range(grasps.batch_shape[0])
     ]
 

@@ -159,7 +159,7 @@ def bench_contact_forces(grasps: gk.Grasp, count: int) -> None:
 
     def loop() -> list:
         return [
-            gk.contact_forces(grasps[i], wrench, "min_normal_sum", "linear", EDGES)
+            gk.contact_forces(grasps[i], wrench, "min_normal_sum", "linear", edges=EDGES)
             for i in range(count)
         ]
 
@@ -256,7 +256,7 @@ def bench_exact_epsilon(grasps: gk.Grasp) -> None:
     print(f"  bracket   max relative width {np.max(width):.2e} (tol 1e-6); "
           f"NaN: {int(np.isnan(exact.value).sum())}")  # fmt: skip
     for edges in (8, 16, 64):
-        linear = gk.quality.epsilon(grasps, "L1", "linear", edges, 1.0)
+        linear = gk.quality.epsilon(grasps, "L1", "linear", edges=edges, torque_scale=1.0)
         gap = exact.lower[closed] - linear[closed]
         below = bool(np.all(gap >= -1e-12))
         print(f"  {edges:3d} edges: linearised below exact by {np.mean(gap):.2e} on average, "

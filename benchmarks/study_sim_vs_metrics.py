@@ -433,7 +433,16 @@ def step_margin(found: dict, obj: objects.GraspObject, protocol: DexGraspBench) 
     inertia = axes @ np.diag(moments) @ axes.T
     centre = found["centre"]
     return min(
-        step_response(points, normals, forces, mu, wrench, centre, inertia, protocol).margin
+        step_response(
+            points,
+            normals,
+            forces,
+            mu,
+            wrench=wrench,
+            centre=centre,
+            inertia=inertia,
+            protocol=protocol,
+        ).margin
         for wrench in protocol.wrenches
     )
 

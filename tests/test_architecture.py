@@ -7,8 +7,11 @@ imports alike), so a lazy import inside a function cannot hide a cycle either.
 from __future__ import annotations
 
 import ast
+import importlib
+import inspect
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -357,3 +360,61 @@ def test_the_model_check_finder_finds_checks():
         "same = type(m) is gk.EllipticSoftFinger\n"
     )
     assert concrete_model_checks(source) == [1, 3, 5]
+
+
+MAX_POSITIONAL = 4
+"""The most positional parameters of a public function with more than five: the rest are
+keyword-only (``*``), so a call names its options."""
+
+LONG_SIGNATURE = 5
+
+
+def long_positional_signatures(functions: dict[str, Callable]) -> dict[str, int]:
+    """The functions of more than :data:`LONG_SIGNATURE` parameters with more than
+    :data:`MAX_POSITIONAL` positional ones, with their count of positional parameters."""
+    positional = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+    found = {}
+    for name, function in functions.items():
+        parameters = inspect.signature(function).parameters.values()
+        count = sum(parameter.kind in positional for parameter in parameters)
+        if len(parameters) > LONG_SIGNATURE and count > MAX_POSITIONAL:
+            found[name] = count
+    return found
+
+
+def public_functions() -> dict[str, Callable]:
+    """Every public function defined in a public module of the package, by qualified name."""
+    functions = {}
+    for name in sorted(all_modules()):
+        if any(part.startswith("_") for part in name.split(".")):
+            continue
+        module = importlib.import_module(name)
+        for attribute, value in vars(module).items():
+            if (
+                not attribute.startswith("_")
+                and inspect.isfunction(value)
+                and value.__module__ == name
+            ):
+                functions[f"{name}.{attribute}"] = value
+    return functions
+
+
+def test_long_public_signatures_are_keyword_only_after_the_first_few():
+    functions = public_functions()
+    assert "graspkit.kinematics.rolling.integrate" in functions
+    found = long_positional_signatures(functions)
+    assert found == {}
+
+
+def test_the_signature_finder_finds_long_positional_signatures():
+    def long(a, b, c, d, e, f=0):
+        pass
+
+    def keyword_only(a, b, c, d, *, e, f=0):
+        pass
+
+    def short(a, b, c, d, e):
+        pass
+
+    found = long_positional_signatures({"long": long, "kw": keyword_only, "short": short})
+    assert found == {"long": 6}

@@ -348,7 +348,9 @@ def test_slice_support_matches_the_slice_of_qhulls_hull(norm) -> None:
     rng = np.random.default_rng(1)
     directions = rng.normal(size=(40, 3))
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
-    values, maximisers = support_module.slice_support(grasp, norm, edges, 1.0, keep, directions)
+    values, maximisers = support_module.slice_support(
+        grasp, norm, edges=edges, torque_scale=1.0, keep=keep, directions=directions
+    )
     np.testing.assert_allclose(values, np.max(directions @ corners.T, axis=1), atol=1e-9)
     np.testing.assert_allclose(np.sum(maximisers * directions, axis=1), values, atol=1e-12)
 

@@ -46,7 +46,7 @@ def test_contact_and_pose_stay_consistent(pair: str, motion: str) -> None:
     finger, obj, st0 = PAIRS[pair]
     times = np.linspace(0.0, 1.0, 41)
     trajectory = rl.integrate(
-        finger, obj, st0, MOTIONS[motion], (0.0, 1.0), rtol=1e-10, t_eval=times
+        finger, obj, st0, MOTIONS[motion], t_span=(0.0, 1.0), rtol=1e-10, t_eval=times
     )
     np.testing.assert_allclose(trajectory.t, times)
     residuals = trajectory.residuals()
@@ -60,7 +60,7 @@ def test_a_misplaced_contact_angle_breaks_consistency() -> None:
     original = rl.psi_matrix
     try:
         rl.psi_matrix = lambda psi: original(psi).T @ np.diag([1.0, -1.0])
-        bad = rl.integrate(finger, obj, st0, MOTIONS["rolling"], (0.0, 1.0))
+        bad = rl.integrate(finger, obj, st0, MOTIONS["rolling"], t_span=(0.0, 1.0))
     finally:
         rl.psi_matrix = original
     assert max(bad.residuals().values()) > 1e-4
@@ -71,7 +71,7 @@ def test_ball_rolled_through_theta_moves_its_contact_by_rho_theta() -> None:
     finger, obj = sf.Sphere(rho), sf.Plane()
     st0 = rl.ContactState([0.0, 0.0], [0.0, 0.0], 0.0)
     trajectory = rl.integrate(
-        finger, obj, st0, lambda t: ([0, 0, 0], [rate, 0.0, 0.0]), (0.0, duration)
+        finger, obj, st0, lambda t: ([0, 0, 0], [rate, 0.0, 0.0]), t_span=(0.0, duration)
     )
     travelled = np.linalg.norm(trajectory.states[-1, 2:4] - trajectory.states[0, 2:4])
     assert travelled == pytest.approx(rho * rate * duration, rel=1e-9)
@@ -83,7 +83,7 @@ def test_rolling_around_a_latitude_turns_psi_by_minus_two_pi_sin_u0() -> None:
     st0 = rl.ContactState([u0, 0.0], [0.0, 0.0], 0.0)
     # ω_x = cos u0 makes v̇_f = 1 with u_f fixed: one loop in 2π.
     trajectory = rl.integrate(
-        finger, obj, st0, lambda t: ([0, 0, 0], [np.cos(u0), 0.0, 0.0]), (0.0, 2 * np.pi)
+        finger, obj, st0, lambda t: ([0, 0, 0], [np.cos(u0), 0.0, 0.0]), t_span=(0.0, 2 * np.pi)
     )
     np.testing.assert_allclose(trajectory.states[:, 0], u0, atol=1e-9)
     assert trajectory.states[-1, 4] - trajectory.states[0, 4] == pytest.approx(
@@ -94,17 +94,17 @@ def test_rolling_around_a_latitude_turns_psi_by_minus_two_pi_sin_u0() -> None:
 def test_rolling_fields_are_the_rates_of_unit_rolling() -> None:
     finger, obj, st = PAIRS["torus on ellipsoid"]
     first, second = rl.rolling_fields(finger, obj, st)
-    combined = rl.contact_rates(finger, obj, st, [0, 0, 0], [0.3, -0.8, 0.0]).as_vector()
+    combined = rl.contact_rates(finger, obj, st, v=[0, 0, 0], omega=[0.3, -0.8, 0.0]).as_vector()
     np.testing.assert_allclose(combined, 0.3 * first - 0.8 * second, atol=1e-13)
 
 
 def test_rigidity_and_singular_curvature_are_rejected() -> None:
     finger, obj, st = PAIRS["sphere on plane"]
     with pytest.raises(ValueError, match="v_z"):
-        rl.contact_rates(finger, obj, st, [0, 0, 0.1], [0, 0, 0])
+        rl.contact_rates(finger, obj, st, v=[0, 0, 0.1], omega=[0, 0, 0])
     flat = rl.ContactState([0.0, 0.0], [0.0, 0.0], 0.0)
     with pytest.raises(ValueError, match="relative curvature"):
-        rl.contact_rates(sf.Plane(), sf.Plane(), flat, [0, 0, 0], [1.0, 0, 0])
+        rl.contact_rates(sf.Plane(), sf.Plane(), flat, v=[0, 0, 0], omega=[1.0, 0, 0])
     with pytest.raises(ValueError, match="alpha_f"):
         rl.ContactState([0.0], [0.0, 0.0], 0.0)
 
@@ -114,7 +114,7 @@ def test_reaching_a_pole_stops_with_an_error_naming_the_time() -> None:
     st0 = rl.ContactState([1.2, 0.0], [0.0, 0.0], 0.0)
     # α̇_f = (−ω_y, ...): ω_y = −1 drives u_f up to the pole at π/2 in about 0.37 s.
     with pytest.raises(sf.ChartError, match=r"finger chart .* at t = 0\.3"):
-        rl.integrate(finger, obj, st0, lambda t: ([0, 0, 0], [0.0, -1.0, 0.0]), (0.0, 1.0))
+        rl.integrate(finger, obj, st0, lambda t: ([0, 0, 0], [0.0, -1.0, 0.0]), t_span=(0.0, 1.0))
 
 
 @pytest.mark.parametrize("samples", [2, 7, 101, 121, 250])
@@ -170,6 +170,8 @@ def test_bad_poses_and_samples_are_refused() -> None:
     skewed = np.eye(4)
     skewed[0, 0] = 2.0
     with pytest.raises(ValueError, match="pose0"):
-        rl.integrate(finger, obj, start, lambda t: ([0, 0, 0], [1, 0, 0]), (0, 1), pose0=skewed)
+        rl.integrate(
+            finger, obj, start, lambda t: ([0, 0, 0], [1, 0, 0]), t_span=(0, 1), pose0=skewed
+        )
     with pytest.raises(ValueError, match="samples"):
         rl.integrate_piecewise(finger, obj, start, [(1.0, [0, 0, 0], [1, 0, 0])], samples=1)

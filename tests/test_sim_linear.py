@@ -41,7 +41,9 @@ def oscillator(protocol: sim.DexGraspBench, fingers: int):
 def test_an_antipodal_pair_under_a_push_along_its_axis_is_a_damped_oscillator() -> None:
     protocol = sim.DexGraspBench()
     push = np.array([1.0, 0, 0, 0, 0, 0])
-    response = step_response(PAIR, -PAIR / R, SQUEEZE, 0.5, push, np.zeros(3), INERTIA)
+    response = step_response(
+        PAIR, -PAIR / R, SQUEEZE, 0.5, wrench=push, centre=np.zeros(3), inertia=INERTIA
+    )
     x, _ = oscillator(protocol, 2)
     assert np.allclose(response.displacement, x, rtol=0, atol=1e-12)
     assert x.max() > 1.1 * x[-1]  # the overshoot the static test does not see
@@ -56,7 +58,9 @@ def test_a_push_across_an_antipodal_pair_loads_friction_with_the_overshoot() -> 
     # the margin is μ 5 N less its peak, which the finger masses and the overshoot raise.
     protocol = sim.DexGraspBench()
     push = np.array([0, 1.0, 0, 0, 0, 0])
-    response = step_response(PAIR, -PAIR / R, SQUEEZE, 0.5, push, np.zeros(3), INERTIA)
+    response = step_response(
+        PAIR, -PAIR / R, SQUEEZE, 0.5, wrench=push, centre=np.zeros(3), inertia=INERTIA
+    )
     _, acceleration = oscillator(protocol, 2)  # per unit push
     tangential = np.abs(protocol.mass * acceleration - 1.0) / 2.0
     assert response.margin == pytest.approx(0.5 * 5.0 - tangential.max(), abs=1e-9)
@@ -82,7 +86,9 @@ def test_the_object_obeys_newtons_law_under_the_contact_forces(directions, load)
     protocol = sim.DexGraspBench(timestep=1e-4, hold_time=0.05)
     wrench = np.array(load) * [1, 1, 1, 0.02, 0.02, 0.02]
     preload = np.zeros_like(points)
-    response = step_response(points, normals, preload, 0.5, wrench, 0, INERTIA, protocol)
+    response = step_response(
+        points, normals, preload, 0.5, wrench=wrench, centre=0, inertia=INERTIA, protocol=protocol
+    )
     q, f = response.motion, response.forces[1:-1]
     acceleration = (q[2:] - 2 * q[1:-1] + q[:-2]) / protocol.timestep**2
     force = f.sum(axis=1) + wrench[:3]
@@ -106,7 +112,14 @@ def test_mujocos_point_world_at_a_fine_step_follows_the_linear_model() -> None:
     preload = replay._pressing_forces(grasp, np.asarray(grasp.rotations)[None], protocol)[0]
     for wrench, moved in zip(protocol.wrenches, simulated.displacement, strict=True):
         linear = step_response(
-            points, -points / R, preload, 0.6, wrench, np.zeros(3), INERTIA, protocol
+            points,
+            -points / R,
+            preload,
+            0.6,
+            wrench=wrench,
+            centre=np.zeros(3),
+            inertia=INERTIA,
+            protocol=protocol,
         )
         assert linear.margin > 0  # it sticks: the model applies
         assert moved == pytest.approx(linear.displacement.max(), rel=0.05)
@@ -115,8 +128,14 @@ def test_mujocos_point_world_at_a_fine_step_follows_the_linear_model() -> None:
 def test_bad_input_names_the_argument() -> None:
     push = np.zeros(6)
     with pytest.raises(InputError, match="wrench"):
-        step_response(PAIR, -PAIR / R, SQUEEZE, 0.5, push[:3], np.zeros(3), INERTIA)
+        step_response(
+            PAIR, -PAIR / R, SQUEEZE, 0.5, wrench=push[:3], centre=np.zeros(3), inertia=INERTIA
+        )
     with pytest.raises(InputError, match="normals"):
-        step_response(PAIR, -PAIR[:1] / R, SQUEEZE, 0.5, push, np.zeros(3), INERTIA)
+        step_response(
+            PAIR, -PAIR[:1] / R, SQUEEZE, 0.5, wrench=push, centre=np.zeros(3), inertia=INERTIA
+        )
     with pytest.raises(InputError, match="preload"):
-        step_response(PAIR, -PAIR / R, [np.nan] * 3, 0.5, push, np.zeros(3), INERTIA)
+        step_response(
+            PAIR, -PAIR / R, [np.nan] * 3, 0.5, wrench=push, centre=np.zeros(3), inertia=INERTIA
+        )

@@ -180,7 +180,7 @@ def test_every_returned_grasp_meets_the_spacing(spacing: float, fingers: int, se
     assert found.evaluations == 64 and 0 <= found.rejected <= 64 - 16
     if spacing == 0.0:
         assert found.rejected == 0
-    pairs = synthesis.antipodal(BOX, 30, 0.5, seed, candidates=300, min_spacing=spacing)
+    pairs = synthesis.antipodal(BOX, 30, 0.5, seed=seed, candidates=300, min_spacing=spacing)
     assert np.all(pairwise_gaps(pairs.positions) >= spacing)
 
 

@@ -77,7 +77,7 @@ def test_every_figure_renders(tmp_path: Path) -> None:
         sf.Plane(),
         rl.ContactState([0, 0], [0, 0], 0),
         lambda t: ([0, 0, 0], [1.0, 0.5, 0]),
-        (0, 1.0),
+        t_span=(0, 1.0),
         t_eval=np.linspace(0, 1, 30),
     )
     figures = {

@@ -292,7 +292,14 @@ def grasp(args: argparse.Namespace) -> int:
     gravity = np.asarray(GRAVITY)
     evaluation = scenes.evaluate(scene, theta, pose, models, mass=args.mass, gravity=gravity)
     report = hand_grasp_report(
-        args.hand, args.object, evaluation, pose, quaternion, reasons, args.mass, gravity
+        args.hand,
+        args.object,
+        evaluation,
+        palm_pose=pose,
+        quaternion=quaternion,
+        reasons=reasons,
+        mass=args.mass,
+        gravity=gravity,
     )
     if found is not None:
         report["search"] = hand_search_rows(found)

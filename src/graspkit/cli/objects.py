@@ -92,7 +92,7 @@ def sample(args: argparse.Namespace) -> int:
             grasp = Grasp.from_normals(points[chunk], normals[chunk], model, obj.center_of_mass)
             edges = args.edges
             parts["epsilon"].append(quality.epsilon(grasp, "L1", edges=edges, torque_scale=scale))
-            parts["volume"].append(quality.volume(grasp, "L1", edges, scale))
+            parts["volume"].append(quality.volume(grasp, "L1", edges=edges, torque_scale=scale))
             parts["min_singular"].append(quality.min_singular(grasp, scale))
             parts["isotropy"].append(quality.isotropy(grasp, scale))
     metrics = {

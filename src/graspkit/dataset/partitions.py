@@ -171,7 +171,7 @@ def metrics(grasp: Any, scale: float, edges: int) -> dict[str, Any]:
         "epsilon_linear": quality.epsilon(grasp, "L1", edges=edges, torque_scale=scale),
         "epsilon_linf": quality.epsilon(grasp, "Linf", edges=edges, torque_scale=scale),
         "min_friction": quality.min_friction(grasp),
-        "volume": quality.volume(grasp, "L1", edges, scale),
+        "volume": quality.volume(grasp, "L1", edges=edges, torque_scale=scale),
         "sigma_min": quality.min_singular(grasp, scale),
         "isotropy": quality.isotropy(grasp, scale),
     }

@@ -114,6 +114,7 @@ def hand_grasp_report(
     hand_name: str,
     object_name: str,
     evaluation: Any,
+    *,
     palm_pose: np.ndarray,
     quaternion: np.ndarray,
     reasons: list[str] | None = None,

@@ -146,6 +146,7 @@ def contact_rates(
     finger: Surface,
     obj: Surface,
     st: ContactState,
+    *,
     v: ArrayLike,
     omega: ArrayLike,
     check: bool = True,
@@ -219,8 +220,8 @@ def rolling_fields(
 
     """
     zero = np.zeros(3)
-    first = contact_rates(finger, obj, st, zero, [1.0, 0.0, 0.0]).as_vector()
-    second = contact_rates(finger, obj, st, zero, [0.0, 1.0, 0.0]).as_vector()
+    first = contact_rates(finger, obj, st, v=zero, omega=[1.0, 0.0, 0.0]).as_vector()
+    second = contact_rates(finger, obj, st, v=zero, omega=[0.0, 1.0, 0.0]).as_vector()
     return first, second
 
 
@@ -428,6 +429,7 @@ def integrate(
     obj: Surface,
     st0: ContactState,
     inputs: Callable[[float], tuple[ArrayLike, ArrayLike]],
+    *,
     t_span: tuple[float, float],
     pose0: ArrayLike | None = None,
     rtol: float = INTEGRATION_RTOL,
@@ -475,7 +477,7 @@ def integrate(
     def rates(t: float, y: NDArray) -> NDArray:
         st = ContactState.from_vector(y[:5])
         v, omega = inputs(t)
-        eta_dot = contact_rates(finger, obj, st, v, omega, check=False).as_vector()
+        eta_dot = contact_rates(finger, obj, st, v=v, omega=omega, check=False).as_vector()
         contact_frame = finger.frame(st.alpha_f, check=False)
         contact_point = finger.point(st.alpha_f, check=False)
         linear, angular = _twist_parts(v, omega)
@@ -517,6 +519,7 @@ def integrate_piecewise(
     obj: Surface,
     st0: ContactState,
     segments: list[tuple[float, ArrayLike, ArrayLike]],
+    *,
     samples: int = 101,
     rtol: float = INTEGRATION_RTOL,
     atol: float = INTEGRATION_ATOL,
@@ -575,7 +578,7 @@ def integrate_piecewise(
             obj,
             state,
             lambda t, v=v, omega=omega: (v, omega),
-            (start, end),
+            t_span=(start, end),
             pose0=pose,
             rtol=rtol,
             atol=atol,

@@ -147,6 +147,7 @@ def _device(device: str | None) -> torch.device:
 
 def train(
     dataset: str | Path | LabelledGrasps,
+    *,
     epochs: int = defaults.LEARN_EPOCHS,
     seed: int = defaults.SEED,
     holdout: Sequence[str] | float | None = None,

@@ -123,6 +123,7 @@ def evaluate(
     theta: ArrayLike,
     palm_pose: ArrayLike,
     models: ContactModel | list[ContactModel],
+    *,
     mass: float = defaults.OBJECT_MASS,
     gravity: ArrayLike = (0.0, 0.0, -9.81),
 ) -> Evaluation:

@@ -74,6 +74,7 @@ def step_response(
     normals: NDArray,
     preload: NDArray,
     mu: float | NDArray,
+    *,
     wrench: NDArray,
     centre: NDArray,
     inertia: NDArray,

@@ -45,7 +45,14 @@ def support_epsilon_index(
     proven = closure.status == ClosureStatus.CLOSURE
     run_tol = EPA_POLYTOPE_RTOL if cone == "linear" else tol
     bracket = boundary_distance(
-        grasp, norm, cone, edges, scales, closure.certificate, proven, run_tol
+        grasp,
+        norm,
+        cone,
+        edges,
+        scales=scales,
+        certificate=closure.certificate,
+        wanted=proven,
+        tol=run_tol,
     )
     converged = proven & (bracket.outcome == CONVERGED)
     index.settle(converged, value=bracket.lower[converged], weakest=bracket.normal[converged])

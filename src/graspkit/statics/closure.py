@@ -242,13 +242,24 @@ def force_closure(
         rank.reshape(-1)[rows], margins.reshape(-1)[rows] = decided.rank, decided.margin
         variables.reshape(-1, n)[rows] = decided.variables
         wrench.reshape(-1, p)[rows] = decided.wrench
-    return closure_result(grasp, layout, scale, status, solver, rank, margins, variables, wrench)
+    return closure_result(
+        grasp,
+        layout,
+        scale,
+        status=status,
+        solver=solver,
+        rank=rank,
+        margins=margins,
+        variables=variables,
+        wrench=wrench,
+    )
 
 
 def closure_result(
     grasp: Grasp,
     layout: ConeLayout,
     scale: NDArray[np.float64],
+    *,
     status: NDArray[np.object_],
     solver: NDArray[np.object_],
     rank: NDArray[np.intp],

@@ -176,6 +176,7 @@ def contact_forces(
     wrench: ArrayLike,
     objective: str | None = None,
     cone: str = "exact",
+    *,
     edges: int = 8,
     max_normal: float = 1.0,
 ) -> ForceResult:

@@ -355,10 +355,10 @@ class _Search:
             grasp = self.grasp[row].with_models(_models_at(self.grasp, ref.mu))
             layout = _layout_at(grasp, ref.mu)
             got = ref.outcome
-            texts = [np.array(field, dtype=object) for field in (got.status, got.solver_status)]
-            numbers = [np.asarray(field) for field in (got.rank, got.margin)]
-            certificate = (got.variables, got.wrench)
-            return closure_result(grasp, layout, self.scale[row], *texts, *numbers, *certificate)
+            status, solver = (np.array(f, dtype=object) for f in (got.status, got.solver_status))
+            answers = {"status": status, "solver": solver, "rank": np.asarray(got.rank)}
+            answers |= {"margins": np.asarray(got.margin), "variables": got.variables}
+            return closure_result(grasp, layout, self.scale[row], **answers, wrench=got.wrench)
         return _single(ref)
 
 

@@ -179,6 +179,7 @@ def epsilon(
     grasp: Grasp,
     norm: str = "L1",
     cone: str = "linear",
+    *,
     edges: int = EDGES,
     torque_scale: float | None = None,
     tol: float = EPSILON_TOL,
@@ -294,6 +295,7 @@ def _pack(
 def volume(
     grasp: Grasp,
     norm: str = "L1",
+    *,
     edges: int = 8,
     torque_scale: float | None = None,
     return_details: bool = False,
@@ -431,6 +433,7 @@ def resistance(
 
 def summary(
     grasp: Grasp,
+    *,
     edges: int = 8,
     torque_scale: float | None = None,
     external_wrench: ArrayLike | None = None,

@@ -292,6 +292,7 @@ def boundary_distance(
     norm: str,
     cone: str,
     edges: int,
+    *,
     scales: NDArray[np.float64],
     certificate: NDArray[np.float64],
     wanted: NDArray[np.bool_],
@@ -407,6 +408,7 @@ def _pool(threads: int) -> ThreadPoolExecutor:
 def slice_support(
     grasp: Grasp,
     norm: str,
+    *,
     edges: int,
     torque_scale: float,
     keep: slice,

@@ -92,6 +92,7 @@ class Scored:
 def climb(
     o: GraspObject,
     fingers: int,
+    *,
     total: int,
     size: int,
     spacing: float,

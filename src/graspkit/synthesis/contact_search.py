@@ -244,10 +244,29 @@ def search(
     try:
         if proposer == "learned":
             scored = rank_and_polish(
-                o, k, contact, total, size, spacing, rng, evaluate, report, learned, pool
+                o,
+                k,
+                contact,
+                total=total,
+                size=size,
+                spacing=spacing,
+                rng=rng,
+                evaluate=evaluate,
+                report=report,
+                learned=learned,
+                pool=pool,
             )
         else:
-            scored = climb(o, k, total, size, spacing, rng, evaluate, report)
+            scored = climb(
+                o,
+                k,
+                total=total,
+                size=size,
+                spacing=spacing,
+                rng=rng,
+                evaluate=evaluate,
+                report=report,
+            )
     finally:
         if bar is not None:
             bar.close()

@@ -70,6 +70,7 @@ def rank_and_polish(
     o: GraspObject,
     fingers: int,
     contact: ContactModel,
+    *,
     total: int,
     size: int,
     spacing: float,

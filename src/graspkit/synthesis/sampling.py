@@ -175,6 +175,7 @@ def antipodal(
     o: GraspObject,
     n: int,
     mu: float = defaults.MU,
+    *,
     seed: int = defaults.SEED,
     candidates: int = ANTIPODAL_CANDIDATES,
     min_spacing: float = 0.0,

@@ -246,7 +246,12 @@ def _linf_slice(g, edges: int, details, keep: slice, fix: str, wrenches) -> Figu
     corners = None
     if details.value > 0:
         _, corners = slice_support(
-            g, "Linf", edges, float(details.torque_scale), keep, _sphere_directions()
+            g,
+            "Linf",
+            edges=edges,
+            torque_scale=float(details.torque_scale),
+            keep=keep,
+            directions=_sphere_directions(),
         )
     return _slice_figure("Grasp wrench space (Linf)", corners, details.value, wrenches[keep], fix)
 
