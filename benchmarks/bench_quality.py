@@ -99,17 +99,24 @@ def clarabel_closure(grasps: gk.Grasp, mu: float) -> np.ndarray:
     return np.array(margins)
 
 
+CLOSURE_REPEAT = 5
+"""Timed calls of each side of the exact-cone closure comparison (the best one counts)."""
+
+
 def bench_exact_closure(grasps: gk.Grasp) -> None:
     """Exact-cone closure: the plain Clarabel loop against force_closure, both margins."""
     count = grasps.batch_shape[0]
-    base_margins, base_time = timed(clarabel_closure, grasps, MU, repeat=2)
+    base_margins, base_time = timed(clarabel_closure, grasps, MU, repeat=CLOSURE_REPEAT)
     for margin in ("optimal", "bound"):
-        exact, fast_time = timed(gk.force_closure, grasps, "exact", EDGES, margin, repeat=10)
+        exact, fast_time = timed(
+            gk.force_closure, grasps, "exact", EDGES, margin, repeat=CLOSURE_REPEAT
+        )
         conic = ~np.char.startswith(exact.solver_status.astype(str), "batched LP filter")
         both = conic & np.isfinite(base_margins) & np.isfinite(exact.margin)
         same_sign = (base_margins > gk.tolerances.MARGIN_TOL) == exact.is_closure
         bounded = ~conic & exact.is_closure
-        excess = np.max(exact.margin[bounded] - base_margins[bounded], initial=-np.inf)
+        excess = exact.margin[bounded] - base_margins[bounded]
+        excess = f"{np.max(excess):.1e}" if excess.size else "n/a (none settled by the filter)"
         difference = np.max(np.abs(base_margins[both] - exact.margin[both]), initial=0.0)
         report(
             f"force closure, exact cones, margin={margin!r}, {count} grasps "
@@ -119,7 +126,7 @@ def bench_exact_closure(grasps: gk.Grasp) -> None:
             fast_time,
             f"max |margin difference| {difference:.2e} on the {int(conic.sum())} solved by "
             f"Clarabel; the filter's closure margins exceed the loop's d* by at most "
-            f"{excess:.1e}; decisions agree with "
+            f"{excess}; decisions agree with "
             f"d* > MARGIN_TOL: {int(same_sign.sum())}/{count}; "
             f"all verify: {bool(np.all(exact.verify()))}; "
             f"inconclusive: {int(np.sum(exact.status == gk.ClosureStatus.INCONCLUSIVE))}",

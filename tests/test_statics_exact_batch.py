@@ -14,6 +14,8 @@ import pytest
 from scipy.spatial import ConvexHull
 
 import graspkit as gk
+from graspkit._solvers.conic import PROGRAMS_PER_THREAD
+from graspkit.statics import _closure_conic as closure_conic
 from graspkit.statics import closure as closure_module
 from graspkit.statics._closure_conic import closure_program
 from graspkit.statics._formulation import cone_layout, normalised_grasp_map
@@ -221,15 +223,23 @@ def test_pyramids_are_inscribed_and_circumscribed(edges: int) -> None:
     assert Counter(np.round(inner_margin, 9).tolist())[0.0] == inner.to_forces.shape[1]
 
 
-def test_batched_conic_decisions_match_fresh_solves_and_do_not_depend_on_the_batch() -> None:
+def test_batched_conic_decisions_match_fresh_solves_and_do_not_depend_on_the_batch(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     """The shared Clarabel solver (one set-up, updated values) gives each grasp's fresh answer.
 
     Margins agree with a fresh ``ConicProgram.solve`` per grasp to the solver's tolerance, and
-    a grasp's answer is the same, bit for bit, alone or in any batch (the solver's pattern does
-    not depend on the batch).
+    a grasp's answer is the same, bit for bit, alone or in any batch, in threads or not (the
+    solver's pattern does not depend on the batch, and a solve carries nothing to the next).
     """
-    grasps = random_sphere_grasps(seed=21, count=60, contacts=4, model=gk.HardFinger(0.5))
+    count = 3 * PROGRAMS_PER_THREAD + 8
+    grasps = random_sphere_grasps(seed=21, count=count, contacts=4, model=gk.HardFinger(0.5))
+    monkeypatch.setattr(closure_conic, "hull_threads", lambda: 3)
     batch = gk.force_closure(grasps, "exact")
+    monkeypatch.setattr(closure_conic, "hull_threads", lambda: 1)
+    serial = gk.force_closure(grasps, "exact")
+    np.testing.assert_array_equal(serial.margin, batch.margin)
+    np.testing.assert_array_equal(serial.status, batch.status)
     layout = cone_layout(grasps, "exact", 8)
     maps, _ = normalised_grasp_map(grasps)
     fresh = []
@@ -237,7 +247,7 @@ def test_batched_conic_decisions_match_fresh_solves_and_do_not_depend_on_the_bat
         program, objective = closure_program(layout, grasp_map)
         fresh.append(program.solve(objective).primal[-1])
     np.testing.assert_allclose(batch.margin, fresh, rtol=0.0, atol=1e-9)
-    for index in (0, 17, 59):
+    for index in (0, PROGRAMS_PER_THREAD + 1, count - 1):
         alone = gk.force_closure(grasps[index], "exact")
         assert alone.margin == batch.margin[index]
         assert alone.status == batch.status[index]

@@ -14,6 +14,7 @@ optimum; for an infeasible program the solver returns instead a Farkas certifica
 from __future__ import annotations
 
 from collections.abc import Iterator
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass
 from enum import Enum
@@ -25,6 +26,10 @@ from scipy import sparse
 
 from graspkit.errors import SolverError
 from graspkit.tolerances import SOLVER_TOL
+
+PROGRAMS_PER_THREAD = 64
+""":func:`solve_each` gives a thread no fewer programs than this (a solver's set-up and a
+thread's start cost about as much as a few solves)."""
 
 
 class SolveStatus(Enum):
@@ -255,6 +260,7 @@ def solve_each(
     linear: NDArray[np.float64],
     values: NDArray[np.float64],
     pattern: NDArray[np.bool_],
+    threads: int = 1,
 ) -> BatchConicSolution:
     """Solve many LPs/SOCPs that share ``program``'s blocks but not their matrix values.
 
@@ -266,7 +272,10 @@ def solve_each(
     on the batch makes each program's answer the same whatever else is solved with it.
     The programs should be scaled alike (no equilibration is applied). Answers are those of
     :meth:`ConicProgram.solve` up to the solver's tolerance; a NaN point is ``FAILED``
-    whatever the status says.
+    whatever the status says. With ``threads > 1`` contiguous shares of at least
+    :data:`PROGRAMS_PER_THREAD` programs are solved in threads, one solver each (Clarabel
+    releases the GIL while it solves; a solve carries nothing to the next, so the answers do
+    not depend on the share a program falls in).
 
     Parameters
     ----------
@@ -278,6 +287,8 @@ def solve_each(
         Clarabel's ``A`` of each program (``count ≥ 1``).
     pattern : ndarray of bool, shape (rows, num_vars)
         The entries that may be nonzero: every nonzero of ``values`` must be in it.
+    threads : int, optional
+        The most threads to solve in (default 1).
 
     Raises
     ------
@@ -291,29 +302,39 @@ def solve_each(
     columns, entries = np.nonzero(pattern.T)  # column-major: Clarabel's CSC order
     nonzeros = values[:, entries, columns]
     _, offset, cones = program.data()
-    matrix = sparse.csc_matrix((nonzeros[0], (entries, columns)), shape=(rows, num_vars))
     # Clarabel equilibrates once, at set-up, and scales updated values by those factors: the
     # first program's scaling would serve them all, so none is used (measured: margins of the
     # closure programs then within 3e-11 of fresh solves, 2e-10 with the first one's scaling).
     settings = _settings()
     settings.equilibrate_enable = False
-    primal, multipliers, names = [], [], []
-    with _clarabel(num_vars, rows):
-        solver = clarabel.DefaultSolver(
-            sparse.csc_matrix((num_vars, num_vars)),
-            np.asarray(linear, float),
-            matrix,
-            offset,
-            cones,
-            settings,
-        )
-        for index in range(count):
-            if index:
-                solver.update(A=nonzeros[index])
-            answer = solver.solve()
-            primal.append(answer.x)
-            multipliers.append(answer.z)
-            names.append(str(answer.status))
+
+    def solve_share(share: NDArray[np.float64]) -> list:
+        answers = []
+        with _clarabel(num_vars, rows):
+            solver = clarabel.DefaultSolver(
+                sparse.csc_matrix((num_vars, num_vars)),
+                np.asarray(linear, float),
+                sparse.csc_matrix((share[0], (entries, columns)), shape=(rows, num_vars)),
+                offset,
+                cones,
+                settings,
+            )
+            for index, share_values in enumerate(share):
+                if index:
+                    solver.update(A=share_values)
+                answers.append(solver.solve())
+        return answers
+
+    share_count = max(1, min(int(threads), count // PROGRAMS_PER_THREAD))
+    shares = np.array_split(nonzeros, share_count)
+    if share_count == 1:
+        answers = solve_share(nonzeros)
+    else:
+        with ThreadPoolExecutor(share_count, thread_name_prefix="graspkit-conic") as pool:
+            answers = [answer for part in pool.map(solve_share, shares) for answer in part]
+    primal = [answer.x for answer in answers]
+    multipliers = [answer.z for answer in answers]
+    names = [str(answer.status) for answer in answers]
     points = np.array(primal, dtype=float).reshape(count, num_vars)
     solver_status = np.array(names, dtype=object)
     status = np.array([_STATUS.get(name, SolveStatus.FAILED) for name in names], dtype=object)

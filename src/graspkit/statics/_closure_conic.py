@@ -31,6 +31,7 @@ from graspkit._solvers.conic import (
 )
 from graspkit.statics._certificates import internal_force_holds, separating_wrench_holds
 from graspkit.statics._formulation import ConeLayout
+from graspkit.statics.wrench_space import hull_threads
 from graspkit.tolerances import LEAST_SQUARES_RTOL, MARGIN_TOL
 
 SOLVER_CHUNK = 8192
@@ -155,7 +156,7 @@ def conic_decisions(layout: ConeLayout, grasp_maps: NDArray[np.float64]) -> Clos
         maps = grasp_maps[start : start + SOLVER_CHUNK]
         values = np.broadcast_to(fixed, (maps.shape[0], *fixed.shape)).copy()
         values[:, :p, :n] = -(maps @ layout.to_forces)
-        solution = solve_each(program, objective, values, pattern)
+        solution = solve_each(program, objective, values, pattern, threads=hull_threads())
         parts.append(
             accept_each(lambda: layout, maps, ranks[start : start + SOLVER_CHUNK], solution)
         )
