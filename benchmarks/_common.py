@@ -24,13 +24,14 @@ approach direction per hand; graspkit takes them as arguments."""
 SHADOW_APPROACH = (0.0, -1.0, 0.0)
 
 
-def timed(function, *args, repeat: int = 3):
-    """Result and the best wall time of ``repeat`` calls, after a warm-up call."""
-    function(*args)
+def timed(function, *args, repeat: int = 3, **options):
+    """Result and the best wall time of ``repeat`` calls ``function(*args, **options)``, after a
+    warm-up call."""
+    function(*args, **options)
     best = np.inf
     for _ in range(repeat):
         start = time.perf_counter()
-        result = function(*args)
+        result = function(*args, **options)
         best = min(best, time.perf_counter() - start)
     return result, best
 

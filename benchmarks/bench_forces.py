@@ -44,7 +44,9 @@ def compare(
     """Time both paths, print the comparison; return the ratio and max relative difference."""
     count = grasps.batch_shape[0]
     singles, base_time = timed(per_grasp_loop, grasps, wrench, objective, cone, repeat=1)
-    batched, fast_time = timed(gk.contact_forces, grasps, wrench, objective, cone, EDGES, repeat=5)
+    batched, fast_time = timed(
+        gk.contact_forces, grasps, wrench, objective, cone, edges=EDGES, repeat=5
+    )
     statuses = np.array([single.status for single in singles], dtype=object)
     feasible = statuses == gk.ForceStatus.FEASIBLE
     same = int(np.sum(statuses == batched.status))

@@ -172,7 +172,7 @@ def bench_contact_forces(grasps: gk.Grasp, count: int) -> None:
 
     singles, base_time = timed(loop, repeat=2)
     batched, fast_time = timed(
-        gk.contact_forces, grasps, wrench, "min_normal_sum", "linear", EDGES
+        gk.contact_forces, grasps, wrench, "min_normal_sum", "linear", edges=EDGES
     )
     statuses = np.array([single.status for single in singles], dtype=object)
     values = np.array([single.value for single in singles])
@@ -218,7 +218,9 @@ def bench_linf(grasps: gk.Grasp, baseline_count: int) -> None:
         return np.array([qhull_distance(minkowski_points(w, 4)) for w in wrenches])
 
     base_eps, base_time = timed(hulls, repeat=1)
-    eps, fast_time = timed(gk.quality.epsilon, grasps, "Linf", "linear", EDGES, 1.0)
+    eps, fast_time = timed(
+        gk.quality.epsilon, grasps, "Linf", "linear", edges=EDGES, torque_scale=1.0
+    )
     per_base, per_fast = base_time / chosen.size, fast_time / count
     print(f"epsilon Linf, linearised cones, 4 contacts x {EDGES} edges ({9**4} Minkowski points)")
     print(f"  baseline  {per_base * 1e3:12.1f} ms/grasp  (ConvexHull, {chosen.size} grasps)")
@@ -239,8 +241,12 @@ def bench_many_contacts(count: int) -> None:
     points /= np.linalg.norm(points, axis=-1, keepdims=True)
     grasps = gk.Grasp.from_normals(points, -points + 0.3 * rng.normal(size=points.shape),
                                    gk.HardFinger(0.5))  # fmt: skip
-    eps, fast_time = timed(gk.quality.epsilon, grasps, "Linf", "linear", 16, 1.0, repeat=1)
-    single, single_time = timed(gk.quality.epsilon, grasps[0], "Linf", "linear", 16, 1.0)
+    eps, fast_time = timed(
+        gk.quality.epsilon, grasps, "Linf", "linear", edges=16, torque_scale=1.0, repeat=1
+    )
+    single, single_time = timed(
+        gk.quality.epsilon, grasps[0], "Linf", "linear", edges=16, torque_scale=1.0
+    )
     print(f"epsilon Linf, 20 contacts x 16 edges ({17**20:.1e} Minkowski points), {count} grasps")
     print(f"  graspkit  {fast_time / count * 1e3:12.2f} ms/grasp in a batch, "
           f"{single_time * 1e3:.2f} ms for one grasp alone")  # fmt: skip
@@ -312,7 +318,9 @@ def main() -> None:
     bench_exact_closure(grasps)
 
     base_eps, base_time = timed(hull_epsilon, wrenches, repeat=2)
-    eps, fast_time = timed(gk.quality.epsilon, grasps, "L1", "linear", EDGES, 1.0)
+    eps, fast_time = timed(
+        gk.quality.epsilon, grasps, "L1", "linear", edges=EDGES, torque_scale=1.0
+    )
     report(
         f"epsilon L1, linearised cones, {args.grasps} grasps (ConvexHull per grasp vs the "
         "expanding polytope)",
