@@ -20,7 +20,11 @@ def matrix_scale(matrix: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def internal_force_holds(
-    layout: ConeLayout, grasp_map: NDArray[np.float64], variables: NDArray[np.float64]
+    layout: ConeLayout,
+    grasp_map: NDArray[np.float64],
+    variables: NDArray[np.float64],
+    *,
+    full_rank: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.bool_]:
     """Whether ``variables`` prove force closure: full rank and a kernel point inside the cones.
 
@@ -28,7 +32,9 @@ def internal_force_holds(
     rank is p where ``R`` shows it clearly (:func:`clearly_nonsingular_factor`), else by the
     SVD (:func:`numerical_rank`); at rank p, ``variables`` (``(..., n)``, forces or generator
     weights) are projected onto ``ker A`` exactly (``z − Q Qᵀ z``) and must then lie strictly
-    inside the cones. NaN rows are False.
+    inside the cones. NaN rows are False. A caller that has already proven ``rank A = p``
+    (:func:`~graspkit._linalg.clearly_full_row_rank` of the same ``A``) passes ``full_rank``
+    (all True) and skips the rank test.
     """
     free = layout.free
     matrix = (grasp_map @ layout.to_forces)[..., free]
@@ -42,6 +48,8 @@ def internal_force_holds(
     full = np.zeros(variables.shape)
     full[..., free] = projected
     inside = layout.rows.margin(full) > 0.0
+    if full_rank is not None:
+        return inside & full_rank & np.all(np.isfinite(variables), axis=-1)
     full_rank = np.array(clearly_nonsingular_factor(upper, np.linalg.norm(matrix, axis=(-2, -1))))
     unclear = ~full_rank & inside
     full_rank[unclear] = numerical_rank(matrix[unclear]) == p

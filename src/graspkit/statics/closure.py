@@ -440,7 +440,10 @@ def _exact_closure_filtered(layout: ConeLayout, maps: NDArray[np.float64]) -> _B
         candidate = first.weights[found] @ inner.to_forces.T
         exact_margin = layout.rows.margin(candidate)
         keep = exact_margin > MARGIN_TOL
-        keep[keep] = internal_force_holds(layout, flat_maps[rows[keep]], candidate[keep])
+        # The rows are clear (rank G = p proven above, G S = G for exact cones): no rank test.
+        keep[keep] = internal_force_holds(
+            layout, flat_maps[rows[keep]], candidate[keep], full_rank=np.ones(keep.sum(), bool)
+        )
         rows, candidate, exact_margin = rows[keep], candidate[keep], exact_margin[keep]
         settled[rows] = True
         status[rows] = ClosureStatus.CLOSURE
