@@ -40,9 +40,15 @@ def search_curve(obj, budget: int, seed: int) -> np.ndarray:
     return np.maximum.accumulate(curve)
 
 
-def evaluations_to(curve: np.ndarray, level: float) -> str:
+def first_reach(curve: np.ndarray, level: float) -> float:
+    """Evaluations until ``curve`` first reaches ``level`` (inf: never within the budget)."""
     hits = np.flatnonzero(curve >= level)
-    return str(hits[0] + 1) if hits.size else "never"
+    return float(hits[0] + 1) if hits.size else np.inf
+
+
+def evaluations_to(curve: np.ndarray, level: float) -> str:
+    reach = first_reach(curve, level)
+    return str(int(reach)) if np.isfinite(reach) else "never"
 
 
 def main() -> None:
@@ -65,9 +71,7 @@ def main() -> None:
             values = " ".join(f"{curve[c - 1]:8.4f}" for c in marks)
             print(f"{name:>10} {label:>7} {values}   {evaluations_to(curve, level):>6}")
         wins += found[-1] > random[-1]
-        ratio = np.flatnonzero(random >= level)
-        need_random = ratio[0] + 1 if ratio.size else np.inf
-        need_search = np.flatnonzero(found >= level)[0] + 1
+        need_random, need_search = first_reach(random, level), first_reach(found, level)
         print(f"{'':>10} evaluations to 95%: random / search = {need_random / need_search:.1f}")
     print(
         f"search beat random on {wins}/{len(shapes)} objects ({time.perf_counter() - start:.0f} s)"

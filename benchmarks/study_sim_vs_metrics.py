@@ -254,6 +254,8 @@ def main() -> None:
         "--out", type=Path, help="write every grasp's metrics and outcome (.parquet)"
     )
     args = parser.parse_args()
+    if args.per_object < 4:
+        parser.error("--per-object must be at least 4 (a quarter of it is searched)")
     protocol = DexGraspBench()
     records: list[dict] = []
     items: list[tuple] = []  # per record: (object or None, the grasp) for the categories
