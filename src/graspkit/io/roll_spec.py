@@ -117,7 +117,7 @@ class RollSpec(BaseModel):
     object: SurfaceSpec
     contact: ContactSpec
     inputs: list[SegmentSpec] = Field(min_length=1)
-    samples: int = Field(default=101, ge=2, le=MAX_SAMPLES)
+    samples: int = Field(default=101, strict=True, ge=2, le=MAX_SAMPLES)
 
     _source: str = PrivateAttr(default="roll spec")
 

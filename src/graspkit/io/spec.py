@@ -9,7 +9,8 @@ A spec describes contacts on an object and, optionally, a wrench to apply::
     center: [0, 0, 0]                      # torque reference point (default: origin)
     contacts:
       - position: [1, 0, 0]
-        normal: [-1, 0, 0]                 # inward normal, or `frame`: 3x3 columns [x y z]
+        normal: [-1, 0, 0]                 # inward normal, or `frame`: its axes as rows
+                                           # [[x...], [y...], [z...]], z the normal
         model: soft                        # per-contact overrides of model, mu, gamma
     external_wrench: [0, 0, -9.81, 0, 0, 0]   # to resist (forces solve G x = -external_wrench)
     # or wrench: [...]                     # the wrench the contacts apply (G x = wrench)
@@ -55,16 +56,16 @@ from graspkit.statics.grasp import Grasp
 ModelName = Literal[MODEL_NAMES]  # type: ignore[valid-type]
 Objective = Literal["none", "min_normal_sum", "min_max_normal", "max_margin", "min_norm"]
 
-Number = Annotated[float, Field(ge=-SPEC_LIMIT, le=SPEC_LIMIT)]
-"""A finite number of magnitude at most :data:`SPEC_LIMIT`."""
+Number = Annotated[float, Field(strict=True, ge=-SPEC_LIMIT, le=SPEC_LIMIT)]
+"""A finite number of magnitude at most :data:`SPEC_LIMIT`; strict: ``true`` is not 1."""
 
-Coefficient = Annotated[float, Field(ge=0.0, le=SPEC_LIMIT)]
+Coefficient = Annotated[float, Field(strict=True, ge=0.0, le=SPEC_LIMIT)]
 """A friction coefficient: ``0 ≤ c ≤ SPEC_LIMIT``."""
 
-Scale = Annotated[float, Field(ge=1.0 / SPEC_LIMIT, le=SPEC_LIMIT)]
+Scale = Annotated[float, Field(strict=True, ge=1.0 / SPEC_LIMIT, le=SPEC_LIMIT)]
 """A positive scale: ``1 / SPEC_LIMIT ≤ s ≤ SPEC_LIMIT``."""
 
-Edges = Annotated[int, Field(ge=MIN_EDGES, le=MAX_EDGES)]
+Edges = Annotated[int, Field(strict=True, ge=MIN_EDGES, le=MAX_EDGES)]
 """Edges of a linearised cone."""
 
 STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
@@ -72,7 +73,11 @@ STRICT = ConfigDict(extra="forbid", allow_inf_nan=False)
 
 
 class ContactSpec(BaseModel):
-    """One contact: a position, an inward normal or a full frame, and an optional model."""
+    """One contact: a position, an inward normal or a full frame, and an optional model.
+
+    ``frame`` lists the contact frame's axes as rows, ``[[x...], [y...], [z...]]`` with ``z``
+    the inward normal (docs/conventions.md §3): the transpose of the rotation matrix.
+    """
 
     model_config = STRICT
 
@@ -205,7 +210,9 @@ def build_grasp(spec: GraspSpec) -> Grasp:
     for i, contact in enumerate(spec.contacts):
         try:
             if contact.frame is not None:
-                frames.append(Grasp([contact.position], [contact.frame], models[i]).rotations[0])
+                # The spec lists the axes as rows; a rotation matrix holds them as columns.
+                rotation = np.transpose(contact.frame)
+                frames.append(Grasp([contact.position], [rotation], models[i]).rotations[0])
             else:
                 single = Grasp.from_normals([contact.position], [contact.normal], models[i])
                 frames.append(single.rotations[0])
@@ -261,6 +268,8 @@ def _message(error: dict) -> str:
     if kind == "literal_error":
         return f"must be {ctx.get('expected')}, got {_shown(error.get('input'))}"
     if kind in _MESSAGES:
+        if kind.endswith(("_type", "_parsing")) and "input" in error:
+            return f"{_MESSAGES[kind]}, got {_shown(error['input'])}"
         return _MESSAGES[kind]
     message = str(error.get("msg", "invalid")).removeprefix("Value error, ")
     return message.replace("Input should be", "must be")
@@ -396,7 +405,12 @@ def read_mapping(path: str | Path) -> tuple[Path, dict]:
         ) from exc
     kind = "JSON" if file.suffix.lower() == ".json" else "YAML"
     try:
-        data = json.loads(text) if kind == "JSON" else yaml.safe_load(text)
+        if kind == "JSON":
+            data = json.loads(text, object_pairs_hook=_unique_keys)
+        else:
+            data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+    except _DuplicateKeyError as exc:
+        raise SpecError(f"{file}: {exc}") from exc
     except (ValueError, yaml.YAMLError) as exc:  # JSONDecodeError is a ValueError
         detail = " ".join((str(exc).strip().splitlines() or ["unparsable"])[0].split())
         raise SpecError(f"{file}: not valid {kind}: {detail}") from exc
@@ -405,6 +419,36 @@ def read_mapping(path: str | Path) -> tuple[Path, dict]:
     if not isinstance(data, dict):
         raise SpecError(f"{file}: a spec must be a mapping of fields, got {_kind(data)}")
     return file, data
+
+
+class _DuplicateKeyError(ValueError):
+    """A mapping names one key twice (YAML and JSON would keep the last without a word)."""
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """``object_pairs_hook`` of :func:`json.loads`: a dict, refusing a repeated key."""
+    data: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in data:
+            raise _DuplicateKeyError(f"duplicate key {key!r}: each field may be given once")
+        data[key] = value
+    return data
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a mapping that repeats a key."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen: set[object] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                line = key_node.start_mark.line + 1
+                raise _DuplicateKeyError(
+                    f"duplicate key {key!r} at line {line}: each field may be given once"
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
 
 
 def _kind(data: object) -> str:
