@@ -92,7 +92,7 @@ def test_a_boolean_is_not_a_number(tmp_path: Path, text: str, where: str) -> Non
 def test_a_repeated_key_is_refused(tmp_path: Path, name: str, text: str) -> None:
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
-    with pytest.raises(SpecError, match="duplicate key '(mu|position)'"):
+    with pytest.raises(SpecError, match=r"duplicate key '(mu|position)'"):
         load_spec(path)
 
 

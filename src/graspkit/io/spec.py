@@ -408,7 +408,7 @@ def read_mapping(path: str | Path) -> tuple[Path, dict]:
         if kind == "JSON":
             data = json.loads(text, object_pairs_hook=_unique_keys)
         else:
-            data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader
+            data = yaml.load(text, Loader=_UniqueKeyLoader)  # a SafeLoader: no arbitrary objects
     except _DuplicateKeyError as exc:
         raise SpecError(f"{file}: {exc}") from exc
     except (ValueError, yaml.YAMLError) as exc:  # JSONDecodeError is a ValueError
