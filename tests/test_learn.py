@@ -343,6 +343,19 @@ def test_training_runs_in_seconds_and_lowers_the_loss(examples):
     assert result.model.training["grasps"] == 450  # the held-out object's 150 grasps left out
 
 
+def test_training_after_a_prediction_filled_the_subset_cache(examples, shipped):
+    # The cached subset indices once kept the inference mode of the prediction that made them,
+    # and training then failed ("Inference tensors cannot be saved for backward").
+    from graspkit.learn.network import subsets
+
+    subsets.cache_clear()
+    shipped.predict(grasps(0, 4))
+    assert subsets.cache_info().currsize > 0
+    assert not any(subsets(4, size).is_inference() for size in (2, 3))
+    result = learn.train(examples, epochs=1, seed=1, holdout=["can"], batch=32, progress=False)
+    assert np.isfinite(result.losses).all()
+
+
 def test_training_is_reproducible_on_the_cpu(examples, trained):
     again = learn.train(examples, epochs=6, seed=0, holdout=["ball"], width=16, progress=False)
     np.testing.assert_array_equal(again.losses, trained.losses)

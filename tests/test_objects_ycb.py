@@ -106,13 +106,11 @@ def test_without_repair_an_open_mesh_still_has_no_centre_of_mass() -> None:
         _ = obj.volume
 
 
-def test_a_flat_open_sheet_has_no_estimate() -> None:
+def test_a_flat_open_sheet_is_no_object() -> None:
+    # A sheet bounds no solid: refused when made, before any sampling needs its hull.
     sheet = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 1, 2], [1, 3, 2]])
-    with pytest.warns(MeshRepairWarning, match="flat"):
-        obj = objects.from_trimesh(sheet, repair=True)
-    assert obj.mass_properties is None
-    with pytest.raises(InputError, match="flat"):
-        _ = obj.center_of_mass
+    with pytest.raises(InputError, match=r"mesh: the mesh is flat \(its 4 vertices"):
+        objects.from_trimesh(sheet, repair=True)
 
 
 @pytest.mark.parametrize("name", ["005_tomato_soup_can", "024_bowl", "035_power_drill"])

@@ -95,6 +95,11 @@ OBJECTIVE_RTOL = 1e-6
 """Relative slack between a force result's reported objective value and the value recomputed
 from its forces."""
 
+COORDINATE_LIMIT = 1e150
+"""Largest ``|coordinate|`` of a grasp's positions and torque centre (any unit): squared
+distances (torque scales, the Gram matrices of G) then stay finite in float64; positions scaled
+by 1e200 once gave "not force closure, rank 3" with overflow warnings."""
+
 LOAD_LIMIT = 1e150
 """Largest entry of a load (a wrench with torques divided by the grasp's size, or a normal-force
 bound) the force programs accept. The programs themselves scale with the load, but checking
@@ -179,6 +184,15 @@ DISPLAY_NOISE_RTOL = 1e-8
 solver noise and shown as 0."""
 
 # --- geometry ---------------------------------------------------------------------------------
+
+MIN_MESH_EXTENT = 1e-6
+"""Least bounding-box diagonal (m) of a mesh graspkit accepts: below a micrometre the file is
+not an object in metres (and trimesh merges vertices closer than 1e-8 m, so a 5 nm box once
+became one vertex)."""
+
+FLAT_MESH_RTOL = 1e-9
+"""A mesh whose vertices have ``σ₃ / σ₁ ≤`` this (singular values of the centred vertices) lies in
+a plane (or on a line): it bounds no solid, and has no hull to sample or grasp."""
 
 SIGNED_VOLUME_RTOL = 1e-9
 """A closed body of a mesh whose signed volume ``|V|`` is at most this fraction of ``L³``, L the

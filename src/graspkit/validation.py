@@ -23,15 +23,38 @@ def check_finite_array(value: ArrayLike, name: str, min_ndim: int = 0) -> NDArra
 
     """
     try:
-        array = np.asarray(value, dtype=np.float64)
+        given = np.asarray(value)
     except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be an array of numbers, got {value!r}") from exc
+        raise InputError(f"{name} must be an array of numbers, got {_short(value)}") from exc
+    if given.dtype.kind in "bc":  # booleans would count as 0/1; complex would lose a part
+        kind = "booleans" if given.dtype.kind == "b" else "complex numbers"
+        raise InputError(f"{name} must hold real numbers, got {kind} (dtype {given.dtype})")
+    try:
+        array = given.astype(np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be an array of numbers, got {_short(value)}") from exc
     if array.ndim < min_ndim:
         raise InputError(f"{name} must have at least {min_ndim} axes, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
         bad = array[~np.isfinite(array)].ravel()[0]
         raise InputError(f"{name} must be finite, got {bad} in an array of shape {array.shape}")
     return array
+
+
+def _short(value: object) -> str:
+    """``repr(value)``, cut to a line's worth."""
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _real_number(value: object, name: str) -> float:
+    """``value`` as a float; booleans and complex numbers are refused, not converted."""
+    if isinstance(value, bool | np.bool_ | complex | np.complexfloating):
+        raise InputError(f"{name} must be a real number, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a number, got {_short(value)}") from exc
 
 
 def check_nonnegative(value: float, name: str) -> float:
@@ -43,10 +66,7 @@ def check_nonnegative(value: float, name: str) -> float:
         If ``value`` is not a finite number ``≥ 0``.
 
     """
-    try:
-        number = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be a number, got {value!r}") from exc
+    number = _real_number(value, name)
     if not np.isfinite(number) or number < 0.0:
         raise InputError(f"{name} must be a finite number >= 0, got {value!r}")
     return number
@@ -61,8 +81,8 @@ def check_positive(value: float, name: str) -> float:
         If ``value`` is not a finite number ``> 0``.
 
     """
-    number = check_nonnegative(value, name)
-    if number == 0.0:
+    number = _real_number(value, name)
+    if not np.isfinite(number) or number <= 0.0:
         raise InputError(f"{name} must be a finite number > 0, got {value!r}")
     return number
 

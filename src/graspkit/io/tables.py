@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -74,6 +76,15 @@ def check_output(
         raise InputError(f"{option}: directory {str(parent)!r} does not exist (for {str(path)!r})")
     if target.is_dir():
         raise InputError(f"{option}: {str(path)!r} is a directory")
+    try:  # a real write: permissions, read-only mounts and root alike
+        with tempfile.TemporaryFile(dir=parent):
+            pass
+    except OSError as exc:
+        raise InputError(
+            f"{option}: cannot write in directory {str(parent)!r} ({exc.strerror or exc})"
+        ) from exc
+    if target.exists() and not os.access(target, os.W_OK):
+        raise InputError(f"{option}: {str(path)!r} exists and is not writable")
     if suffix == ".parquet":
         _pyarrow()
     return target

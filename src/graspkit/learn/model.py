@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import math
-import pickle
+import os
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
@@ -349,6 +349,8 @@ def load(path: str | Path | None = None) -> LearnedModel:
         Without PyTorch (the ``learn`` extra).
 
     """
+    if path is not None and not isinstance(path, str | os.PathLike):
+        raise InputError(f"model: a model file's path (str or Path), got {path!r}")
     file = shipped_path() if path is None else Path(path)
     try:
         found = torch.load(file, map_location="cpu", weights_only=True)
@@ -356,8 +358,9 @@ def load(path: str | Path | None = None) -> LearnedModel:
         raise InputError(f"model: {str(file)!r} does not exist") from exc
     except IsADirectoryError as exc:
         raise InputError(f"model: {str(file)!r} is a folder, not a model file") from exc
-    except (RuntimeError, OSError, EOFError, ValueError, pickle.UnpicklingError) as exc:
-        raise InputError(f"model: {str(file)!r} is not a graspkit model file ({exc})") from exc
+    except Exception as exc:  # torch's unpickler raises anything at all on foreign bytes
+        detail = f"{type(exc).__name__}: {exc}".splitlines()[0][:120]
+        raise InputError(f"model: {str(file)!r} is not a graspkit model file ({detail})") from exc
     if not isinstance(found, dict) or found.get("format") != FORMAT:
         raise InputError(f"model: {str(file)!r} is not a graspkit model file (no {FORMAT!r})")
     version = found.get("format_version")
@@ -378,5 +381,11 @@ def load(path: str | Path | None = None) -> LearnedModel:
         net.load_state_dict(found["weights"])
     except (KeyError, TypeError, RuntimeError, InputError) as exc:
         raise InputError(f"model: {str(file)!r} has damaged weights ({exc})") from exc
+    broken = [name for name, value in net.state_dict().items() if not bool(value.isfinite().all())]
+    if broken:
+        raise InputError(
+            f"model: {str(file)!r} has damaged weights (NaN or inf in {', '.join(broken[:3])}"
+            f"{' ...' if len(broken) > 3 else ''})"
+        )
     net.eval()
     return LearnedModel(net, dict(found.get("training", {})), str(file))

@@ -116,10 +116,13 @@ def subsets(k: int, size: int) -> torch.Tensor:
     -------
     Tensor of int64
         Column ``q`` holds the indices of subset ``q``, increasing, in lexicographic order.
+        Never an inference tensor: the cache outlives the ``torch.inference_mode`` of the
+        prediction that may fill it, and training indexes with it under autograd.
 
     """
     chosen = list(itertools.combinations(range(k), size))
-    return torch.tensor(chosen, dtype=torch.long).reshape(len(chosen), size).T.contiguous()
+    with torch.inference_mode(False):
+        return torch.tensor(chosen, dtype=torch.long).reshape(len(chosen), size).T.contiguous()
 
 
 def _linear(

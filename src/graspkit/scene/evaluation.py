@@ -15,7 +15,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit import defaults
+from graspkit.errors import InputError
 from graspkit.tolerances import TORQUE_LIMIT_ATOL
+from graspkit.validation import check_finite_array, check_positive
 
 if TYPE_CHECKING:  # for annotations only: the evaluation imports them when it runs
     from graspkit.kinematics.handgrasp import HandGrasp, HoldResult
@@ -157,9 +159,13 @@ def evaluate(
     from graspkit.statics.closure import force_closure
     from graspkit.statics.quality import epsilon
 
+    mass = check_positive(mass, "mass")
+    gravity = check_finite_array(gravity, "gravity")
+    if gravity.shape != (3,):
+        raise InputError(f"gravity must be a 3-vector (m/s²), got shape {gravity.shape}")
     grasp = HandGrasp.from_scene(scene, theta, palm_pose, models)
     closure = force_closure(grasp.grasp, cone="exact")
-    weight = float(mass) * np.asarray(gravity, dtype=float)
+    weight = mass * gravity
     centre = scene.object.center_of_mass
     wrench = np.r_[weight, np.cross(centre, weight)]
     hold = grasp.hold(wrench)

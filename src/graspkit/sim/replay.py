@@ -379,6 +379,10 @@ def evaluate(
         recipes, tasks = _point_tasks(grasp, obj, protocol, _noise(protocol, seed, count))
     else:
         single = isinstance(grasp, HandGrasp)
+        if not single and (isinstance(grasp, str) or not isinstance(grasp, Sequence)):
+            raise InputError(
+                f"grasp: a HandGrasp, a sequence of them, or a Grasp; got {type(grasp).__name__}"
+            )
         grasps = [grasp] if single else list(grasp)
         for index, item in enumerate(grasps):
             if not isinstance(item, HandGrasp) or item.scene is None:

@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 
 from graspkit._linalg import singular_ratio, singular_values
 from graspkit.statics._results import batch_value as _shape
-from graspkit.statics.grasp import Grasp
+from graspkit.statics.grasp import Grasp, check_grasp
 
 # -- singular values of G ----------------------------------------------------------------------
 
@@ -43,6 +43,7 @@ def min_singular(grasp: Grasp, torque_scale: float | None = 1.0) -> float | NDAr
         For an invalid ``torque_scale``.
 
     """
+    check_grasp(grasp)
     values = _grasp_map_values(grasp, torque_scale)
     return _shape(values[..., -1].reshape(-1), grasp.batch_shape)
 
@@ -70,6 +71,7 @@ def isotropy(grasp: Grasp, torque_scale: float | None = 1.0) -> float | NDArray[
         For an invalid ``torque_scale``.
 
     """
+    check_grasp(grasp)
     ratio = singular_ratio(_grasp_map_values(grasp, torque_scale))
     return _shape(ratio.reshape(-1), grasp.batch_shape)
 
@@ -99,6 +101,7 @@ def ellipsoid_volume(
         For an invalid ``torque_scale``.
 
     """
+    check_grasp(grasp)
     values = _grasp_map_values(grasp, torque_scale)
     return _shape(np.prod(values, axis=-1).reshape(-1), grasp.batch_shape)
 

@@ -37,7 +37,7 @@ from graspkit.statics._formulation import (
 )
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
-from graspkit.statics.grasp import Grasp
+from graspkit.statics.grasp import Grasp, check_grasp
 from graspkit.tolerances import MARGIN_TOL
 from graspkit.validation import check_choice
 
@@ -205,6 +205,7 @@ def force_closure(
         short gives ``INCONCLUSIVE`` instead.
 
     """
+    check_grasp(grasp)
     layout = cone_layout(grasp, cone, edges)
     check_choice(margin, "margin", MARGINS)
     maps, scale = normalised_grasp_map(grasp)

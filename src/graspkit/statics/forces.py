@@ -34,7 +34,7 @@ from graspkit.statics._forces_conic import solve_one
 from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_grasp_map
 from graspkit.statics._results import as_batch, none_if_absent, status_counts, value_range
 from graspkit.statics._torque_scale import torque_factors
-from graspkit.statics.grasp import Grasp
+from graspkit.statics.grasp import Grasp, check_grasp
 from graspkit.tolerances import CERTIFICATE_COST, LOAD_LIMIT, OBJECTIVE_RTOL
 from graspkit.validation import check_choice, check_finite_array, check_positive
 
@@ -242,6 +242,7 @@ def contact_forces(
         ``INCONCLUSIVE`` instead.
 
     """
+    check_grasp(grasp)
     if objective is not None:
         check_choice(objective, "objective", OBJECTIVES)
     layout = cone_layout(grasp, cone, edges)
@@ -382,6 +383,7 @@ def internal_forces(grasp: Grasp) -> NDArray[np.float64]:
         If LAPACK's SVD does not converge.
 
     """
+    check_grasp(grasp)
     grasp_map, _ = normalised_grasp_map(grasp)
     ranks = np.atleast_1d(numerical_rank(grasp_map))
     if np.any(ranks != ranks.flat[0]):

@@ -32,7 +32,7 @@ from graspkit.statics._formulation import ConeLayout, cone_layout, normalised_gr
 from graspkit.statics._results import batch_value, value_range
 from graspkit.statics.closure import ClosureResult, closure_result, force_closure
 from graspkit.statics.contact import ContactModel, Frictionless
-from graspkit.statics.grasp import Grasp, frames_from_normals
+from graspkit.statics.grasp import Grasp, check_grasp, frames_from_normals
 from graspkit.tolerances import FRICTION_TOL, MARGIN_TOL
 from graspkit.validation import check_positive
 
@@ -483,6 +483,7 @@ def min_friction(
         :func:`~graspkit.statics.closure.force_closure`).
 
     """
+    check_grasp(grasp)
     tol = check_positive(tol, "tol")
     if not isinstance(grasp, Grasp):
         raise InputError(f"grasp must be a Grasp, got {type(grasp).__name__}")

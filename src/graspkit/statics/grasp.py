@@ -19,11 +19,61 @@ from graspkit.errors import InputError
 from graspkit.geometry.spatial import wrench_transform
 from graspkit.statics._torque_scale import divide_torques, torque_scales
 from graspkit.statics.contact import ContactModel
+from graspkit.tolerances import COORDINATE_LIMIT
 from graspkit.validation import (
     check_finite_array,
     check_rotations,
     check_unit_vectors,
 )
+
+
+def check_grasp(value: object, name: str = "grasp") -> Grasp:
+    """Return ``value`` if it is a :class:`Grasp`, else raise an error naming ``name``.
+
+    The statics fronts take grasps, not grasp maps: a matrix or ``None`` passed where a grasp
+    belongs gets this one line instead of an ``AttributeError`` from deep inside.
+
+    Raises
+    ------
+    InputError
+        If ``value`` is not a :class:`Grasp`.
+
+    """
+    if not isinstance(value, Grasp):
+        raise InputError(
+            f"{name} must be a graspkit Grasp (Grasp(positions, rotations, models) or "
+            f"Grasp.from_normals(positions, normals, models)), got {_described(value)}"
+        )
+    return value
+
+
+def _described(value: object) -> str:
+    """``None``, or the type of ``value`` with its shape when it has one."""
+    if value is None:
+        return "None"
+    shape = getattr(value, "shape", None)
+    return type(value).__name__ + (f" of shape {shape}" if shape is not None else "")
+
+
+def _check_positions(positions: ArrayLike) -> NDArray[np.float64]:
+    """Contact points ``(..., k, 3)`` or ``(..., k, 2)`` of finite float64 numbers."""
+    points = check_finite_array(positions, "positions", min_ndim=2)
+    if points.shape[-1] not in (2, 3):
+        raise InputError(
+            f"positions must have shape (..., k, 3) or (..., k, 2), got {points.shape}"
+        )
+    _check_magnitude(points, "positions")
+    return points
+
+
+def _check_magnitude(array: NDArray[np.float64], name: str) -> None:
+    """Refuse coordinates beyond :data:`~graspkit.tolerances.COORDINATE_LIMIT`."""
+    largest = float(np.max(np.abs(array), initial=0.0))
+    if largest > COORDINATE_LIMIT:
+        raise InputError(
+            f"{name} reach {largest:.3g}, beyond {COORDINATE_LIMIT:.0e} where squared distances "
+            "overflow float64; express them in a larger unit"
+        )
 
 
 def _check_models(
@@ -110,12 +160,8 @@ class Grasp:
         models: ContactModel | Sequence[ContactModel],
         center: ArrayLike | None = None,
     ) -> None:
-        points = check_finite_array(positions, "positions", min_ndim=2)
+        points = _check_positions(positions)
         dim = points.shape[-1]
-        if dim not in (2, 3):
-            raise InputError(
-                f"positions must have shape (..., k, 3) or (..., k, 2), got {points.shape}"
-            )
         count = points.shape[-2]
         if count < 1:
             raise InputError("positions must hold at least one contact")
@@ -128,6 +174,7 @@ class Grasp:
         origin = np.zeros(dim) if center is None else check_finite_array(center, "center", 1)
         if origin.shape[-1] != dim:
             raise InputError(f"center must have shape (..., {dim}), got {origin.shape}")
+        _check_magnitude(origin, "center")
         try:
             batch = np.broadcast_shapes(points.shape[:-2], frames.shape[:-3], origin.shape[:-1])
         except ValueError as exc:
@@ -172,8 +219,14 @@ class Grasp:
             For a zero normal, and everything the constructor refuses.
 
         """
+        points = _check_positions(positions)
         unit = check_unit_vectors(normals, "normals")
-        return cls(positions, frames_from_normals(unit), models, center)
+        if unit.ndim < 2 or unit.shape[-2:] != points.shape[-2:]:
+            raise InputError(
+                f"normals must have shape (..., k, {points.shape[-1]}) like positions "
+                f"{points.shape}, got {unit.shape}"
+            )
+        return cls(points, frames_from_normals(unit), models, center)
 
     # -- geometry ---------------------------------------------------------------------------
 

@@ -63,7 +63,7 @@ from graspkit.statics._singular_indices import (
 from graspkit.statics._torque_scale import torque_scales
 from graspkit.statics.closure import ClosureStatus
 from graspkit.statics.friction import min_friction
-from graspkit.statics.grasp import Grasp
+from graspkit.statics.grasp import Grasp, check_grasp
 from graspkit.validation import (
     check_choice,
     check_finite_array,
@@ -172,6 +172,8 @@ def _checked_tasks(task_wrenches: ArrayLike, p: int) -> NDArray[np.float64]:
     tasks = check_finite_array(task_wrenches, "task_wrenches", min_ndim=2)
     if tasks.ndim != 2 or tasks.shape[1] != p:
         raise InputError(f"task_wrenches must have shape (m, {p}), got {tasks.shape}")
+    if tasks.shape[0] == 0:
+        raise InputError(f"task_wrenches must hold at least one wrench, got shape {tasks.shape}")
     return tasks
 
 
@@ -246,6 +248,7 @@ def epsilon(
         cones, or a hull L∞ wrench space of more than ``max_points`` points.
 
     """
+    check_grasp(grasp)
     check_choice(norm, "norm", NORMS)
     check_choice(cone, "cone", CONES)
     check_choice(method, "method", METHODS)
@@ -337,6 +340,7 @@ def volume(
         As :func:`epsilon`.
 
     """
+    check_grasp(grasp)
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
     scales = torque_scales(grasp, torque_scale)
@@ -387,6 +391,7 @@ def task_epsilon(
         ``torque_scale``.
 
     """
+    check_grasp(grasp)
     edges = check_positive_int(edges, "edges", 3)
     tasks = _checked_tasks(task_wrenches, grasp.wrench_dim)
     scales = torque_scales(grasp, torque_scale)
@@ -427,6 +432,7 @@ def resistance(
         :func:`~graspkit.statics.forces.contact_forces`).
 
     """
+    check_grasp(grasp)
     values, _ = resistance_values(grasp, wrench, cone, edges)
     return _shape(values, grasp.batch_shape)
 
@@ -472,6 +478,7 @@ def summary(
         For a batched grasp, or invalid arguments of the underlying indices.
 
     """
+    check_grasp(grasp)
     if grasp.batch_shape:
         raise InputError("grasp: summary takes a single grasp; index the batch")
     edges = check_positive_int(edges, "edges", 3)

@@ -11,7 +11,77 @@ from __future__ import annotations
 import numpy as np
 
 from graspkit.errors import InputError
-from graspkit.tolerances import SIGNED_VOLUME_RTOL
+from graspkit.tolerances import FLAT_MESH_RTOL, MIN_MESH_EXTENT, SIGNED_VOLUME_RTOL
+
+
+def check_solid(mesh, source: str) -> None:
+    """Refuse a mesh that cannot be an object: non-finite, microscopic, or flat.
+
+    Checked before any repair: every vertex finite (a NaN vertex is named, not dropped), a
+    bounding-box diagonal of at least :data:`~graspkit.tolerances.MIN_MESH_EXTENT`, and vertices
+    spanning three dimensions (``σ₃/σ₁ >`` :data:`~graspkit.tolerances.FLAT_MESH_RTOL`): one
+    triangle, or a set of zero-area faces, bounds no solid.
+
+    Raises
+    ------
+    InputError
+        Naming ``source`` and what is wrong.
+
+    """
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    bad = np.flatnonzero(~np.all(np.isfinite(vertices), axis=1))
+    if bad.size:
+        raise InputError(
+            f"{source}: vertex {int(bad[0])} is {vertices[bad[0]].tolist()} "
+            f"({_count(bad.size, 'vertex')} not finite in all)"
+        )
+    used = vertices[np.unique(np.asarray(mesh.faces))]
+    diagonal = float(np.linalg.norm(np.ptp(used, axis=0)))
+    if diagonal < MIN_MESH_EXTENT:
+        raise InputError(
+            f"{source}: the mesh is {diagonal:.3g} m across, below {MIN_MESH_EXTENT:g} m: "
+            "not an object in metres (scale it to metres first)"
+        )
+    spread = np.linalg.svd(used - used.mean(axis=0), compute_uv=False)
+    if spread.size < 3 or spread[2] <= FLAT_MESH_RTOL * spread[0]:
+        raise InputError(
+            f"{source}: the mesh is flat (its {len(used)} vertices lie in a plane or on a "
+            "line): it bounds no solid to grasp"
+        )
+
+
+def merge_overlapping_bodies(mesh, source: str):
+    """The union of a closed mesh's bodies where they overlap, and the repair made (in words).
+
+    Overlapping closed bodies (two boxes exported as one file) are watertight, yet their
+    summed volume counts the overlap twice and part of each surface lies inside the other.
+    When a closed, outward mesh has several bodies and none encloses another (no cavities),
+    their union (manifold3d, trimesh's boolean engine) replaces them if its volume is smaller
+    than the sum by more than :data:`~graspkit.tolerances.SIGNED_VOLUME_RTOL` ``L³``.
+
+    Returns ``(mesh, repairs)``; the mesh is the input when nothing changed.
+    """
+    import trimesh
+
+    if not mesh.is_watertight or mesh.body_count < 2:
+        return mesh, ()
+    parts = mesh.split(only_watertight=False)
+    if any(float(part.volume) <= 0.0 for part in parts):
+        return mesh, ()  # a cavity (an inward body): nested, not overlapping
+    total = float(sum(part.volume for part in parts))
+    try:
+        union = trimesh.boolean.union(parts, engine="manifold")
+    except Exception as exc:  # manifold3d's own errors; the mesh is what it is
+        raise InputError(
+            f"{source}: its {len(parts)} bodies could not be merged ({type(exc).__name__}: {exc})"
+        ) from exc
+    scale = float(np.linalg.norm(mesh.extents)) ** 3
+    if total - float(union.volume) <= SIGNED_VOLUME_RTOL * scale:
+        return mesh, ()
+    return union, (
+        f"its {len(parts)} closed bodies overlap (their volumes sum to {total:.4g}, counting the "
+        f"overlap twice): replaced by their union (volume {float(union.volume):.4g})",
+    )
 
 
 def orient_outward(mesh, source: str, inside_out: str):

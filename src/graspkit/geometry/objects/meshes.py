@@ -56,7 +56,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError, MeshRepairWarning
-from graspkit.geometry.objects._mesh_checks import mend, open_edges, orient_outward
+from graspkit.geometry.objects._mesh_checks import (
+    check_solid,
+    mend,
+    merge_overlapping_bodies,
+    open_edges,
+    orient_outward,
+)
 from graspkit.geometry.objects.base import GraspObject
 from graspkit.tolerances import SIGNED_VOLUME_RTOL
 from graspkit.validation import check_choice
@@ -125,11 +131,14 @@ class MeshObject(GraspObject):
         check_choice(inside_out, "inside_out", INSIDE_OUT)
         if len(getattr(mesh, "faces", [])) == 0:
             raise InputError(f"{source}: the mesh has no faces")
+        check_solid(mesh, source)
         self.source, self.smooth = source, bool(smooth)
         mended: list[str] = []
         if repair and not mesh.is_watertight:
             mesh, mended = mend(mesh)
-        self.mesh, oriented, self.orientation_verified = orient_outward(mesh, source, inside_out)
+        mesh, oriented, self.orientation_verified = orient_outward(mesh, source, inside_out)
+        self.mesh, merged = merge_overlapping_bodies(mesh, source)
+        oriented = (*oriented, *merged)
         self._hull = None
         if self.mesh.is_watertight:
             self.mass_properties: str | None = "exact"
@@ -331,10 +340,38 @@ def load(
         raise InputError(f"{file}: no such mesh file")
     if file.stat().st_size == 0:
         raise InputError(f"{file}: the file is empty")
-    try:
-        mesh = trimesh.load(file, force="mesh")
+    if file.suffix.lower() == ".stl":
+        _check_binary_stl_length(file)
+    try:  # unprocessed: trimesh's processing would drop non-finite vertices without a word
+        mesh = trimesh.load(file, force="mesh", process=False)
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise InputError(f"{file}: not a readable mesh ({type(exc).__name__}: {exc})") from exc
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
         raise InputError(f"{file}: holds no triangle mesh")
+    check_solid(mesh, str(file))
+    mesh.process()  # what trimesh.load does by default: merge duplicate vertices
     return MeshObject(mesh, smooth=smooth, source=str(file), inside_out=inside_out, repair=repair)
+
+
+def _check_binary_stl_length(file: Path) -> None:
+    """Refuse a binary STL whose length disagrees with its triangle count (a cut-off file).
+
+    A binary STL is an 80-byte header, a little-endian ``uint32`` count ``n`` and ``n`` records
+    of 50 bytes. An ASCII STL (starting with ``solid`` and with no consistent binary length) is
+    left to trimesh.
+    """
+    size = file.stat().st_size
+    with file.open("rb") as stream:
+        start = stream.read(512)
+    if start.lstrip().lower().startswith(b"solid") and start.isascii():
+        return  # ASCII STL
+    if len(start) < 84:
+        raise InputError(f"{file}: a binary STL needs at least 84 bytes, the file has {size}")
+    count = int.from_bytes(start[80:84], "little")
+    expected = 84 + 50 * count
+    if size == expected:
+        return
+    raise InputError(
+        f"{file}: a cut-off or damaged binary STL: its header counts {count} triangles "
+        f"({expected} bytes), the file has {size} bytes"
+    )

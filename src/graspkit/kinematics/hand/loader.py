@@ -32,6 +32,8 @@ What a real model file holds and how it becomes a :class:`Hand` (docs/convention
 
 from __future__ import annotations
 
+import os
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -42,6 +44,7 @@ from graspkit.geometry.spatial import inverse_transform, pose
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.hand.joints import Coupling
+from graspkit.validation import check_finite_array
 
 FREE, BALL, SLIDE, HINGE = 0, 1, 2, 3
 """MuJoCo's joint types (``mujoco.mjtJoint``)."""
@@ -90,6 +93,16 @@ def load(
     """
     import mujoco
 
+    if not isinstance(path, str | os.PathLike):
+        raise InputError(f"path must be a model file's path (str or Path), got {path!r}")
+    if palm is not None and not isinstance(palm, str):
+        raise InputError(f"palm must be a body name (str), got {palm!r}")
+    if tips is not None and (isinstance(tips, str) or not all(isinstance(t, str) for t in tips)):
+        raise InputError(f"tips must be a list of site or body names, got {tips!r}")
+    if base_joints is not None and not isinstance(base_joints, Mapping):
+        raise InputError(
+            f"base_joints must be a mapping of joint name to value, got {base_joints!r}"
+        )
     file = Path(path)
     if not file.is_file():
         raise InputError(f"{file}: no such model file")
@@ -303,9 +316,13 @@ class _Reader:
                     f"{self.file}: base_joints: {name!r} is not a hinge or slide joint above the "
                     f"palm (those are: {', '.join(self.name('joint', j) for j in out) or 'none'})"
                 )
-            number = float(value)
-            if not np.isfinite(number):
-                raise InputError(f"base_joints[{name!r}] must be finite, got {value!r}")
+            try:
+                number = check_finite_array(value, f"base_joints[{name!r}]")
+            except InputError as exc:
+                raise InputError(f"{self.file}: {exc}") from exc
+            if number.ndim:
+                raise InputError(f"{self.file}: base_joints[{name!r}] must be one number")
+            number = float(number)
             out[named[name]] = number
         return out
 
