@@ -84,6 +84,11 @@ def test_eval_prints_the_library_numbers(capsys, folder, trained, tmp_path):
         (["learn", "train", "{missing}", "--out", "{tmp}/m.pt"], ["is not a folder"]),
         (["learn", "train", "{folder}", "--out", "{tmp}/m.txt"], ["--out must end in .pt"]),
         (["learn", "train", "{folder}", "--out", "{tmp}/no/m.pt"], ["--out", "does not exist"]),
+        # Checked before training: /proc takes no new files, for root too.
+        (
+            ["learn", "train", "{folder}", "--out", "/proc/m.pt"],
+            ["--out: cannot write in '/proc'"],
+        ),
         (["learn", "train", "{folder}", "--out", "{tmp}/m.pt", "--holdout", "2"], ["--holdout"]),
         (
             ["learn", "train", "{folder}", "--out", "{tmp}/m.pt", "--holdout", "zebra"],

@@ -32,6 +32,10 @@ ZERO_QUATERNION_ATOL = 1e-9
 """A quaternion shorter than this has no direction and cannot be normalised to a rotation
 (:func:`graspkit.geometry.spatial.unit_quaternion`)."""
 
+UNIT_QUATERNION_ATOL = 1e-3
+"""Largest ``|‖q‖ − 1|`` of a quaternion typed as a unit one (``--palm-pose``): rounded entries
+such as 0.7071 pass and are normalised; a length of 2 is a mistake, not a rotation to guess."""
+
 # --- linear algebra ---------------------------------------------------------------------------
 
 RANK_RTOL = 1e-9

@@ -21,6 +21,7 @@ Progress bars (tqdm, on standard error) show on long runs when standard error is
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 from collections.abc import Sequence
@@ -198,6 +199,15 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+RESUMABLE = ("dataset",)
+"""Commands that pick up where an interrupted run stopped when run again."""
+
+INTERRUPTED = 130
+"""Exit status after Ctrl-C (128 + SIGINT, as shells report it)."""
+
+BROKEN_PIPE = 141
+"""Exit status when standard output's reader has gone (128 + SIGPIPE, as shells report it)."""
+
 NUMBER_LISTS = ("--theta", "--wrench")
 """Options whose value is a comma-separated list of numbers, which may start with a minus."""
 
@@ -234,7 +244,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     -------
     int
         The exit status: 0 success, 1 main answer not computable or solver failure, 2 bad
-        input (one line on standard error).
+        input (one line on standard error), 130 interrupted (Ctrl-C), 141 standard output
+        closed by its reader.
 
     """
     try:
@@ -262,6 +273,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return command(args)
     except (InputError, MissingExtraError) as exc:
         return _fail(str(exc))
+    except KeyboardInterrupt:
+        resume = "; run the same command again to resume" if args.command in RESUMABLE else ""
+        print(f"graspkit: interrupted{resume}", file=sys.stderr)
+        return INTERRUPTED
+    except BrokenPipeError:
+        # The reader went away (`graspkit ... | head`): nothing more to say, and nothing to
+        # flush into the closed pipe at exit.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return BROKEN_PIPE
     except OSError as exc:
         where = f"{exc.filename}: " if exc.filename else ""
         return _fail(f"{where}{exc.strerror or exc}")
@@ -271,8 +291,18 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def run() -> None:
-    """Console-script entry point: exit with :func:`main`'s status."""
-    sys.exit(main())
+    """Console-script entry point: exit with :func:`main`'s status.
+
+    Standard output is flushed here, so that a reader that closed the pipe early gets the
+    quiet :data:`BROKEN_PIPE` status instead of Python's "Exception ignored" message at exit.
+    """
+    status = main()
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        status = BROKEN_PIPE
+    sys.exit(status)
 
 
 if __name__ == "__main__":

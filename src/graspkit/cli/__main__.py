@@ -2,4 +2,5 @@
 
 from graspkit.cli import run
 
-run()
+if __name__ == "__main__":  # guarded: worker processes may import this module again
+    run()

@@ -265,7 +265,7 @@ def grasp(args: argparse.Namespace) -> int:
     loaded = _load_hand(hands, args.hand, args.palm)
     obj = parse_object(args.object)
     if args.palm_pose is not None:
-        quaternion = spatial.unit_quaternion(args.palm_pose[3:], "--palm-pose")
+        quaternion = spatial.unit_quaternion(args.palm_pose[3:], "--palm-pose", given_as_unit=True)
         pose = spatial.pose(spatial.rotation_from_quaternion(quaternion), args.palm_pose[:3])
     else:
         pose = palm_search.default_palm_pose(obj)

@@ -12,8 +12,11 @@ all three give the same rows.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -64,12 +67,15 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     distributed = _dask()
     if scheduler is None:
         count = workers or os.cpu_count() or 1
-        with (
-            distributed.LocalCluster(
-                n_workers=count, threads_per_worker=1, processes=True, dashboard_address=DASHBOARD
-            ) as cluster,
-            distributed.Client(cluster) as client,
-        ):
+        with _sigint_ignored():  # the workers inherit it: Ctrl-C reaches this process only
+            cluster = distributed.LocalCluster(
+                n_workers=count,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=DASHBOARD,
+                silence_logs=logging.ERROR,  # its warnings on shutdown are not the user's news
+            )
+        with cluster, distributed.Client(cluster) as client:
             yield client
         return
     try:
@@ -78,6 +84,24 @@ def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         raise InputError(f"scheduler: cannot connect to {scheduler!r} ({exc})") from exc
     with client:
         yield client
+
+
+@contextlib.contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ignore SIGINT while the block starts processes, which keep ignoring it (main thread only).
+
+    Python installs its KeyboardInterrupt handler only where SIGINT was not ignored at startup,
+    so the worker processes of a new cluster never see Ctrl-C: this process gets it alone and
+    closes the cluster, instead of every worker printing its own traceback.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _run(

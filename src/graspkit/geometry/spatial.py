@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
-from graspkit.tolerances import ZERO_AXIS_ATOL, ZERO_QUATERNION_ATOL
+from graspkit.tolerances import UNIT_QUATERNION_ATOL, ZERO_AXIS_ATOL, ZERO_QUATERNION_ATOL
 from graspkit.validation import check_finite_array
 
 
@@ -157,7 +157,7 @@ def rotation_angle(rotations: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def unit_quaternion(
-    quaternions: NDArray[np.float64], name: str = "quaternion"
+    quaternions: NDArray[np.float64], name: str = "quaternion", *, given_as_unit: bool = False
 ) -> NDArray[np.float64]:
     """Quaternions ``(w, x, y, z)`` divided by their lengths (docs/conventions.md §2).
 
@@ -167,6 +167,9 @@ def unit_quaternion(
         Scalar part first.
     name : str
         The argument, for messages.
+    given_as_unit : bool
+        The quaternions were meant to be unit ones (a user typed them): a length further than
+        :data:`~graspkit.tolerances.UNIT_QUATERNION_ATOL` from 1 is refused, not normalised.
 
     Returns
     -------
@@ -175,8 +178,9 @@ def unit_quaternion(
     Raises
     ------
     InputError
-        For a shape other than ``(..., 4)``, non-finite entries, or a quaternion shorter than
-        :data:`~graspkit.tolerances.ZERO_QUATERNION_ATOL`, which has no direction.
+        For a shape other than ``(..., 4)``, non-finite entries, a quaternion shorter than
+        :data:`~graspkit.tolerances.ZERO_QUATERNION_ATOL` (no direction), or one not of unit
+        length with ``given_as_unit``.
 
     """
     q = check_finite_array(quaternions, name, 1)
@@ -187,6 +191,16 @@ def unit_quaternion(
     if np.any(short):
         zero = q.reshape(-1, 4)[short.reshape(-1)][0]
         raise InputError(f"{name}: the quaternion (qw, qx, qy, qz) must not be zero, got {zero}")
+    off = np.abs(length[..., 0] - 1.0) > UNIT_QUATERNION_ATOL
+    if given_as_unit and np.any(off):
+        index = np.flatnonzero(off.reshape(-1))[0]
+        wrong, size = q.reshape(-1, 4)[index], float(length.reshape(-1)[index])
+        unit = ", ".join(f"{v:.6g}" for v in wrong / size)
+        raise InputError(
+            f"{name}: the quaternion (qw, qx, qy, qz) {tuple(float(v) for v in wrong)} has "
+            f"length {size:.6g}, not 1 (to {UNIT_QUATERNION_ATOL:g}); the unit one in its "
+            f"direction is ({unit})"
+        )
     return q / length
 
 

@@ -81,7 +81,7 @@ def check_output(
             pass
     except OSError as exc:
         raise InputError(
-            f"{option}: cannot write in directory {str(parent)!r} ({exc.strerror or exc})"
+            f"{option}: cannot write in {str(parent)!r} ({exc.strerror or exc})"
         ) from exc
     if target.exists() and not os.access(target, os.W_OK):
         raise InputError(f"{option}: {str(path)!r} exists and is not writable")

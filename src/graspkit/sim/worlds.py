@@ -20,7 +20,9 @@ turns a grasp into a start (``qpos``) and three control targets (pre-grasp, gras
 
 from __future__ import annotations
 
+import contextlib
 import itertools
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -206,6 +208,30 @@ def trial(
         Largest turn (degrees) from its start seen at a check; inf likewise.
 
     """
+    with _quiet_warnings(world._mj):
+        return _staged_trial(world, start, targets, wrench)
+
+
+@contextlib.contextmanager
+def _quiet_warnings(mujoco: Any) -> Iterator[None]:
+    """MuJoCo's warnings neither printed nor logged while the block runs.
+
+    MuJoCo's default handler prints them and appends them to a ``MUJOCO_LOG.TXT`` in the
+    working directory. The one they would report, a diverged simulation, is read from
+    ``data.warning`` (:func:`_diverged`) and answered as a failure.
+    """
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _staged_trial(
+    world: _World, start: NDArray, targets: list[NDArray], wrench: NDArray
+) -> tuple[float, float]:
+    """:func:`trial`'s simulation, with MuJoCo's warnings handled by the caller."""
     mj, model, data, protocol = world._mj, world.model, world.data, world.protocol
     mj.mj_resetData(model, data)
     data.qpos[:] = start

@@ -1,0 +1,112 @@
+"""The command line under a new user's hands: Ctrl-C, closed pipes, MuJoCo's log, typos."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import graspkit as gk
+from graspkit import objects, sim
+from tests.test_cli_grasp import run
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+GRASPKIT = [sys.executable, "-m", "graspkit.cli"]
+
+
+def test_ctrl_c_in_a_dataset_on_workers_is_one_line_and_status_130(tmp_path: Path) -> None:
+    pytest.importorskip("dask.distributed")
+    out = tmp_path / "grasps"
+    command = [
+        *GRASPKIT,
+        "dataset",
+        str(EXAMPLES / "objects"),
+        "--out",
+        str(out),
+        "--per-object",
+        "20000",
+        "--workers",
+        "2",
+    ]
+    # A new session: the signal goes to the whole process group, as a terminal's Ctrl-C does.
+    process = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True, text=True
+    )
+    deadline = time.monotonic() + 120
+    while not list(out.glob("data/*/*.parquet")) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert process.poll() is None, process.communicate()
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130
+    assert err.strip() == "graspkit: interrupted; run the same command again to resume"
+
+
+def test_a_reader_that_closes_the_pipe_early_gets_quiet(tmp_path: Path) -> None:
+    command = [*GRASPKIT, "rank", str(EXAMPLES / "sphere_grasps.json"), "--json"]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    process.stdout.read(10)
+    process.stdout.close()  # what `| head -c 10` does
+    err = process.stderr.read().decode()
+    process.wait(timeout=60)
+    assert err == "" and process.returncode == 141
+
+
+def test_a_diverged_simulation_leaves_no_mujoco_log(tmp_path, monkeypatch, capfd) -> None:
+    monkeypatch.chdir(tmp_path)
+    points = np.array([[0.03, 0, 0], [-0.03, 0, 0], [0, 0.03, 0]])
+    grasp = gk.Grasp.from_normals(points, -points / 0.03, gk.HardFinger(0.6))
+    protocol = sim.DexGraspBench(force_scale=1e30, hold_time=0.2)  # blows the simulation up
+    result = sim.evaluate(grasp, objects.Sphere(0.03), protocol=protocol, workers=1)
+    assert not result.success and np.isinf(result.displacement).all()
+    assert list(tmp_path.iterdir()) == []
+    assert "WARNING" not in capfd.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("quaternion", "message"),
+    [
+        (
+            ("2", "0", "0", "0"),
+            "has length 2, not 1 (to 0.001); the unit one in its direction is (1, 0, 0, 0)",
+        ),
+        (("0", "0", "0", "0"), "must not be zero"),
+    ],
+)
+def test_a_palm_quaternion_that_is_not_a_unit_one_is_refused(capsys, quaternion, message) -> None:
+    status, _, err = run(
+        capsys,
+        "grasp",
+        "three_finger",
+        "sphere:0.03",
+        "--palm-pose",
+        "0",
+        "0",
+        "-0.06",
+        *quaternion,
+    )
+    assert status == 2 and err.count("\n") == 1 and message in err
+
+
+def test_a_rounded_unit_quaternion_is_accepted(capsys) -> None:
+    status, out, _ = run(
+        capsys,
+        "grasp",
+        "three_finger",
+        "sphere:0.03",
+        "--palm-pose",
+        "0",
+        "0",
+        "-0.06",
+        "0.7071",
+        "0.7071",
+        "0",
+        "0",
+    )
+    assert status == 0 and "quaternion (w, x, y, z) (0.7071, 0.7071, 0, 0)" in out
