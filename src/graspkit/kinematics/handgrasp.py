@@ -183,7 +183,8 @@ class HandGrasp:
         """Contacts at the fingertips, normals towards their centroid, the object frame there.
 
         A quick way to ask "what can this hand do at this posture?"; each contact frame is
-        :func:`frames_from_normals` of the direction from the fingertip to the centroid.
+        :func:`frames_from_normals` of the direction from the fingertip to the centroid (for a
+        one-finger hand, of its tip frame's z axis).
 
         Parameters
         ----------
@@ -202,14 +203,17 @@ class HandGrasp:
         Raises
         ------
         InputError
-            If a fingertip lies at the centroid (no contact normal), or ``theta`` is invalid.
+            If a fingertip lies at the centroid (no contact normal), or ``theta`` is invalid or
+            outside the joint limits (:meth:`Hand.check_joint_limits`).
 
         """
+        theta = hand.check_joint_limits(theta)  # the rule the CLI's --theta follows
         tips = hand.fingertip_poses(theta)
         centre = tips[:, :3, 3].mean(axis=0)
         contacts = []
         for tip in tips:
-            inward = centre - tip[:3, 3]
+            # One finger has no centroid to push towards: its tip frame's z axis is the normal.
+            inward = centre - tip[:3, 3] if len(tips) > 1 else tip[:3, 2]
             length = np.linalg.norm(inward)
             if length == 0.0:
                 raise InputError("theta: fingertips at their centroid leave no contact normal")

@@ -106,11 +106,36 @@ def load(
     file = Path(path)
     if not file.is_file():
         raise InputError(f"{file}: no such model file")
+    if file.suffix.lower() == ".urdf":
+        _check_urdf_mimics(file)
     try:
         model = model_spec(file).compile()
     except ValueError as exc:
         raise InputError(f"{file}: cannot load model: {str(exc).splitlines()[0]}") from exc
     return _Reader(mujoco, model, file).hand(palm, tips, base_joints)
+
+
+def _check_urdf_mimics(file: Path) -> None:
+    """Refuse a URDF ``<mimic joint="...">`` naming a joint the file does not define.
+
+    MuJoCo's URDF reader drops such a coupling silently, and the hand would move the joint
+    freely ("Couplings: none").
+    """
+    import xml.etree.ElementTree as ElementTree
+
+    try:
+        root = ElementTree.parse(file).getroot()
+    except ElementTree.ParseError:
+        return  # MuJoCo's compiler names the parse error
+    joints = {joint.get("name") for joint in root.iter("joint")}
+    for joint in root.iter("joint"):
+        for mimic in joint.iter("mimic"):
+            target = mimic.get("joint")
+            if target not in joints:
+                raise InputError(
+                    f"{file}: joint {joint.get('name')!r} mimics joint {target!r}, which the "
+                    "file does not define"
+                )
 
 
 def model_spec(path: str | Path) -> Any:
@@ -352,8 +377,14 @@ class _Reader:
                 twists.append(np.r_[-np.cross(axis, anchor), axis])
             else:
                 twists.append(np.r_[axis, 0.0, 0.0, 0.0])
+            low, high = (float(v) for v in self.model.jnt_range[joint])
+            if low > high:  # MuJoCo leaves such a joint unlimited without a word
+                raise InputError(
+                    f"{self.file}: joint {self.name('joint', joint)!r} has the inverted range "
+                    f"{low:g} to {high:g} (lower above upper); write it as '{high:g} {low:g}'"
+                )
             bounded = bool(self.model.jnt_limited[joint])
-            limits.append(self.model.jnt_range[joint] if bounded else [-np.inf, np.inf])
+            limits.append([low, high] if bounded else [-np.inf, np.inf])
         name, body, is_site = tip
         if is_site:
             site = self.lookup("site", name)
