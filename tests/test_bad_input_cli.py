@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -110,3 +111,57 @@ def test_a_rounded_unit_quaternion_is_accepted(capsys) -> None:
         "0",
     )
     assert status == 0 and "quaternion (w, x, y, z) (0.7071, 0.7071, 0, 0)" in out
+
+
+@pytest.mark.parametrize(
+    ("shape", "gap"), [("sphere:0.02", "30 mm"), ("box:0.1,0.1,0.1", "6.7 mm")]
+)
+def test_validate_refuses_contacts_off_the_object(capsys, shape, gap) -> None:
+    # The example's contacts lie on a 5 cm ball.
+    spec = str(EXAMPLES / "three_fingers_sphere.yaml")
+    status, _, err = run(capsys, "validate", spec, "--object", shape)
+    assert status == 2 and err.count("\n") == 1
+    assert f"lies {gap} from obj's surface (at most 1 mm)" in err
+    status, out, _ = run(capsys, "validate", spec, "--object", "sphere:0.05")
+    assert status == 0 and "Held" in out
+
+
+def test_sim_evaluate_names_the_contact_off_the_surface() -> None:
+    points = np.array([[0.05, 0, 0], [-0.05, 0, 0], [0, 0.0502, 0]])
+    grasp = gk.Grasp.from_normals(points, -points, gk.HardFinger(0.6))
+    # Contact 2 is 0.2 mm off: within the limit, simulated; 8 mm off is refused.
+    far = gk.Grasp.from_normals(points + np.array([0, 0, 0.03]), -points, gk.HardFinger(0.6))
+    # The farthest is named: contact 2 at sqrt(0.0502² + 0.03²) − 0.05 = 8.48 mm.
+    with pytest.raises(gk.errors.InputError, match=r"grasp: contact \[2\] lies 8.48 mm from obj"):
+        sim.evaluate(far, objects.Sphere(0.05), workers=1)
+    result = sim.evaluate(grasp, objects.Sphere(0.05), workers=1)
+    assert result.success.shape == ()
+
+
+def test_dataset_info_names_an_edited_manifest_field(tmp_path: Path, capsys) -> None:
+    pytest.importorskip("pyarrow")
+    folder = tmp_path / "grasps"
+    status, _, _ = run(
+        capsys,
+        "dataset",
+        str(EXAMPLES / "objects" / "cup.stl"),
+        "--out",
+        str(folder),
+        "--per-object",
+        "2",
+        "--scheduler",
+        "local",
+    )
+    assert status == 0
+    manifest = folder / "_manifest.json"
+    document = json.loads(manifest.read_text())
+    for field, value, expected in [
+        ("mu", "abc", "expected a number >= 0, got 'abc'"),
+        ("fingers", True, "expected an integer >= 0, got True"),
+        ("model", "glue", "expected one of frictionless"),
+    ]:
+        edited = json.loads(json.dumps(document))
+        edited["parameters"][field] = value
+        manifest.write_text(json.dumps(edited))
+        status, _, err = run(capsys, "dataset-info", str(folder))
+        assert status == 2 and f"parameters.{field}: {expected}" in err

@@ -32,6 +32,10 @@ ZERO_QUATERNION_ATOL = 1e-9
 """A quaternion shorter than this has no direction and cannot be normalised to a rotation
 (:func:`graspkit.geometry.spatial.unit_quaternion`)."""
 
+SURFACE_CONTACT_ATOL = 1e-3
+"""Farthest (m) a point contact given to the simulator may lie from its object's surface: the
+replay starts a fingertip there, so a contact 30 mm off once simulated another grasp."""
+
 UNIT_QUATERNION_ATOL = 1e-3
 """Largest ``|‖q‖ − 1|`` of a quaternion typed as a unit one (``--palm-pose``): rounded entries
 such as 0.7071 pass and are normalised; a length of 2 is a mistake, not a rotation to guess."""

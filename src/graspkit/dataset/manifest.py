@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import warnings
-from dataclasses import asdict, dataclass
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, fields
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -21,6 +23,7 @@ from typing import Any
 from graspkit.dataset.layout import MANIFEST, temporary
 from graspkit.dataset.sources import ObjectSource
 from graspkit.errors import InputError
+from graspkit.statics.contact import MODEL_NAMES
 
 FORMAT = "graspkit-dataset/2"
 """The manifest's ``format`` field: which layout and schema the folder follows."""
@@ -204,7 +207,55 @@ def read(folder: Path) -> dict[str, Any] | None:
         raise InputError(f"{path}: not a readable manifest ({exc})") from exc
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise InputError(f"{path}: format: not a {FORMAT} manifest")
+    _check_fields(document, path)
     return document
+
+
+def _is_count(value: object) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def _is_coefficient(value: object) -> bool:
+    return (
+        isinstance(value, int | float)
+        and not isinstance(value, bool)
+        and math.isfinite(value)
+        and value >= 0
+    )
+
+
+_FIELD_RULES: dict[str, tuple[Callable[[object], bool], str]] = {
+    "fingers": (_is_count, "an integer >= 0"),
+    "model": (lambda v: v in MODEL_NAMES, f"one of {', '.join(MODEL_NAMES)}"),
+    "mu": (_is_coefficient, "a number >= 0"),
+    "gamma": (_is_coefficient, "a number >= 0"),
+    "per_object": (_is_count, "an integer >= 0"),
+    "hand": (lambda v: v is None or isinstance(v, str), "a hand name, a file or null"),
+    "simulate": (lambda v: isinstance(v, bool), "true or false"),
+    "seed": (_is_count, "an integer >= 0"),
+    "chunk": (lambda v: _is_count(v) and v > 0, "an integer >= 1"),
+    "edges": (lambda v: _is_count(v) and v >= 3, "an integer >= 3"),
+}
+"""What each field of a manifest's ``parameters`` must hold (one rule per :class:`Parameters`
+field)."""
+
+
+def _check_fields(document: dict[str, Any], path: Path) -> None:
+    """Refuse a manifest whose parameters or objects were edited into nonsense (naming them)."""
+    parameters = document.get("parameters")
+    if not isinstance(parameters, dict):
+        raise InputError(f"{path}: parameters: expected a mapping of the run's parameters")
+    for name in (field.name for field in fields(Parameters)):
+        if name not in parameters:
+            raise InputError(f"{path}: parameters.{name}: missing")
+        accepts, expected = _FIELD_RULES[name]
+        if not accepts(parameters[name]):
+            raise InputError(
+                f"{path}: parameters.{name}: expected {expected}, got {parameters[name]!r}"
+            )
+    objects = document.get("objects")
+    if not isinstance(objects, list) or not all(isinstance(o, dict) for o in objects):
+        raise InputError(f"{path}: objects: expected a list of object entries")
 
 
 def write(folder: Path, manifest: dict[str, Any]) -> None:

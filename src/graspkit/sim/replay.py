@@ -49,7 +49,7 @@ from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.sim.worlds import HandWorld, PointWorld, trial
 from graspkit.statics.forces import contact_forces
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import OPENING_SPEED_ATOL, SQUEEZE_FORCE_ATOL
+from graspkit.tolerances import OPENING_SPEED_ATOL, SQUEEZE_FORCE_ATOL, SURFACE_CONTACT_ATOL
 from graspkit.validation import check_seed
 
 __all__ = ["evaluate", "squeeze_forces"]
@@ -260,6 +260,26 @@ def _pregrasp(grasp: HandGrasp, object_pose: NDArray, distance: float) -> NDArra
     return grasp.theta.copy()
 
 
+def _check_on_surface(grasp: Grasp, obj: GraspObject) -> None:
+    """Refuse point contacts farther than SURFACE_CONTACT_ATOL from ``obj``'s surface.
+
+    The replay puts a fingertip at each contact point: one off the surface would start in the
+    air (or deep inside) and the simulation would answer another grasp than the one given.
+    """
+    points = np.asarray(grasp.positions).reshape(-1, 3)
+    nearest, _ = obj.closest(points)
+    gaps = np.linalg.norm(points - nearest, axis=-1)
+    worst = int(np.argmax(gaps))
+    if gaps[worst] > SURFACE_CONTACT_ATOL:
+        which = np.unravel_index(worst, (*grasp.batch_shape, grasp.num_contacts))
+        where = ", ".join(str(int(i)) for i in which)
+        raise InputError(
+            f"grasp: contact [{where}] lies {1e3 * gaps[worst]:.3g} mm from obj's surface "
+            f"(at most {1e3 * SURFACE_CONTACT_ATOL:g} mm); point contacts must be on the object "
+            "they are simulated on"
+        )
+
+
 def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts: NDArray):
     positions = np.asarray(grasp.positions).reshape(-1, grasp.num_contacts, 3)
     rotations = np.asarray(grasp.rotations).reshape(-1, grasp.num_contacts, 3, 3)
@@ -374,6 +394,7 @@ def evaluate(
             raise InputError("obj: a point-contact grasp needs its object (an objects object)")
         if grasp.planar:
             raise InputError("grasp: a planar grasp cannot be simulated in 3-D")
+        _check_on_surface(grasp, obj)
         shape = grasp.batch_shape
         count = int(np.prod(shape)) if shape else 1
         recipes, tasks = _point_tasks(grasp, obj, protocol, _noise(protocol, seed, count))
