@@ -104,8 +104,8 @@ def test_json_numbers_are_the_librarys(capsys, library):
 def test_explicit_pose_theta_and_no_close_give_the_same_grasp(capsys, library):
     _, closed, evaluation = library
     theta = ",".join(f"{v:.17g}" for v in closed.theta)
-    # An unnormalised quaternion is normalised.
-    pose = ["0", "0", "-0.06", "2", "0", "0", "0"]
+    # A rounded unit quaternion is normalised (a length of 2 is refused: test_bad_input_cli).
+    pose = ["0", "0", "-0.06", "1.0004", "0", "0", "0"]
     report = run_json(
         capsys, "grasp", "three_finger", "sphere:0.03", "--palm-pose", *pose, "--theta", theta,
         "--no-close",
