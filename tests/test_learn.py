@@ -6,6 +6,7 @@ import itertools
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ torch = pytest.importorskip("torch")
 import graspkit as gk  # noqa: E402
 from graspkit import learn, objects, synthesis  # noqa: E402
 from graspkit.dataset.layout import MANIFEST  # noqa: E402
+from graspkit.errors import LearnedDomainWarning  # noqa: E402
 from graspkit.learn import evaluation, features, model, network  # noqa: E402
 from graspkit.learn.network import GraspNet  # noqa: E402
 from tests.conftest import random_rotation  # noqa: E402
@@ -707,3 +709,50 @@ def test_search_refuses_an_unknown_proposer_and_too_few_candidates(shipped):
         synthesis.search(o, budget=10, proposer="oracle")
     with pytest.raises(gk.InputError, match="candidates"):
         synthesis.search(o, budget=10, proposer="learned", learned=shipped, candidates=5)
+
+
+# -- the training domain -----------------------------------------------------------------------
+
+
+def test_training_records_its_domain(trained):
+    # tests/learn_data.write_dataset: 3 hard fingers, mu 0.5.
+    assert trained.model.training["domain"] == {
+        "contacts": [3], "models": ["hard"], "mu": [0.5, 0.5], "gamma": None,
+    }  # fmt: skip
+
+
+def test_the_shipped_model_records_its_domain(shipped):
+    # benchmarks/train_learned.py: FINGERS, MODEL, MU = 3, "hard", 0.5.
+    assert shipped.training["domain"]["contacts"] == [3]
+    assert shipped.training["domain"]["models"] == ["hard"]
+
+
+@pytest.mark.parametrize(
+    ("points", "model"),
+    [
+        ([[0.05, 0, 0]], gk.HardFinger(0.5)),  # one contact
+        ([[0.05, 0, 0], [-0.05, 0, 0]], gk.HardFinger(0.5)),  # an antipodal hard pair
+        ([[0.05, 0, 0], [0, 0.05, 0], [-0.05, 0, 0]], gk.Frictionless()),  # three, no friction
+    ],
+)
+def test_no_closure_is_predicted_where_the_contacts_cannot_give_it(shipped, points, model):
+    grasp = gk.Grasp.from_normals(points, -np.asarray(points), model)
+    assert not gk.force_closure(grasp).is_closure  # the proof the rule stands for
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LearnedDomainWarning)
+        prediction = shipped.predict(grasp)
+    assert prediction.closure_probability == 0.0 and prediction.epsilon == 0.0
+
+
+def test_predictions_outside_the_domain_warn(shipped):
+    with pytest.warns(LearnedDomainWarning, match=r"4 contacts \(trained on 3\)"):
+        shipped.predict(grasps(0, 5))
+    three = gk.Grasp.from_normals(np.eye(3) * 0.05, -np.eye(3), gk.SoftFinger(0.8, 0.01))
+    with pytest.warns(
+        LearnedDomainWarning, match=r"soft contacts .*mu 0.8 to 0.8 \(trained on 0.5 to 0.5\)"
+    ):
+        shipped.predict(three)
+    inside = gk.Grasp.from_normals(np.eye(3) * 0.05, -np.eye(3), gk.HardFinger(0.5))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        shipped.predict(inside)

@@ -41,3 +41,7 @@ class MissingExtraError(GraspkitError, ImportError):
 
 class MeshRepairWarning(UserWarning):
     """A mesh was changed when it was loaded (``MeshObject.repairs`` says how)."""
+
+
+class LearnedDomainWarning(UserWarning):
+    """Grasps given to a learned model lie outside what it was trained on (an extrapolation)."""

@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 from graspkit import __version__
 from graspkit.errors import InputError
 from graspkit.learn._torch import torch
+from graspkit.learn.domain import closure_impossible, warn_outside
 from graspkit.learn.features import GEOMETRY, SPEC, contact_columns, grasp_inputs
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.statics.grasp import Grasp
@@ -259,7 +260,10 @@ class LearnedModel:
         -------
         Prediction
             Arrays of shape ``grasp.batch_shape``; ε is 0 where the closure probability is
-            below :data:`CLOSURE_THRESHOLD`.
+            below :data:`CLOSURE_THRESHOLD`. Both are 0 where the contacts have fewer force
+            components than closure needs (:func:`~graspkit.learn.domain.closure_impossible`);
+            grasps outside the recorded training domain get a
+            :class:`~graspkit.errors.LearnedDomainWarning`.
 
         Raises
         ------
@@ -269,12 +273,15 @@ class LearnedModel:
 
         """
         positions, normals, center, scalars = grasp_inputs(grasp)
+        warn_outside(self.training.get("domain"), grasp, self.source)
 
         def columns(start: int, stop: int):
             part = slice(start, stop)
             return *contact_columns(positions[part], normals[part], center[part], scalars), None
 
         y = self._passes(positions.shape[0], positions.shape[1], columns)
+        if closure_impossible(grasp):  # a proof, not a guess: no probability of closure
+            y[:, :2] = 0.0
         shape = grasp.batch_shape
         success = y[:, 2].reshape(shape) if self.has_success else None
         return Prediction(y[:, 0].reshape(shape), y[:, 1].reshape(shape), success)

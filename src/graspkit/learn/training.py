@@ -31,6 +31,7 @@ from graspkit import defaults
 from graspkit.errors import InputError
 from graspkit.learn._torch import torch
 from graspkit.learn.data import LabelledGrasps, read
+from graspkit.learn.domain import domain_of
 from graspkit.learn.model import LearnedModel
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.validation import check_positive, check_positive_int, check_seed
@@ -259,6 +260,7 @@ def train(
         "grasps": count,
         "losses": [float(v) for v in losses],
         "success_head": bool(np.any(~np.isnan(examples.success[inside]))),
+        "domain": domain_of(grasp for grasp, rows in examples.grasps if np.any(inside[rows])),
         "device": str(where),
     }
     return TrainResult(LearnedModel(net, record), losses, tuple(trained_on), tuple(held_out))
