@@ -98,7 +98,8 @@ def test_outputs_in_a_missing_directory_are_refused(argv, tmp_path, capsys) -> N
         ("--seed", "1.5", ("--seed", "integer >= 0")),
         ("--min-spacing", "-0.01", ("--min-spacing", "from 0", "'-0.01'")),
         ("--min-spacing", "nan", ("--min-spacing", "finite")),
-        ("--fingers", "1", ("--fingers", "integer >= 2")),
+        ("--fingers", "1", ("--fingers", "integer from 2 to 1000")),
+        ("--fingers", "100000", ("--fingers", "integer from 2 to 1000", "100000")),
         ("--edges", "100", ("--edges", "from 3 to 64")),
     ],
 )

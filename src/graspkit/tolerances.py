@@ -103,6 +103,11 @@ OBJECTIVE_RTOL = 1e-6
 """Relative slack between a force result's reported objective value and the value recomputed
 from its forces."""
 
+MEMORY_SHARE = 0.5
+"""Largest share of the machine's physical memory one request's arrays may take
+(:func:`graspkit.validation.check_memory`): beyond it the request is refused up front, with the
+estimate, instead of failing (or swapping) after minutes."""
+
 COORDINATE_LIMIT = 1e150
 """Largest ``|coordinate|`` of a grasp's positions and torque centre (any unit): squared
 distances (torque scales, the Gram matrices of G) then stay finite in float64; positions scaled

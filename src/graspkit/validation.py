@@ -10,7 +10,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
-from graspkit.tolerances import ORTHONORMAL_ATOL, TRANSFORM_ROW_ATOL, ZERO_VECTOR_RTOL
+from graspkit.tolerances import (
+    MEMORY_SHARE,
+    ORTHONORMAL_ATOL,
+    TRANSFORM_ROW_ATOL,
+    ZERO_VECTOR_RTOL,
+)
 
 
 def check_finite_array(value: ArrayLike, name: str, min_ndim: int = 0) -> NDArray[np.float64]:
@@ -207,3 +212,46 @@ def check_transform(value: ArrayLike, name: str) -> NDArray[np.float64]:
         )
     check_rotations(array[..., :3, :3], f"{name} (rotation block)", 3)
     return array
+
+
+def check_memory(nbytes: float, what: str) -> None:
+    """Refuse, before allocating, work whose arrays would take over half the machine's memory.
+
+    Parameters
+    ----------
+    nbytes : float
+        The estimated bytes (a float: estimates of absurd requests overflow no integer).
+    what : str
+        The request, for the message ("positions of 10¹² grasps").
+
+    Raises
+    ------
+    InputError
+        Naming ``what``, the estimate and the limit.
+
+    """
+    total = _physical_memory()
+    if nbytes > MEMORY_SHARE * total:
+        raise InputError(
+            f"{what} needs about {_bytes(nbytes)} of memory, over {MEMORY_SHARE:.0%} of this "
+            f"machine's {_bytes(total)}; ask for less (or in parts)"
+        )
+
+
+def _physical_memory() -> float:
+    """Bytes of physical memory (``sysconf``), or 16 GiB where the system does not say."""
+    import os
+
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE")) * float(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, OSError, ValueError):
+        return 16.0 * 2**30
+
+
+def _bytes(count: float) -> str:
+    """``count`` bytes in words: ``"21.8 TiB"``."""
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if count < 1024.0 or unit == "PiB":
+            return f"{count:.3g} {unit}" if unit != "B" else f"{count:.0f} B"
+        count /= 1024.0
+    return f"{count:.3g} PiB"

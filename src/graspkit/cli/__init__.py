@@ -41,6 +41,7 @@ from graspkit.cli.common import (
     spacing_option,
 )
 from graspkit.errors import InputError, MissingExtraError, SolverError
+from graspkit.io.limits import MAX_CONTACTS, MAX_GRASPS, MAX_SEARCH_BUDGET
 
 
 class UsageError(Exception):
@@ -139,10 +140,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     sample.add_argument("mesh", help="mesh file (STL, OBJ, PLY)")
     sample.add_argument(
-        "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per grasp"
+        "--fingers",
+        type=integer(2, MAX_CONTACTS),
+        default=defaults.FINGERS,
+        help="contacts per grasp",
     )
     mu_option(sample)
-    sample.add_argument("-n", type=integer(1), default=1000, help="number of grasps")
+    sample.add_argument("-n", type=integer(1, MAX_GRASPS), default=1000, help="number of grasps")
     edges_option(sample, defaults.EDGES, "cone edges of the metrics")
     seed_option(sample)
     spacing_option(sample)
@@ -157,11 +161,17 @@ def _parser() -> argparse.ArgumentParser:
     )
     search.add_argument("mesh", help="mesh file (STL, OBJ, PLY)")
     search.add_argument(
-        "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per grasp"
+        "--fingers",
+        type=integer(2, MAX_CONTACTS),
+        default=defaults.FINGERS,
+        help="contacts per grasp",
     )
     mu_option(search)
     search.add_argument(
-        "--budget", type=integer(1), default=defaults.SEARCH_BUDGET, help="metric evaluations"
+        "--budget",
+        type=integer(1, MAX_SEARCH_BUDGET),
+        default=defaults.SEARCH_BUDGET,
+        help="metric evaluations",
     )
     search.add_argument("--top", type=integer(1), default=10, help="grasps to report")
     search.add_argument(

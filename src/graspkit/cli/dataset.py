@@ -19,6 +19,7 @@ from graspkit.cli.common import (
     seed_option,
     workers_option,
 )
+from graspkit.io.limits import MAX_CONTACTS, MAX_PER_OBJECT
 
 
 def add_parser(commands: Any) -> None:
@@ -49,12 +50,15 @@ def add_parser(commands: Any) -> None:
     )
     make.add_argument("--out", required=True, metavar="DIR", help="the dataset's folder")
     make.add_argument(
-        "--fingers", type=integer(2), default=defaults.FINGERS, help="contacts per point grasp"
+        "--fingers",
+        type=integer(2, MAX_CONTACTS),
+        default=defaults.FINGERS,
+        help="contacts per point grasp",
     )
     contact_options(make)
     make.add_argument(
         "--per-object",
-        type=integer(1),
+        type=integer(1, MAX_PER_OBJECT),
         default=defaults.DATASET_PER_OBJECT,
         metavar="N",
         help="grasps per object (with --hand: search evaluations per object)",

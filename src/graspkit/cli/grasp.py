@@ -34,6 +34,7 @@ from graspkit.cli.common import (
     warn_not_computable,
 )
 from graspkit.errors import InputError
+from graspkit.io.limits import MAX_HAND_BUDGET
 
 GRAVITY = (0.0, 0.0, -9.81)
 """Gravity in the object frame (m/s²): along −z, the palm approaching from below."""
@@ -115,7 +116,7 @@ def add_parser(commands: Any) -> None:
     )
     parser.add_argument(
         "--budget",
-        type=integer(1),
+        type=integer(1, MAX_HAND_BUDGET),
         help="close-and-score evaluations of the search (with --search; default: hand_search's)",
     )
     parser.add_argument(

@@ -18,6 +18,7 @@ from typing import Any
 from graspkit import defaults
 from graspkit.cli.common import command, integer, progress_setting, seed_option
 from graspkit.errors import InputError
+from graspkit.io.limits import MAX_EPOCHS
 
 MODEL_SUFFIXES = (".pt",)
 """What ``--out`` of ``learn train`` writes."""
@@ -54,7 +55,7 @@ def add_parser(commands: Any) -> None:
     train.add_argument("--out", required=True, help="the model file to write (.pt)")
     train.add_argument(
         "--epochs",
-        type=integer(1),
+        type=integer(1, MAX_EPOCHS),
         default=defaults.LEARN_EPOCHS,
         help="passes over the training grasps",
     )

@@ -19,3 +19,26 @@ MAX_SAMPLES = 100_000
 MAX_MOTION = 1000.0
 """Largest total motion of a roll spec, ``Σ duration · (‖ω‖ + ‖v‖ / L)`` (rad, L the smallest
 length of the two surfaces): about 160 turns, a few seconds of integration."""
+
+MAX_CONTACTS = 1_000
+"""Most contacts of one grasp in a spec file or a ``--fingers`` option. A hand grasp has tens;
+an analysis of 300 contacts already takes half a minute (the expanding polytope's support
+function grows with the contacts) and a 3,000-contact spec once asked for 154 GiB."""
+
+MAX_GRASPS = 10_000_000
+"""Most grasps one command samples into a file (``sample -n``): about 4 GB of JSON."""
+
+MAX_SEARCH_BUDGET = 10_000_000
+"""Most metric evaluations of a contact search (``search --budget``): hours at the measured
+thousands per second."""
+
+MAX_HAND_BUDGET = 100_000
+"""Most close-and-score evaluations of a hand search (``grasp --search --budget``,
+``dataset --hand --per-object``): about nine hours at the measured three per second."""
+
+MAX_PER_OBJECT = 100_000_000
+"""Most grasps per object of a point-grasp dataset (``dataset --per-object``): 250,000
+partitions of the default chunk; a larger request once spent a minute listing partitions."""
+
+MAX_EPOCHS = 100_000
+"""Most training epochs (``learn train --epochs``)."""

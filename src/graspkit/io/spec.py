@@ -49,7 +49,7 @@ from pydantic import (
 
 from graspkit import defaults
 from graspkit.errors import InputError, SpecError
-from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
+from graspkit.io.limits import MAX_CONTACTS, MAX_EDGES, SPEC_LIMIT
 from graspkit.statics.contact import MIN_EDGES, MODEL_NAMES, ContactModel, contact_model
 from graspkit.statics.grasp import Grasp
 
@@ -113,7 +113,7 @@ class GraspSpec(BaseModel):
     mu: Coefficient | None = None
     gamma: Coefficient | None = None
     center: list[Number] | None = Field(default=None, min_length=2, max_length=3)
-    contacts: list[ContactSpec] = Field(min_length=1)
+    contacts: list[ContactSpec] = Field(min_length=1, max_length=MAX_CONTACTS)
     wrench: list[Number] | None = Field(default=None, min_length=3, max_length=6)
     external_wrench: list[Number] | None = Field(default=None, min_length=3, max_length=6)
     objective: Objective = "min_max_normal"

@@ -24,7 +24,7 @@ from graspkit._solvers.conic import ConicProgram
 from graspkit.statics._torque_scale import default_torque_scale, divide_torques
 from graspkit.statics.contact import ConeRows
 from graspkit.statics.grasp import Grasp
-from graspkit.validation import check_choice, check_positive_int
+from graspkit.validation import check_choice, check_memory, check_positive_int
 
 CONES = ("exact", "linear")
 
@@ -125,6 +125,17 @@ def cone_layout(grasp: Grasp, cone: str, edges: int) -> ConeLayout:
     """
     check_choice(cone, "cone", CONES)
     check_positive_int(edges, "edges", 3)
+    # The programs hold a few (p + 2) x n matrices for each grasp of a chunk (at most about a
+    # thousand at once) and a few n-vectors of answers for every grasp; n is at most 2 edges a
+    # contact linearised (soft fingers), the force components exact.
+    count = float(np.prod(grasp.batch_shape))
+    columns = 2.0 * edges * grasp.num_contacts if cone == "linear" else float(sum(grasp.sizes))
+    p = grasp.wrench_dim
+    check_memory(
+        8.0 * (64 * min(count, 1000.0) * (p + 2) * columns + 4 * count * (columns + p)),
+        f"{cone} cones with edges = {edges:,} on {count:,.0f} grasps of {grasp.num_contacts} "
+        "contacts",
+    )
     if cone == "linear":
         to_forces = grasp.generator_matrix(edges)
         count = to_forces.shape[1]

@@ -19,6 +19,12 @@ from graspkit.statics.grasp import Grasp
 from graspkit.statics.wrench_space import linf_point_count
 from graspkit.validation import check_finite_array
 
+L1_POINT_LIMIT = 1_000
+"""Largest number of primitive wrenches whose hull an L1 hull index (volume, task ε, the hull
+ε oracle) is built from by default: 125 hard fingers of 8 edges. Primitive wrenches are all
+extreme points, so their hull's facets grow fast: 800 points took 1.7 s, 2,400 took 40 s and
+1.2 GB (a 3,000-contact spec once asked for 154 GiB)."""
+
 LINF_POINT_LIMIT = 20_000
 """Largest number of Minkowski-sum points (``Π_i (n_i + 1)``) for which an L∞ index is built by
 default: 9⁴ = 6561 for four hard fingers with 8 edges. Its hull in 6-D takes about a second;
@@ -85,9 +91,27 @@ def undecided(index: BatchAnswers, flat: int, reason: str) -> None:
     index.settle(flat, value=np.nan, status=ClosureStatus.INCONCLUSIVE, reason=reason)
 
 
-def linf_size_problem(grasp: Grasp, edges: int, limit: int) -> tuple[int, str | None]:
-    """The exact L∞ point count and, where it exceeds ``limit``, a one-line reason."""
+def hull_size_problem(
+    grasp: Grasp, norm: str, edges: int, limit: int | None = None
+) -> tuple[int, str | None]:
+    """The exact point count of a wrench-space hull and, where over ``limit``, a one-line reason.
+
+    L1: the ``Σ_i n_i`` primitive wrenches (limit :data:`L1_POINT_LIMIT`); L∞: the
+    ``Π_i (n_i + 1)`` Minkowski points (limit :data:`LINF_POINT_LIMIT`).
+    """
     generators = [m.generators(edges, grasp.planar).shape[1] for m in grasp.models]
+    if norm == "L1":
+        points = int(sum(generators))
+        limit = L1_POINT_LIMIT if limit is None else limit
+        if points <= limit:
+            return points, None
+        return points, (
+            f"the L1 wrench space of {grasp.num_contacts} contacts needs the hull of {points:,} "
+            f"primitive wrenches in {grasp.wrench_dim}-D, over the limit of {limit:,} (its "
+            "facets grow about as the cube of the count: 800 took 1.7 s, 2,400 took 40 s and "
+            "1.2 GB); use fewer contacts or cone edges"
+        )
+    limit = LINF_POINT_LIMIT if limit is None else limit
     points = linf_point_count(generators)
     if points <= limit:
         return points, None
@@ -95,7 +119,7 @@ def linf_size_problem(grasp: Grasp, edges: int, limit: int) -> tuple[int, str | 
     per = f"{kinds[0]}" if len(kinds) == 1 else f"{kinds[0]} to {kinds[-1]}"
     return points, (
         f"the L-infinity wrench space of {grasp.num_contacts} contacts with {per} cone "
-        f"generators each needs {points:,} Minkowski points (product of n_i + 1), over the "
+        f"generators each needs {_count(points)} Minkowski points (product of n_i + 1), over the "
         f"limit of {limit:,}; use fewer contacts or cone edges, or the L1 index"
     )
 
@@ -116,3 +140,9 @@ def resistance_values(
         np.where(status == ForceStatus.INFEASIBLE, np.inf, np.nan),
     )
     return values, np.asarray(result.solver_status, dtype=object).reshape(-1)
+
+
+def _count(number: int) -> str:
+    """``12,345``, or ``about 10^286`` for counts of over 30 digits (too long to print)."""
+    digits = len(str(number))
+    return f"{number:,}" if digits <= 30 else f"about 10^{digits - 1}"

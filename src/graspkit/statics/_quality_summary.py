@@ -14,9 +14,8 @@ from numpy.typing import ArrayLike, NDArray
 from graspkit.defaults import EPSILON_TOL
 from graspkit.statics._batch import BatchAnswers
 from graspkit.statics._quality_common import (
-    LINF_POINT_LIMIT,
     closure_answers,
-    linf_size_problem,
+    hull_size_problem,
     resistance_values,
 )
 from graspkit.statics._quality_hull import task_index, volume_index
@@ -133,11 +132,12 @@ def summarise(
         "epsilon_exact",
         support_epsilon_index(grasp, "L1", "exact", edges, scales, exact, EPSILON_TOL),
     )
-    points, problem = linf_size_problem(grasp, edges, LINF_POINT_LIMIT)
+    points, _ = hull_size_problem(grasp, "Linf", edges)
     for norm, suffix in (("L1", "l1"), ("Linf", "linf")):
-        if norm == "Linf" and problem is not None:
-            values["volume_linf"] = float("nan")
-            notes["volume_linf"] = problem
+        _, problem = hull_size_problem(grasp, norm, edges)
+        if problem is not None:
+            values[f"volume_{suffix}"] = float("nan")
+            notes[f"volume_{suffix}"] = problem
             continue
         values[f"volume_{suffix}"] = record(
             f"volume_{suffix}", volume_index(grasp, norm, edges, scales, closure)

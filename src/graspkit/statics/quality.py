@@ -42,9 +42,10 @@ from graspkit.errors import InputError
 from graspkit.statics._batch import BatchAnswers
 from graspkit.statics._formulation import CONES
 from graspkit.statics._quality_common import (
+    L1_POINT_LIMIT,
     LINF_POINT_LIMIT,
     closure_answers,
-    linf_size_problem,
+    hull_size_problem,
     resistance_values,
 )
 from graspkit.statics._quality_hull import hull_epsilon_index, task_index, volume_index
@@ -72,6 +73,7 @@ from graspkit.validation import (
 )
 
 __all__ = [
+    "L1_POINT_LIMIT",
     "LINF_POINT_LIMIT",
     "NORMS",
     "QualityResult",
@@ -155,14 +157,13 @@ class QualityResult:
         )
 
 
-def _check_linf_size(grasp: Grasp, edges: int, max_points: int | None) -> None:
-    limit = LINF_POINT_LIMIT
-    if max_points is not None:
-        limit = check_positive_int(max_points, "max_points")
-    _, problem = linf_size_problem(grasp, edges, limit)
+def _check_hull_size(grasp: Grasp, norm: str, edges: int, max_points: int | None) -> None:
+    limit = None if max_points is None else check_positive_int(max_points, "max_points")
+    _, problem = hull_size_problem(grasp, norm, edges, limit)
     if problem is not None:
+        other = " (norm='L1')" if norm == "Linf" else ""
         raise InputError(
-            f"norm='Linf': {problem} (norm='L1'), or raise max_points if the time and memory "
+            f"norm={norm!r}: {problem}{other}, or raise max_points if the time and memory "
             "are acceptable"
         )
 
@@ -231,8 +232,8 @@ def epsilon(
         ``"hull"``: qhull's hull of the primitive wrenches (or their Minkowski points), the
         slow oracle; linearised cones only.
     max_points : int, optional
-        ``method="hull"`` only: largest L∞ point count to build (default
-        :data:`LINF_POINT_LIMIT`).
+        ``method="hull"`` only: largest hull point count to build (default
+        :data:`L1_POINT_LIMIT` for L1, :data:`LINF_POINT_LIMIT` for L∞).
 
     Returns
     -------
@@ -264,8 +265,7 @@ def epsilon(
                 "method='hull' needs cone='linear': the exact cones' wrench space is not a "
                 "polytope (method='support' brackets it)"
             )
-        if norm == "Linf":
-            _check_linf_size(grasp, edges, max_points)
+        _check_hull_size(grasp, norm, edges, max_points)
         index = hull_epsilon_index(grasp, norm, edges, scales, closure_answers(grasp, edges))
     else:
         if max_points is not None:
@@ -326,7 +326,8 @@ def volume(
     return_details : bool
         Return a :class:`QualityResult` with λ and the status.
     max_points : int, optional
-        Largest L∞ point count to build (default :data:`LINF_POINT_LIMIT`).
+        Largest hull point count to build (default :data:`L1_POINT_LIMIT` primitive
+        wrenches for L1, :data:`LINF_POINT_LIMIT` Minkowski points for L∞).
 
     Returns
     -------
@@ -344,8 +345,7 @@ def volume(
     check_choice(norm, "norm", NORMS)
     edges = check_positive_int(edges, "edges", 3)
     scales = torque_scales(grasp, torque_scale)
-    if norm == "Linf":
-        _check_linf_size(grasp, edges, max_points)
+    _check_hull_size(grasp, norm, edges, max_points)
     index = volume_index(grasp, norm, edges, scales, closure_answers(grasp, edges))
     return _pack(grasp, index, scales, f"volume {norm}", return_details)
 
@@ -394,6 +394,7 @@ def task_epsilon(
     check_grasp(grasp)
     edges = check_positive_int(edges, "edges", 3)
     tasks = _checked_tasks(task_wrenches, grasp.wrench_dim)
+    _check_hull_size(grasp, "L1", edges, None)
     scales = torque_scales(grasp, torque_scale)
     index = task_index(grasp, tasks, edges, scales, closure_answers(grasp, edges))
     return _pack(grasp, index, scales, "task epsilon", return_details)

@@ -23,7 +23,7 @@ from graspkit.errors import InputError
 from graspkit.geometry.objects import GraspObject
 from graspkit.statics.contact import HardFinger
 from graspkit.statics.grasp import Grasp
-from graspkit.validation import check_nonnegative, check_positive_int, check_seed
+from graspkit.validation import check_memory, check_nonnegative, check_positive_int, check_seed
 
 __all__ = [
     "ANTIPODAL_CANDIDATES",
@@ -165,6 +165,8 @@ def random_grasps(
     k = check_positive_int(fingers, "fingers", 1)
     n = check_positive_int(count, "count", 1)
     spacing = check_nonnegative(min_spacing, "min_spacing")
+    # Points and normals (6 float64 a contact) and the draw's temporaries, about 4 times that.
+    check_memory(4.0 * 6 * 8 * float(n) * k, f"count = {n:,} grasps of {k} contacts")
     points, normals, ok = _draw(o, k, n, _generator(rng), spacing)
     if not np.all(ok):
         raise _spacing_error(int(np.sum(~ok)), n, k, spacing)
