@@ -26,6 +26,7 @@ LAYERS = {
     "graspkit.defaults": 1,
     "graspkit.validation": 1,
     "graspkit._linalg": 1,
+    "graspkit._progress": 1,
     "graspkit.geometry": 2,
     "graspkit._solvers": 2,
     "graspkit.statics": 3,
@@ -293,7 +294,9 @@ def test_the_literal_finder_finds_literals():
     ]
 
 
-BASE_MODULES = {"__init__", "errors", "tolerances", "defaults", "validation", "_linalg"}
+BASE_MODULES = {
+    "__init__", "errors", "tolerances", "defaults", "validation", "_linalg", "_progress",
+}  # fmt: skip
 """The only modules at the top of the package: everything else lives in a layer's folder."""
 
 

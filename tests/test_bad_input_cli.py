@@ -165,3 +165,34 @@ def test_dataset_info_names_an_edited_manifest_field(tmp_path: Path, capsys) -> 
         manifest.write_text(json.dumps(edited))
         status, _, err = run(capsys, "dataset-info", str(folder))
         assert status == 2 and f"parameters.{field}: {expected}" in err
+
+
+def test_progress_on_a_pipe_is_periodic_lines(monkeypatch) -> None:
+    import io
+
+    from graspkit import _progress
+
+    pipe = io.StringIO()  # not a terminal, as a pipe or a log file
+    monkeypatch.setattr(sys, "stderr", pipe)
+    monkeypatch.setattr(_progress, "FIRST_LINE_SECONDS", 0.05)
+    monkeypatch.setattr(_progress, "LINE_EVERY_SECONDS", 0.1)
+    with _progress.progress_bar(30, "search", "grasp") as bar:
+        for _ in range(30):
+            time.sleep(0.02)
+            bar.update(1)
+    lines = pipe.getvalue().splitlines()
+    assert "\r" not in pipe.getvalue() and 2 <= len(lines) <= 8
+    assert all(line.startswith("search:") and "/30" in line for line in lines)
+    assert "<" in lines[-1]  # tqdm's estimate of the time left
+
+
+def test_a_short_job_on_a_pipe_prints_nothing(monkeypatch) -> None:
+    import io
+
+    from graspkit import _progress
+
+    pipe = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", pipe)
+    with _progress.progress_bar(5, "quick", "grasp") as bar:
+        bar.update(5)
+    assert pipe.getvalue() == ""

@@ -14,8 +14,9 @@ each imports what it needs when it runs, so ``graspkit --help`` loads no solver,
 physics library. Defaults come from
 :mod:`graspkit.defaults`, shared with the library, and ``--help`` shows them.
 
-Progress bars (tqdm, on standard error) show on long runs when standard error is a terminal;
-``GRASPKIT_PROGRESS=1`` forces them on, ``GRASPKIT_PROGRESS=0`` off.
+Progress (on standard error) shows on long runs: tqdm's bar in a terminal, periodic lines on a
+pipe or in a file (:mod:`graspkit._progress`); ``GRASPKIT_PROGRESS=1`` forces the bar,
+``GRASPKIT_PROGRESS=0`` turns progress off.
 """
 
 from __future__ import annotations

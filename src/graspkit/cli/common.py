@@ -17,7 +17,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from graspkit import defaults
+from graspkit import _progress, defaults
 from graspkit.errors import InputError, MissingExtraError, SpecError
 from graspkit.io.limits import MAX_EDGES, SPEC_LIMIT
 from graspkit.statics.contact import MIN_EDGES, MODEL_NAMES
@@ -364,23 +364,23 @@ def blame(source: str | None) -> Iterator[None]:
 
 
 def progress_setting() -> bool | None:
-    """Whether progress bars show: ``GRASPKIT_PROGRESS`` 1 (True) or 0 (False), else None.
+    """Whether progress shows: ``GRASPKIT_PROGRESS`` 1 (True) or 0 (False), else None.
 
     Returns
     -------
     bool or None
-        None where the variable is unset or anything else: the bars show only when standard
-        error is a terminal.
+        None where the variable is unset or anything else: a bar in a terminal, periodic
+        lines elsewhere (:mod:`graspkit._progress`); 0 turns both off.
 
     """
     return {"1": True, "0": False}.get(os.environ.get("GRASPKIT_PROGRESS") or "")
 
 
 def progress_bar(total: int, label: str):
-    """A tqdm bar on standard error for ``total`` items.
+    """Progress on standard error for ``total`` items (:mod:`graspkit._progress`).
 
-    Shown when standard error is a terminal; ``GRASPKIT_PROGRESS=1`` forces it on and
-    ``GRASPKIT_PROGRESS=0`` off. It is drawn as soon as it is made, and cleared at the end.
+    A tqdm bar in a terminal, drawn as soon as it is made and cleared at the end; on a pipe or
+    in a file, a line after two seconds and then every thirty; ``GRASPKIT_PROGRESS=0`` off.
 
     Parameters
     ----------
@@ -395,20 +395,7 @@ def progress_bar(total: int, label: str):
         The bar (a context manager); advance it with ``update(n)``.
 
     """
-    from tqdm import tqdm
-
-    setting = progress_setting()
-    disable = None if setting is None else not setting
-    return tqdm(
-        total=total,
-        desc=label,
-        unit="grasp",
-        file=sys.stderr,
-        disable=disable,
-        leave=False,
-        mininterval=0.1,
-        dynamic_ncols=True,
-    )
+    return _progress.progress_bar(total, label, "grasp", progress_setting())
 
 
 def batches(items: Sequence[Any], bar: Any, largest: int) -> Iterator[Sequence[Any]]:

@@ -15,7 +15,6 @@ import contextlib
 import logging
 import os
 import signal
-import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -23,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from graspkit import defaults
+from graspkit._progress import progress_bar
 from graspkit.dataset import manifest as manifests
 from graspkit.dataset.info import DatasetSummary, summarize
 from graspkit.dataset.manifest import Parameters
@@ -164,19 +164,8 @@ def _check_hand(hand: str) -> None:
 
 
 def _bar(progress: bool | None, total: int, initial: int, unit: str) -> Any:
-    """A tqdm bar on standard error (``progress=None``: shown when it is a terminal)."""
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total,
-        initial=initial,
-        unit=unit,
-        desc="dataset",
-        file=sys.stderr,
-        disable=None if progress is None else not progress,
-        mininterval=0.5,
-        dynamic_ncols=True,
-    )
+    """Progress on standard error (:func:`graspkit._progress.progress_bar`; False: none)."""
+    return progress_bar(total, "dataset", unit, progress, initial=initial, leave=True)
 
 
 def generate(

@@ -18,16 +18,15 @@ the network is invariant to relabelling the contacts and to rigid motions by con
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
-from tqdm import tqdm
 
 from graspkit import defaults
+from graspkit._progress import progress_bar
 from graspkit.errors import InputError
 from graspkit.learn._torch import torch
 from graspkit.learn.data import LabelledGrasps, read
@@ -183,7 +182,8 @@ def train(
     device : str, optional
         A torch device (``"cpu"``, ``"cuda"``); default a GPU when one is present.
     progress : bool or None
-        A tqdm bar over the epochs on standard error (None: only on a terminal).
+        Progress over the epochs on standard error (False: none; a bar in a terminal,
+        periodic lines elsewhere: :func:`graspkit._progress.progress_bar`).
 
     Returns
     -------
@@ -224,17 +224,9 @@ def train(
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, T_max=steps)
     order = torch.Generator().manual_seed(seed)
     losses = np.zeros(n_epochs)
-    bar = tqdm(
-        range(n_epochs),
-        desc="train",
-        unit="epoch",
-        file=sys.stderr,
-        disable=None if progress is None else not progress,
-        leave=False,
-        dynamic_ncols=True,
-    )
+    bar = progress_bar(n_epochs, "train", "epoch", progress)
     net.train()
-    for epoch in bar:
+    for epoch in range(n_epochs):
         permutation = torch.randperm(count, generator=order).to(where)
         total = 0.0
         for start in range(0, count, size):
@@ -246,7 +238,9 @@ def train(
             schedule.step()
             total += float(loss.detach()) * int(chosen.shape[0])
         losses[epoch] = total / count
-        bar.set_postfix_str(f"loss {losses[epoch]:.4g}")
+        bar.set_postfix_str(f"loss {losses[epoch]:.4g}", refresh=False)
+        bar.update(1)
+    bar.close()
     net.eval()
     net.to("cpu")
     record = {

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit import defaults
+from graspkit._progress import progress_bar
 from graspkit.errors import InputError, SolverError
 from graspkit.geometry.objects import GraspObject
 from graspkit.statics import quality
@@ -122,9 +123,7 @@ def _progress_sink(progress: Progress, total: int) -> tuple[Callable[[int], obje
     if progress is None or progress is False:
         return (lambda done: None), None
     if progress is True:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=total, unit="grasp", desc="search", leave=False, dynamic_ncols=True)
+        bar = progress_bar(total, "search", "grasp", True)
         return bar.update, bar
     if callable(progress):
         return progress, None
