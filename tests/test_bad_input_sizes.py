@@ -98,10 +98,18 @@ def test_a_spec_of_too_many_contacts_is_refused(tmp_path: Path, capsys) -> None:
             ["learn", "train", "{tmp}", "--out", "{tmp}/m.pt", "--epochs", "1000000000000"],
             "--epochs: must be an integer from 1 to 100000",
         ),
+        (
+            ["validate", "{spec}", "--object", "sphere:0.05", "--hold-time", "1000000"],
+            "--hold-time: must be a finite number from 0 to 600",
+        ),
     ],
 )
 def test_requests_that_cannot_finish_are_refused(capsys, tmp_path, argv, words) -> None:
-    names = {"{cup}": str(EXAMPLES / "objects" / "cup.stl"), "{tmp}": str(tmp_path)}
+    names = {
+        "{cup}": str(EXAMPLES / "objects" / "cup.stl"),
+        "{tmp}": str(tmp_path),
+        "{spec}": str(EXAMPLES / "three_fingers_sphere.yaml"),
+    }
     args = [names.get(a, a) for a in argv]
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
     status, _, err = run(capsys, *args)

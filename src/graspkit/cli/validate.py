@@ -29,6 +29,7 @@ from graspkit.cli.common import (
     workers_option,
 )
 from graspkit.errors import InputError
+from graspkit.io.limits import MAX_HOLD_TIME, SPEC_LIMIT
 
 AXIS_LABELS = ("-x", "+x", "-y", "+y", "-z", "+z")
 """Names of the default disturbances (:data:`graspkit.sim.AXIS_FORCES`), in order."""
@@ -130,7 +131,10 @@ def add_parser(commands: Any) -> None:
         "for a spec of point contacts (default for hand grasps: the report's object)",
     )
     for option, field, text in NUMERIC_OPTIONS:
-        parser.add_argument(option, type=real(0.0), default=ProtocolDefault(field), help=text)
+        largest = MAX_HOLD_TIME if field == "hold_time" else SPEC_LIMIT
+        parser.add_argument(
+            option, type=real(0.0, largest), default=ProtocolDefault(field), help=text
+        )
     parser.add_argument(
         "--cone",
         choices=("elliptic", "pyramidal"),

@@ -42,3 +42,7 @@ partitions of the default chunk; a larger request once spent a minute listing pa
 
 MAX_EPOCHS = 100_000
 """Most training epochs (``learn train --epochs``)."""
+
+MAX_HOLD_TIME = 600.0
+"""Longest simulated hold of one push (s) on the command line (``validate --hold-time``): about
+two minutes of simulation per grasp; DexGraspBench holds each push for 2 s."""
