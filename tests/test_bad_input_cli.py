@@ -15,6 +15,7 @@ import pytest
 
 import graspkit as gk
 from graspkit import objects, sim
+from graspkit.cli import main
 from tests.test_cli_grasp import run
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -196,3 +197,25 @@ def test_a_short_job_on_a_pipe_prints_nothing(monkeypatch) -> None:
     with _progress.progress_bar(5, "quick", "grasp") as bar:
         bar.update(5)
     assert pipe.getvalue() == ""
+
+
+def test_the_readme_says_which_commands_draw(capsys) -> None:
+    readme = (EXAMPLES.parent / "README.md").read_text(encoding="utf-8")
+    sentence = readme[readme.index("take `--plot out.png") - 60 : readme.index("draw nothing")]
+    pictures = ["analyze", "hand", "roll", "search", "grasp"]
+    charts = ["dataset-info", "learn eval"]
+    silent = ["rank", "sample", "validate", "dataset", "learn train"]
+    for name in pictures + charts + silent:
+        assert f"`{name}`" in sentence, name
+
+    def help_text(name: str) -> str:
+        assert main([*name.split(), "--help"]) == 0
+        return capsys.readouterr().out
+
+    for name in pictures:
+        assert ".html" in help_text(name).split("--plot", 1)[1], name
+    for name in charts:
+        text = help_text(name)
+        assert "--plot" in text and ".html" not in text.split("--plot", 1)[1], name
+    for name in silent:
+        assert "--plot" not in help_text(name), name

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -100,3 +102,27 @@ def test_at_fingertips_follows_the_joint_limits_as_the_cli_does(tmp_path: Path, 
     text = ",".join(f"{v:g}" for v in theta)
     assert main(["hand", "three_finger", "--theta", text]) == 2
     assert "--theta[0]" in capsys.readouterr().err
+
+
+def test_a_penetrating_hand_grasp_leads_with_the_penetration(capsys) -> None:
+    argv = ["grasp", "three_finger", "sphere:0.03", "--palm-pose", "0", "0", "-0.03", "1", "0",
+            "0", "0", "--no-close"]  # fmt: skip
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1].startswith("  WARNING: the hand penetrates the object by 8 mm, over the 1 mm")
+    assert main([*argv, "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["penetrates"] is True and report["max_penetration"] == 0.001
+    # The default, closed grasp touches without entering: no warning.
+    assert main(["grasp", "three_finger", "sphere:0.03"]) == 0
+    assert "WARNING" not in capsys.readouterr().out
+
+
+def test_the_readme_names_shadow_hand_files_that_exist() -> None:
+    gym = pytest.importorskip("gymnasium_robotics")
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    named = re.findall(r"(?:gymnasium_robotics/)?envs/assets/[\w/]+\.xml", readme)
+    assert named, "the README names the Shadow hand's files"
+    root = Path(gym.__file__).parent
+    for path in named:
+        assert (root / path.removeprefix("gymnasium_robotics/")).is_file(), path

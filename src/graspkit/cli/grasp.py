@@ -301,6 +301,7 @@ def grasp(args: argparse.Namespace) -> int:
         reasons=reasons,
         mass=args.mass,
         gravity=gravity,
+        max_penetration=args.max_penetration,
     )
     if found is not None:
         report["search"] = hand_search_rows(found)

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from graspkit import defaults
 from graspkit.io.format import NOT_COMPUTABLE, json_array, json_number, number, vector
 from graspkit.io.report import closure_reason, json_report
 from graspkit.statics.closure import ClosureStatus
@@ -120,6 +121,7 @@ def hand_grasp_report(
     reasons: list[str] | None = None,
     mass: float | None = None,
     gravity: np.ndarray | None = None,
+    max_penetration: float = defaults.MAX_PENETRATION,
 ) -> dict[str, Any]:
     """A hand grasp's contacts per link, closure, ε, hold torques against limits, penetration.
 
@@ -141,6 +143,9 @@ def hand_grasp_report(
         The object's mass (kg) the hold resists.
     gravity : ndarray, shape (3,), optional
         Gravity in the object frame (m/s²).
+    max_penetration : float
+        The deepest penetration (m) a physical grasp may have; a deeper one leads the text
+        with a warning (every number below it describes an impossible grasp).
 
     Returns
     -------
@@ -153,7 +158,8 @@ def hand_grasp_report(
         per link), ``closure`` (as in :func:`graspkit.io.report.json_report`), ``epsilon``,
         ``hold`` (``feasible``, ``status``, ``mass``, ``gravity``, ``forces``, ``torques``,
         ``certificate``, ``joints``: per joint ``name``, ``torque``, ``lower``, ``upper``,
-        ``within``), ``holds``, ``penetration``; and ``text``, the readable report.
+        ``within``), ``holds``, ``penetration``, ``max_penetration``, ``penetrates`` (deeper
+        than ``max_penetration``); and ``text``, the readable report.
 
     """
     grasp = evaluation.grasp
@@ -200,9 +206,13 @@ def hand_grasp_report(
         },
         "holds": bool(evaluation.holds),
         "penetration": json_number(evaluation.penetration),
+        "max_penetration": json_number(max_penetration),
+        "penetrates": bool(evaluation.penetration > max_penetration),
     }
     report["text"] = "\n".join(
-        _header(report, grasp, contacts)
+        _header(report, grasp, contacts)[:1]
+        + _penetration_warning(report)
+        + _header(report, grasp, contacts)[1:]
         + _contact_lines(contacts)
         + _closure_lines(closure)
         + [f"Epsilon (L1, exact cones): {number(evaluation.epsilon, 6)}"]
@@ -213,6 +223,18 @@ def hand_grasp_report(
         ]
     )
     return report
+
+
+def _penetration_warning(report: dict[str, Any]) -> list[str]:
+    """The line that leads a report of a hand inside the object, or none."""
+    if not report["penetrates"]:
+        return []
+    depth, allowed = 1000 * report["penetration"], 1000 * report["max_penetration"]
+    return [
+        f"  WARNING: the hand penetrates the object by {number(depth, 4)} mm, over the "
+        f"{number(allowed, 4)} mm allowed: no real grasp has these contacts, and the answers "
+        "below describe an impossible one; move the palm out (--palm-pose)"
+    ]
 
 
 def _header(report: dict[str, Any], grasp: Any, contacts: list[Any]) -> list[str]:
