@@ -219,3 +219,42 @@ def test_the_readme_says_which_commands_draw(capsys) -> None:
         assert "--plot" in text and ".html" not in text.split("--plot", 1)[1], name
     for name in silent:
         assert "--plot" not in help_text(name), name
+
+
+def test_dataset_tables_show_the_simulated_success_rate(tmp_path: Path, capsys) -> None:
+    pq = pytest.importorskip("pyarrow.parquet")
+    folder = tmp_path / "held"
+    status, out, _ = run(
+        capsys,
+        "dataset",
+        str(EXAMPLES / "objects" / "cup.stl"),
+        "--out",
+        str(folder),
+        "--per-object",
+        "6",
+        "--simulate",
+        "--scheduler",
+        "local",
+    )
+    assert status == 0
+    column = pq.read_table(folder / "data", columns=["sim_success"])["sim_success"].to_pylist()
+    expected = f"{100 * sum(column) / len(column):.1f}%"
+    for text in (out, run(capsys, "dataset-info", str(folder))[1]):
+        header = next(line for line in text.splitlines() if line.startswith("object"))
+        assert header.split()[:4] == ["object", "grasps", "closure", "held"]
+        totals = next(line for line in text.splitlines() if line.startswith("all"))
+        assert totals.split()[3] == expected
+    # Without --simulate there is no such column.
+    plain = tmp_path / "plain"
+    status, out, _ = run(
+        capsys,
+        "dataset",
+        str(EXAMPLES / "objects" / "cup.stl"),
+        "--out",
+        str(plain),
+        "--per-object",
+        "4",
+        "--scheduler",
+        "local",
+    )
+    assert status == 0 and "held" not in out

@@ -40,6 +40,8 @@ class ObjectStats:
         is decided (NaN when there are none; every other decided ε is 0).
     undecided : int
         Rows whose ``epsilon_exact`` is NaN.
+    simulated, held : int
+        Rows with a simulated outcome (``--simulate``), and those that held.
 
     """
 
@@ -50,11 +52,18 @@ class ObjectStats:
     inconclusive: int
     epsilon: tuple[float, ...]
     undecided: int
+    simulated: int = 0
+    held: int = 0
 
     @property
     def closure_rate(self) -> float:
         """Share of the rows that are force closure (NaN without rows)."""
         return self.closure / self.grasps if self.grasps else math.nan
+
+    @property
+    def success_rate(self) -> float:
+        """Share of the simulated rows that held (NaN without simulated rows)."""
+        return self.held / self.simulated if self.simulated else math.nan
 
 
 @dataclass(frozen=True)
@@ -103,6 +112,12 @@ class DatasetSummary:
         return closures / self.grasps if self.grasps else math.nan
 
     @property
+    def success_rate(self) -> float:
+        """Share of all simulated rows that held (NaN without simulated rows)."""
+        simulated = sum(o.simulated for o in self.objects)
+        return sum(o.held for o in self.objects) / simulated if simulated else math.nan
+
+    @property
     def throughput(self) -> float:
         """Rows computed per second of this run (NaN for :func:`info` or an empty run)."""
         if not self.computed_rows or not self.seconds > 0:
@@ -118,18 +133,24 @@ class DatasetSummary:
 
         """
         labels = "  ".join(f"{f'q{round(100 * q):02d}':>7}" for q in QUANTILES)
+        simulated = any(o.simulated for o in self.objects)
+        held = f" {'held':>8}" if simulated else ""  # the simulated success rate
+        blank = f" {'':>8}" if simulated else ""
         lines = [
-            f"{'':<28} {'':>9} {'':>8}  {'epsilon of the closures':<{len(labels)}}  epsilon",
-            f"{'object':<28} {'grasps':>9} {'closure':>8}  {labels}  undecided",
+            f"{'':<28} {'':>9} {'':>8}{blank}  {'epsilon of the closures':<{len(labels)}}  "
+            "epsilon",
+            f"{'object':<28} {'grasps':>9} {'closure':>8}{held}  {labels}  undecided",
         ]
         for o in self.objects:
             quantiles = "  ".join(f"{_number(v):>7}" for v in o.epsilon)
+            rate = f" {_percent(o.success_rate):>8}" if simulated else ""
             lines.append(
-                f"{o.id:<28} {o.grasps:>9} {_percent(o.closure_rate):>8}  {quantiles}  "
+                f"{o.id:<28} {o.grasps:>9} {_percent(o.closure_rate):>8}{rate}  {quantiles}  "
                 f"{o.undecided:>9}"
             )
+        rate = f" {_percent(self.success_rate):>8}" if simulated else ""
         lines.append(
-            f"{'all':<28} {self.grasps:>9} {_percent(self.closure_rate):>8}  "
+            f"{'all':<28} {self.grasps:>9} {_percent(self.closure_rate):>8}{rate}  "
             f"({self.complete} of {self.partitions} partitions complete)"
         )
         if self.computed:
@@ -190,11 +211,16 @@ def open_dataset(path: str | Path) -> tuple[Path, dict[str, Any], list[Partition
 
 def _column(complete: list[Partition], object_id: str, name: str) -> np.ndarray:
     """Column ``name`` of one object's complete partitions, as one array."""
+    import pyarrow as pa
     import pyarrow.parquet as pq
 
     parts = [pq.read_table(p.path, columns=[name]) for p in complete if p.object_id == object_id]
-    kind = str if name == "closure" else float
-    return np.concatenate([np.asarray(t[name], dtype=kind) for t in parts] or [np.zeros(0, kind)])
+    if name == "closure":
+        arrays = [np.asarray(t[name], dtype=str) for t in parts]
+        return np.concatenate(arrays or [np.zeros(0, str)])
+    # Numbers and booleans as float64, nulls as NaN.
+    arrays = [t[name].cast(pa.float64()).to_numpy() for t in parts]
+    return np.concatenate(arrays or [np.zeros(0)])
 
 
 def statistics(found: dict[str, Any], complete: list[Partition]) -> list[ObjectStats]:
@@ -217,6 +243,7 @@ def statistics(found: dict[str, Any], complete: list[Partition]) -> list[ObjectS
     for entry in found["objects"]:
         closure = _column(complete, entry["id"], "closure")
         epsilon = _column(complete, entry["id"], "epsilon_exact")
+        success = _column(complete, entry["id"], "sim_success")  # NaN: not simulated
         decided = epsilon[(closure == "closure") & ~np.isnan(epsilon)]
         stats.append(
             ObjectStats(
@@ -229,6 +256,8 @@ def statistics(found: dict[str, Any], complete: list[Partition]) -> list[ObjectS
                     float(np.quantile(decided, q)) if decided.size else math.nan for q in QUANTILES
                 ),
                 undecided=int(np.count_nonzero(np.isnan(epsilon))),
+                simulated=int(np.count_nonzero(~np.isnan(success))),
+                held=int(np.count_nonzero(success == 1.0)),
             )
         )
     return stats
