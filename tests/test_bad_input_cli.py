@@ -47,7 +47,9 @@ def test_ctrl_c_in_a_dataset_on_workers_is_one_line_and_status_130(tmp_path: Pat
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130
-    assert err.strip() == "graspkit: interrupted; run the same command again to resume"
+    *progress, last = err.strip().splitlines()
+    assert last == "graspkit: interrupted; run the same command again to resume"
+    assert all(line.startswith("dataset:") for line in progress), err  # lines on a pipe only
 
 
 def test_a_reader_that_closes_the_pipe_early_gets_quiet(tmp_path: Path) -> None:

@@ -47,6 +47,29 @@ def domain_of(grasps: Iterable[Grasp]) -> dict:
     }
 
 
+def is_domain(value: object) -> bool:
+    """Whether ``value`` has the form :func:`domain_of` writes (a model file may be edited)."""
+    if not isinstance(value, dict) or set(value) != {"contacts", "models", "mu", "gamma"}:
+        return False
+    counts, names = value["contacts"], value["models"]
+    spans = [value["mu"], value["gamma"]]
+    return (
+        isinstance(counts, list)
+        and all(isinstance(c, int) and not isinstance(c, bool) for c in counts)
+        and isinstance(names, list)
+        and all(isinstance(n, str) for n in names)
+        and all(
+            span is None
+            or (
+                isinstance(span, list)
+                and len(span) == 2
+                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in span)
+            )
+            for span in spans
+        )
+    )
+
+
 def warn_outside(domain: dict | None, grasp: Grasp, source: str) -> None:
     """Warn once if ``grasp`` lies outside ``domain`` (none recorded: nothing to compare).
 

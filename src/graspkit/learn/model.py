@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from graspkit import __version__
 from graspkit.errors import InputError
 from graspkit.learn._torch import torch
-from graspkit.learn.domain import closure_impossible, warn_outside
+from graspkit.learn.domain import closure_impossible, is_domain, warn_outside
 from graspkit.learn.features import GEOMETRY, SPEC, contact_columns, grasp_inputs
 from graspkit.learn.network import EPSILON_UNIT, GraspNet
 from graspkit.statics.grasp import Grasp
@@ -386,13 +386,21 @@ def load(path: str | Path | None = None) -> LearnedModel:
         settings = found["network"]
         net = GraspNet(settings["width"], settings["pair"])
         net.load_state_dict(found["weights"])
-    except (KeyError, TypeError, RuntimeError, InputError) as exc:
-        raise InputError(f"model: {str(file)!r} has damaged weights ({exc})") from exc
+    except (KeyError, TypeError, ValueError, RuntimeError, InputError) as exc:
+        detail = str(exc).splitlines()[0][:160] if str(exc) else type(exc).__name__
+        raise InputError(f"model: {str(file)!r} has damaged weights ({detail})") from exc
     broken = [name for name, value in net.state_dict().items() if not bool(value.isfinite().all())]
     if broken:
         raise InputError(
             f"model: {str(file)!r} has damaged weights (NaN or inf in {', '.join(broken[:3])}"
             f"{' ...' if len(broken) > 3 else ''})"
         )
+    training = found.get("training", {})
+    if not isinstance(training, dict):
+        raise InputError(f"model: {str(file)!r} has a damaged training record (not a mapping)")
+    if "domain" in training and not is_domain(training["domain"]):
+        raise InputError(
+            f"model: {str(file)!r} has a damaged training domain ({training['domain']!r:.80})"
+        )
     net.eval()
-    return LearnedModel(net, dict(found.get("training", {})), str(file))
+    return LearnedModel(net, dict(training), str(file))
