@@ -136,11 +136,23 @@ class MeshObject(GraspObject):
         mended: list[str] = []
         if repair and not mesh.is_watertight:
             mesh, mended = mend(mesh)
+            if len(mesh.faces) == 0:
+                raise InputError(f"{source}: no face is left once degenerate, repeated faces go")
+            check_solid(mesh, source)  # what is left may be flat
         mesh, oriented, self.orientation_verified = orient_outward(mesh, source, inside_out)
         self.mesh, merged = merge_overlapping_bodies(mesh, source)
         oriented = (*oriented, *merged)
         self._hull = None
         if self.mesh.is_watertight:
+            volume = float(self.mesh.volume)
+            if (
+                not abs(volume)
+                > SIGNED_VOLUME_RTOL * float(np.linalg.norm(self.mesh.extents)) ** 3
+            ):
+                raise InputError(
+                    f"{source}: the closed mesh encloses no volume ({volume:.3g} m³): a flat or "
+                    "folded surface, not a solid to grasp"
+                )
             self.mass_properties: str | None = "exact"
             if mended:
                 mended.append("the mesh is now watertight: centre of mass and volume exact")
