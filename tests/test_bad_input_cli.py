@@ -260,3 +260,14 @@ def test_dataset_tables_show_the_simulated_success_rate(tmp_path: Path, capsys) 
         "local",
     )
     assert status == 0 and "held" not in out
+
+
+def test_warnings_are_one_line_on_the_command_line(capsys) -> None:
+    # A grasp of four contacts lies outside the shipped model's domain (three).
+    pytest.importorskip("torch")
+    status = main(["search", str(EXAMPLES / "objects" / "cup.stl"), "--fingers", "4",
+                   "--budget", "40", "--proposer", "learned"])  # fmt: skip
+    err = capsys.readouterr().err
+    warned = [line for line in err.splitlines() if "outside what the model was trained on" in line]
+    assert status == 0 and warned and all(w.startswith("graspkit: warning: ") for w in warned)
+    assert "UserWarning" not in err and ".py:" not in err

@@ -126,3 +126,14 @@ def test_the_readme_names_shadow_hand_files_that_exist() -> None:
     root = Path(gym.__file__).parent
     for path in named:
         assert (root / path.removeprefix("gymnasium_robotics/")).is_file(), path
+
+
+def test_mujoco_warnings_name_the_file_and_leave_no_log(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "nan.xml"
+    path.write_text(
+        MJCF.format(range="0 1.5").replace('size="0.01"', 'size="0.01" rgba="nan 1 1 1"')
+    )
+    with pytest.warns(UserWarning, match=r"nan\.xml: MuJoCo: XML contains a 'NaN'"):
+        hand.load(path)
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()

@@ -112,13 +112,16 @@ def hand_files(draw: st.DrawFn) -> str:
     return ElementTree.tostring(root, encoding="unicode")
 
 
-def test_mutated_hand_files(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+def test_mutated_hand_files(tmp_path: Path, capsys: pytest.CaptureFixture, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)
+
     @FUZZ
     @given(text=hand_files())
     def run(text: str) -> None:
         path = tmp_path / "hand.xml"
         path.write_text(text, encoding="utf-8")
         check(["hand", str(path), "--list-joints"], path, capsys)
+        assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # MuJoCo's warnings stay caught
 
     run()
 

@@ -25,6 +25,7 @@ import argparse
 import os
 import re
 import sys
+import warnings
 from collections.abc import Sequence
 
 from graspkit import __version__, defaults
@@ -237,6 +238,18 @@ def _join_number_lists(argv: Sequence[str]) -> list[str]:
     return out
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: object = None,
+    line: str | None = None,
+) -> None:
+    """Print a warning as one line, ``graspkit: warning: ...``, as errors are (no source line)."""
+    print(f"graspkit: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+
 def _fail(message: str) -> int:
     """Print ``graspkit: error: message`` as one line on standard error; return 2."""
     print(f"graspkit: error: {' '.join(message.split())}", file=sys.stderr)
@@ -281,7 +294,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         "learn": learn.learn,
     }[args.command]
     try:
-        return command(args)
+        with warnings.catch_warnings():  # restores the hook after the command
+            warnings.showwarning = _show_warning
+            return command(args)
     except (InputError, MissingExtraError) as exc:
         return _fail(str(exc))
     except KeyboardInterrupt:

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from graspkit.errors import InputError
 from graspkit.geometry.objects import Box, Cylinder, GraspObject, MeshObject, Sphere
 from graspkit.geometry.spatial import inverse_transform
+from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.hand.loader import model_spec
 from graspkit.scene.decomposition import convex_pieces
@@ -170,7 +171,10 @@ def build_spec(hand: Hand, obj: GraspObject) -> Any:
         raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
     if not isinstance(obj, GraspObject):
         raise InputError(f"obj: a graspkit object, got {type(obj).__name__}")
-    spec = model_spec(hand.source)  # compiled as hand.load compiles it: the same bodies
+    import mujoco
+
+    with caught_warnings(mujoco):  # hand.load passed on what the file's parse says
+        spec = model_spec(hand.source)  # compiled as hand.load compiles it: the same bodies
     _mark_hand_collision_geoms(spec, hand.palm)
     add_object(spec, obj)
     return spec
@@ -190,8 +194,11 @@ def compile_spec(spec: Any, hand: Hand) -> Any:
     mujoco.MjModel
 
     """
+    import mujoco
+
     try:
-        return spec.compile()
+        with caught_warnings(mujoco):  # the hand's file said them when hand.load read it
+            return spec.compile()
     except ValueError as error:
         raise InputError(f"{hand.source}: the scene does not compile: {error}") from error
 

@@ -20,9 +20,7 @@ turns a grasp into a start (``qpos``) and three control targets (pre-grasp, gras
 
 from __future__ import annotations
 
-import contextlib
 import itertools
-from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -30,6 +28,7 @@ from numpy.typing import NDArray
 
 from graspkit.errors import InputError
 from graspkit.geometry.objects import Box, Cylinder, GraspObject, MeshObject, Sphere
+from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene._model import (
     OBJECT_BODY,
@@ -208,24 +207,10 @@ def trial(
         Largest turn (degrees) from its start seen at a check; inf likewise.
 
     """
-    with _quiet_warnings(world._mj):
+    # MuJoCo's warnings are not printed (nor logged to MUJOCO_LOG.TXT): the one they would
+    # report, a diverged simulation, is read from data.warning (_diverged), a failure.
+    with caught_warnings(world._mj):
         return _staged_trial(world, start, targets, wrench)
-
-
-@contextlib.contextmanager
-def _quiet_warnings(mujoco: Any) -> Iterator[None]:
-    """MuJoCo's warnings neither printed nor logged while the block runs.
-
-    MuJoCo's default handler prints them and appends them to a ``MUJOCO_LOG.TXT`` in the
-    working directory. The one they would report, a diverged simulation, is read from
-    ``data.warning`` (:func:`_diverged`) and answered as a failure.
-    """
-    previous = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(lambda message: None)
-    try:
-        yield
-    finally:
-        mujoco.set_mju_user_warning(previous)
 
 
 def _staged_trial(

@@ -33,6 +33,7 @@ What a real model file holds and how it becomes a :class:`Hand` (docs/convention
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -41,6 +42,7 @@ import numpy as np
 
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import inverse_transform, pose
+from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.hand.joints import Coupling
@@ -109,9 +111,12 @@ def load(
     if file.suffix.lower() == ".urdf":
         _check_urdf_mimics(file)
     try:
-        model = model_spec(file).compile()
+        with caught_warnings(mujoco) as said:
+            model = model_spec(file).compile()
     except ValueError as exc:
         raise InputError(f"{file}: cannot load model: {str(exc).splitlines()[0]}") from exc
+    for message in dict.fromkeys(said):  # each once, in order
+        warnings.warn(f"{file}: MuJoCo: {message}", UserWarning, stacklevel=2)
     return _Reader(mujoco, model, file).hand(palm, tips, base_joints)
 
 
