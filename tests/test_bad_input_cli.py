@@ -73,6 +73,12 @@ def test_a_diverged_simulation_leaves_no_mujoco_log(tmp_path, monkeypatch, capfd
     assert "WARNING" not in capfd.readouterr().out
 
 
+def grasp_at(capsys, quaternion: tuple[str, ...]) -> tuple[int, str, str]:
+    """``graspkit grasp`` of the three-finger hand on a ball, palm 6 cm below, at ``quaternion``."""
+    palm = ["--palm-pose", "0", "0", "-0.06", *quaternion]
+    return run(capsys, "grasp", "three_finger", "sphere:0.03", *palm)
+
+
 @pytest.mark.parametrize(
     ("quaternion", "message"),
     [
@@ -84,41 +90,15 @@ def test_a_diverged_simulation_leaves_no_mujoco_log(tmp_path, monkeypatch, capfd
     ],
 )
 def test_a_palm_quaternion_that_is_not_a_unit_one_is_refused(capsys, quaternion, message) -> None:
-    status, _, err = run(
-        capsys,
-        "grasp",
-        "three_finger",
-        "sphere:0.03",
-        "--palm-pose",
-        "0",
-        "0",
-        "-0.06",
-        *quaternion,
-    )
+    status, _, err = grasp_at(capsys, quaternion)
     assert status == 2 and err.count("\n") == 1 and message in err
 
 
 def test_a_rounded_unit_quaternion_is_accepted(capsys) -> None:
-    status, out, _ = run(
-        capsys,
-        "grasp",
-        "three_finger",
-        "sphere:0.03",
-        "--palm-pose",
-        "0",
-        "0",
-        "-0.06",
-        "0.7071",
-        "0.7071",
-        "0",
-        "0",
-    )
+    status, out, _ = grasp_at(capsys, ("0.7071", "0.7071", "0", "0"))
     assert status == 0 and "quaternion (w, x, y, z) (0.7071, 0.7071, 0, 0)" in out
 
 
-@pytest.mark.parametrize(
-    ("shape", "gap"), [("sphere:0.02", "30 mm"), ("box:0.1,0.1,0.1", "6.7 mm")]
-)
 def test_validate_refuses_contacts_off_the_object(capsys, shape, gap) -> None:
     # The example's contacts lie on a 5 cm ball.
     spec = str(EXAMPLES / "three_fingers_sphere.yaml")
