@@ -74,7 +74,7 @@ def test_a_diverged_simulation_leaves_no_mujoco_log(tmp_path, monkeypatch, capfd
 
 
 def grasp_at(capsys, quaternion: tuple[str, ...]) -> tuple[int, str, str]:
-    """``graspkit grasp`` of the three-finger hand on a ball, palm 6 cm below, at ``quaternion``."""
+    """``graspkit grasp``: the three-finger hand on a ball, palm 6 cm below, at ``quaternion``."""
     palm = ["--palm-pose", "0", "0", "-0.06", *quaternion]
     return run(capsys, "grasp", "three_finger", "sphere:0.03", *palm)
 
