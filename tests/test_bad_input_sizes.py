@@ -99,6 +99,19 @@ def test_a_spec_of_too_many_contacts_is_refused(tmp_path: Path, capsys) -> None:
             "--epochs: must be an integer from 1 to 100000",
         ),
         (
+            [
+                "dataset",
+                "{cup}",
+                "--out",
+                "{tmp}/d",
+                "--hand",
+                "three_finger",
+                "--per-object",
+                "1000000",
+            ],
+            "--per-object: with --hand it is a hand search's budget, at most 100,000",
+        ),
+        (
             ["validate", "{spec}", "--object", "sphere:0.05", "--hold-time", "1000000"],
             "--hold-time: must be a finite number from 0 to 600",
         ),

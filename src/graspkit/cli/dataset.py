@@ -19,7 +19,8 @@ from graspkit.cli.common import (
     seed_option,
     workers_option,
 )
-from graspkit.io.limits import MAX_CONTACTS, MAX_PER_OBJECT
+from graspkit.errors import InputError
+from graspkit.io.limits import MAX_CONTACTS, MAX_HAND_BUDGET, MAX_PER_OBJECT
 
 
 def add_parser(commands: Any) -> None:
@@ -113,6 +114,12 @@ def dataset(args: argparse.Namespace) -> int:
     """
     from graspkit.dataset import generate
 
+    if args.hand is not None and args.per_object > MAX_HAND_BUDGET:
+        raise InputError(
+            f"--per-object: with --hand it is a hand search's budget, at most "
+            f"{MAX_HAND_BUDGET:,} evaluations an object (about three a second), "
+            f"got {args.per_object:,}"
+        )
     summary = generate(
         args.objects,
         args.out,
