@@ -207,6 +207,17 @@ FLAT_MESH_RTOL = 1e-9
 """A mesh whose vertices have ``σ₃ / σ₁ ≤`` this (singular values of the centred vertices) lies in
 a plane (or on a line): it bounds no solid, and has no hull to sample or grasp."""
 
+BENCH_ARM_FLOOR = 1e-6
+"""DexGraspBench's ``+ 1e-6`` on the mean contact radius its dfc and tdg divide the arms by
+(``fc_metric/base.py``), kept so the values are the benchmark's."""
+
+BENCH_NORM_FLOOR = 1e-12
+"""DexGraspBench's floor on a norm it divides by (``rot_util.np_normalize_vector``)."""
+
+BENCH_FRAME_SWITCH = 0.99
+"""``|n·ŷ|`` above which DexGraspBench builds a contact frame from ``ẑ`` instead of ``ŷ``
+(``rot_util.np_normal_to_rot``): its tangents, and so its qp pyramids, follow this choice."""
+
 SIGNED_VOLUME_RTOL = 1e-9
 """A closed body of a mesh whose signed volume ``|V|`` is at most this fraction of ``L³``, L the
 diagonal of its bounding box, encloses no measurable volume (a flat, double-sided sheet): the

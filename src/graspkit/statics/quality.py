@@ -40,6 +40,12 @@ from numpy.typing import ArrayLike, NDArray
 from graspkit.defaults import EDGES, EPSILON_TOL
 from graspkit.errors import InputError
 from graspkit.statics._batch import BatchAnswers
+from graspkit.statics._dexgraspbench_metrics import (
+    bench_directions,
+    dfc_values,
+    qp_values,
+    tdg_values,
+)
 from graspkit.statics._formulation import CONES
 from graspkit.statics._quality_common import (
     L1_POINT_LIMIT,
@@ -68,26 +74,32 @@ from graspkit.statics.grasp import Grasp, check_grasp
 from graspkit.validation import (
     check_choice,
     check_finite_array,
+    check_memory,
     check_positive,
     check_positive_int,
+    check_seed,
 )
 
 __all__ = [
+    "BENCH_LOADS",
     "L1_POINT_LIMIT",
     "LINF_POINT_LIMIT",
     "NORMS",
     "QualityResult",
     "QualitySummary",
+    "dfc",
     "ellipsoid_volume",
     "epsilon",
     "isotropy",
     "manipulability_volume",
     "min_friction",
     "min_singular",
+    "qp",
     "resistance",
     "singularity_distance",
     "summary",
     "task_epsilon",
+    "tdg",
     "transformation_uniformity",
     "volume",
 ]
@@ -273,6 +285,105 @@ def epsilon(
         closure = closure_answers(grasp, edges, cone)
         index = support_epsilon_index(grasp, norm, cone, edges, scales, closure, tol)
     return _pack(grasp, index, scales, name, return_details)
+
+
+BENCH_LOADS = 0.1 * np.vstack([np.eye(6)[:3] * sign for sign in (-1.0, 1.0)])[[0, 3, 1, 4, 2, 5]]
+"""DexGraspBench's six loads of :func:`qp`: 0.1 along −x, +x, −y, +y, −z, +z (forces only)."""
+
+
+def _bench_contacts(grasp: Grasp) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Points, inward normals, μ and torsional μ (γ, m) per contact of a 3-D grasp."""
+    check_grasp(grasp)
+    if grasp.planar:
+        raise InputError("grasp: DexGraspBench's metrics are defined for 3-D grasps")
+    mu = np.array([m.mu if m.frictional else 0.0 for m in grasp.models])
+    torsion = np.array([getattr(m, "gamma", 0.0) or 0.0 for m in grasp.models])
+    return np.asarray(grasp.positions), np.asarray(grasp.normals), mu, torsion
+
+
+def dfc(grasp: Grasp) -> float | NDArray[np.float64]:
+    r"""DexGraspBench's dfc: ``‖Σ_i (n_i, r̂_i × n_i)‖₂`` (Liu et al.'s force-closure error).
+
+    The net wrench of unit pushes along the inward normals, torques about the contacts'
+    centroid with arms divided by their mean distance from it (so scale-free); friction is not
+    used. 0 is best: the normals alone balance (two antipodal contacts give 0). As
+    ``fc_metric/dfc.py`` of DexGraspBench computes it (docs/conventions.md §17).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched, 3-D; ``grasp.center`` is not used (the benchmark's centroid is).
+
+    Returns
+    -------
+    float or ndarray
+        Of the grasp's batch shape; lower is better.
+
+    """
+    points, normals, _, _ = _bench_contacts(grasp)
+    return _shape(dfc_values(points, normals), grasp.batch_shape)
+
+
+def tdg(grasp: Grasp, *, directions: int = 1000, seed: int = 0) -> float | NDArray[np.float64]:
+    r"""DexGraspBench's tdg: how far the grasp's wrench boundary is from pure forces.
+
+    ``mean_k (1 − cos∠(w_k, u_k))`` over ``directions`` random unit forces ``u_k = (d_k, 0)``,
+    with ``w_k = Σ_i G_i f_i(d_k)`` the sum of each contact's friction-cone point for ``d_k``
+    (the benchmark's piecewise rule, μ of each contact's model, no torsion) and the normalised
+    arms of :func:`dfc`. 0 is best, 2 the worst. As ``fc_metric/tdg.py`` of DexGraspBench
+    computes it, except that the directions come from ``seed`` (the benchmark draws new ones
+    each call; docs/conventions.md §17).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched, 3-D.
+    directions : int
+        Random force directions (the benchmark's 1000).
+    seed : int
+        Seed of the directions (an integer ≥ 0); the same seed, the same value.
+
+    Returns
+    -------
+    float or ndarray
+        Of the grasp's batch shape; lower is better.
+
+    """
+    points, normals, mu, _ = _bench_contacts(grasp)
+    count = check_positive_int(directions, "directions")
+    check_memory(8.0 * 12 * count * float(points.size), f"tdg with directions = {count:,}")
+    draws = bench_directions(count, check_seed(seed))
+    return _shape(tdg_values(points, normals, mu, draws), grasp.batch_shape)
+
+
+def qp(grasp: Grasp, *, wrenches: ArrayLike | None = None) -> float | NDArray[np.float64]:
+    r"""DexGraspBench's qp: the mean residual of balancing small loads with bounded forces.
+
+    For each load ``g``: ``min ½‖A x + g‖²`` over six non-negative parameters a contact
+    (MuJoCo's condim-4 pyramid: normal ``Σx``, tangential ``μ(x₀ − x₁)``, ``μ(x₂ − x₃)``,
+    torsion ``μ_t(x₄ − x₅)`` with μ and γ of the contact's model), each contact's normal force
+    at most 1 and their total at least 1, torques about the contacts' centroid in the grasp's
+    units; the value is the mean of ``‖A x* + g‖₂`` over the loads (Clarabel). Default loads
+    :data:`BENCH_LOADS`, the benchmark's ``qp``; ``wrenches=np.zeros((1, 6))`` is its
+    ``qp_dfc``. 0 is best. As ``fc_metric/qp.py`` of DexGraspBench computes it, except that a
+    solve that does not finish gives NaN, not 1.0 (docs/conventions.md §17).
+
+    Parameters
+    ----------
+    grasp : Grasp
+        Single or batched, 3-D.
+    wrenches : array_like, shape (m, 6), optional
+        The loads ``g`` (force, torque) to balance.
+
+    Returns
+    -------
+    float or ndarray
+        Of the grasp's batch shape; lower is better, NaN where a solve did not finish.
+
+    """
+    points, normals, mu, torsion = _bench_contacts(grasp)
+    loads = BENCH_LOADS if wrenches is None else _checked_tasks(wrenches, 6)
+    return _shape(qp_values(points, normals, mu, torsion, loads), grasp.batch_shape)
 
 
 def _pack(
