@@ -207,6 +207,14 @@ FLAT_MESH_RTOL = 1e-9
 """A mesh whose vertices have ``σ₃ / σ₁ ≤`` this (singular values of the centred vertices) lies in
 a plane (or on a line): it bounds no solid, and has no hull to sample or grasp."""
 
+BASE_JOINT_ATOL = 1e-6
+"""Largest difference (rad or m) between a benchmark file's base-joint value and the value the
+hand holds that joint at: the palm pose of a file is read with the hand's held base."""
+
+FILE_QPOS_ATOL = 1e-9
+"""Largest difference between a benchmark file's qpos and the one its poses and postures give
+for which the file's own array is kept (rounding of pose → quaternion conversions)."""
+
 BENCH_ARM_FLOOR = 1e-6
 """DexGraspBench's ``+ 1e-6`` on the mean contact radius its dfc and tdg divide the arms by
 (``fc_metric/base.py``), kept so the values are the benchmark's."""

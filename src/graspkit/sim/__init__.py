@@ -2,19 +2,24 @@
 
 ``sim.evaluate(grasp, obj=None, protocol=None, seed=0)`` replays hand grasps (from a scene) or
 point-contact grasps under DexGraspBench's protocol (:class:`DexGraspBench`) and returns a
-:class:`SimResult`. :func:`step_response` is the point world's linear model, a second model
-that explains what static tests miss.
+:class:`SimResult`. :func:`read_dexgraspbench` and :func:`write_dexgraspbench` read and write
+the benchmark's grasp files (:class:`BenchmarkGrasp`). :func:`step_response` is the point
+world's linear model, a second model that explains what static tests miss.
 """
 
+from graspkit.sim.benchmark_files import BenchmarkGrasp, read_dexgraspbench, write_dexgraspbench
 from graspkit.sim.linear import StepResponse, step_response
 from graspkit.sim.protocol import AXIS_FORCES, DexGraspBench, SimResult
 from graspkit.sim.replay import evaluate
 
 __all__ = [
     "AXIS_FORCES",
+    "BenchmarkGrasp",
     "DexGraspBench",
     "SimResult",
     "StepResponse",
     "evaluate",
+    "read_dexgraspbench",
     "step_response",
+    "write_dexgraspbench",
 ]
