@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import graspkit as gk
 from graspkit import hand, objects, sim
 from graspkit.errors import InputError
 from graspkit.geometry import spatial
@@ -124,3 +125,24 @@ def test_a_file_that_would_build_other_objects_is_refused(tmp_path: Path) -> Non
     np.save(file, {"obj_path": Path("/")}, allow_pickle=True)
     with pytest.raises(InputError, match="refusing to build pathlib"):
         sim.read_dexgraspbench(file, hand.models.load("three_finger"))
+
+
+def test_a_scene_hand_grasp_is_staged_with_the_bodex_squeeze(tmp_path: Path) -> None:
+    from graspkit import scene, synthesis
+    from graspkit.kinematics.handgrasp import HandGrasp
+
+    h = hand.models.load("three_finger")
+    ball = objects.Sphere(0.03)
+    s = scene.Scene(h, ball)
+    palm = synthesis.default_palm_pose(ball)
+    closed = s.close(h.neutral_theta(), palm)
+    grasp = HandGrasp.from_scene(s, closed.theta, palm, gk.HardFinger(0.5))
+    staged_grasp = sim.BenchmarkGrasp.from_hand_grasp(grasp)
+    np.testing.assert_array_equal(staged_grasp.grasp, grasp.theta)
+    assert not np.allclose(staged_grasp.pregrasp, grasp.theta)  # the fingers open
+    expected = np.clip(2 * grasp.theta - staged_grasp.pregrasp, *h.joint_limits.T)
+    np.testing.assert_allclose(staged_grasp.squeeze, expected)  # BODex: 2 grasp - pregrasp
+    [file] = sim.write_dexgraspbench([staged_grasp], tmp_path)
+    back = sim.read_dexgraspbench(file, h)[0]
+    np.testing.assert_allclose(back.palm_pose, palm, atol=1e-12)
+    np.testing.assert_allclose(back.squeeze, staged_grasp.squeeze, atol=1e-12)

@@ -207,11 +207,11 @@ def test_a_grasp_starting_too_deep_fails_unsimulated(power_grasp) -> None:
 
 
 def test_the_pregrasp_backs_each_contact_off_along_its_normal(power_grasp) -> None:
-    from graspkit.sim.replay import _pregrasp
+    from graspkit.sim.replay import pregrasp_posture
 
     in_scene, grasp = power_grasp.scene, power_grasp
     object_pose = in_scene.object_pose(grasp.palm_pose)
-    opened = _pregrasp(grasp, object_pose, 1e-3)
+    opened = pregrasp_posture(grasp, object_pose, 1e-3)
 
     def link_frames(theta):  # MuJoCo's own kinematics, not graspkit's Jacobians
         in_scene._place(theta, grasp.palm_pose)

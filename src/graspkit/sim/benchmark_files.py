@@ -28,7 +28,9 @@ from graspkit.errors import InputError
 from graspkit.geometry import spatial
 from graspkit.geometry.objects import GraspObject, MeshObject, from_trimesh
 from graspkit.kinematics.hand.hand import Hand
+from graspkit.sim.protocol import DexGraspBench
 from graspkit.tolerances import BASE_JOINT_ATOL, FILE_QPOS_ATOL
+from graspkit.validation import check_nonnegative
 
 STAGES = ("pregrasp", "grasp", "squeeze")
 """The postures of a benchmark grasp, in the order it replays them."""
@@ -84,6 +86,47 @@ class BenchmarkGrasp:
     obj_pose: NDArray[np.float64] = field(default_factory=lambda: np.r_[0.0, 0, 0, 1, 0, 0, 0])
     file: Path | None = None
     file_qpos: dict[str, NDArray[np.float64]] | None = field(default=None, compare=False)
+
+    @classmethod
+    def from_hand_grasp(
+        cls, grasp: Any, pregrasp_distance: float = DexGraspBench.pregrasp_distance
+    ) -> BenchmarkGrasp:
+        """A scene's hand grasp staged as the benchmark stores one, for writing.
+
+        The pre-grasp is the posture whose contacts are ``pregrasp_distance`` back along
+        their normals (what :func:`graspkit.sim.evaluate` replays), the palm unchanged; the
+        squeeze follows BODex's data, ``2·grasp − pregrasp``, clipped to the joint limits.
+
+        Parameters
+        ----------
+        grasp : HandGrasp
+            Made by ``HandGrasp.from_scene``.
+        pregrasp_distance : float
+            How far (m) the pre-grasp backs each contact off.
+
+        Returns
+        -------
+        BenchmarkGrasp
+
+        """
+        from graspkit.kinematics.handgrasp import HandGrasp
+        from graspkit.sim.replay import clip_to_limits, pregrasp_posture
+
+        if not isinstance(grasp, HandGrasp) or grasp.scene is None:
+            raise InputError("grasp: a HandGrasp made by HandGrasp.from_scene")
+        distance = check_nonnegative(pregrasp_distance, "pregrasp_distance")
+        object_pose = grasp.scene.object_pose(grasp.palm_pose)
+        pre = pregrasp_posture(grasp, object_pose, distance)
+        theta = np.asarray(grasp.theta, dtype=np.float64)
+        return cls(
+            hand=grasp.hand,
+            obj=grasp.scene.object,
+            palm_pose=np.asarray(grasp.palm_pose, dtype=np.float64),
+            pregrasp_palm_pose=np.asarray(grasp.palm_pose, dtype=np.float64),
+            pregrasp=pre,
+            grasp=theta,
+            squeeze=clip_to_limits(grasp.hand, 2.0 * theta - pre),
+        )
 
     def qpos(self, stage: str) -> NDArray[np.float64]:
         """The benchmark's qpos of ``stage``: root pose (7), then the file's joints.

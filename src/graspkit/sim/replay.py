@@ -43,6 +43,7 @@ from numpy.typing import NDArray
 
 from graspkit.errors import InputError
 from graspkit.geometry.objects import GraspObject, MeshObject
+from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.handgrasp import HandGrasp
 from graspkit.scene import convex_pieces
 from graspkit.sim.protocol import DexGraspBench, SimResult
@@ -208,7 +209,7 @@ def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArra
             keys[id(scene)] = len(recipes)
             recipes.append(("hand", scene.object, scene.hand))
         object_pose = scene.object_pose(grasp.palm_pose)
-        pre = _pregrasp(grasp, object_pose, protocol.pregrasp_distance)
+        pre = pregrasp_posture(grasp, object_pose, protocol.pregrasp_distance)
         rotations = np.asarray(grasp.grasp.rotations)[None]
         forces = _pressing_forces(grasp.grasp, rotations, protocol)[0]
         points = np.array([c.position for c in grasp.scene_contacts])
@@ -223,11 +224,14 @@ def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArra
     return recipes, tasks
 
 
-def _clip(hand, theta: NDArray) -> NDArray[np.float64]:
+def clip_to_limits(hand: Hand, theta: NDArray) -> NDArray[np.float64]:
+    """``theta`` clipped into the hand's joint limits."""
     return np.clip(theta, hand.joint_limits[:, 0], hand.joint_limits[:, 1])
 
 
-def _pregrasp(grasp: HandGrasp, object_pose: NDArray, distance: float) -> NDArray[np.float64]:
+def pregrasp_posture(
+    grasp: HandGrasp, object_pose: NDArray, distance: float
+) -> NDArray[np.float64]:
     """The posture whose contacts are ``distance`` back along their normals (module docstring).
 
     Row ``i`` is ``n_iᵀ (J_v − [p_i]× J_ω)``: the normal speed of contact ``i``'s material
@@ -252,7 +256,7 @@ def _pregrasp(grasp: HandGrasp, object_pose: NDArray, distance: float) -> NDArra
     scale = distance / float(np.max(-speeds[moving])) if moving.any() else 0.0
     scene = grasp.scene
     for _ in range(PREGRASP_HALVINGS):  # a link the linear step swings into the object
-        opened = _clip(grasp.hand, grasp.theta + scale * step)
+        opened = clip_to_limits(grasp.hand, grasp.theta + scale * step)
         deepest = min(scene.finger_distances(opened, grasp.palm_pose).values(), default=np.inf)
         if deepest >= -PREGRASP_DEPTH:
             return opened
