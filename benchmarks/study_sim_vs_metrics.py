@@ -87,6 +87,21 @@ def point_metrics(grasp: gk.Grasp, centre: np.ndarray, protocol: DexGraspBench) 
         "least_normal_limits": np.array(least, dtype=float),  # no joints: the same
         "actuated": np.asarray(np.isfinite(least), dtype=float),  # no actuators: the same
         "isotropy": np.asarray(gk.quality.isotropy(grasp), dtype=float),
+        **bench_metrics(grasp),
+    }
+
+
+BENCH_MODEL = gk.SoftFinger(0.3, 0.01)
+"""The contacts DexGraspBench scores its metrics with: half its friction (μ 0.3, μ_t 0.01)."""
+
+
+def bench_metrics(grasp: gk.Grasp) -> dict[str, np.ndarray]:
+    """DexGraspBench's dfc, tdg and qp of the same contacts, with the benchmark's friction."""
+    bench = gk.Grasp(grasp.positions, grasp.rotations, BENCH_MODEL)
+    return {
+        "dfc": np.asarray(gk.quality.dfc(bench), dtype=float),
+        "tdg": np.asarray(gk.quality.tdg(bench), dtype=float),
+        "qp": np.asarray(gk.quality.qp(bench), dtype=float),
     }
 
 
@@ -104,6 +119,9 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
             "isotropy",
             "squeeze_within_limits",
             "actuated",
+            "dfc",
+            "tdg",
+            "qp",
         )
     }
     worlds_by_scene: dict[int, object] = {}
@@ -310,6 +328,9 @@ METRICS = (
     ("same, joint torques within limits", "least_normal_limits", -1.0),
     ("resists the six loads through the actuators", "actuated", 1.0),
     ("isotropy", "isotropy", 1.0),
+    ("DexGraspBench dfc", "dfc", -1.0),
+    ("DexGraspBench tdg", "tdg", -1.0),
+    ("DexGraspBench qp", "qp", -1.0),
 )
 """(label, column, sign): the score is sign × column, higher predicting success."""
 
