@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from graspkit.errors import InputError
 
-__all__ = ["AXIS_FORCES", "DexGraspBench", "SimResult"]
+__all__ = ["AXIS_FORCES", "GAINS", "SQUEEZES", "DexGraspBench", "SimResult"]
 
 AXIS_FORCES = tuple(
     tuple(float(sign) if k == axis else 0.0 for k in range(6))
@@ -22,6 +22,19 @@ AXIS_FORCES = tuple(
     for sign in (-1, 1)
 )
 """Unit forces along −x, +x, −y, +y, −z, +z (no torque): DexGraspBench's six disturbances."""
+
+SQUEEZES = ("bodex", "internal_force")
+"""The squeeze rules of :class:`DexGraspBench` (the benchmark's first)."""
+
+GAINS = ("standard", "file")
+"""The hand gains of :class:`DexGraspBench` (the benchmark's first)."""
+
+STANDARD_KP = 5.0
+"""DexGraspBench's gain (N m/rad) of every finger actuator ("kp is set to 5 because the object is
+heavy", its ``assets/hand/README.md``)."""
+
+STANDARD_FORCE = 3.0
+"""DexGraspBench's force range ±3 (N m) of every finger actuator of its Shadow hand."""
 
 _POSITIVE = (
     "mass",
@@ -108,6 +121,17 @@ class DexGraspBench:
     pose_noise : float
         Standard deviation (m) of a random shift of the object's start (0: none; the seed
         draws it).
+    squeeze : {"bodex", "internal_force"}
+        The squeeze posture. ``"bodex"``, the rule BODex's data follows (DexGraspBench's example
+        grasps satisfy it): ``squeeze = 2·grasp − pregrasp`` (joints clipped to their limits;
+        point contacts pressed in by ``pregrasp_distance``). ``"internal_force"``: graspkit's
+        variant, servo targets that press with the internal force of ``grip_force``.
+    gains : {"standard", "file"}
+        ``"standard"``: DexGraspBench's hand gains, every finger actuator a position servo of
+        gain :data:`STANDARD_KP` and force range ±:data:`STANDARD_FORCE` (its hand README),
+        damped as the file (or ``kv``) damps it; ``"file"``: the file's own actuators as they
+        are (``kp``, ``kv`` for the joints none drives). Point contacts use
+        ``finger_stiffness`` either way.
 
     """
 
@@ -135,6 +159,8 @@ class DexGraspBench:
     finger_stiffness: float = 500.0
     grip_force: float = 5.0
     pose_noise: float = 0.0
+    squeeze: str = "bodex"
+    gains: str = "standard"
 
     def __post_init__(self) -> None:
         for name in _POSITIVE:
@@ -154,6 +180,12 @@ class DexGraspBench:
             raise InputError(f"protocol.noslip_iterations must be an integer >= 0, got {value!r}")
         if self.cone not in ("elliptic", "pyramidal"):
             raise InputError(f"protocol.cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
+        for name, choices in (("squeeze", SQUEEZES), ("gains", GAINS)):
+            if getattr(self, name) not in choices:
+                raise InputError(
+                    f"protocol.{name} must be one of {', '.join(map(repr, choices))}, "
+                    f"got {getattr(self, name)!r}"
+                )
         wrenches = np.asarray(self.disturbances, dtype=float)
         if wrenches.ndim != 2 or wrenches.shape[1] != 6 or len(wrenches) == 0:
             raise InputError("protocol.disturbances must be a sequence of 6-vectors (f, τ)")

@@ -164,13 +164,19 @@ def _run_job(key: str, recipe: tuple, tasks: list[tuple]) -> list[tuple]:
 
 def _staging(world: Any, task: tuple) -> tuple[NDArray, NDArray, list[NDArray]]:
     """A task's start (``qpos`` at the pre-grasp), its grasp ``qpos`` and the stage targets."""
-    _, _, postures, object_pose, press = task
+    _, protocol, postures, object_pose, press = task
     if isinstance(world, HandWorld):
-        start, touching = (world.qpos(theta, object_pose) for theta in postures)
-        squeezing = world.squeeze(touching, *press)
+        start, touching = (world.qpos(theta, object_pose) for theta in postures[:2])
+        if protocol.squeeze == "bodex":  # 2·grasp − pregrasp, within the joint limits
+            pressed = clip_to_limits(world.hand, 2.0 * postures[1] - postures[0])
+            squeezing = world.controls(world.qpos(pressed, object_pose))
+        else:
+            squeezing = world.squeeze(touching, *press)
         return start, touching, [world.controls(start), world.controls(touching), squeezing]
     start = world.qpos(postures[0], object_pose)
     touching = world.qpos(postures[1], object_pose)
+    if protocol.squeeze == "bodex":  # the spheres' targets: 2·grasp − pregrasp
+        postures = [postures[0], postures[1], 2.0 * postures[1] - postures[0]]
     return start, touching, [p.ravel() for p in postures]
 
 

@@ -40,7 +40,7 @@ from graspkit.scene._model import (
     compile_spec,
     palm_body,
 )
-from graspkit.sim.protocol import DexGraspBench
+from graspkit.sim.protocol import STANDARD_FORCE, STANDARD_KP, DexGraspBench
 from graspkit.tolerances import CONTROL_PROBE_STEP
 
 __all__ = ["HandWorld", "PointWorld", "finger_damping", "object_inertia", "trial"]
@@ -275,6 +275,14 @@ class HandWorld(_World):
         self._hold_palm(spec, mujoco, first)
         self._servo_fingers(spec, mujoco, first, protocol)
         super().__init__(compile_spec(spec, hand), protocol, hand)
+        if protocol.gains == "standard":  # DexGraspBench's kp and ±3 on every actuator
+            # The damping stays (the file's kv, or protocol.kv on the servos added here): the
+            # benchmark's hand files damp their joints (0.05), a file without joint damping
+            # and an undamped servo diverge at the 4 ms step.
+            self.model.actuator_gainprm[:, 0] = STANDARD_KP
+            self.model.actuator_biasprm[:, 1] = -STANDARD_KP
+            self.model.actuator_forcelimited[:] = 1
+            self.model.actuator_forcerange[:] = [-STANDARD_FORCE, STANDARD_FORCE]
         # Every servo is a position servo (gain kp, bias −kp·length − kv·velocity): scale both.
         self.model.actuator_gainprm[:, 0] *= protocol.servo_scale
         self.model.actuator_biasprm[:, 1:3] *= protocol.servo_scale
