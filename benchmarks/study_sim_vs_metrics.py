@@ -35,7 +35,7 @@ from scipy.stats import mannwhitneyu
 import graspkit as gk
 from _common import load_hand  # the Shadow hand with its pre-grasp and approach
 from graspkit import hand, objects, scene, sim, synthesis
-from graspkit.sim import DexGraspBench, replay, worlds
+from graspkit.sim import DexGraspBench, hand_world, replay, worlds
 from graspkit.sim.linear import step_response
 
 REPO = Path(__file__).resolve().parents[1]
@@ -144,7 +144,7 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
         inside = (torques >= limits[:, 0] - 1e-12) & (torques <= limits[:, 1] + 1e-12)
         metrics["squeeze_within_limits"] = float(np.all(inside))
         if id(item.scene) not in worlds_by_scene:
-            worlds_by_scene[id(item.scene)] = worlds.HandWorld(
+            worlds_by_scene[id(item.scene)] = hand_world.HandWorld(
                 item.scene.hand, item.scene.object, protocol
             )
         metrics["actuated"] = float(
@@ -382,7 +382,7 @@ def settled_contacts(grasp, obj, protocol: DexGraspBench):
     brief = replace(protocol, hold_time=protocol.timestep)
     if obj is None:
         recipes, tasks = replay._hand_tasks([grasp], brief, np.zeros((1, 3)))
-        world = worlds.HandWorld(recipes[0][2], recipes[0][1], brief)
+        world = hand_world.HandWorld(recipes[0][2], recipes[0][1], brief)
         centre, models = grasp.scene.object.center_of_mass, None
     else:
         recipes, tasks = replay._point_tasks(grasp, obj, brief, np.zeros((1, 3)))

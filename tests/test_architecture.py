@@ -236,7 +236,7 @@ def test_unknown_attribute_is_an_attribute_error():
 
 
 PARAMETERS = {
-    "SOLIMP": "MuJoCo's contact impedance (DexGraspBench's values), a physical parameter",
+    "HAND_SOLIMP": "MuJoCo's contact impedance (DexGraspBench's values), a physical parameter",
     "ROLLING": "rolling friction of the object's geoms (m), a physical parameter",
     "TOUCH_DISTANCE": "the signed distance (m) at which a link touches: a contact model",
     "PREGRASP_DEPTH": "the penetration (m) a pre-grasp may have: part of the protocol",

@@ -99,6 +99,9 @@ def test_a_rounded_unit_quaternion_is_accepted(capsys) -> None:
     assert status == 0 and "quaternion (w, x, y, z) (0.7071, 0.7071, 0, 0)" in out
 
 
+@pytest.mark.parametrize(
+    ("shape", "gap"), [("sphere:0.02", "30 mm"), ("box:0.1,0.1,0.1", "6.7 mm")]
+)
 def test_validate_refuses_contacts_off_the_object(capsys, shape, gap) -> None:
     # The example's contacts lie on a 5 cm ball.
     spec = str(EXAMPLES / "three_fingers_sphere.yaml")

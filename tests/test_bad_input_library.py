@@ -114,7 +114,9 @@ def test_hand_load_names_a_bad_option(options, message) -> None:
 
 
 def test_sim_evaluate_of_nothing_names_the_grasp() -> None:
-    with pytest.raises(InputError, match="grasp: a HandGrasp, a sequence of them, or a Grasp"):
+    with pytest.raises(
+        InputError, match="grasp: a HandGrasp, a BenchmarkGrasp, a sequence of them, or a Grasp"
+    ):
         sim.evaluate(None)
 
 

@@ -15,7 +15,7 @@ import trimesh
 from graspkit import hand, objects, scene, sim
 from graspkit.errors import InputError, MissingExtraError
 from graspkit.scene import _model
-from graspkit.sim import worlds
+from graspkit.sim import hand_world, worlds
 
 try:
     import gymnasium_robotics
@@ -40,7 +40,7 @@ def test_the_scene_and_the_simulator_write_the_same_qpos(name) -> None:
     h = load(name)
     ball = objects.Sphere(0.03)
     in_scene = scene.Scene(h, ball)
-    world = worlds.HandWorld(h, ball, sim.DexGraspBench())
+    world = hand_world.HandWorld(h, ball, sim.DexGraspBench())
     rng = np.random.default_rng(3)
     low, high = h.joint_limits[:, 0], h.joint_limits[:, 1]
     theta = low + rng.random(h.num_joints) * (high - low)
@@ -48,7 +48,16 @@ def test_the_scene_and_the_simulator_write_the_same_qpos(name) -> None:
     palm_pose[:3, 3] = [0.01, -0.02, -0.08]
     in_scene._place(theta, palm_pose)
     qpos = world.qpos(theta, in_scene.object_pose(palm_pose))
-    np.testing.assert_array_equal(qpos, in_scene.data.qpos)
+    model = in_scene.model
+    for joint in range(model.njnt):  # joint by joint: the simulator adds the hand's free base
+        name, size = model.joint(joint).name, {0: 7, 1: 4}.get(int(model.jnt_type[joint]), 1)
+        ours, theirs = world.model.joint(name).qposadr[0], model.jnt_qposadr[joint]
+        np.testing.assert_array_equal(
+            qpos[ours : ours + size], in_scene.data.qpos[theirs : theirs + size]
+        )
+    base = world.model.joint(hand_world.HAND_BASE).qposadr[0]
+    np.testing.assert_array_equal(qpos[base : base + 7], [0, 0, 0, 1, 0, 0, 0])
+    assert world.model.nq == model.nq + 7
     # Where it matters: the object's free joint holds g_wo, each base joint its value.
     address = world.layout.object
     np.testing.assert_allclose(qpos[address : address + 3], in_scene.object_pose(palm_pose)[:3, 3])

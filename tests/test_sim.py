@@ -13,7 +13,7 @@ import trimesh
 import graspkit as gk
 from graspkit import hand, objects, scene, sim
 from graspkit.errors import InputError
-from graspkit.sim import worlds
+from graspkit.sim import hand_world, worlds
 from tests.test_scene import GYM, needs_gym
 
 BALL = objects.Sphere(0.03)
@@ -151,15 +151,27 @@ def test_a_diverging_simulation_is_a_failure_not_a_hold(tmp_path, monkeypatch) -
 
 def test_the_contacts_take_the_protocols_stiffness(power_grasp) -> None:
     bigger = objects.Sphere(0.031)  # 1 mm more than the grasp's ball: the fingers sink in
-    world = worlds.HandWorld(power_grasp.hand, bigger, sim.DexGraspBench())
+    world = hand_world.HandWorld(power_grasp.hand, bigger, sim.DexGraspBench())
     object_pose = power_grasp.scene.object_pose(power_grasp.palm_pose)
     qpos = world.qpos(power_grasp.theta, object_pose)
     world.penetration(qpos)  # places the hand and the ball and finds the contacts
     assert world.data.ncon > 0
-    for index in range(world.data.ncon):
-        contact = world.data.contact[index]
-        np.testing.assert_allclose(contact.solref, worlds.SOLREF)
-        np.testing.assert_allclose(contact.solimp[:3], worlds.SOLIMP)
+    # The benchmark's hand geoms against an object left at MuJoCo's defaults: MuJoCo mixes
+    # the two (equal solmix) by their mean.
+    default = mujoco.MjSpec().worldbody.add_geom()
+    model, ball = world.model, world.model.body(scene.OBJECT_BODY).id
+    touching = [
+        world.data.contact[index]
+        for index in range(world.data.ncon)
+        if ball
+        in model.geom_bodyid[[world.data.contact[index].geom1, world.data.contact[index].geom2]]
+    ]
+    assert touching
+    for contact in touching:
+        np.testing.assert_allclose(contact.solref, (np.r_[0.005, 1.0] + default.solref) / 2)
+        np.testing.assert_allclose(
+            contact.solimp[:3], (np.r_[0.5, 0.99, 1e-4] + default.solimp[:3]) / 2
+        )
         np.testing.assert_allclose(contact.friction[:3], [0.6, 0.6, 0.02])
         assert contact.dim == 4
 
@@ -200,14 +212,19 @@ def test_a_grasp_starting_too_deep_fails_unsimulated(power_grasp) -> None:
     )
     deepest = max(-c.distance for c in sunk.scene_contacts)
     assert deepest > 5e-4
-    result = sim.evaluate([sunk, power_grasp], protocol=sim.DexGraspBench(max_penetration=4e-4))
-    assert result.success.shape == (2,) and not result.success[0] and result.success[1]
+    # The benchmark checks the pre-grasp: with no backing off it is the sunk grasp itself.
+    flush = sim.DexGraspBench(max_penetration=4e-4, pregrasp_distance=0.0)
+    result = sim.evaluate([sunk, power_grasp], protocol=flush)
+    assert result.success.shape == (2,) and not result.success[0]
     assert result.initial_penetration[0] == pytest.approx(deepest, abs=2e-4)
+    assert list(result.refused) == [True, False]
+    assert result.refusal[0].endswith(" / object") or result.refusal[0].startswith("object / ")
+    assert result.refusal[1] == ""
     assert np.all(np.isnan(result.displacement[0])) and np.all(np.isfinite(result.displacement[1]))
 
 
 def test_the_pregrasp_backs_each_contact_off_along_its_normal(power_grasp) -> None:
-    from graspkit.sim.replay import pregrasp_posture
+    from graspkit.sim.postures import pregrasp_posture
 
     in_scene, grasp = power_grasp.scene, power_grasp
     object_pose = in_scene.object_pose(grasp.palm_pose)
@@ -290,11 +307,11 @@ def test_bad_input_is_refused_by_name(power_grasp) -> None:
 def test_the_hand_world_has_the_protocols_physics_and_servos_on_every_finger_joint() -> None:
     three = hand.models.load("three_finger")  # its file has no actuators
     protocol = sim.DexGraspBench()
-    world = worlds.HandWorld(three, BALL, protocol)
+    world = hand_world.HandWorld(three, BALL, protocol)
     model = world.model
     assert model.nu == three.num_joints  # one added servo per finger joint
     np.testing.assert_allclose(model.actuator_gainprm[:, 0], protocol.kp)
-    firmer = worlds.HandWorld(three, BALL, sim.DexGraspBench(servo_scale=2.0)).model
+    firmer = hand_world.HandWorld(three, BALL, sim.DexGraspBench(servo_scale=2.0)).model
     np.testing.assert_allclose(firmer.actuator_gainprm[:, 0], 2 * protocol.kp)
     np.testing.assert_allclose(firmer.actuator_biasprm[:, 1:3], 2 * model.actuator_biasprm[:, 1:3])
     body = model.body(scene.OBJECT_BODY)
@@ -303,7 +320,7 @@ def test_the_hand_world_has_the_protocols_physics_and_servos_on_every_finger_joi
     geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == body.id]
     for geom in geoms:
         np.testing.assert_allclose(model.geom_friction[geom], [0.6, 0.02, worlds.ROLLING])
-        assert model.geom_condim[geom] == 4 and model.geom_priority[geom] == 1
+        assert model.geom_condim[geom] == 4 and model.geom_priority[geom] == 0
     assert model.opt.timestep == protocol.timestep and np.all(model.opt.gravity == 0)
     assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     # The servo targets of a posture are the actuator lengths there: the joint values.
@@ -314,7 +331,7 @@ def test_the_hand_world_has_the_protocols_physics_and_servos_on_every_finger_joi
 @needs_gym
 def test_a_hand_file_keeps_its_own_position_actuators() -> None:
     shadow = hand.load(GYM / "hand" / "reach.xml")
-    world = worlds.HandWorld(shadow, BALL, sim.DexGraspBench())
+    world = hand_world.HandWorld(shadow, BALL, sim.DexGraspBench())
     original = mujoco.MjModel.from_xml_path(str(GYM / "hand" / "reach.xml"))
     names = {world.model.actuator(a).name for a in range(world.model.nu)}
     kept = {original.actuator(a).name for a in range(original.nu)}

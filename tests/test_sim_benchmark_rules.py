@@ -8,7 +8,7 @@ import pytest
 import graspkit as gk
 from graspkit import hand, objects, scene, sim
 from graspkit.errors import InputError
-from graspkit.sim import replay, worlds
+from graspkit.sim import hand_world, replay, worlds
 from graspkit.sim.protocol import STANDARD_FORCE, STANDARD_KP
 from tests.test_hand_real import SHADOW_REACH
 
@@ -29,7 +29,7 @@ def staging(grasp, protocol):
     """The world, the task and the stage targets ``sim.evaluate`` replays ``grasp`` with."""
     recipes, tasks = replay._hand_tasks([grasp], protocol, np.zeros((1, 3)))
     _, target, other = recipes[0]
-    world = worlds.HandWorld(other, target, protocol)
+    world = hand_world.HandWorld(other, target, protocol)
     return world, tasks[0], replay._staging(world, tasks[0])
 
 
@@ -49,22 +49,24 @@ def test_the_bodex_squeeze_of_a_grasp_with_only_pregrasp_and_grasp(power_grasp) 
     pre, grasp = task[2]
     assert not np.allclose(pre, grasp)  # the pre-grasp opens the hand
     squeeze = np.clip(2 * grasp - pre, *power_grasp.hand.joint_limits.T)
-    np.testing.assert_allclose(targets[2], world.controls(world.qpos(squeeze, task[3])))
-    np.testing.assert_allclose(targets[1], world.controls(touching))
-    np.testing.assert_allclose(targets[0], world.controls(start))
+    np.testing.assert_allclose(targets[2][0], world.controls(world.qpos(squeeze, task[3])))
+    np.testing.assert_allclose(targets[1][0], world.controls(touching))
+    np.testing.assert_allclose(targets[0][0], world.controls(start))
+    for _, base in targets:  # the scene's world is the hand file's: the base stays put
+        np.testing.assert_array_equal(base, [0, 0, 0, 1, 0, 0, 0])
 
 
 def test_the_internal_force_option_keeps_graspkits_squeeze(power_grasp) -> None:
     protocol = sim.DexGraspBench(squeeze="internal_force", gains="file")
     world, task, (_, touching, targets) = staging(power_grasp, protocol)
-    np.testing.assert_array_equal(targets[2], world.squeeze(touching, *task[4]))
+    np.testing.assert_array_equal(targets[2][0], world.squeeze(touching, *task[4]))
     held = sim.evaluate(power_grasp, protocol=protocol)
     assert bool(held.success) and np.all(held.displacement < 5e-3)
 
 
 def test_standard_gains_are_applied_to_every_actuator() -> None:
     three = hand.models.load("three_finger")
-    model = worlds.HandWorld(three, BALL, sim.DexGraspBench()).model
+    model = hand_world.HandWorld(three, BALL, sim.DexGraspBench()).model
     np.testing.assert_array_equal(model.actuator_gainprm[:, 0], STANDARD_KP)
     np.testing.assert_array_equal(model.actuator_biasprm[:, 1], -STANDARD_KP)
     assert np.all(model.actuator_forcelimited)
@@ -77,8 +79,8 @@ def test_standard_gains_are_applied_to_every_actuator() -> None:
 def test_standard_gains_replace_a_files_own_and_file_keeps_them() -> None:
     shadow = hand.load(SHADOW_REACH)
     box = objects.Box([0.04, 0.04, 0.04])
-    standard = worlds.HandWorld(shadow, box, sim.DexGraspBench()).model
-    own = worlds.HandWorld(shadow, box, sim.DexGraspBench(gains="file")).model
+    standard = hand_world.HandWorld(shadow, box, sim.DexGraspBench()).model
+    own = hand_world.HandWorld(shadow, box, sim.DexGraspBench(gains="file")).model
     assert standard.nu == own.nu
     assert not np.allclose(own.actuator_gainprm[:, 0], STANDARD_KP)  # the file's gains differ
     np.testing.assert_array_equal(standard.actuator_gainprm[:, 0], STANDARD_KP)
@@ -94,5 +96,5 @@ def test_point_contacts_squeeze_by_the_bodex_rule() -> None:
     world = worlds.PointWorld(BALL, recipes[0][2], protocol)
     _, _, targets = replay._staging(world, tasks[0])
     pre, grasp = tasks[0][2][:2]
-    np.testing.assert_allclose(targets[2], (2 * grasp - pre).ravel())
+    np.testing.assert_allclose(targets[2][0], (2 * grasp - pre).ravel())
     assert bool(sim.evaluate(tripod, BALL, protocol).success)

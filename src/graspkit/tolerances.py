@@ -272,6 +272,10 @@ OPENING_SPEED_ATOL = 1e-9
 """A link moves away from the object in the pre-grasp's linear opening step when its normal
 speed is below −this (m per unit step; :mod:`graspkit.sim.replay`): slower is rounding."""
 
+SLERP_ANGLE_ATOL = 1e-12
+"""Below this angle (rad) between two quaternions, an interpolation between them is the end one
+(the slerp's ``sin θ`` division would lose every digit)."""
+
 SQUEEZE_FORCE_ATOL = 1e-9
 """An internal force (normal sum 1) whose largest normal push is at most this pushes nowhere: the
 simulator's squeeze then presses every contact equally (:mod:`graspkit.sim.replay`)."""

@@ -90,7 +90,7 @@ def by_kind(
     raise InputError(f"obj: a Sphere, Box, Cylinder or MeshObject, got {type(obj).__name__}")
 
 
-def add_object(spec: Any, obj: GraspObject) -> Any:
+def add_object(spec: Any, obj: GraspObject, pieces: list | None = None) -> Any:
     """Add the object to a spec as geoms of a free body :data:`OBJECT_BODY`; return the body.
 
     Its geoms collide with the hand's marked geoms only (``contype`` 0, ``conaffinity`` 1)
@@ -102,6 +102,9 @@ def add_object(spec: Any, obj: GraspObject) -> Any:
     obj : GraspObject
         A primitive or a mesh (decomposed by :func:`~graspkit.scene.convex_pieces` unless
         convex).
+    pieces : list of (vertices, faces), optional
+        A mesh's convex pieces, in the object frame, instead of its decomposition (the pieces
+        a benchmark's object folder ships).
 
     Returns
     -------
@@ -123,8 +126,10 @@ def add_object(spec: Any, obj: GraspObject) -> Any:
         kwargs.setdefault("name", f"{OBJECT_BODY}_geom")
         body.add_geom(contype=0, conaffinity=1, margin=CONTACT_MARGIN, **kwargs)
 
-    def pieces(mesh: MeshObject) -> None:
-        for index, (vertices, faces) in enumerate(convex_pieces(mesh)):
+    def convex(mesh: MeshObject) -> None:
+        for index, (vertices, faces) in enumerate(
+            convex_pieces(mesh) if pieces is None else pieces
+        ):
             name = f"{OBJECT_BODY}_piece{index}"
             spec.add_mesh(
                 name=name,
@@ -138,7 +143,7 @@ def add_object(spec: Any, obj: GraspObject) -> Any:
         sphere=lambda s: geom(type=kinds.mjGEOM_SPHERE, size=[s.r, 0, 0]),
         box=lambda b: geom(type=kinds.mjGEOM_BOX, size=list(b.half)),
         cylinder=lambda c: geom(type=kinds.mjGEOM_CYLINDER, size=[c.r, c.h / 2.0, 0]),
-        mesh=pieces,
+        mesh=convex,
     )
     return body
 

@@ -70,6 +70,12 @@ class BenchmarkGrasp:
         The qpos arrays as the file held them; :meth:`qpos` returns these, bit for bit, while
         they agree with the poses and postures above (so read → write → read keeps the files'
         arrays exactly).
+    obj_pieces : tuple of (vertices, faces), optional
+        The convex pieces the benchmark simulates (the folder's ``urdf/meshes``, scaled); None:
+        the object's own decomposition.
+    obj_volume : float, optional
+        The volume (m³) the benchmark's mass rule divides by (``mass / density`` of the
+        folder's ``info/simplified.json``, at ``obj_scale``); None: the object's volume.
 
     """
 
@@ -86,6 +92,8 @@ class BenchmarkGrasp:
     obj_pose: NDArray[np.float64] = field(default_factory=lambda: np.r_[0.0, 0, 0, 1, 0, 0, 0])
     file: Path | None = None
     file_qpos: dict[str, NDArray[np.float64]] | None = field(default=None, compare=False)
+    obj_pieces: tuple | None = field(default=None, compare=False, repr=False)
+    obj_volume: float | None = None
 
     @classmethod
     def from_hand_grasp(
@@ -96,6 +104,9 @@ class BenchmarkGrasp:
         The pre-grasp is the posture whose contacts are ``pregrasp_distance`` back along
         their normals (what :func:`graspkit.sim.evaluate` replays), the palm unchanged; the
         squeeze follows BODex's data, ``2·grasp − pregrasp``, clipped to the joint limits.
+        The benchmark's world is the scene's (the hand file's): the hand's root at the
+        origin, the object where the scene puts it, so that :func:`graspkit.sim.evaluate`
+        gives this grasp the hand grasp's answer.
 
         Parameters
         ----------
@@ -110,7 +121,7 @@ class BenchmarkGrasp:
 
         """
         from graspkit.kinematics.handgrasp import HandGrasp
-        from graspkit.sim.replay import clip_to_limits, pregrasp_posture
+        from graspkit.sim.postures import clip_to_limits, pregrasp_posture
 
         if not isinstance(grasp, HandGrasp) or grasp.scene is None:
             raise InputError("grasp: a HandGrasp made by HandGrasp.from_scene")
@@ -118,6 +129,8 @@ class BenchmarkGrasp:
         object_pose = grasp.scene.object_pose(grasp.palm_pose)
         pre = pregrasp_posture(grasp, object_pose, distance)
         theta = np.asarray(grasp.theta, dtype=np.float64)
+        position = object_pose[:3, 3]
+        quaternion = spatial.quaternion_from_rotation(object_pose[:3, :3])
         return cls(
             hand=grasp.hand,
             obj=grasp.scene.object,
@@ -126,6 +139,7 @@ class BenchmarkGrasp:
             pregrasp=pre,
             grasp=theta,
             squeeze=clip_to_limits(grasp.hand, 2.0 * theta - pre),
+            obj_pose=np.concatenate([position, quaternion]),
         )
 
     def qpos(self, stage: str) -> NDArray[np.float64]:
@@ -362,6 +376,7 @@ def _read_one(
     folder = _object_folder(file, name, objects_root)
     if (folder, scale) not in objects:
         objects[(folder, scale)] = _read_object(folder, scale, file)
+    obj, pieces, volume = objects[(folder, scale)]
     approach = None
     if "approach_qpos" in document:
         approach = np.asarray(document["approach_qpos"], dtype=np.float64)
@@ -381,7 +396,7 @@ def _read_one(
         thetas[stage] = _theta(hand, joints, qpos[7:], file, stage)
     return BenchmarkGrasp(
         hand=hand,
-        obj=objects[(folder, scale)],
+        obj=obj,
         palm_pose=palms["grasp"],
         pregrasp_palm_pose=palms["pregrasp"],
         pregrasp=thetas["pregrasp"],
@@ -393,6 +408,8 @@ def _read_one(
         obj_pose=obj_pose,
         file=file,
         file_qpos=stages,
+        obj_pieces=pieces,
+        obj_volume=volume,
     )
 
 
@@ -424,24 +441,52 @@ def _object_folder(file: Path, name: str, objects_root: str | Path | None) -> Pa
     raise InputError(f"{file}: obj_path: no folder {name!r} {where}; give objects_root")
 
 
-def _read_object(folder: Path, scale: float, file: Path) -> GraspObject:
-    """The object of a benchmark folder, scaled: its simplified mesh, else its convex pieces."""
+def _read_object(
+    folder: Path, scale: float, file: Path
+) -> tuple[GraspObject, tuple | None, float | None]:
+    """A benchmark folder's object, scaled, with the pieces it simulates and its rule's volume.
+
+    The object is the simplified mesh (else the convex pieces joined).
+    """
     import trimesh
 
     mesh_file = folder / OBJECT_MESH
-    pieces = sorted((folder / PIECES).glob("convex_piece_*.obj"))
+    files = sorted((folder / PIECES).glob("convex_piece_*.obj"))
     try:
+        parts = [trimesh.load(p, force="mesh") for p in files]
+        for part in parts:
+            part.apply_scale(scale)
         if mesh_file.is_file():
-            mesh = trimesh.load(mesh_file, force="mesh")
-        elif pieces:
-            mesh = trimesh.util.concatenate([trimesh.load(p, force="mesh") for p in pieces])
+            mesh = trimesh.load(mesh_file, force="mesh").copy()
+            mesh.apply_scale(scale)
+        elif parts:
+            mesh = trimesh.util.concatenate(parts)
         else:
             raise InputError(f"{file}: obj_path: {folder} holds neither {OBJECT_MESH} nor pieces")
-        mesh = mesh.copy()
-        mesh.apply_scale(scale)
     except (ValueError, OSError) as exc:
         raise InputError(f"{file}: obj_path: {folder}: cannot read the mesh ({exc})") from exc
-    return from_trimesh(mesh, repair=True)
+    pieces = tuple((np.asarray(p.vertices), np.asarray(p.faces)) for p in parts) or None
+    return from_trimesh(mesh, repair=True), pieces, _info_volume(folder, scale, file)
+
+
+def _info_volume(folder: Path, scale: float, file: Path) -> float | None:
+    """The volume the benchmark's mass rule divides by (None without ``info/simplified.json``).
+
+    ``mass / density × (scale / s)³`` with the file's ``mass``, ``density`` and scale ``s``.
+    """
+    info_file = folder / INFO
+    if not info_file.is_file():
+        return None
+    try:
+        info = json.loads(info_file.read_text(encoding="utf-8"))
+        volume = float(info["mass"]) / float(info["density"]) * (scale / float(info["scale"])) ** 3
+    except (OSError, ValueError, KeyError, TypeError, ZeroDivisionError) as exc:
+        raise InputError(
+            f"{file}: obj_path: {info_file}: no mass, density and scale ({exc})"
+        ) from exc
+    if not (np.isfinite(volume) and volume > 0.0):
+        raise InputError(f"{file}: obj_path: {info_file}: mass / density must be positive")
+    return volume
 
 
 def _write_object(obj: GraspObject, folder: Path) -> None:

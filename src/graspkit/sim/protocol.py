@@ -14,14 +14,19 @@ from numpy.typing import NDArray
 
 from graspkit.errors import InputError
 
-__all__ = ["AXIS_FORCES", "GAINS", "SQUEEZES", "DexGraspBench", "SimResult"]
+__all__ = ["AXIS_FORCES", "GAINS", "SETTINGS", "SQUEEZES", "DexGraspBench", "SimResult"]
 
 AXIS_FORCES = tuple(
     tuple(float(sign) if k == axis else 0.0 for k in range(6))
     for axis in range(3)
     for sign in (-1, 1)
 )
-"""Unit forces along −x, +x, −y, +y, −z, +z (no torque): DexGraspBench's six disturbances."""
+"""Unit forces along the world's −x, +x, −y, +y, −z, +z (no torque): DexGraspBench's six
+disturbances."""
+
+SETTINGS = ("fc", "tabletop")
+"""The settings of :class:`DexGraspBench`, by the benchmark's names: ``"fc"`` (the object
+floating, pushed six ways) and ``"tabletop"`` (the object on a floor, lifted)."""
 
 SQUEEZES = ("bodex", "internal_force")
 """The squeeze rules of :class:`DexGraspBench` (the benchmark's first)."""
@@ -51,6 +56,7 @@ _POSITIVE = (
     "finger_radius",
     "finger_stiffness",
     "grip_force",
+    "lift_height",
 )
 _NON_NEGATIVE = ("torsional_friction", "kv", "pregrasp_distance", "pose_noise")
 _COUNTS = ("check_every", "waypoints", "steps_per_waypoint")
@@ -60,28 +66,38 @@ _COUNTS = ("check_every", "waypoints", "steps_per_waypoint")
 class DexGraspBench:
     """DexGraspBench's simulated validation, every parameter an argument with its default.
 
-    A grasp is replayed from a fresh reset once per disturbance: the hand (position servos; for
-    point contacts, spheres on sliding joints) goes from the pre-grasp to the grasp and then to
-    the squeeze targets, each stage in ``waypoints`` linear steps of ``steps_per_waypoint``
-    simulation steps; then the disturbance acts on the object for ``hold_time`` seconds. The
-    grasp succeeds when under every disturbance the object stays within ``max_displacement``
-    and ``max_rotation`` of its initial pose (checked every ``check_every`` steps), and it
-    fails outright when the hand (or the spheres) at the grasp posture lies deeper than
-    ``max_penetration`` in the object. A simulation that diverges is a failure.
+    A hand grasp is replayed as the benchmark's ``fcMocapEval`` replays a grasp file: the
+    hand's base hangs from a free joint welded to a mocap body, which moves along the palm
+    poses of the stages while the finger servos follow the postures (pre-grasp → grasp →
+    squeeze, each stage in ``waypoints`` linear steps of ``steps_per_waypoint`` simulation
+    steps); then a disturbance along a world axis acts on the object for ``hold_time``
+    seconds. Every disturbance starts from a fresh reset. The grasp succeeds when under every
+    disturbance the object's frame stays within ``max_displacement`` and ``max_rotation`` of
+    its initial pose (checked every ``check_every`` steps). A grasp whose hand at the
+    pre-grasp lies deeper than ``max_penetration`` in the object or in itself (finger in
+    finger, finger in palm) is refused unsimulated, a failure. In the ``"tabletop"`` setting
+    the object stands on a floor (z = 0) and is pushed down by ``force_scale × mass`` from
+    the start (the benchmark's stand-in for gravity); after the squeeze the palm rises by
+    ``lift_height`` and the grasp succeeds when the object rose with it. A simulation that
+    diverges is a failure. Point-contact grasps (spheres on sliding joints) replay the same
+    stages without a palm (docs/conventions.md §13).
 
     Parameters
     ----------
     mass : float
-        Object mass (kg); inertia from its shape at uniform density.
+        The benchmark's object mass (kg), turned into a density as it does: ``mass / V`` with
+        ``V`` the object's volume (a grasp file's ``info/simplified.json``: ``mass / density``
+        at its scale), given to the convex pieces that are simulated, so that the simulated
+        mass is ``mass × ΣV_pieces / V`` (MuJoCo computes it and the inertia from the pieces).
     friction, torsional_friction : float
-        Sliding and torsional (m) friction of the hand's contacts. Point contacts use their
-        own models' μ and γ instead.
+        Sliding and torsional (m) friction of every geom (hand, object, floor). Point
+        contacts use their own models' μ and γ instead.
     force_scale : float
         Each default disturbance is ``force_scale × mass`` newtons (about the weight).
     disturbances : tuple of 6-tuples, optional
-        Unit wrenches ``(f, τ)`` in the object's initial frame, acting at its centre of mass,
+        Unit wrenches ``(f, τ)`` in the world frame, acting at the object's centre of mass,
         scaled by ``force_scale × mass`` (torques in N m per N). Default
-        :data:`AXIS_FORCES`.
+        :data:`AXIS_FORCES`. Unused in the tabletop setting.
     hold_time : float
         Seconds each disturbance is held.
     check_every : int
@@ -91,11 +107,12 @@ class DexGraspBench:
     waypoints, steps_per_waypoint : int
         The staging of pre-grasp → grasp → squeeze.
     max_displacement : float
-        Largest motion of the object's centre (m) of a success.
+        Largest motion (m) of the object's frame origin of a success.
     max_rotation : float
         Largest turn of the object (degrees) of a success.
     max_penetration : float
-        A grasp starting deeper than this (m) fails.
+        A grasp whose pre-grasp has a hand–object or hand–hand penetration deeper than this
+        (m) is refused.
     kp, kv : float
         Gain (N m/rad; N/m on a slide joint) and damping of the position servos added to joints
         the hand's file does not actuate (a file's own actuators are kept).
@@ -132,6 +149,10 @@ class DexGraspBench:
         damped as the file (or ``kv``) damps it; ``"file"``: the file's own actuators as they
         are (``kp``, ``kv`` for the joints none drives). Point contacts use
         ``finger_stiffness`` either way.
+    setting : {"fc", "tabletop"}
+        The benchmark's setting (:data:`SETTINGS`); the tabletop is for hand grasps.
+    lift_height : float
+        How far (m) the tabletop setting lifts the palm after the squeeze.
 
     """
 
@@ -161,6 +182,8 @@ class DexGraspBench:
     pose_noise: float = 0.0
     squeeze: str = "bodex"
     gains: str = "standard"
+    setting: str = "fc"
+    lift_height: float = 0.1
 
     def __post_init__(self) -> None:
         for name in _POSITIVE:
@@ -180,7 +203,7 @@ class DexGraspBench:
             raise InputError(f"protocol.noslip_iterations must be an integer >= 0, got {value!r}")
         if self.cone not in ("elliptic", "pyramidal"):
             raise InputError(f"protocol.cone must be 'elliptic' or 'pyramidal', got {self.cone!r}")
-        for name, choices in (("squeeze", SQUEEZES), ("gains", GAINS)):
+        for name, choices in (("squeeze", SQUEEZES), ("gains", GAINS), ("setting", SETTINGS)):
             if getattr(self, name) not in choices:
                 raise InputError(
                     f"protocol.{name} must be one of {', '.join(map(repr, choices))}, "
@@ -199,6 +222,17 @@ class DexGraspBench:
         return self.force_scale * self.mass * np.asarray(self.disturbances, dtype=float)
 
     @property
+    def loads(self) -> NDArray[np.float64]:
+        """What acts on the object in turn, world frame ``(k, 6)``.
+
+        The disturbances, or in the tabletop setting the one staging force
+        ``−force_scale × mass`` along z.
+        """
+        if self.setting == "tabletop":
+            return self.force_scale * self.mass * np.array([AXIS_FORCES[4]])
+        return self.wrenches
+
+    @property
     def hold_steps(self) -> int:
         """Simulation steps each disturbance is held."""
         return max(1, round(self.hold_time / self.timestep))
@@ -215,14 +249,22 @@ class SimResult:
     Attributes
     ----------
     success : ndarray of bool, batch shape
-        Held under every disturbance (and started within the penetration limit).
+        Held under every disturbance (and not refused).
     displacement : ndarray, batch shape + (k,)
-        Per disturbance, the largest motion (m) of the object's centre seen at a check (up to
-        the first failing check).
+        Per disturbance (:attr:`DexGraspBench.loads`), the largest motion (m) of the object's
+        frame origin seen at a check (up to the first failing check); in the tabletop setting
+        the one entry is how far the object ended from its lifted pose. NaN for a refused
+        grasp (not simulated), inf for a diverged simulation.
     rotation : ndarray, batch shape + (k,)
         Per disturbance, the largest turn (degrees) of the object seen likewise.
     initial_penetration : ndarray, batch shape
-        The deepest penetration (m, ≥ 0) of the hand in the object at the grasp posture.
+        The deepest penetration (m, ≥ 0) at the pre-grasp of the pairs the benchmark checks:
+        hand–object and hand–hand (for point contacts, sphere–object).
+    refused : ndarray of bool, batch shape
+        Refused unsimulated: ``initial_penetration`` above the protocol's ``max_penetration``.
+    refusal : ndarray of str, batch shape
+        For a refused grasp, the pair that penetrates deepest (``"rh_ffdistal / object"``,
+        ``"rh_ffdistal / rh_mfdistal"``); ``""`` otherwise.
 
     """
 
@@ -230,9 +272,12 @@ class SimResult:
     displacement: NDArray[np.float64]
     rotation: NDArray[np.float64]
     initial_penetration: NDArray[np.float64]
+    refused: NDArray[np.bool_]
+    refusal: NDArray[np.str_]
 
     def __repr__(self) -> str:
         count = self.success.size
         held = int(np.sum(self.success))
         loads = self.displacement.shape[-1]
-        return f"SimResult({held} of {count} grasps held, {loads} disturbances)"
+        refused = int(np.sum(self.refused))
+        return f"SimResult({held} of {count} grasps held, {refused} refused, {loads} loads)"

@@ -36,34 +36,28 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
+from graspkit.geometry import spatial
 from graspkit.geometry.objects import GraspObject, MeshObject
-from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.handgrasp import HandGrasp
 from graspkit.scene import convex_pieces
+from graspkit.sim.benchmark_files import STAGES, BenchmarkGrasp
+from graspkit.sim.hand_world import HandWorld
+from graspkit.sim.postures import clip_to_limits, pregrasp_posture
 from graspkit.sim.protocol import DexGraspBench, SimResult
-from graspkit.sim.worlds import HandWorld, PointWorld, trial
+from graspkit.sim.worlds import PointWorld, Target, trial
 from graspkit.statics.forces import contact_forces
 from graspkit.statics.grasp import Grasp
-from graspkit.tolerances import OPENING_SPEED_ATOL, SQUEEZE_FORCE_ATOL, SURFACE_CONTACT_ATOL
+from graspkit.tolerances import SQUEEZE_FORCE_ATOL, SURFACE_CONTACT_ATOL
 from graspkit.validation import check_seed
 
 __all__ = ["evaluate", "squeeze_forces"]
 
-PREGRASP_RCOND = 1e-3
-"""Relative cut-off of the pseudo-inverse that opens the hand (nearly dependent contact rows
-would otherwise swing joints far for a centimetre of opening)."""
-
-PREGRASP_DEPTH = 1e-4
-"""Deepest penetration (m) of any link allowed at the pre-grasp."""
-
-PREGRASP_HALVINGS = 8
-"""Halvings of the opening step while a link penetrates; then the pre-grasp is the grasp."""
 
 WORLD_CACHE = 8
 """Worlds a process keeps (the most recently used), so that repeated calls reuse them."""
@@ -143,12 +137,27 @@ def run_here(what: str, workers: int) -> bool:
     return True
 
 
+class _Task(NamedTuple):
+    """One grasp to replay: its world's recipe, the protocol and the stages' postures."""
+
+    recipe: int
+    protocol: DexGraspBench
+    postures: list[NDArray]
+    """Pre-grasp and grasp (and a squeeze the grasp gives): joint values, or sphere centres."""
+    object_pose: NDArray
+    """The object in the world (4 × 4)."""
+    press: tuple | None
+    """For ``squeeze="internal_force"``: the contacts' links, points and forces (world)."""
+    bases: list[NDArray] | None
+    """A hand's base pose (7) at the pre-grasp, grasp and squeeze; None for point contacts."""
+
+
 def _world(key: str, recipe: tuple, protocol: DexGraspBench) -> Any:
     """The world of ``recipe`` (kind, object, hand or contact models), built once per process."""
     if key not in _WORLDS:
-        kind, target, other = recipe
+        kind, target, other, *pieces = recipe
         if kind == "hand":
-            _WORLDS[key] = HandWorld(other, target, protocol)
+            _WORLDS[key] = HandWorld(other, target, protocol, *pieces)
         else:
             _WORLDS[key] = PointWorld(target, other, protocol)
         while len(_WORLDS) > WORLD_CACHE:
@@ -157,43 +166,56 @@ def _world(key: str, recipe: tuple, protocol: DexGraspBench) -> Any:
     return _WORLDS[key]
 
 
-def _run_job(key: str, recipe: tuple, tasks: list[tuple]) -> list[tuple]:
+def _run_job(key: str, recipe: tuple, tasks: list[_Task]) -> list[tuple]:
     """Replay a chunk of grasps that share one world."""
-    return [_run(_world(key, recipe, task[1]), task) for task in tasks]
+    return [_run(_world(key, recipe, task.protocol), task) for task in tasks]
 
 
-def _staging(world: Any, task: tuple) -> tuple[NDArray, NDArray, list[NDArray]]:
+def _staging(world: Any, task: _Task) -> tuple[NDArray, NDArray, list[Target]]:
     """A task's start (``qpos`` at the pre-grasp), its grasp ``qpos`` and the stage targets."""
-    _, protocol, postures, object_pose, press = task
+    protocol, postures, object_pose = task.protocol, task.postures, task.object_pose
     if isinstance(world, HandWorld):
-        start, touching = (world.qpos(theta, object_pose) for theta in postures[:2])
-        if protocol.squeeze == "bodex":  # 2·grasp − pregrasp, within the joint limits
+        bases = task.bases
+        start, touching = (
+            world.qpos(theta, object_pose, base)
+            for theta, base in zip(postures[:2], bases[:2], strict=True)
+        )
+        if len(postures) == 3:  # the grasp's own squeeze
+            squeezing = world.controls(world.qpos(postures[2], object_pose, bases[2]))
+        elif protocol.squeeze == "bodex":  # 2·grasp − pregrasp, within the joint limits
             pressed = clip_to_limits(world.hand, 2.0 * postures[1] - postures[0])
-            squeezing = world.controls(world.qpos(pressed, object_pose))
+            squeezing = world.controls(world.qpos(pressed, object_pose, bases[2]))
         else:
-            squeezing = world.squeeze(touching, *press)
-        return start, touching, [world.controls(start), world.controls(touching), squeezing]
+            squeezing = world.squeeze(touching, *task.press)
+        targets = [
+            (world.controls(start), bases[0]),
+            (world.controls(touching), bases[1]),
+            (squeezing, bases[2]),
+        ]
+        if protocol.setting == "tabletop":  # the lift: the palm rises, the fingers hold
+            lifted = bases[2].copy()
+            lifted[2] += protocol.lift_height
+            targets.append((squeezing, lifted))
+        return start, touching, targets
     start = world.qpos(postures[0], object_pose)
     touching = world.qpos(postures[1], object_pose)
     if protocol.squeeze == "bodex":  # the spheres' targets: 2·grasp − pregrasp
         postures = [postures[0], postures[1], 2.0 * postures[1] - postures[0]]
-    return start, touching, [p.ravel() for p in postures]
+    return start, touching, [(p.ravel(), None) for p in postures]
 
 
-def _run(world: Any, task: tuple) -> tuple[NDArray, NDArray, float]:
-    """Replay one grasp under every disturbance: (displacements, rotations, penetration)."""
-    protocol, object_pose = task[1], task[3]
-    count = len(protocol.disturbances)
-    start, touching, targets = _staging(world, task)
-    penetration = world.penetration(touching)
-    if penetration > protocol.max_penetration:
-        return np.full(count, np.nan), np.full(count, np.nan), penetration
-    rotation = object_pose[:3, :3]
+def _run(world: Any, task: _Task) -> tuple[NDArray, NDArray, float, str]:
+    """Replay one grasp under every load: (displacements, rotations, penetration, pair)."""
+    protocol = task.protocol
+    count = len(protocol.loads)
+    start, _, targets = _staging(world, task)
+    penetration, pair = world.penetration(start)
+    if penetration > protocol.max_penetration:  # refused, as the benchmark refuses
+        return np.full(count, np.nan), np.full(count, np.nan), penetration, pair
     moved, turned = np.empty(count), np.empty(count)
-    for k, wrench in enumerate(protocol.wrenches):
-        world_wrench = np.r_[rotation @ wrench[:3], rotation @ wrench[3:]]
-        moved[k], turned[k] = trial(world, start, targets, world_wrench)
-    return moved, turned, penetration
+    for k, load in enumerate(protocol.loads):
+        moved[k], turned[k] = trial(world, start, targets, load)
+    return moved, turned, penetration, ""
 
 
 def _noise(protocol: DexGraspBench, seed: int, count: int) -> NDArray[np.float64]:
@@ -205,17 +227,40 @@ def _noise(protocol: DexGraspBench, seed: int, count: int) -> NDArray[np.float64
     return np.array([stream.normal(0.0, protocol.pose_noise, 3) for stream in streams])
 
 
-def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArray):
+IDENTITY_BASE = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+"""The base pose of a scene's hand grasp: the scene's world is the hand file's."""
+
+
+def _hand_tasks(grasps: list, protocol: DexGraspBench, shifts: NDArray):
+    """The tasks of hand grasps: scene grasps (:class:`HandGrasp`) and benchmark grasps."""
     recipes: list[tuple] = []
-    keys: dict[int, int] = {}
+    keys: dict[tuple, int] = {}
     tasks = []
     for grasp, shift in zip(grasps, shifts, strict=True):
-        scene = grasp.scene
-        if id(scene) not in keys:
-            keys[id(scene)] = len(recipes)
-            recipes.append(("hand", scene.object, scene.hand))
-        object_pose = scene.object_pose(grasp.palm_pose)
-        pre = pregrasp_posture(grasp, object_pose, protocol.pregrasp_distance)
+        if isinstance(grasp, BenchmarkGrasp):
+            task = _benchmark_task(grasp, protocol, recipes, keys)
+        else:
+            task = _scene_task(grasp, protocol, recipes, keys)
+        task.object_pose[:3, 3] += shift
+        tasks.append(task)
+    return recipes, tasks
+
+
+def _recipe(recipes: list, keys: dict, recipe: tuple, key: tuple) -> int:
+    """The index of a world's recipe, added the first time ``key`` is seen."""
+    if key not in keys:
+        keys[key] = len(recipes)
+        recipes.append(recipe)
+    return keys[key]
+
+
+def _scene_task(grasp: HandGrasp, protocol: DexGraspBench, recipes: list, keys: dict) -> _Task:
+    scene = grasp.scene
+    index = _recipe(recipes, keys, ("hand", scene.object, scene.hand), (id(scene),))
+    object_pose = scene.object_pose(grasp.palm_pose)
+    pre = pregrasp_posture(grasp, object_pose, protocol.pregrasp_distance)
+    press = None
+    if protocol.squeeze == "internal_force":
         rotations = np.asarray(grasp.grasp.rotations)[None]
         forces = _pressing_forces(grasp.grasp, rotations, protocol)[0]
         points = np.array([c.position for c in grasp.scene_contacts])
@@ -224,50 +269,26 @@ def _hand_tasks(grasps: list[HandGrasp], protocol: DexGraspBench, shifts: NDArra
             points @ object_pose[:3, :3].T + object_pose[:3, 3],
             forces @ object_pose[:3, :3].T,
         )
-        placed = object_pose.copy()
-        placed[:3, 3] += shift
-        tasks.append((keys[id(scene)], protocol, [pre, grasp.theta], placed, press))
-    return recipes, tasks
+    bases = [IDENTITY_BASE] * 3
+    return _Task(index, protocol, [pre, grasp.theta], object_pose.copy(), press, bases)
 
 
-def clip_to_limits(hand: Hand, theta: NDArray) -> NDArray[np.float64]:
-    """``theta`` clipped into the hand's joint limits."""
-    return np.clip(theta, hand.joint_limits[:, 0], hand.joint_limits[:, 1])
-
-
-def pregrasp_posture(
-    grasp: HandGrasp, object_pose: NDArray, distance: float
-) -> NDArray[np.float64]:
-    """The posture whose contacts are ``distance`` back along their normals (module docstring).
-
-    Row ``i`` is ``n_iᵀ (J_v − [p_i]× J_ω)``: the normal speed of contact ``i``'s material
-    point for its link's world spatial Jacobian (docs/conventions.md §12).
-    """
-    points = np.array([c.position for c in grasp.scene_contacts])
-    normals = np.array([c.normal for c in grasp.scene_contacts])
-    points = points @ object_pose[:3, :3].T + object_pose[:3, 3]
-    normals = normals @ object_pose[:3, :3].T
-    jacobians = grasp.hand.link_jacobians(grasp.theta, grasp.links)
-    rows = np.array(
-        [
-            n @ (j[:3] - np.cross(p, j[3:].T).T)
-            for n, p, j in zip(normals, points, jacobians, strict=True)
-        ]
-    )
-    if not np.any(np.abs(rows) > 0):
-        return grasp.theta.copy()  # palm contacts only: nothing to open
-    step = np.linalg.pinv(rows, rcond=PREGRASP_RCOND) @ np.full(len(rows), -1.0)
-    speeds = rows @ step
-    moving = speeds < -OPENING_SPEED_ATOL
-    scale = distance / float(np.max(-speeds[moving])) if moving.any() else 0.0
-    scene = grasp.scene
-    for _ in range(PREGRASP_HALVINGS):  # a link the linear step swings into the object
-        opened = clip_to_limits(grasp.hand, grasp.theta + scale * step)
-        deepest = min(scene.finger_distances(opened, grasp.palm_pose).values(), default=np.inf)
-        if deepest >= -PREGRASP_DEPTH:
-            return opened
-        scale /= 2.0
-    return grasp.theta.copy()
+def _benchmark_task(
+    grasp: BenchmarkGrasp, protocol: DexGraspBench, recipes: list, keys: dict
+) -> _Task:
+    if protocol.squeeze == "internal_force":
+        raise InputError(
+            "protocol.squeeze='internal_force' needs a grasp's contacts: a BenchmarkGrasp "
+            "replays its own squeeze posture (use the default squeeze)"
+        )
+    pieces = None if grasp.obj_pieces is None else list(grasp.obj_pieces)
+    recipe = ("hand", grasp.obj, grasp.hand, pieces, grasp.obj_volume)
+    index = _recipe(recipes, keys, recipe, (id(grasp.hand), id(grasp.obj)))
+    position, quaternion = grasp.obj_pose[:3], spatial.unit_quaternion(grasp.obj_pose[3:])
+    object_pose = spatial.pose(spatial.rotation_from_quaternion(quaternion), position)
+    postures = [grasp.pregrasp, grasp.grasp, grasp.squeeze]
+    bases = [grasp.qpos(stage)[:7] for stage in STAGES]
+    return _Task(index, protocol, postures, object_pose, None, bases)
 
 
 def _check_on_surface(grasp: Grasp, obj: GraspObject) -> None:
@@ -307,7 +328,7 @@ def _point_tasks(grasp: Grasp, obj: GraspObject, protocol: DexGraspBench, shifts
             touching,
             touching + pushes / protocol.finger_stiffness,
         ]
-        tasks.append((0, protocol, postures, pose, None))
+        tasks.append(_Task(0, protocol, postures, pose, None, None))
     return recipes, tasks
 
 
@@ -359,7 +380,7 @@ def _pressing_forces(grasp: Grasp, rotations: NDArray, protocol: DexGraspBench) 
 
 
 def evaluate(
-    grasp: HandGrasp | Sequence[HandGrasp] | Grasp,
+    grasp: HandGrasp | BenchmarkGrasp | Sequence[HandGrasp | BenchmarkGrasp] | Grasp,
     obj: GraspObject | None = None,
     protocol: DexGraspBench | None = None,
     seed: int = 0,
@@ -369,9 +390,11 @@ def evaluate(
 
     Parameters
     ----------
-    grasp : HandGrasp, sequence of HandGrasp, or Grasp
-        Hand grasps made by :meth:`HandGrasp.from_scene` (the object is their scene's), or a
-        grasp (or batch) of point contacts on ``obj``.
+    grasp : HandGrasp, BenchmarkGrasp, sequence of them, or Grasp
+        Hand grasps made by :meth:`HandGrasp.from_scene` (the object is their scene's; the
+        scene's world is the benchmark's), benchmark grasps (:func:`read_dexgraspbench`:
+        their palm poses, postures and object as the files give them), or a grasp (or batch)
+        of point contacts on ``obj``.
     obj : GraspObject, optional
         The object of a point-contact grasp, in the grasp's object frame.
     protocol : DexGraspBench, optional
@@ -385,14 +408,15 @@ def evaluate(
     -------
     SimResult
         ``success`` of the batch shape (``()`` for one grasp; ``(m,)`` for m hand grasps),
-        ``displacement`` and ``rotation`` with a last axis of one entry per disturbance (NaN
-        for a grasp refused for its initial penetration).
+        ``displacement`` and ``rotation`` with a last axis of one entry per load (NaN for a
+        refused grasp), ``refused`` and ``refusal`` naming the pair that penetrates.
 
     Raises
     ------
     InputError
-        For a hand grasp not made from a scene, a point grasp without its object, a planar
-        grasp, or invalid arguments.
+        For a hand grasp not made from a scene, a point grasp without its object (or in the
+        tabletop setting), a planar grasp, a benchmark grasp with
+        ``squeeze="internal_force"``, or invalid arguments.
 
     """
     protocol = DexGraspBench() if protocol is None else protocol
@@ -404,42 +428,53 @@ def evaluate(
             raise InputError("obj: a point-contact grasp needs its object (an objects object)")
         if grasp.planar:
             raise InputError("grasp: a planar grasp cannot be simulated in 3-D")
+        if protocol.setting == "tabletop":
+            raise InputError(
+                "protocol.setting='tabletop' lifts a hand by its palm; point contacts have none"
+            )
         _check_on_surface(grasp, obj)
         shape = grasp.batch_shape
         count = int(np.prod(shape)) if shape else 1
         recipes, tasks = _point_tasks(grasp, obj, protocol, _noise(protocol, seed, count))
     else:
-        single = isinstance(grasp, HandGrasp)
+        single = isinstance(grasp, HandGrasp | BenchmarkGrasp)
         if not single and (isinstance(grasp, str) or not isinstance(grasp, Sequence)):
             raise InputError(
-                f"grasp: a HandGrasp, a sequence of them, or a Grasp; got {type(grasp).__name__}"
+                "grasp: a HandGrasp, a BenchmarkGrasp, a sequence of them, or a Grasp; got "
+                f"{type(grasp).__name__}"
             )
         grasps = [grasp] if single else list(grasp)
         for index, item in enumerate(grasps):
-            if not isinstance(item, HandGrasp) or item.scene is None:
+            scene_grasp = isinstance(item, HandGrasp) and item.scene is not None
+            if not (scene_grasp or isinstance(item, BenchmarkGrasp)):
                 raise InputError(
-                    f"grasp[{index}]: a HandGrasp made by HandGrasp.from_scene, or a Grasp"
+                    f"grasp[{index}]: a HandGrasp made by HandGrasp.from_scene, a "
+                    "BenchmarkGrasp, or a Grasp"
                 )
         if obj is not None:
-            raise InputError("obj: a hand grasp's object is its scene's; leave obj out")
+            raise InputError(
+                "obj: a hand grasp's object is its scene's (or file's); leave obj out"
+            )
         if not grasps:
             raise InputError("grasp: an empty sequence of hand grasps")
         shape = () if single else (len(grasps),)
         recipes, tasks = _hand_tasks(grasps, protocol, _noise(protocol, seed, len(grasps)))
-    for _, target, _ in recipes:  # decompose meshes here once: the workers read the cache
-        if isinstance(target, MeshObject):
-            convex_pieces(target)
+    for recipe in recipes:  # decompose meshes here once: the workers read the cache
+        if isinstance(recipe[1], MeshObject) and (len(recipe) < 4 or recipe[3] is None):
+            convex_pieces(recipe[1])
     outcomes = _map(recipes, tasks, workers)
     moved = np.array([o[0] for o in outcomes]).reshape(*shape, -1)
     turned = np.array([o[1] for o in outcomes]).reshape(*shape, -1)
     penetration = np.array([o[2] for o in outcomes]).reshape(shape)
+    refusal = np.array([o[3] for o in outcomes], dtype=str).reshape(shape)
+    refused = penetration > protocol.max_penetration
     with np.errstate(invalid="ignore"):
         held = (moved < protocol.max_displacement) & (turned < protocol.max_rotation)
-    success = np.all(held, axis=-1) & (penetration <= protocol.max_penetration)
-    return SimResult(success, moved, turned, penetration)
+    success = np.all(held, axis=-1) & ~refused
+    return SimResult(success, moved, turned, penetration, refused, refusal)
 
 
-def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[tuple]:
+def _map(recipes: list[tuple], tasks: list[_Task], workers: int | None) -> list[tuple]:
     """Run the tasks here (one worker, one task, or :func:`run_here`) or in the pool, in order.
 
     The tasks of one world go in chunks (a few per worker), each with its recipe and the
@@ -449,9 +484,10 @@ def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise InputError(f"workers must be a positive integer, got {workers!r}")
     size = min(workers or os.cpu_count() or 1, len(tasks))
-    keys = [hashlib.sha256(pickle.dumps((r, tasks[0][1]))).hexdigest() for r in recipes]
+    protocol = tasks[0].protocol
+    keys = [hashlib.sha256(pickle.dumps((r, protocol))).hexdigest() for r in recipes]
     if size <= 1 or run_here("sim.evaluate", size):
-        return [_run(_world(keys[t[0]], recipes[t[0]], t[1]), t) for t in tasks]
+        return [_run(_world(keys[t.recipe], recipes[t.recipe], protocol), t) for t in tasks]
     if not _POOL or _POOL[0][0] != size:
         if _POOL:
             _POOL.pop()[1].shutdown()
@@ -459,7 +495,7 @@ def _map(recipes: list[tuple], tasks: list[tuple], workers: int | None) -> list[
     pool = _POOL[0][1]
     jobs = []
     for index, recipe in enumerate(recipes):
-        mine = [position for position, task in enumerate(tasks) if task[0] == index]
+        mine = [position for position, task in enumerate(tasks) if task.recipe == index]
         step = max(1, -(-len(mine) // (2 * size)))
         for start in range(0, len(mine), step):
             chunk = mine[start : start + step]

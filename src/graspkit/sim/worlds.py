@@ -1,21 +1,18 @@
 """MuJoCo worlds that replay a grasp under the protocol's disturbances (docs/conventions.md §13).
 
 A world owns one compiled model and one :class:`mujoco.MjData`, reused for every trial. It
-turns a grasp into a start (``qpos``) and three control targets (pre-grasp, grasp, squeeze);
-:func:`trial` then runs one disturbance from a fresh reset.
+turns a grasp into a start (``qpos``) and the targets of its stages (pre-grasp, grasp,
+squeeze, and the tabletop's lift); :func:`trial` then runs one load from a fresh reset. The
+hand's world is :class:`graspkit.sim.hand_world.HandWorld`; this module holds what both kinds
+share (the object as the benchmark simulates it, its physics, the trial) and:
 
-* :class:`HandWorld`: a hand and an object as in a scene (:func:`graspkit.scene.build_spec`,
-  its ``qpos`` laid out as the scene's) with the protocol's physics. The palm is held where
-  the file puts it (its base joints by joint equalities at their values, a free or ball joint
-  above it by a weld at ``qpos0``); the fingers are position-servoed: the file's own
-  position actuators are kept (tendons and couplings included) and every finger joint none
-  drives gets a servo of gain ``kp``. A target posture becomes controls through MuJoCo's own
-  transmission: ``ctrl = actuator_length`` at that posture.
 * :class:`PointWorld`: the object alone, and per contact a sphere on three sliding joints
   (world x, y, z) with position servos of stiffness ``finger_stiffness``. Each sphere meets the
   object through an explicit contact pair whose dimension follows the contact model
-  (frictionless 1, hard finger 3, soft finger 4 with torsional friction γ) and whose friction
-  is the model's μ.
+  (frictionless 1, hard finger 3, soft finger 4 with torsional friction γ), whose friction
+  is the model's μ and whose stiffness is the benchmark's hand geoms' (:data:`HAND_SOLREF`,
+  :data:`HAND_SOLIMP`), unmixed: the point world stays the stiff limit that its linear model
+  (:mod:`graspkit.sim.linear`) describes.
 """
 
 from __future__ import annotations
@@ -34,28 +31,37 @@ from graspkit.scene._model import (
     OBJECT_BODY,
     QposLayout,
     add_object,
-    ancestors,
-    build_spec,
     by_kind,
-    compile_spec,
-    palm_body,
 )
-from graspkit.sim.protocol import STANDARD_FORCE, STANDARD_KP, DexGraspBench
-from graspkit.tolerances import CONTROL_PROBE_STEP
+from graspkit.sim.protocol import DexGraspBench
+from graspkit.tolerances import SLERP_ANGLE_ATOL
 
-__all__ = ["HandWorld", "PointWorld", "finger_damping", "object_inertia", "trial"]
+__all__ = [
+    "PointWorld",
+    "Target",
+    "finger_damping",
+    "object_inertia",
+    "object_volume",
+    "trial",
+]
 
-SOLREF = (0.005, 1.0)
-"""Contact stiffness (time constant s, damping ratio) of the hand's geoms, DexGraspBench's."""
+HAND_SOLREF = (0.005, 1.0)
+"""Contact stiffness (time constant s, damping ratio) DexGraspBench gives every hand geom."""
 
-SOLIMP = (0.5, 0.99, 1e-4)
-"""Contact impedance of the hand's geoms, DexGraspBench's."""
+HAND_SOLIMP = (0.5, 0.99, 1e-4)
+"""Contact impedance DexGraspBench gives every hand geom."""
+
 
 FINGER_MASS = 0.01
 """Mass (kg) of a point contact's sphere."""
 
 ROLLING = 1e-4
-"""Rolling friction of the object's geoms (condim 4 leaves it unused)."""
+"""Rolling friction of the geoms (MuJoCo's default, which the benchmark keeps; condim 4
+leaves it unused)."""
+
+Target = tuple[NDArray[np.float64], NDArray[np.float64] | None]
+"""A stage's target: the controls, and the hand base's pose (position, quaternion w x y z;
+None for point contacts)."""
 
 
 def object_inertia(obj: GraspObject, mass: float) -> tuple[NDArray, NDArray, NDArray]:
@@ -109,8 +115,74 @@ def object_inertia(obj: GraspObject, mass: float) -> tuple[NDArray, NDArray, NDA
     return np.asarray(obj.center_of_mass, dtype=float), moments, axes
 
 
+def object_volume(obj: GraspObject) -> float:
+    """The volume (m³) of ``obj``: closed forms for the primitives, a mesh's own.
+
+    Parameters
+    ----------
+    obj : GraspObject
+
+    Returns
+    -------
+    float
+
+    """
+    return float(
+        by_kind(
+            obj,
+            sphere=lambda ball: 4.0 / 3.0 * np.pi * ball.r**3,
+            box=lambda cuboid: np.prod(2.0 * np.asarray(cuboid.half)),
+            cylinder=lambda rod: np.pi * rod.r**2 * rod.h,
+            mesh=lambda shape: shape.volume,
+        )
+    )
+
+
+def add_benchmark_object(
+    spec: Any,
+    obj: GraspObject,
+    protocol: DexGraspBench,
+    pieces: list | None = None,
+    volume: float | None = None,
+) -> Any:
+    """Add the object as the benchmark simulates it; return its body.
+
+    Its convex pieces (``pieces``, else :func:`~graspkit.scene.convex_pieces`; a primitive
+    itself) collide with everything (``contype = conaffinity = 1``, no margin) at the density
+    ``protocol.mass / volume`` of the benchmark's rule (``BaseEval``: ``obj_mass / (coef ×
+    scale³)``, ``coef × scale³`` the volume its ``info/simplified.json`` implies), so MuJoCo
+    computes the mass and inertia from the pieces.
+
+    Parameters
+    ----------
+    spec : mujoco.MjSpec
+    obj : GraspObject
+    protocol : DexGraspBench
+    pieces : list of (vertices, faces), optional
+        A mesh's convex pieces in the object frame.
+    volume : float, optional
+        The volume the mass rule divides by (default :func:`object_volume` of ``obj``).
+
+    Returns
+    -------
+    mujoco.MjsBody
+
+    """
+    body = add_object(spec, obj, pieces)
+    density = protocol.mass / (object_volume(obj) if volume is None else volume)
+    for index, geom in enumerate(body.geoms):
+        geom.name = geom.name or f"{OBJECT_BODY}_geom{index}"
+        geom.contype, geom.conaffinity, geom.margin = 1, 1, 0.0
+        geom.density = density
+    return body
+
+
 def _physics(spec: Any, mujoco: Any, protocol: DexGraspBench) -> None:
-    """The protocol's simulation options: step, integrator, no gravity, cones, no-slip."""
+    """The protocol's simulation options: step, integrator, no gravity, cones, no-slip.
+
+    The solver keeps MuJoCo's defaults (Newton, 100 iterations), as the benchmark's fresh
+    spec does: the hand file's own options are not carried over.
+    """
     option = spec.option
     option.timestep = protocol.timestep
     option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
@@ -124,23 +196,24 @@ def _physics(spec: Any, mujoco: Any, protocol: DexGraspBench) -> None:
     option.noslip_iterations = protocol.noslip_iterations
 
 
-def _object_inertial(spec: Any, mujoco: Any, obj: GraspObject, mass: float) -> Any:
-    """Give the object's body its mass and inertia explicitly; return the body."""
-    body = spec.body(OBJECT_BODY)
-    centre, moments, axes = object_inertia(obj, mass)
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, axes.ravel())
-    body.explicitinertial = True
-    body.mass, body.ipos, body.iquat, body.inertia = mass, centre, quat, moments
-    return body
-
-
 def _quat_angle(q0: NDArray, q1: NDArray) -> float:
     """The angle (degrees) of the rotation between two unit quaternions (inf if not finite)."""
     cosine = abs(float(np.dot(q0, q1)))
     if not np.isfinite(cosine):
         return np.inf
     return float(np.degrees(2.0 * np.arccos(min(1.0, cosine))))
+
+
+def _slerp(q0: NDArray, q1: NDArray, fraction: float) -> NDArray[np.float64]:
+    """The unit quaternion ``fraction`` of the way from ``q0`` to ``q1`` (the shorter arc)."""
+    if float(np.dot(q0, q1)) < 0.0:
+        q1 = -q1
+    cosine = min(1.0, float(np.dot(q0, q1)))
+    angle = float(np.arccos(cosine))
+    if angle < SLERP_ANGLE_ATOL:
+        return np.asarray(q1, dtype=float).copy()
+    blend = (np.sin((1.0 - fraction) * angle) * q0 + np.sin(fraction * angle) * q1) / np.sin(angle)
+    return blend / np.linalg.norm(blend)
 
 
 def _diverged(mujoco: Any, data: Any) -> bool:
@@ -169,244 +242,109 @@ class _World:
         self.body = int(model.body(OBJECT_BODY).id)
         self.layout = QposLayout(model, hand)
 
-    def penetration(self, qpos: NDArray) -> float:
-        """The deepest penetration (m, ≥ 0) between the object and anything at ``qpos``."""
-        mj, data = self._mj, self.data
+    def penetration(self, qpos: NDArray) -> tuple[float, str]:
+        """The deepest penetration (m, ≥ 0) at ``qpos`` of a pair the benchmark checks.
+
+        Every contact MuJoCo finds counts (the object against anything, and the hand
+        against itself or the floor); its bodies name the pair (``"a / b"``; ``""`` when
+        nothing penetrates).
+        """
+        mj, model, data = self._mj, self.model, self.data
         data.qpos[:] = qpos
-        mj.mj_fwdPosition(self.model, data)
-        deepest = 0.0
+        mj.mj_fwdPosition(model, data)
+        deepest, pair = 0.0, ""
         for index in range(data.ncon):
             contact = data.contact[index]
-            bodies = self.model.geom_bodyid[[contact.geom1, contact.geom2]]
-            if self.body in bodies:
-                deepest = max(deepest, -float(contact.dist))
-        return deepest
+            if -float(contact.dist) > deepest:
+                deepest = -float(contact.dist)
+                pair = " / ".join(self._part(int(g)) for g in (contact.geom1, contact.geom2))
+        return deepest, pair
+
+    def _part(self, geom: int) -> str:
+        """What a pair's report calls the owner of ``geom``: its body, or a world geom's name."""
+        body = int(self.model.geom_bodyid[geom])
+        if body == self.body:
+            return "object"
+        return self.model.body(body).name if body else self.model.geom(geom).name
+
+    def command(self, before: Target, after: Target, fraction: float) -> None:
+        """Set the controls ``fraction`` of the way from one target to the next."""
+        self.data.ctrl[:] = before[0] + (after[0] - before[0]) * fraction
+
+    def frame(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """The object frame's origin and orientation (quaternion) now."""
+        return self.data.xpos[self.body].copy(), self.data.xquat[self.body].copy()
 
 
 def trial(
-    world: _World, start: NDArray, targets: list[NDArray], wrench: NDArray
+    world: _World, start: NDArray, targets: list[Target], load: NDArray
 ) -> tuple[float, float]:
-    """One disturbance from a fresh reset: stage through ``targets``, then push the object.
+    """One load from a fresh reset: stage through ``targets``, then push (or lift) the object.
 
     Parameters
     ----------
     world : HandWorld or PointWorld
     start : ndarray
         ``qpos`` at the start (the pre-grasp).
-    targets : list of ndarray
-        Controls of pre-grasp, grasp and squeeze; each stage is linear in ``waypoints`` steps.
-    wrench : ndarray, shape (6,)
-        Force and torque on the object (world frame, at its centre of mass).
+    targets : list of Target
+        The stages' targets (pre-grasp, grasp, squeeze, and in the tabletop setting the
+        lift); each stage is linear in ``waypoints`` steps (the base's orientation by slerp).
+    load : ndarray, shape (6,)
+        Force and torque on the object (world frame, at its centre of mass): a disturbance
+        held after the staging, or the tabletop's staging force, held throughout.
 
     Returns
     -------
     displacement : float
-        Largest motion (m) of the object's centre of mass from its start seen at a check;
-        inf when the simulation diverged (a failure, never a hold).
+        Largest motion (m) of the object's frame origin from its start seen at a check (the
+        tabletop: its distance from the lifted start at the end); inf when the simulation
+        diverged (a failure, never a hold).
     rotation : float
-        Largest turn (degrees) from its start seen at a check; inf likewise.
+        Largest turn (degrees) likewise; inf likewise.
 
     """
     # MuJoCo's warnings are not printed (nor logged to MUJOCO_LOG.TXT): the one they would
     # report, a diverged simulation, is read from data.warning (_diverged), a failure.
     with caught_warnings(world._mj):
-        return _staged_trial(world, start, targets, wrench)
+        return _staged_trial(world, start, targets, load)
 
 
 def _staged_trial(
-    world: _World, start: NDArray, targets: list[NDArray], wrench: NDArray
+    world: _World, start: NDArray, targets: list[Target], load: NDArray
 ) -> tuple[float, float]:
     """:func:`trial`'s simulation, with MuJoCo's warnings handled by the caller."""
     mj, model, data, protocol = world._mj, world.model, world.data, world.protocol
+    tabletop = protocol.setting == "tabletop"
     mj.mj_resetData(model, data)
     data.qpos[:] = start
-    data.ctrl[:] = targets[0]
+    world.command(targets[0], targets[0], 1.0)
     mj.mj_forward(model, data)
-    centre = data.xipos[world.body].copy()
-    quat = data.xquat[world.body].copy()
+    centre, quat = world.frame()
+    if tabletop:  # the benchmark's stand-in for gravity acts from the start
+        data.xfrc_applied[world.body] = load
     for before, after in itertools.pairwise(targets):
         for step in range(1, protocol.waypoints + 1):
-            data.ctrl[:] = before + (after - before) * (step / protocol.waypoints)
+            world.command(before, after, step / protocol.waypoints)
             for _ in range(protocol.steps_per_waypoint):
                 mj.mj_step(model, data)
     if _diverged(mj, data):
         return np.inf, np.inf
-    data.xfrc_applied[world.body] = wrench
+    if tabletop:  # where the object should be: lifted with the palm
+        lifted, now = centre + np.array([0.0, 0.0, protocol.lift_height]), world.frame()
+        return float(np.linalg.norm(now[0] - lifted)), _quat_angle(quat, now[1])
+    data.xfrc_applied[world.body] = load
     moved = turned = 0.0
     for step in range(1, protocol.hold_steps + 1):
         mj.mj_step(model, data)
         if step % protocol.check_every == 0 or step == protocol.hold_steps:
             if _diverged(mj, data):
                 return np.inf, np.inf
-            moved = max(moved, float(np.linalg.norm(data.xipos[world.body] - centre)))
-            turned = max(turned, _quat_angle(quat, data.xquat[world.body]))
+            position, orientation = world.frame()
+            moved = max(moved, float(np.linalg.norm(position - centre)))
+            turned = max(turned, _quat_angle(quat, orientation))
             if moved >= protocol.max_displacement or turned >= protocol.max_rotation:
                 break
     return moved, turned
-
-
-class HandWorld(_World):
-    """A scene's hand and object under the protocol (module docstring).
-
-    Parameters
-    ----------
-    hand : Hand
-        Loaded from a file.
-    obj : GraspObject
-    protocol : DexGraspBench
-
-    """
-
-    def __init__(self, hand: Hand, obj: GraspObject, protocol: DexGraspBench) -> None:
-        import mujoco
-
-        self.hand = hand
-        spec = build_spec(hand, obj)
-        _physics(spec, mujoco, protocol)
-        body = _object_inertial(spec, mujoco, obj, protocol.mass)
-        for geom in body.geoms:  # priority 1: its parameters are the contact's (MuJoCo)
-            geom.friction = [protocol.friction, protocol.torsional_friction, ROLLING]
-            geom.condim, geom.priority, geom.margin = 4, 1, 0.0
-            geom.solref, geom.solimp[:3] = SOLREF, SOLIMP
-        for geom in spec.geoms:
-            if geom.contype == 1:  # the hand's collision geoms (build_spec marks them)
-                geom.solref, geom.solimp[:3], geom.margin = SOLREF, SOLIMP, 0.0
-        first = compile_spec(spec, hand)
-        self._hold_palm(spec, mujoco, first)
-        self._servo_fingers(spec, mujoco, first, protocol)
-        super().__init__(compile_spec(spec, hand), protocol, hand)
-        if protocol.gains == "standard":  # DexGraspBench's kp and ±3 on every actuator
-            # The damping stays (the file's kv, or protocol.kv on the servos added here): the
-            # benchmark's hand files damp their joints (0.05), a file without joint damping
-            # and an undamped servo diverge at the 4 ms step.
-            self.model.actuator_gainprm[:, 0] = STANDARD_KP
-            self.model.actuator_biasprm[:, 1] = -STANDARD_KP
-            self.model.actuator_forcelimited[:] = 1
-            self.model.actuator_forcerange[:] = [-STANDARD_FORCE, STANDARD_FORCE]
-        # Every servo is a position servo (gain kp, bias −kp·length − kv·velocity): scale both.
-        self.model.actuator_gainprm[:, 0] *= protocol.servo_scale
-        self.model.actuator_biasprm[:, 1:3] *= protocol.servo_scale
-        model = self.model
-        self._finger_dofs = np.array(
-            [int(model.joint(name).dofadr[0]) for name in hand.joints.file_joints], dtype=int
-        )
-
-    def _hold_palm(self, spec: Any, mujoco: Any, model: Any) -> None:
-        """Joint equalities at the base joints' values; welds for free or ball joints above."""
-        above = set(ancestors(model, palm_body(model, self.hand)))
-        for joint in range(model.njnt):
-            if int(model.jnt_bodyid[joint]) not in above:
-                continue
-            name = model.joint(joint).name
-            kind = model.jnt_type[joint]
-            if kind in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
-                reference = float(model.qpos0[model.jnt_qposadr[joint]])
-                data = np.zeros(11)  # joint = reference + data[0]: held at its base value
-                data[0] = self.hand.base_joints.get(name, reference) - reference
-                spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=name, data=data)
-            else:
-                spec.add_equality(
-                    type=mujoco.mjtEq.mjEQ_WELD,
-                    objtype=mujoco.mjtObj.mjOBJ_BODY,
-                    name1=model.body(int(model.jnt_bodyid[joint])).name,
-                )
-
-    def _servo_fingers(self, spec: Any, mujoco: Any, model: Any, protocol: DexGraspBench) -> None:
-        """Keep the file's position actuators; servo every finger joint that none drives."""
-        driven: set[int] = set()
-        removed = []
-        for index, actuator in enumerate(spec.actuators):
-            position = (
-                model.actuator_biastype[index] == mujoco.mjtBias.mjBIAS_AFFINE
-                and model.actuator_biasprm[index][1] < 0
-            )
-            if not position:
-                removed.append(actuator)
-                continue
-            target = int(model.actuator_trnid[index][0])
-            if model.actuator_trntype[index] == mujoco.mjtTrn.mjTRN_JOINT:
-                driven.add(target)
-            elif model.actuator_trntype[index] == mujoco.mjtTrn.mjTRN_TENDON:
-                start, count = model.tendon_adr[target], model.tendon_num[target]
-                for wrap in range(start, start + count):
-                    if model.wrap_type[wrap] == mujoco.mjtWrap.mjWRAP_JOINT:
-                        driven.add(int(model.wrap_objid[wrap]))
-        for actuator in removed:
-            spec.delete(actuator)
-        for name in self.hand.joints.file_joints:
-            if int(model.joint(name).id) not in driven:
-                servo = spec.add_actuator(
-                    name=f"graspkit_servo_{name}",
-                    target=name,
-                    trntype=mujoco.mjtTrn.mjTRN_JOINT,
-                )
-                servo.set_to_position(kp=protocol.kp, kv=protocol.kv)
-
-    def qpos(self, theta: NDArray, object_pose: NDArray) -> NDArray[np.float64]:
-        """``qpos`` of a posture with the object at ``object_pose`` (world)."""
-        qpos = np.empty(self.model.nq)
-        self.layout.write(qpos, object_pose, theta)
-        return qpos
-
-    def squeeze(
-        self, qpos: NDArray, bodies: list[str], points: NDArray, forces: NDArray
-    ) -> NDArray[np.float64]:
-        """Servo targets that press with ``forces`` (world, N) at ``points`` on ``bodies``.
-
-        To apply ``f_i`` to the object at ``p_i`` the servos must make the generalised force
-        ``τ = Σ J_iᵀ f_i`` on the finger joints (``J_i`` MuJoCo's translational Jacobian of
-        ``p_i`` on its link). A servo's force is linear in its command, so ``τ = B δ`` with
-        ``B`` the change of ``qfrc_actuator`` per unit command (by differences); the targets
-        are the holding commands plus the least-squares ``δ``.
-
-        Parameters
-        ----------
-        qpos : ndarray
-            The grasp configuration.
-        bodies : list of str
-            Each contact's link.
-        points, forces : ndarray, shape (k, 3)
-            Contact points and the forces on the object, world frame.
-
-        Returns
-        -------
-        ndarray, shape (nu,)
-
-        """
-        mj, model, data = self._mj, self.model, self.data
-        base = self.controls(qpos)  # also places qpos and runs the kinematics
-        mj.mj_forward(model, data)
-        wanted = np.zeros(model.nv)
-        jacobian = np.zeros((3, model.nv))
-        for body, point, force in zip(bodies, points, forces, strict=True):
-            mj.mj_jac(model, data, jacobian, None, point, model.body(body).id)
-            wanted += jacobian.T @ force
-        dofs = self._finger_dofs
-        delta = CONTROL_PROBE_STEP
-        data.ctrl[:] = data.actuator_length
-        mj.mj_fwdActuation(model, data)
-        holding = data.qfrc_actuator[dofs].copy()
-        gains = np.empty((len(dofs), model.nu))
-        for actuator in range(model.nu):
-            data.ctrl[actuator] += delta
-            mj.mj_fwdActuation(model, data)
-            gains[:, actuator] = (data.qfrc_actuator[dofs] - holding) / delta
-            data.ctrl[actuator] -= delta
-        step = np.linalg.lstsq(gains, wanted[dofs], rcond=None)[0]
-        return self._within_control_range(base + step)
-
-    def controls(self, qpos: NDArray) -> NDArray[np.float64]:
-        """The servo targets that hold ``qpos``: each actuator's length there."""
-        self.data.qpos[:] = qpos
-        self._mj.mj_fwdPosition(self.model, self.data)
-        return self._within_control_range(self.data.actuator_length.copy())
-
-    def _within_control_range(self, ctrl: NDArray) -> NDArray[np.float64]:
-        """``ctrl`` clipped to the control range of each control-limited actuator."""
-        limited = self.model.actuator_ctrllimited.astype(bool)
-        ranges = self.model.actuator_ctrlrange
-        ctrl[limited] = np.clip(ctrl[limited], ranges[limited, 0], ranges[limited, 1])
-        return ctrl
 
 
 def finger_damping(protocol: DexGraspBench, mass: float = FINGER_MASS) -> float:
@@ -431,12 +369,10 @@ class PointWorld(_World):
 
         spec = mujoco.MjSpec()
         _physics(spec, mujoco, protocol)
-        add_object(spec, obj)
-        body = _object_inertial(spec, mujoco, obj, protocol.mass)
+        body = add_benchmark_object(spec, obj, protocol)
         object_geoms = []
-        for index, geom in enumerate(body.geoms):
-            geom.name = geom.name or f"{OBJECT_BODY}_geom{index}"
-            geom.contype, geom.conaffinity, geom.margin = 0, 0, 0.0
+        for geom in body.geoms:  # the spheres meet the object through their pairs only
+            geom.contype, geom.conaffinity = 0, 0
             object_geoms.append(geom.name)
         stiffness, damping = protocol.finger_stiffness, finger_damping(protocol)
         for index, model in enumerate(models):
@@ -463,8 +399,8 @@ class PointWorld(_World):
                     geomname2=sphere,
                     condim=condim,
                     friction=list(friction),
-                    solref=SOLREF,
-                    solimp=[*SOLIMP, 0.5, 2.0],
+                    solref=HAND_SOLREF,
+                    solimp=[*HAND_SOLIMP, 0.5, 2.0],
                 )
         try:
             compiled = spec.compile()

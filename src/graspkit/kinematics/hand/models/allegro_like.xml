@@ -75,4 +75,10 @@
       </body>
     </body>
   </worldbody>
+  <!-- The thumb's first links are mounted inside the palm's box (as the Allegro's are): as
+       DexGraspBench does for its Shadow hand, their contact with the palm is excluded. -->
+  <contact>
+    <exclude body1="palm" body2="thumb_proximal"/>
+    <exclude body1="palm" body2="thumb_medial"/>
+  </contact>
 </mujoco>

@@ -46,4 +46,11 @@
       </body>
     </body>
   </worldbody>
+  <!-- The proximal links start inside the palm's rim (their knuckles sit between them): as
+       DexGraspBench does for its Shadow hand, their contact with the palm is excluded. -->
+  <contact>
+    <exclude body1="palm" body2="f0_proximal"/>
+    <exclude body1="palm" body2="f1_proximal"/>
+    <exclude body1="palm" body2="f2_proximal"/>
+  </contact>
 </mujoco>
