@@ -54,25 +54,39 @@ def auc(score: np.ndarray, success: np.ndarray) -> float:
     return float(u) / (len(positive) * len(negative))
 
 
-def loads(grasp: gk.Grasp, centre: np.ndarray, protocol: DexGraspBench) -> np.ndarray:
+def loads(
+    grasp: gk.Grasp,
+    centre: np.ndarray,
+    protocol: DexGraspBench,
+    rotation: np.ndarray | None = None,
+) -> np.ndarray:
     """The wrenches the contacts must apply to balance each disturbance, ``(k, ..., 6)``.
 
     A disturbance ``(f, τ)`` acts at the centre of mass ``c``; about the grasp's centre ``o``
-    it is ``(f, τ + (c − o) × f)``, and the contacts must apply its negative.
+    it is ``(f, τ + (c − o) × f)``, and the contacts must apply its negative. The protocol's
+    pushes are along the world's axes: in the object frame they are ``Rᵀ f`` for the object's
+    orientation ``R`` in the world (``rotation``, default the identity).
     """
+    turn = np.eye(3) if rotation is None else rotation
     arm = centre - np.asarray(grasp.center)  # (..., 3)
     out = []
     for wrench in protocol.wrenches:
-        force = np.broadcast_to(wrench[:3], arm.shape)
-        out.append(-np.concatenate([force, wrench[3:] + np.cross(arm, force)], axis=-1))
+        force = np.broadcast_to(turn.T @ wrench[:3], arm.shape)
+        torque = turn.T @ wrench[3:]
+        out.append(-np.concatenate([force, torque + np.cross(arm, force)], axis=-1))
     return np.array(out)
 
 
-def point_metrics(grasp: gk.Grasp, centre: np.ndarray, protocol: DexGraspBench) -> dict:
+def point_metrics(
+    grasp: gk.Grasp,
+    centre: np.ndarray,
+    protocol: DexGraspBench,
+    rotation: np.ndarray | None = None,
+) -> dict:
     """Every metric of a batch of point-contact grasps on an object whose centre of mass is
     ``centre``."""
     least = np.zeros(grasp.batch_shape)
-    for wrench in loads(grasp, centre, protocol):
+    for wrench in loads(grasp, centre, protocol, rotation):
         found = gk.contact_forces(grasp, wrench, objective="min_max_normal")
         peak = np.where(
             found.feasible, np.max(np.nan_to_num(found.normal_forces, nan=np.inf), axis=-1), np.inf
@@ -128,10 +142,11 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
     for item in grasps:
         judged = gk.HandGrasp.from_scene(item.scene, item.theta, item.palm_pose, HAND_MODEL)
         centre = item.scene.object.center_of_mass
-        metrics = point_metrics(judged.grasp, centre, protocol)
+        turn = item.scene.object_pose(item.palm_pose)[:3, :3]  # the object in the world
+        metrics = point_metrics(judged.grasp, centre, protocol, turn)
         limits = scene.torque_limits(item.scene)
         limited = 0.0
-        for wrench in loads(judged.grasp, centre, protocol):
+        for wrench in loads(judged.grasp, centre, protocol, turn):
             held = judged.hold(-wrench)  # hold() takes the external wrench
             inside = held.feasible and np.all(
                 (held.torques >= limits[:, 0] - 1e-12) & (held.torques <= limits[:, 1] + 1e-12)
@@ -206,7 +221,8 @@ def actuated(world, judged: gk.HandGrasp, centre: np.ndarray, protocol: DexGrasp
         (None if not np.isfinite(a) else a, None if not np.isfinite(b) else b)
         for a, b in zip(low, high, strict=True)
     ]
-    for wrench in loads(judged.grasp, centre, protocol):
+    turn = object_pose[:3, :3]
+    for wrench in loads(judged.grasp, centre, protocol, turn):
         found = linprog(
             np.zeros(g + nu),
             A_eq=equal,
@@ -279,13 +295,16 @@ def main() -> None:
     items: list[tuple] = []  # per record: (object or None, the grasp) for the categories
     simulated, sim_time = 0, 0.0
 
-    def add(kind: str, name: str, metrics: dict, result: sim.SimResult) -> None:
+    def add(kind: str, name: str, metrics: dict, result: sim.SimResult, depths) -> None:
+        """Record a set's grasps; ``depths``: each grasp's hand–object penetration (m) at
+        the grasp posture (the protocol's own is at the pre-grasp, for its refusal)."""
         for i in range(result.success.size):
             row = {"kind": kind, "set": name, "success": bool(result.success.reshape(-1)[i])}
             row.update({k: float(np.reshape(v, -1)[i]) for k, v in metrics.items()})
             row["displacement"] = float(np.nanmax(result.displacement.reshape(-1, 6)[i]))
             row["rotation"] = float(np.nanmax(result.rotation.reshape(-1, 6)[i]))
-            row["penetration"] = float(result.initial_penetration.reshape(-1)[i])
+            row["penetration"] = float(depths[i])
+            row["refused"] = bool(result.refused.reshape(-1)[i])
             records.append(row)
 
     for name, obj, grasp in point_sets(args.per_object, args.seed):
@@ -294,9 +313,12 @@ def main() -> None:
         result = sim.evaluate(grasp, obj, protocol, workers=args.workers)
         sim_time += time.perf_counter() - start
         simulated += result.success.size
-        add("point", name, metrics, result)
+        add("point", name, metrics, result, np.zeros(result.success.size))
         items.extend((obj, grasp[i]) for i in range(result.success.size))
-        print(f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held")
+        print(
+            f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held"
+            f"  {int(np.sum(result.refused))} refused"
+        )
     for name, grasps in hand_sets(args.per_object, args.seed):
         if not grasps:
             continue
@@ -305,9 +327,13 @@ def main() -> None:
         result = sim.evaluate(grasps, protocol=protocol, workers=args.workers)
         sim_time += time.perf_counter() - start
         simulated += result.success.size
-        add("hand", name, metrics, result)
+        depths = [max([0.0] + [-c.distance for c in g.scene_contacts]) for g in grasps]
+        add("hand", name, metrics, result, depths)
         items.extend((None, g) for g in grasps)
-        print(f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held")
+        print(
+            f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held"
+            f"  {int(np.sum(result.refused))} refused"
+        )
     report(records, simulated, sim_time, args.workers)
     categories(records, items, protocol, args.workers)
     if args.out:
@@ -411,7 +437,7 @@ def settled_contacts(grasp, obj, protocol: DexGraspBench):
         found["fingers"].append(finger)
         found["models"].append(HAND_MODEL if models is None else models[finger])
     settled = {k: v if k == "models" else np.array(v) for k, v in found.items()}
-    return {**settled, "centre": centre}
+    return {**settled, "centre": centre, "rotation": rotation.copy()}
 
 
 def realised(found: dict, protocol: DexGraspBench) -> tuple[float, float]:
@@ -424,7 +450,9 @@ def realised(found: dict, protocol: DexGraspBench) -> tuple[float, float]:
     if len(found["points"]) == 0:
         return np.inf, 0.0
     settled = gk.Grasp.from_normals(found["points"], found["normals"], found["models"])
-    need = float(point_metrics(settled, found["centre"], protocol)["least_normal"])
+    need = float(
+        point_metrics(settled, found["centre"], protocol, found["rotation"])["least_normal"]
+    )
     pushes = np.einsum("ki,ki->k", found["forces"], found["normals"])
     return need, float(pushes.max())
 
@@ -454,14 +482,14 @@ def step_margin(found: dict, obj: objects.GraspObject, protocol: DexGraspBench) 
         mu.append(found["models"][np.flatnonzero(mine)[0]].mu)
     _, moments, axes = worlds.object_inertia(obj, protocol.mass)
     inertia = axes @ np.diag(moments) @ axes.T
-    centre = found["centre"]
+    centre, turn = found["centre"], found["rotation"]
     return min(
         step_response(
             points,
             normals,
             forces,
             mu,
-            wrench=wrench,
+            wrench=np.r_[turn.T @ wrench[:3], turn.T @ wrench[3:]],  # world → object frame
             centre=centre,
             inertia=inertia,
             protocol=protocol,
