@@ -136,7 +136,8 @@ def test_a_bigger_object_sinks_the_fingers_and_the_grasp_is_refused(capsys, gras
         capsys, "validate", str(grasp_report), "--object", "sphere:0.05", "--workers", "1"
     )
     assert status == 0, err
-    assert "refused" in out and "1 refused for their initial penetration" in out
+    assert "refused" in out and "1 refused for penetration at the pre-grasp" in out
+    assert "refused 1 x: object / f" in out  # the pair: the ball and a finger's link
 
 
 def test_every_grasp_of_a_search_is_validated(capsys, tmp_path):

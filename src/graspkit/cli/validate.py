@@ -1,14 +1,18 @@
 """``graspkit validate FILE``: do the grasps of a file hold in MuJoCo? (:mod:`graspkit.sim`).
 
-``FILE`` is either a grasp spec of point contacts, as ``graspkit analyze`` and ``graspkit
-rank`` read it (one grasp or a ``grasps:`` list), on the object ``--object`` (a mesh file, or
-``sphere:R``, ``box:X,Y,Z``, ``cylinder:R,H``, as for ``graspkit grasp``); or the JSON report of
-a hand grasp that ``graspkit grasp HAND OBJECT --json`` prints (with ``--search``, every grasp
-of its ``search`` list). A report records its hand, object and contact model; ``--hand`` and
-``--object`` override them. The hand grasp is rebuilt in a :class:`graspkit.scene.Scene` by
-:meth:`graspkit.HandGrasp.from_scene` and every grasp is replayed by :func:`graspkit.sim.evaluate`
-under :class:`graspkit.sim.DexGraspBench`, whose defaults the protocol options keep (``--help``
-shows them). One row per grasp, then how many held.
+``FILE`` (the default ``--format graspkit``) is either a grasp spec of point contacts, as
+``graspkit analyze`` and ``graspkit rank`` read it (one grasp or a ``grasps:`` list), on the
+object ``--object`` (a mesh file, or ``sphere:R``, ``box:X,Y,Z``, ``cylinder:R,H``, as for
+``graspkit grasp``); or the JSON report of a hand grasp that ``graspkit grasp HAND OBJECT
+--json`` prints (with ``--search``, every grasp of its ``search`` list). A report records its
+hand, object and contact model; ``--hand`` and ``--object`` override them. The hand grasp is
+rebuilt in a :class:`graspkit.scene.Scene` by :meth:`graspkit.HandGrasp.from_scene` and every
+grasp is replayed by :func:`graspkit.sim.evaluate` under :class:`graspkit.sim.DexGraspBench`,
+whose defaults the protocol options keep (``--help`` shows them). One row per grasp, then how
+many held. With ``--format dexgraspbench``, ``FILE`` is one of DexGraspBench's grasp files or a
+folder of them (:func:`graspkit.sim.read_dexgraspbench` on the hand ``--hand``), and the summary
+is the benchmark's: the grasp and object success rates, the refusals for penetration (by
+pair), the mean displacement.
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ from graspkit.io.limits import MAX_HOLD_TIME, SPEC_LIMIT
 
 AXIS_LABELS = ("-x", "+x", "-y", "+y", "-z", "+z")
 """Names of the default disturbances (:data:`graspkit.sim.AXIS_FORCES`), in order."""
+
+FORMATS = ("graspkit", "dexgraspbench")
+"""What ``FILE`` may be: graspkit's spec or report, or DexGraspBench's grasp files."""
 
 CHUNK_PER_WORKER = 16
 """Grasps per worker in each call of :func:`graspkit.sim.evaluate` while a progress bar shows."""
@@ -84,7 +91,10 @@ NUMERIC_OPTIONS = (
 )
 """The protocol's numeric options: (option, :class:`~graspkit.sim.DexGraspBench` field, help)."""
 
-PROTOCOL_OPTIONS = {field: option for option, field, _ in NUMERIC_OPTIONS} | {"cone": "--cone"}
+PROTOCOL_OPTIONS = {field: option for option, field, _ in NUMERIC_OPTIONS} | {
+    "cone": "--cone",
+    "setting": "--setting",
+}
 """The :class:`~graspkit.sim.DexGraspBench` fields the command line sets, and their options."""
 
 
@@ -104,18 +114,34 @@ def add_parser(commands: Any) -> None:
         "Replay each grasp of FILE in MuJoCo (graspkit.sim.evaluate) under DexGraspBench's "
         "protocol: the hand goes from a pre-grasp to the grasp and squeezes, then a force of "
         "force-scale x mass newtons pushes the object along -x, +x, -y, +y, -z, +z in turn, "
-        "each from a fresh start, for --hold-time seconds. A grasp holds when under every "
-        "push the object moves less than 5 cm and turns less than 15 degrees; one starting "
-        "more than 1 cm deep in the object is refused. FILE is a grasp spec of point "
+        "each from a fresh start, for --hold-time seconds (--setting tabletop: on a floor, "
+        "lifted 10 cm). A grasp holds when under every push the object moves less than 5 cm "
+        "and turns less than 15 degrees; one whose pre-grasp penetrates the object or the "
+        "hand itself more than 1 cm is refused. FILE is a grasp spec of point "
         "contacts (as for `graspkit analyze`; give --object), or the JSON report of "
         "`graspkit grasp HAND OBJECT --json` (every grasp of its list with --search), which "
-        "records its hand, object and contact model (--hand and --object override them). "
+        "records its hand, object and contact model (--hand and --object override them), or "
+        "with --format dexgraspbench a folder of DexGraspBench's grasp files on --hand. "
         "Prints one row per grasp and how many held.",
     )
     parser.add_argument(
         "file",
         metavar="FILE",
-        help="grasp spec (.yaml, .yml, .json) or the JSON of `graspkit grasp ... --json`",
+        help="grasp spec (.yaml, .yml, .json) or the JSON of `graspkit grasp ... --json`; "
+        "with --format dexgraspbench, a grasp file (.npy) or a folder of them",
+    )
+    parser.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="graspkit",
+        help="what FILE is: graspkit's spec or report, or DexGraspBench's grasp files (BODex's "
+        "output; give --hand)",
+    )
+    parser.add_argument(
+        "--objects-root",
+        metavar="DIR",
+        help="with --format dexgraspbench: the folder a file's obj_path is relative to "
+        "(default: the nearest folder above the file that holds it)",
     )
     parser.add_argument(
         "--hand",
@@ -140,6 +166,13 @@ def add_parser(commands: Any) -> None:
         choices=("elliptic", "pyramidal"),
         default=ProtocolDefault("cone"),
         help="MuJoCo's friction cones",
+    )
+    parser.add_argument(
+        "--setting",
+        choices=("fc", "tabletop"),
+        default=ProtocolDefault("setting"),
+        help="the benchmark's setting: fc (the object floating, pushed six ways) or tabletop "
+        "(on a floor, lifted 10 cm; hand grasps only)",
     )
     seed_option(parser, "seed of the random start (--pose-noise); the same seed, the same result")
     workers_option(parser, "processes simulating (default: one per core, at most one per grasp)")
@@ -209,6 +242,23 @@ def _hand_grasps(args: argparse.Namespace, file: Path, data: dict) -> tuple[dict
     return what, [row.label for row in report.grasps], grasps
 
 
+def _benchmark_grasps(args: argparse.Namespace, path: Path) -> tuple[dict, list, list]:
+    """DexGraspBench's grasp files under ``path``: (what, labels, BenchmarkGrasps)."""
+    from graspkit import sim
+    from graspkit.cli.kinematics import _load_hand
+    from graspkit.kinematics import hand as hands
+
+    if args.hand is None:
+        raise InputError(
+            "--format dexgraspbench: give --hand, the hand file the grasps were made for"
+        )
+    hand = _load_hand(hands, args.hand, args.palm)
+    grasps = sim.read_dexgraspbench(path, hand, args.objects_root)
+    base = path if path.is_dir() else path.parent
+    labels = [str(g.file.relative_to(base)) for g in grasps]
+    return {"hand": args.hand, "object": "the files' objects"}, labels, grasps
+
+
 def _point_groups(args: argparse.Namespace, file: Path) -> tuple[dict, list, Any, list]:
     """A spec's point grasps: (what, labels, object, [(indices, batched Grasp, source)])."""
     from graspkit.io.spec import build_grasp, load_specs
@@ -259,16 +309,18 @@ def _simulate(run: Any, count: int, workers: int | None, chunked: bool, bar: Any
         np.concatenate([np.reshape(p.displacement, (-1, loads)) for p in parts]),
         np.concatenate([np.reshape(p.rotation, (-1, loads)) for p in parts]),
         np.concatenate([np.reshape(p.initial_penetration, -1) for p in parts]),
+        np.concatenate([np.reshape(p.refusal, -1) for p in parts]).astype(object),
     )
 
 
-def disturbance_labels(disturbances: Any) -> list[str]:
-    """Names of the disturbances: ``-x`` … ``+z`` for the default six, else ``d0``, ``d1`` ….
+def disturbance_labels(protocol: Any) -> list[str]:
+    """Names of the loads: ``-x`` … ``+z`` for the default six, else ``d0``, ``d1`` ….
+
+    The tabletop setting's one load is ``lift``.
 
     Parameters
     ----------
-    disturbances : sequence of 6-tuples
-        :attr:`graspkit.sim.DexGraspBench.disturbances`.
+    protocol : DexGraspBench
 
     Returns
     -------
@@ -277,6 +329,9 @@ def disturbance_labels(disturbances: Any) -> list[str]:
     """
     from graspkit.sim import AXIS_FORCES
 
+    if protocol.setting == "tabletop":
+        return ["lift"]
+    disturbances = protocol.disturbances
     if tuple(map(tuple, disturbances)) == AXIS_FORCES:
         return list(AXIS_LABELS)
     return [f"d{k}" for k in range(len(disturbances))]
@@ -290,8 +345,8 @@ def result_columns(labels: list[str], outcome: tuple, names: list[str]) -> dict[
     labels : list of str
         Each grasp's name (its spec's name, ``grasp``, ``grasps[i]`` or ``rank r``).
     outcome : tuple of ndarray
-        ``success (n,)``, ``displacement (n, k)`` (m), ``rotation (n, k)`` (degrees) and
-        ``initial_penetration (n,)`` (m).
+        ``success (n,)``, ``displacement (n, k)`` (m), ``rotation (n, k)`` (degrees),
+        ``initial_penetration (n,)`` (m) and ``refusal (n,)`` (the pair, ``""``).
     names : list of str
         The disturbances' names (:func:`disturbance_labels`).
 
@@ -299,14 +354,14 @@ def result_columns(labels: list[str], outcome: tuple, names: list[str]) -> dict[
     -------
     dict of str to list
         ``grasp`` (index), ``source``, ``success``, ``max_displacement_mm``,
-        ``max_rotation_deg``, ``initial_penetration_mm``, then ``displacement_{d}_mm`` and
-        ``rotation_{d}_deg`` per disturbance; NaN where a grasp was refused for its initial
-        penetration.
+        ``max_rotation_deg``, ``initial_penetration_mm`` (at the pre-grasp), ``refusal``
+        (the pair penetrating too deep, ``""``), then ``displacement_{d}_mm`` and
+        ``rotation_{d}_deg`` per load; NaN where a grasp was refused.
 
     """
     import numpy as np
 
-    success, moved, turned, depth = outcome
+    success, moved, turned, depth, refusal = outcome
     columns: dict[str, list] = {
         "grasp": list(range(len(labels))),
         "source": list(labels),
@@ -314,6 +369,7 @@ def result_columns(labels: list[str], outcome: tuple, names: list[str]) -> dict[
         "max_displacement_mm": (1000.0 * np.max(moved, axis=-1)).tolist(),
         "max_rotation_deg": np.max(turned, axis=-1).tolist(),
         "initial_penetration_mm": (1000.0 * depth).tolist(),
+        "refusal": [str(r) for r in refusal],
     }
     for k, name in enumerate(names):
         columns[f"displacement_{name}_mm"] = (1000.0 * moved[:, k]).tolist()
@@ -323,18 +379,45 @@ def result_columns(labels: list[str], outcome: tuple, names: list[str]) -> dict[
 
 
 def _summary(columns: dict[str, list], disturbances: int, seconds: float) -> dict[str, Any]:
+    """The benchmark's summary: success rate, refusals (by pair), mean displacement, speed."""
+    import numpy as np
+
     count = len(columns["grasp"])
     held = sum(columns["success"])
-    simulated = sum(not math.isnan(d) for d in columns["max_displacement_mm"])
+    moved = [d for d in columns["max_displacement_mm"] if not math.isnan(d)]
+    simulated = len(moved)
     trials = simulated * disturbances
+    pairs: dict[str, int] = {}
+    for pair in columns["refusal"]:
+        if pair:
+            pairs[pair] = pairs.get(pair, 0) + 1
+    finite = [d for d in moved if math.isfinite(d)]
     return {
         "held": held,
         "count": count,
         "success_rate": held / count,
         "refused": count - simulated,
+        "refusals": dict(sorted(pairs.items(), key=lambda item: -item[1])),
+        "mean_displacement_mm": float(np.mean(finite)) if finite else math.nan,
         "simulations": trials,
         "seconds": seconds,
         "simulations_per_second": trials / seconds if seconds > 0 else None,
+    }
+
+
+def _object_rates(labels: list[str], columns: dict[str, list]) -> dict[str, Any]:
+    """DexGraspBench's object success rate: the share of objects with a grasp that held.
+
+    An object is a grasp file's folder (the benchmark's: one object at one scale and pose).
+    """
+    folders: dict[str, bool] = {}
+    for label, held in zip(labels, columns["success"], strict=True):
+        folder = str(Path(label).parent)
+        folders[folder] = folders.get(folder, False) or bool(held)
+    return {
+        "objects": len(folders),
+        "objects_held": sum(folders.values()),
+        "object_success_rate": sum(folders.values()) / len(folders),
     }
 
 
@@ -343,16 +426,21 @@ def _text(what: dict, protocol: Any, columns: dict[str, list], summary: dict) ->
 
     subject = f"hand {what['hand']!r} on {what['object']}" if "hand" in what else what["object"]
     weight = protocol.force_scale * protocol.mass
+    loads = (
+        f"a {number(weight, 4)} N staging force and a {number(protocol.lift_height, 4)} m lift"
+        if protocol.setting == "tabletop"
+        else f"{len(protocol.disturbances)} pushes of {number(weight, 4)} N for "
+        f"{number(protocol.hold_time, 4)} s"
+    )
     lines = [
-        f"Simulated validation of {summary['count']} grasp(s), {subject} (DexGraspBench: "
-        f"mass {number(protocol.mass, 4)} kg, friction {number(protocol.friction, 4)}, "
-        f"{len(protocol.disturbances)} pushes of {number(weight, 4)} N for "
-        f"{number(protocol.hold_time, 4)} s, {protocol.cone} cones):",
+        f"Simulated validation of {summary['count']} grasp(s), {subject} (DexGraspBench, "
+        f"{protocol.setting}: mass {number(protocol.mass, 4)} kg, friction "
+        f"{number(protocol.friction, 4)}, {loads}, {protocol.cone} cones):",
     ]
     width = max([6] + [len(s) for s in columns["source"]])
     lines.append(
         f"  {'#':>3}  {'grasp':<{width}}  {'held':<7}  {'max displacement (mm)':>21}  "
-        f"{'max rotation (deg)':>18}  {'initial penetration (mm)':>24}"
+        f"{'max rotation (deg)':>18}  {'pre-grasp penetration (mm)':>26}"
     )
     for i, label in enumerate(columns["source"]):
         moved = columns["max_displacement_mm"][i]
@@ -361,18 +449,30 @@ def _text(what: dict, protocol: Any, columns: dict[str, list], summary: dict) ->
         shown_moved = "-" if refused else number(moved, 4)
         turned = "-" if refused else number(columns["max_rotation_deg"][i], 4)
         depth = number(columns["initial_penetration_mm"][i], 4)
+        pair = f"  ({columns['refusal'][i]})" if refused and columns["refusal"][i] else ""
         lines.append(
-            f"  {i:>3}  {label:<{width}}  {held:<7}  {shown_moved:>21}  {turned:>18}  {depth:>24}"
+            f"  {i:>3}  {label:<{width}}  {held:<7}  {shown_moved:>21}  {turned:>18}  "
+            f"{depth:>26}{pair}"
         )
     rate = f"{100.0 * summary['success_rate']:.4g} %"
     speed = summary["simulations_per_second"]
     pace = f" ({speed:.3g} per second)" if speed is not None else ""
-    refused = f", {summary['refused']} refused for their initial penetration"
+    refused = f", {summary['refused']} refused for penetration at the pre-grasp"
+    mean = summary["mean_displacement_mm"]
+    moved = "" if math.isnan(mean) else f", mean displacement {number(mean, 4)} mm"
     lines.append(
         f"Held {summary['held']} of {summary['count']} (success rate {rate})"
-        f"{refused if summary['refused'] else ''}; {summary['simulations']} simulations in "
-        f"{summary['seconds']:.3g} s{pace}"
+        f"{refused if summary['refused'] else ''}{moved}; {summary['simulations']} "
+        f"simulations in {summary['seconds']:.3g} s{pace}"
     )
+    if "objects" in summary:
+        share = f"{100.0 * summary['object_success_rate']:.4g} %"
+        lines.append(
+            f"Objects with a grasp that held: {summary['objects_held']} of "
+            f"{summary['objects']} (object success rate {share})"
+        )
+    for pair, times in summary["refusals"].items():
+        lines.append(f"  refused {times} x: {pair}")
     return "\n".join(lines)
 
 
@@ -388,9 +488,10 @@ def validate(args: argparse.Namespace) -> int:
     Parameters
     ----------
     args : argparse.Namespace
-        ``file``, ``hand``, ``palm``, ``object``, the protocol options (``mass``,
-        ``friction``, ``torsional_friction``, ``force_scale``, ``hold_time``, ``cone``,
-        ``pose_noise``), ``seed``, ``workers``, ``out``, ``json``.
+        ``file``, ``format``, ``objects_root``, ``hand``, ``palm``, ``object``, the protocol
+        options (``mass``, ``friction``, ``torsional_friction``, ``force_scale``,
+        ``hold_time``, ``cone``, ``setting``, ``pose_noise``), ``seed``, ``workers``, ``out``,
+        ``json``.
 
     Returns
     -------
@@ -417,11 +518,18 @@ def validate(args: argparse.Namespace) -> int:
     if args.out:
         check_output(args.out)
     protocol = _protocol(args)
-    file, data = read_mapping(args.file)
+    benchmark = args.format == "dexgraspbench"
+    if benchmark:
+        file, data = Path(args.file), {}
+    else:
+        file, data = read_mapping(args.file)
     options = {"protocol": protocol, "seed": args.seed, "workers": args.workers}
     chunked = protocol.pose_noise == 0
-    if args.hand is not None or is_hand_report(data):
-        what, labels, grasps = _hand_grasps(args, file, data)
+    if benchmark or args.hand is not None or is_hand_report(data):
+        if benchmark:
+            what, labels, grasps = _benchmark_grasps(args, file)
+        else:
+            what, labels, grasps = _hand_grasps(args, file, data)
         began = time.perf_counter()
         with progress_bar(len(grasps), "simulating") as bar:
             outcome = _simulate(
@@ -434,12 +542,13 @@ def validate(args: argparse.Namespace) -> int:
         seconds = time.perf_counter() - began
     else:
         what, labels, obj, batches = _point_groups(args, file)
-        k = len(protocol.disturbances)
+        k = len(protocol.loads)
         outcome = (
             np.zeros(len(labels), dtype=bool),
             np.full((len(labels), k), np.nan),
             np.full((len(labels), k), np.nan),
             np.full(len(labels), np.nan),
+            np.full(len(labels), "", dtype=object),
         )
         began = time.perf_counter()
         with progress_bar(len(labels), "simulating") as bar:
@@ -454,9 +563,11 @@ def validate(args: argparse.Namespace) -> int:
                     array[members] = values
         seconds = time.perf_counter() - began
     what = {"file": str(file), **what}
-    names = disturbance_labels(protocol.disturbances)
+    names = disturbance_labels(protocol)
     columns = result_columns(labels, outcome, names)
     summary = _summary(columns, len(names), seconds)
+    if benchmark:
+        summary.update(_object_rates(labels, columns))
     if args.out:
         scalars = {
             key: value
@@ -482,6 +593,7 @@ def validate(args: argparse.Namespace) -> int:
             "seed": args.seed,
             "disturbances": names,
             "grasps": rows,
+            "format": args.format,
             "summary": {
                 key: json_number(v) if isinstance(v, float) else v for key, v in summary.items()
             },
