@@ -38,6 +38,7 @@ __all__ = [
     "link_table",
     "object_pose",
     "palm_body",
+    "subtree_names",
     "tip_frames",
 ]
 
@@ -399,6 +400,26 @@ def tip_frames(model: Any, hand: Hand) -> list[tuple[str, int]]:
     ]
 
 
+def subtree_names(body: Any) -> set[str]:
+    """The names of a spec body and of every body below it.
+
+    Parameters
+    ----------
+    body : mujoco.MjsBody
+
+    Returns
+    -------
+    set of str
+
+    """
+    names, bodies = set(), [body]
+    while bodies:
+        body = bodies.pop()
+        names.add(body.name)
+        bodies.extend(body.bodies)
+    return names
+
+
 def _joints(model: Any, body: int) -> range:
     """The ids of the joints of one body, in the file's order."""
     start = int(model.body_jntadr[body])
@@ -411,12 +432,7 @@ def _mark_hand_collision_geoms(spec: Any, palm: str) -> None:
     Geoms elsewhere (a floor, a table in a scene file) and visual-only geoms
     (``contype = conaffinity = 0``) take no part.
     """
-    below = set()
-    bodies = [spec.worldbody] if palm == "world" else [spec.body(palm)]
-    while bodies:
-        body = bodies.pop()
-        below.add(body.name)
-        bodies.extend(body.bodies)
+    below = subtree_names(spec.worldbody if palm == "world" else spec.body(palm))
     for geom in spec.geoms:
         if geom.parent.name in below and (geom.contype or geom.conaffinity):
             geom.contype, geom.conaffinity = 1, 0

@@ -14,6 +14,7 @@ values, so a grasp file cannot run code.
 
 from __future__ import annotations
 
+import functools
 import io
 import json
 import pickle
@@ -142,6 +143,11 @@ class BenchmarkGrasp:
             obj_pose=np.concatenate([position, quaternion]),
         )
 
+    @property
+    def world_object(self) -> NDArray[np.float64]:
+        """The object's pose in the benchmark's world, ``g_Wo`` (4 × 4, from ``obj_pose``)."""
+        return pose_matrix(self.obj_pose, "obj_pose")
+
     def qpos(self, stage: str) -> NDArray[np.float64]:
         """The benchmark's qpos of ``stage``: root pose (7), then the file's joints.
 
@@ -157,10 +163,7 @@ class BenchmarkGrasp:
         if stage not in STAGES:
             raise InputError(f"stage must be one of {', '.join(STAGES)}, got {stage!r}")
         palm = self.pregrasp_palm_pose if stage == "pregrasp" else self.palm_pose
-        world_object = spatial.pose(
-            spatial.rotation_from_quaternion(self.obj_pose[3:]), self.obj_pose[:3]
-        )
-        root = world_object @ palm @ spatial.inverse_transform(self.hand.base)
+        root = self.world_object @ palm @ spatial.inverse_transform(self.hand.base)
         quaternion = spatial.quaternion_from_rotation(root[:3, :3])
         joints = _file_joint_values(self.hand, getattr(self, stage))
         computed = np.concatenate([root[:3, 3], quaternion, joints])
@@ -168,6 +171,16 @@ class BenchmarkGrasp:
         if stored is not None and _same_pose(stored, computed):
             return stored.copy()
         return computed
+
+
+def pose_matrix(pose: NDArray[np.float64], name: str) -> NDArray[np.float64]:
+    """The 4 × 4 transform of a benchmark pose ``(x, y, z, qw, qx, qy, qz)``.
+
+    The quaternion is normalised (:func:`~graspkit.geometry.spatial.unit_quaternion`; a zero
+    one is refused, naming ``name``).
+    """
+    quaternion = spatial.unit_quaternion(pose[3:7], name)
+    return spatial.pose(spatial.rotation_from_quaternion(quaternion), pose[:3])
 
 
 def _same_pose(stored: NDArray[np.float64], computed: NDArray[np.float64]) -> bool:
@@ -265,22 +278,34 @@ def write_dexgraspbench(grasps: list[BenchmarkGrasp], folder: str | Path) -> lis
 
 
 def file_joints(hand: Hand) -> list[str]:
-    """The hand file's hinge and slide joints, in the file's order (the qpos after the root)."""
+    """The hand file's hinge and slide joints, in the file's order (the qpos after the root).
+
+    Read once per file version (:func:`_hinges_and_slides`): every stage's qpos of every grasp
+    asks for it.
+    """
+    if hand.source is None:
+        raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
+    source = Path(hand.source)
+    stamp = source.stat()
+    return list(_hinges_and_slides(str(source), stamp.st_mtime_ns, stamp.st_size))
+
+
+@functools.lru_cache(maxsize=32)
+def _hinges_and_slides(source: str, mtime_ns: int, size: int) -> tuple[str, ...]:
+    """:func:`file_joints` of the file ``source`` as it is at ``mtime_ns`` and ``size``."""
     import mujoco
 
     from graspkit.kinematics._mujoco_warnings import caught_warnings
     from graspkit.kinematics.hand.loader import model_spec
 
-    if hand.source is None:
-        raise InputError("hand: a Hand loaded from a file (hand.load or a shipped model)")
     with caught_warnings(mujoco):
-        model = model_spec(hand.source).compile()
+        model = model_spec(source).compile()
     kinds = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
-    return [
+    return tuple(
         mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
         for j in range(model.njnt)
         if int(model.jnt_type[j]) in kinds
-    ]
+    )
 
 
 def _file_joint_values(hand: Hand, theta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -380,18 +405,10 @@ def _read_one(
     approach = None
     if "approach_qpos" in document:
         approach = np.asarray(document["approach_qpos"], dtype=np.float64)
-    world_object = spatial.pose(
-        spatial.rotation_from_quaternion(spatial.unit_quaternion(obj_pose[3:])), obj_pose[:3]
-    )
-    to_object = spatial.inverse_transform(world_object)
+    to_object = spatial.inverse_transform(pose_matrix(obj_pose, "obj_pose"))
     palms, thetas = {}, {}
     for stage, qpos in stages.items():
-        root = spatial.pose(
-            spatial.rotation_from_quaternion(
-                spatial.unit_quaternion(qpos[3:7], "root quaternion")
-            ),
-            qpos[:3],
-        )
+        root = pose_matrix(qpos[:7], "root quaternion")
         palms[stage] = to_object @ root @ hand.base
         thetas[stage] = _theta(hand, joints, qpos[7:], file, stage)
     return BenchmarkGrasp(

@@ -29,7 +29,7 @@ from graspkit.geometry.objects import GraspObject
 from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.hand.loader import BOUND_INERTIA, BOUND_MASS, model_spec
-from graspkit.scene._model import ancestors, compile_spec, palm_body
+from graspkit.scene._model import ancestors, compile_spec, palm_body, subtree_names
 from graspkit.sim.protocol import STANDARD_FORCE, STANDARD_KP, DexGraspBench
 from graspkit.sim.worlds import (
     HAND_SOLIMP,
@@ -323,27 +323,11 @@ def _compile(spec: Any, hand: Hand) -> Any:
 def _palm_bodies(spec: Any, palm: str) -> tuple[set[str], set[str]]:
     """The names of the palm and the bodies below it, and of the bodies above it."""
     if palm == "world":
-        below: set[str] = set()
-        bodies = [spec.worldbody]
-        while bodies:
-            body = bodies.pop()
-            below.add(body.name)
-            bodies.extend(body.bodies)
-        return below, set()
+        return subtree_names(spec.worldbody), set()
     paths = [(spec.worldbody, ())]
     while paths:
         body, path = paths.pop()
         if body.name == palm:
-            return _palm_bodies_below(body), set(path) | {spec.worldbody.name}
+            return subtree_names(body), set(path) | {spec.worldbody.name}
         paths.extend((child, (*path, body.name)) for child in body.bodies)
     raise InputError(f"hand: its palm {palm!r} is not a body of its file")
-
-
-def _palm_bodies_below(palm: Any) -> set[str]:
-    """The names of ``palm`` and every body below it."""
-    names, bodies = set(), [palm]
-    while bodies:
-        body = bodies.pop()
-        names.add(body.name)
-        bodies.extend(body.bodies)
-    return names

@@ -42,7 +42,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
-from graspkit.geometry import spatial
 from graspkit.geometry.objects import GraspObject, MeshObject
 from graspkit.kinematics.handgrasp import HandGrasp
 from graspkit.scene import convex_pieces
@@ -284,8 +283,7 @@ def _benchmark_task(
     pieces = None if grasp.obj_pieces is None else list(grasp.obj_pieces)
     recipe = ("hand", grasp.obj, grasp.hand, pieces, grasp.obj_volume)
     index = _recipe(recipes, keys, recipe, (id(grasp.hand), id(grasp.obj)))
-    position, quaternion = grasp.obj_pose[:3], spatial.unit_quaternion(grasp.obj_pose[3:])
-    object_pose = spatial.pose(spatial.rotation_from_quaternion(quaternion), position)
+    object_pose = grasp.world_object
     postures = [grasp.pregrasp, grasp.grasp, grasp.squeeze]
     bases = [grasp.qpos(stage)[:7] for stage in STAGES]
     return _Task(index, protocol, postures, object_pose, None, bases)
