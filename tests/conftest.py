@@ -6,6 +6,7 @@ import dataclasses
 import os
 
 import numpy as np
+import pytest
 from benchmarks._common import random_sphere_grasps as random_sphere_grasps  # the one generator
 from benchmarks._common import sphere_points as sphere_points
 from hypothesis import HealthCheck, settings
@@ -83,3 +84,16 @@ def with_friction_scaled(grasp: gk.Grasp, factor: float) -> gk.Grasp:
         dataclasses.replace(m, mu=m.mu * factor) if hasattr(m, "mu") else m for m in grasp.models
     ]
     return gk.Grasp(grasp.positions, grasp.rotations, models, grasp.center)
+
+
+@pytest.fixture(scope="module")
+def power_grasp() -> gk.HandGrasp:
+    """The three-finger hand closed on a 3 cm ball from 6 cm below: hard fingers, μ = 0.5."""
+    from graspkit import hand, objects, scene
+
+    three = hand.models.load("three_finger")
+    ball = scene.Scene(three, objects.Sphere(0.03))
+    palm = np.eye(4)
+    palm[2, 3] = -0.06
+    closed = ball.close(three.neutral_theta(), palm)
+    return gk.HandGrasp.from_scene(ball, closed.theta, palm, gk.HardFinger(0.5))

@@ -8,26 +8,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import graspkit as gk
-from graspkit import hand, objects, scene, sim
+from graspkit import hand, sim
 from tests.test_cli_grasp import run, run_json
 
 
 @pytest.fixture(scope="module")
-def grasp_folder(tmp_path_factory) -> Path:
+def grasp_folder(tmp_path_factory, power_grasp) -> Path:
     """Three grasps of the three-finger hand on a ball in the benchmark's files.
 
     The power grasp; the same with its fingers left open (no grasp, no squeeze: lost); and
     one refused, its palm 1.5 cm into the ball at the pre-grasp.
     """
-    three = hand.models.load("three_finger")
-    ball = objects.Sphere(0.03)
-    palm = np.eye(4)
-    palm[2, 3] = -0.06
-    in_scene = scene.Scene(three, ball)
-    closed = in_scene.close(three.neutral_theta(), palm)
-    power = gk.HandGrasp.from_scene(in_scene, closed.theta, palm, gk.HardFinger(0.5))
-    record = sim.BenchmarkGrasp.from_hand_grasp(power)
+    record = sim.BenchmarkGrasp.from_hand_grasp(power_grasp)
     sunk = record.palm_pose.copy()
     sunk[2, 3] += 0.045  # the palm 4.5 cm up: 1.5 cm into the ball
     folder = tmp_path_factory.mktemp("bench")

@@ -186,16 +186,6 @@ def test_the_seed_draws_the_start_noise_reproducibly() -> None:
     assert not np.array_equal(first.displacement, other.displacement)
 
 
-@pytest.fixture(scope="module")
-def power_grasp():
-    three = hand.models.load("three_finger")
-    ball = scene.Scene(three, BALL)
-    palm = np.eye(4)
-    palm[2, 3] = -0.06
-    closed = ball.close(three.neutral_theta(), palm)
-    return gk.HandGrasp.from_scene(ball, closed.theta, palm, gk.HardFinger(0.5))
-
-
 def test_a_three_finger_power_grasp_of_a_sphere_holds(power_grasp) -> None:
     assert gk.force_closure(power_grasp.grasp, cone="exact").is_closure
     result = sim.evaluate(power_grasp)

@@ -6,23 +6,13 @@ import numpy as np
 import pytest
 
 import graspkit as gk
-from graspkit import hand, objects, scene, sim
+from graspkit import hand, objects, sim
 from graspkit.errors import InputError
 from graspkit.sim import hand_world, replay, worlds
 from graspkit.sim.protocol import STANDARD_FORCE, STANDARD_KP
 from tests.test_hand_real import SHADOW_REACH
 
 BALL = objects.Sphere(0.03)
-
-
-@pytest.fixture(scope="module")
-def power_grasp():
-    three = hand.models.load("three_finger")
-    ball = scene.Scene(three, BALL)
-    palm = np.eye(4)
-    palm[2, 3] = -0.06
-    closed = ball.close(three.neutral_theta(), palm)
-    return gk.HandGrasp.from_scene(ball, closed.theta, palm, gk.HardFinger(0.5))
 
 
 def staging(grasp, protocol):

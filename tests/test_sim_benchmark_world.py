@@ -17,16 +17,6 @@ from graspkit.sim import hand_world, replay, worlds
 BALL = objects.Sphere(0.03)
 
 
-@pytest.fixture(scope="module")
-def power_grasp():
-    three = hand.models.load("three_finger")
-    ball = scene.Scene(three, BALL)
-    palm = np.eye(4)
-    palm[2, 3] = -0.06
-    closed = ball.close(three.neutral_theta(), palm)
-    return gk.HandGrasp.from_scene(ball, closed.theta, palm, gk.HardFinger(0.5))
-
-
 def one_push(force: float, axis: int = 0) -> sim.DexGraspBench:
     """A protocol with one push of ``force`` newtons along world axis ``axis`` (positive)."""
     unit = [0.0] * 6
