@@ -104,6 +104,12 @@ def test_a_relative_object_path_is_found_above_the_file_or_under_objects_root(
         ("obj_scale", -1.0, "obj_scale: must be positive"),
         ("obj_path", 3, "obj_path: expected the object folder's path"),
         ("pregrasp_qpos", None, "pregrasp_qpos: missing"),
+        ("obj_pose", np.zeros(7), r"\.npy: obj_pose: the quaternion .* must not be zero"),
+        (
+            "grasp_qpos",
+            np.zeros(16),
+            r"\.npy: grasp_qpos: root: the quaternion .* must not be zero",
+        ),
     ],
 )
 def test_a_malformed_file_is_named_with_its_key(tmp_path: Path, key, value, message) -> None:

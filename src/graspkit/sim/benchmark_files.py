@@ -405,10 +405,10 @@ def _read_one(
     approach = None
     if "approach_qpos" in document:
         approach = np.asarray(document["approach_qpos"], dtype=np.float64)
-    to_object = spatial.inverse_transform(pose_matrix(obj_pose, "obj_pose"))
+    to_object = spatial.inverse_transform(pose_matrix(obj_pose, f"{file}: obj_pose"))
     palms, thetas = {}, {}
     for stage, qpos in stages.items():
-        root = pose_matrix(qpos[:7], "root quaternion")
+        root = pose_matrix(qpos[:7], f"{file}: {stage}_qpos: root")
         palms[stage] = to_object @ root @ hand.base
         thetas[stage] = _theta(hand, joints, qpos[7:], file, stage)
     return BenchmarkGrasp(
