@@ -11,9 +11,11 @@ theirs is part of graspkit: the script reads them where they are.
 
 graspkit reads the files (:func:`graspkit.sim.read_dexgraspbench`) and replays them under
 :class:`graspkit.sim.DexGraspBench` (:func:`graspkit.sim.evaluate`). With ``--their-python``
-(an interpreter whose ``mujoco`` is 3.3.x and whose NumPy is 1.x, with ``omegaconf``,
-``transforms3d``, ``qpsolvers``, ``torch``, ``trimesh`` and ``scipy``; ``--their-path`` adds
-folders to its ``PYTHONPATH``) the same files also go through the benchmark's own
+(an interpreter with the versions the benchmark's README pins, ``mujoco==3.3.2`` and
+``numpy==1.26.4``, and SciPy ≥ 1.14 (its slerp passes ``scalar_first``), ``omegaconf``,
+``transforms3d``, ``qpsolvers``, ``torch`` and ``trimesh``; ``--their-path`` adds folders to its
+``PYTHONPATH``, e.g. ``pip install --target`` ones. Its code does not run on NumPy 2, and under
+MuJoCo 3.3.0 its grasps diverge: 2 of 400 held) the same files also go through the benchmark's own
 ``fcMocapEval._eval_simulate_under_extforce`` with its own configuration (``config/hand/
 shadow.yaml``, ``config/task/eval.yaml``), in the same order, and the two answers are compared
 file by file. Prints the success rates, the refusals, the object success rates, the agreement,
@@ -130,6 +132,7 @@ def main() -> None:
     refused = moved >= 100.0  # its refusal: (False, 100, 100)
     print(f"DexGraspBench: {summary(held, refused, files)}")
     print(f"  {len(grasps) / their_seconds:.2f} grasps per second on {args.workers} workers")
+    print(f"  graspkit is {their_seconds / seconds:.2f}x as fast on the same files and workers")
     same = held == ours.success
     print(
         f"agreement: {same.mean():.3f} ({int(same.sum())} of {len(same)}); graspkit held and "
