@@ -13,6 +13,8 @@ import graspkit as gk
 from graspkit import hand, objects, scene, sim
 from graspkit.geometry import spatial
 from graspkit.sim import hand_world, replay, worlds
+from graspkit.sim.benchmark_files import file_joints
+from tests.test_hand_real import SHADOW_BLOCK
 
 BALL = objects.Sphere(0.03)
 
@@ -184,3 +186,16 @@ def test_point_contacts_have_no_tabletop() -> None:
     tripod = gk.Grasp.from_normals(points, -points / 0.03, gk.HardFinger(0.6))
     with pytest.raises(gk.InputError, match=r"protocol\.setting='tabletop'"):
         sim.evaluate(tripod, BALL, sim.DexGraspBench(setting="tabletop"))
+
+
+@pytest.mark.skipif(SHADOW_BLOCK is None, reason="needs gymnasium-robotics (the test extra)")
+def test_a_hand_files_own_scenery_is_left_out() -> None:
+    # The file's floor and its block on a free joint would ride on the hand's free base
+    # (MuJoCo refuses both: a plane on a moving body, a free joint below the top level).
+    shadow = hand.load(SHADOW_BLOCK)
+    model = mujoco.MjModel.from_xml_path(str(SHADOW_BLOCK))
+    assert any(model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE for j in range(model.njnt))
+    world = hand_world.HandWorld(shadow, BALL, sim.DexGraspBench()).model
+    free = [world.joint(j).name for j in range(world.njnt) if world.jnt_type[j] == 0]
+    assert sorted(free) == sorted([hand_world.HAND_BASE, scene.OBJECT_BODY])
+    assert world.nq == 7 + 7 + len(file_joints(shadow))

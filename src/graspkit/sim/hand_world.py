@@ -125,7 +125,8 @@ class HandWorld(_World):
 
         The geoms of the palm, the bodies below it and those above it stay (the palm
         subtree's with the file's collision filter, the arm's above it without collisions,
-        as in the scene); the file's scenery (a floor, a table) goes, and every geom takes
+        as in the scene); the file's scenery (a floor, a table, an object of its own, with
+        the bodies that carry them) goes, and every geom takes
         the benchmark's :data:`HAND_SOLREF` and :data:`HAND_SOLIMP`.
         """
         with caught_warnings(mujoco):  # hand.load passed on what the file's parse says
@@ -133,6 +134,9 @@ class HandWorld(_World):
         for body in child.bodies:  # a mocap body in the file (a tracker) rides on the base
             body.mocap = False
         below, above = _palm_bodies(child, self.hand.palm)
+        for body in list(child.worldbody.bodies):  # scenery: a floor body, a free object
+            if body.name not in below | above:
+                child.delete(body)
         for geom in list(child.geoms):
             name = geom.parent.name
             if geom.type == mujoco.mjtGeom.mjGEOM_PLANE or name not in below | above:
