@@ -133,6 +133,7 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
             "isotropy",
             "squeeze_within_limits",
             "actuated",
+            "grasp_depth",
             "dfc",
             "tdg",
             "qp",
@@ -165,9 +166,26 @@ def hand_metrics(grasps: list, protocol: DexGraspBench) -> dict[str, np.ndarray]
         metrics["actuated"] = float(
             actuated(worlds_by_scene[id(item.scene)], judged, centre, protocol)
         )
+        metrics["grasp_depth"] = object_depth(worlds_by_scene[id(item.scene)], judged)
         for key in rows:
             rows[key].append(float(metrics[key]))
     return {k: np.array(v) for k, v in rows.items()}
+
+
+def object_depth(world, judged: gk.HandGrasp) -> float:
+    """The deepest penetration (m) of the hand in the object at the grasp posture, as MuJoCo
+    collides them (the convex pieces), hand–object contacts only."""
+    import mujoco
+
+    model, data = world.model, world.data
+    data.qpos[:] = world.qpos(judged.theta, judged.scene.object_pose(judged.palm_pose))
+    mujoco.mj_fwdPosition(model, data)
+    depths = [
+        -float(contact.dist)
+        for contact in data.contact[: data.ncon]
+        if world.body in model.geom_bodyid[[contact.geom1, contact.geom2]]
+    ]
+    return max([0.0, *depths])
 
 
 def actuated(world, judged: gk.HandGrasp, centre: np.ndarray, protocol: DexGraspBench) -> bool:
@@ -295,15 +313,12 @@ def main() -> None:
     items: list[tuple] = []  # per record: (object or None, the grasp) for the categories
     simulated, sim_time = 0, 0.0
 
-    def add(kind: str, name: str, metrics: dict, result: sim.SimResult, depths) -> None:
-        """Record a set's grasps; ``depths``: each grasp's hand–object penetration (m) at
-        the grasp posture (the protocol's own is at the pre-grasp, for its refusal)."""
+    def add(kind: str, name: str, metrics: dict, result: sim.SimResult) -> None:
         for i in range(result.success.size):
             row = {"kind": kind, "set": name, "success": bool(result.success.reshape(-1)[i])}
             row.update({k: float(np.reshape(v, -1)[i]) for k, v in metrics.items()})
-            row["displacement"] = float(np.nanmax(result.displacement.reshape(-1, 6)[i]))
-            row["rotation"] = float(np.nanmax(result.rotation.reshape(-1, 6)[i]))
-            row["penetration"] = float(depths[i])
+            row["displacement"] = float(np.max(result.displacement.reshape(-1, 6)[i]))
+            row["rotation"] = float(np.max(result.rotation.reshape(-1, 6)[i]))  # NaN: refused
             row["refused"] = bool(result.refused.reshape(-1)[i])
             records.append(row)
 
@@ -313,7 +328,7 @@ def main() -> None:
         result = sim.evaluate(grasp, obj, protocol, workers=args.workers)
         sim_time += time.perf_counter() - start
         simulated += result.success.size
-        add("point", name, metrics, result, np.zeros(result.success.size))
+        add("point", name, metrics, result)
         items.extend((obj, grasp[i]) for i in range(result.success.size))
         print(
             f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held"
@@ -327,8 +342,7 @@ def main() -> None:
         result = sim.evaluate(grasps, protocol=protocol, workers=args.workers)
         sim_time += time.perf_counter() - start
         simulated += result.success.size
-        depths = [max([0.0] + [-c.distance for c in g.scene_contacts]) for g in grasps]
-        add("hand", name, metrics, result, depths)
+        add("hand", name, metrics, result)
         items.extend((None, g) for g in grasps)
         print(
             f"{name:<32}{result.success.size:>5} grasps  {np.mean(result.success):6.1%} held"
@@ -503,7 +517,10 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
 
     Predicted to resist but lost, tested in this order:
 
-    * penetration: it starts more than 1 mm deep (MuJoCo pushes the overlap apart);
+    * refused: the protocol refused it, its pre-grasp penetrating the object or the hand
+      itself more than 1 cm (not simulated);
+    * penetration: at the grasp posture the hand is more than 1 mm deep in the convex pieces
+      MuJoCo collides (it pushes the overlap apart);
     * torque limits: the squeeze's joint torques exceed the file's limits (hand grasps);
     * under-actuation: no contact forces resisting the loads are made by the hand's own
       actuators within their ranges (:func:`actuated`);
@@ -543,7 +560,9 @@ def categories(records: list[dict], items: list[tuple], protocol: DexGraspBench,
             continue
         if not resists:
             label = "held without static equilibrium (moved less than the limits)"
-        elif record["penetration"] > 1e-3:
+        elif record["refused"]:
+            label = "refused: the pre-grasp penetrates the object or the hand over 1 cm"
+        elif record.get("grasp_depth", 0.0) > 1e-3:
             label = "penetration: starts deeper than 1 mm"
         elif record["kind"] == "hand" and not record["squeeze_within_limits"]:
             label = "torque limits: the squeeze needs more than the file allows"
