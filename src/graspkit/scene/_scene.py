@@ -9,8 +9,10 @@ from graspkit import defaults
 from graspkit.geometry.objects import GraspObject
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene import closing
+from graspkit.scene._hand_file import SelfCollider
 from graspkit.scene._model import build_spec, compile_spec, object_pose
 from graspkit.scene.collision import TOUCH_DISTANCE, Collider, Contact
+from graspkit.validation import check_transform
 
 __all__ = ["Scene"]
 
@@ -47,6 +49,7 @@ class Scene:
         self.hand, self.object = hand, obj
         self._collider = Collider(hand, obj, compile_spec(build_spec(hand, obj), hand))
         self.model, self.data = self._collider.model, self._collider.data
+        self._self_collider: SelfCollider | None = None
 
     def __repr__(self) -> str:
         collider = self._collider
@@ -175,3 +178,47 @@ class Scene:
 
         """
         return [c for c in self.contacts(theta, palm_pose) if c.distance <= TOUCH_DISTANCE]
+
+    @property
+    def self_collider(self) -> SelfCollider:
+        """The hand's own collision model (:class:`~graspkit.scene._hand_file.SelfCollider`).
+
+        Compiled on first use.
+        """
+        if self._self_collider is None:
+            self._self_collider = SelfCollider(self.hand)
+        return self._self_collider
+
+    def self_collider_with_margin(self, margin: float) -> SelfCollider:
+        """A self-collision model reporting the hand's pairs nearer than ``margin`` (m)."""
+        return SelfCollider(self.hand, margin)
+
+    def self_penetration(self, theta: ArrayLike, palm_pose: ArrayLike) -> float:
+        """The deepest penetration (m, ≥ 0) of the hand into itself at a posture.
+
+        Finger in finger and finger in palm: every pair of the hand's collision geoms that the
+        hand's own file lets collide (its ``contype``/``conaffinity``, MuJoCo's parent–child
+        exclusion, its ``<exclude>`` pairs), as the benchmark's world checks them
+        (docs/conventions.md §13); the bodies above the palm (an arm) take no part.
+
+        Parameters
+        ----------
+        theta : array_like, shape (N,)
+            The hand's joint values, within their limits.
+        palm_pose : array_like, shape (4, 4)
+            The palm in the object frame (checked; a hand's penetration of itself does not
+            depend on where the palm is).
+
+        Returns
+        -------
+        float
+            0 when no pair penetrates.
+
+        Raises
+        ------
+        InputError
+            For a posture outside the joint limits or an invalid pose.
+
+        """
+        check_transform(palm_pose, "palm_pose")
+        return self.self_collider.penetration(theta)[0]

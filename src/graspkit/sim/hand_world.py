@@ -18,7 +18,6 @@ benchmark's ``actuator_moment · qpos``, the same for joint and fixed-tendon tra
 
 from __future__ import annotations
 
-import warnings
 from typing import Any
 
 import numpy as np
@@ -26,10 +25,10 @@ from numpy.typing import NDArray
 
 from graspkit.errors import InputError
 from graspkit.geometry.objects import GraspObject
-from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.hand import Hand
-from graspkit.kinematics.hand.loader import BOUND_INERTIA, BOUND_MASS, model_spec
-from graspkit.scene._model import ancestors, compile_spec, palm_body, subtree_names
+from graspkit.kinematics.hand.loader import BOUND_INERTIA, BOUND_MASS
+from graspkit.scene._hand_file import SELF_BASE, attach_hand, built_in_pairs, compile_attached
+from graspkit.scene._model import ancestors, palm_body
 from graspkit.sim.protocol import STANDARD_FORCE, STANDARD_KP, DexGraspBench
 from graspkit.sim.worlds import (
     HAND_SOLIMP,
@@ -47,7 +46,7 @@ __all__ = ["BASE_WELD_SOLIMP", "FLOOR", "HAND_BASE", "MOCAP_BODY", "HandWorld"]
 BASE_WELD_SOLIMP = (0.9, 0.95, 1e-3, 0.5, 2.0)
 """Impedance of the weld that holds the hand's base to the mocap body (the benchmark's)."""
 
-HAND_BASE = "graspkit_hand_base"
+HAND_BASE = SELF_BASE
 """The body (and free joint) that carries the hand file's world frame."""
 
 MOCAP_BODY = "graspkit_hand_mocap"
@@ -98,10 +97,12 @@ class HandWorld(_World):
         for geom in spec.geoms:  # the benchmark's friction on every geom
             geom.friction[:2] = [protocol.friction, protocol.torsional_friction]
             geom.condim = 4
-        first = _compile(spec, hand)
+        first = compile_attached(spec, hand)
+        for pair in built_in_pairs(first, hand):  # overlapping hulls at a joint: not a contact
+            spec.add_exclude(bodyname1=pair[0], bodyname2=pair[1])
         self._hold_base_joints(spec, mujoco, first)
         self._servo_fingers(spec, mujoco, first, protocol)
-        super().__init__(_compile(spec, hand), protocol, hand)
+        super().__init__(compile_attached(spec, hand), protocol, hand)
         model = self.model
         if protocol.gains == "standard":  # DexGraspBench's kp and ±3 on every actuator
             # The damping stays (the file's kv, or protocol.kv on the servos added here): the
@@ -123,36 +124,12 @@ class HandWorld(_World):
     def _attach_hand(self, spec: Any, mujoco: Any) -> None:
         """The hand's file on a free base welded to a mocap body (the benchmark's ``_add_hand``).
 
-        The geoms of the palm, the bodies below it and those above it stay (the palm
-        subtree's with the file's collision filter, the arm's above it without collisions,
-        as in the scene); the file's scenery (a floor, a table, an object of its own, with
-        the bodies that carry them) goes, and every geom takes
-        the benchmark's :data:`HAND_SOLREF` and :data:`HAND_SOLIMP`.
+        :func:`~graspkit.scene._hand_file.attach_hand` keeps the palm subtree's geoms with the
+        file's collision filter and the arm's above it without collisions, and leaves the
+        file's scenery out; every geom takes the benchmark's :data:`HAND_SOLREF` and
+        :data:`HAND_SOLIMP`.
         """
-        with caught_warnings(mujoco):  # hand.load passed on what the file's parse says
-            child = model_spec(self.hand.source)
-        for body in child.bodies:  # a mocap body in the file (a tracker) rides on the base
-            body.mocap = False
-        below, above = _palm_bodies(child, self.hand.palm)
-        for body in list(child.worldbody.bodies):  # scenery: a floor body, a free object
-            if body.name not in below | above:
-                child.delete(body)
-        for geom in list(child.geoms):
-            name = geom.parent.name
-            if geom.type == mujoco.mjtGeom.mjGEOM_PLANE or name not in below | above:
-                child.delete(geom)
-                continue
-            if name not in below:
-                geom.contype, geom.conaffinity = 0, 0
-            geom.solref[:2], geom.solimp[:3] = HAND_SOLREF, HAND_SOLIMP
-        frame = spec.worldbody.add_frame()
-        with warnings.catch_warnings(), caught_warnings(mujoco):
-            # Without a prefix the hand keeps its names (MuJoCo warns that it could not be
-            # saved to a file again, which graspkit never does).
-            warnings.filterwarnings("ignore", message="Attaching a spec with an empty prefix")
-            base = frame.attach_body(child.worldbody, "", "")
-        base.name = HAND_BASE
-        base.add_freejoint(name=HAND_BASE)
+        attach_hand(spec, self.hand, HAND_BASE, HAND_SOLREF, HAND_SOLIMP)
         spec.worldbody.add_body(name=MOCAP_BODY, mocap=True)
         weld = spec.add_equality(
             type=mujoco.mjtEq.mjEQ_WELD,
@@ -312,26 +289,3 @@ class HandWorld(_World):
         ranges = self.model.actuator_ctrlrange
         ctrl[limited] = np.clip(ctrl[limited], ranges[limited, 0], ranges[limited, 1])
         return ctrl
-
-
-def _compile(spec: Any, hand: Hand) -> Any:
-    """:func:`compile_spec`, quiet about how :meth:`HandWorld._attach_hand` attached the hand."""
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Attaching a spec with an empty prefix")
-        # The hand file's own solver options lose to the spec's (MuJoCo's defaults), as in
-        # the benchmark, where MuJoCo says so in the same words.
-        warnings.filterwarnings("ignore", message="Attach conflict")
-        return compile_spec(spec, hand)
-
-
-def _palm_bodies(spec: Any, palm: str) -> tuple[set[str], set[str]]:
-    """The names of the palm and the bodies below it, and of the bodies above it."""
-    if palm == "world":
-        return subtree_names(spec.worldbody), set()
-    paths = [(spec.worldbody, ())]
-    while paths:
-        body, path = paths.pop()
-        if body.name == palm:
-            return subtree_names(body), set(path) | {spec.worldbody.name}
-        paths.extend((child, (*path, body.name)) for child in body.bodies)
-    raise InputError(f"hand: its palm {palm!r} is not a body of its file")

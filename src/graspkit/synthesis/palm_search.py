@@ -32,7 +32,7 @@ first closure the elites are the nearest misses.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,9 +41,14 @@ from numpy.typing import NDArray
 from graspkit import defaults
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import rotation_about
-from graspkit.scene import CONTACT_MARGIN, Scene, evaluate
+from graspkit.scene import CONTACT_MARGIN, Evaluation, Scene, evaluate
+from graspkit.sim.benchmark_files import BenchmarkGrasp
+from graspkit.sim.postures import clip_to_limits, pregrasp_posture
+from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.friction import min_friction
+from graspkit.synthesis.hand_priors import hand_priors
+from graspkit.synthesis.refinement import GraspRefiner
 from graspkit.tolerances import FINGER_DIRECTION_ATOL, PARALLEL_SINE_ATOL
 from graspkit.validation import check_nonnegative, check_positive_int, check_seed
 
@@ -52,7 +57,10 @@ if TYPE_CHECKING:
     from graspkit.kinematics.handgrasp import HandGrasp
     from graspkit.statics.grasp import Grasp
 
-__all__ = ["CLEARANCE", "HandSearchResult", "default_palm_pose", "hand_search"]
+__all__ = ["CLEARANCE", "METHODS", "HandSearchResult", "default_palm_pose", "hand_search"]
+
+METHODS = ("optimise", "close")
+"""What :func:`hand_search` does with a candidate after its approach."""
 
 CLEARANCE = CONTACT_MARGIN
 """Gap (m) between the open hand and the object at the start of closing (the scene's contact
@@ -90,6 +98,11 @@ SHRINK = 0.85
 MISS_TOL = 0.05
 """Relative precision of the least closing μ that ranks the non-closure grasps."""
 
+SQUEEZE_SHARES = (1.0, 0.5, 0.25)
+"""The squeeze ``grasp + s (grasp − pregrasp)`` takes the first ``s`` whose posture keeps the
+hand out of itself: ``s = 1`` is BODex's ``2·grasp − pregrasp``; a full squeeze that would
+drive two fingers into each other where the object is not presses half or a quarter as far."""
+
 BISECTIONS = 8
 """Halvings of the last approach step (to 20 µm)."""
 
@@ -113,7 +126,19 @@ class HandSearchResult:
     closure : ndarray of bool, shape (m,)
         Which are force closure (exact cones).
     penetration : ndarray, shape (m,)
-        Deepest penetration of each (m).
+        Deepest penetration of each into the object (m).
+    pregrasps : ndarray, shape (m, N)
+        The pre-grasp postures: every contact backed off the protocol's
+        ``pregrasp_distance`` along its normal (:func:`graspkit.sim.pregrasp_posture`).
+    squeezes : ndarray, shape (m, N)
+        The squeeze postures ``2·grasp − pregrasp`` within the joint limits (BODex's rule): the
+        targets that press each contact in.
+    self_penetration : ndarray, shape (m,)
+        Deepest penetration of the hand into itself over the three postures (m).
+    simulation : SimResult or None
+        With ``validate=True``, the simulation of the returned grasps (all held).
+    simulated, held : int
+        How many candidates were simulated, and how many of them held (0 without validation).
 
     """
 
@@ -124,6 +149,17 @@ class HandSearchResult:
     evaluations: int
     closure: NDArray[np.bool_]
     penetration: NDArray[np.float64]
+    pregrasps: NDArray[np.float64]
+    squeezes: NDArray[np.float64]
+    self_penetration: NDArray[np.float64]
+    simulation: SimResult | None = None
+    simulated: int = 0
+    held: int = 0
+
+    @property
+    def held_share(self) -> float:
+        """Share of the simulated candidates that held (NaN without validation)."""
+        return self.held / self.simulated if self.simulated else float("nan")
 
 
 def _least_friction(grasp: Grasp) -> float:
@@ -259,6 +295,19 @@ def default_palm_pose(
     return pose
 
 
+@dataclass
+class _Kept:
+    """A candidate the search keeps: its rank, pose, evaluation, postures and how it began."""
+
+    rank: tuple[float, float]  # ε, −(least closing μ)
+    pose: NDArray[np.float64]
+    result: Evaluation
+    pregrasp: NDArray[np.float64]
+    squeeze: NDArray[np.float64]
+    self_penetration: float
+    start: tuple  # surface point, approach normal, roll, opening posture
+
+
 def hand_search(
     scene: Scene,
     budget: int = 200,
@@ -271,6 +320,10 @@ def hand_search(
     max_penetration: float = defaults.MAX_PENETRATION,
     mass: float = defaults.OBJECT_MASS,
     refine: float = REFINE,
+    method: str = "optimise",
+    validate: bool = False,
+    protocol: DexGraspBench | None = None,
+    workers: int | None = None,
 ) -> HandSearchResult:
     """Search palm poses around the object for the best hand grasps (module docstring).
 
@@ -279,7 +332,8 @@ def hand_search(
     scene : Scene
         The hand and the object.
     budget : int
-        Close-and-score evaluations to spend.
+        Candidates to make and score (each one approach, then the optimisation or the
+        closing).
     seed : int
         Seed of every random choice; the same seed gives the same result.
     top : int
@@ -287,17 +341,31 @@ def hand_search(
     models : ContactModel, optional
         The contacts' model (default a hard finger with μ = :data:`~graspkit.defaults.MU`).
     theta0 : ndarray, shape (N,), optional
-        The opening posture (default ``hand.neutral_theta()``, each joint mid-range).
+        The opening posture (default inferred, :func:`~graspkit.synthesis.hand_priors`).
     approach : array_like, shape (3,), optional
         The palm's approach axis in palm coordinates (GraspIt!'s per-hand approach
-        direction); by default from the palm to the grasp centre, the fingertips' centroid
-        with every joint mid-range.
+        direction; default inferred, :func:`~graspkit.synthesis.hand_priors`).
     max_penetration : float
-        Deepest penetration (m) a kept grasp may have.
+        Deepest penetration (m) of the hand into the object, or into itself, that a kept
+        grasp may have at its pre-grasp, grasp and (into itself) squeeze postures.
     mass : float
         The object's mass (kg) for the hold against gravity (−z of the object frame).
     refine : float
-        Share of the budget for the cross-entropy refinement, in [0, 1); 0 is random search.
+        Share of the budget for the cross-entropy search around the best approaches, in
+        [0, 1); 0 is random approaches only.
+    method : {"optimise", "close"}
+        What a candidate does after its approach: ``"optimise"`` moves palm and joints by
+        Gauss–Newton until every pad touches and nothing penetrates
+        (:mod:`~graspkit.synthesis.refinement`); ``"close"`` closes the hand GraspIt!-style
+        (:meth:`Scene.close`), the search before the refinement existed.
+    validate : bool
+        Simulate the kept candidates, best first, under ``protocol`` until ``top`` have held
+        (or none is left) and return only held ones, with their :class:`SimResult`.
+    protocol : DexGraspBench, optional
+        The simulation's protocol (default ``sim.DexGraspBench()``); its
+        ``pregrasp_distance`` also sets the pre-grasps.
+    workers : int, optional
+        Processes for the simulation (:func:`graspkit.sim.evaluate`).
 
     Returns
     -------
@@ -307,53 +375,49 @@ def hand_search(
     Raises
     ------
     InputError
-        For a budget, top, seed or refine out of range, an opening posture outside the joint
-        limits, or an approach axis that is not a non-zero 3-vector (the message names it).
+        For a budget, top, seed, refine or method out of range, an opening posture outside
+        the joint limits, or an approach axis that is not a non-zero 3-vector (the message
+        names it).
 
     """
     budget = check_positive_int(budget, "budget")
     if not 0.0 <= refine < 1.0:
         raise InputError(f"refine must be in [0, 1), got {refine!r}")
+    if method not in METHODS:
+        raise InputError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
     top = check_positive_int(top, "top")
     rng = np.random.default_rng(check_seed(seed))
     model = HardFinger(defaults.MU) if models is None else models
+    protocol = DexGraspBench() if protocol is None else protocol
     hand = scene.hand
-    opening = hand.neutral_theta() if theta0 is None else hand.check_joint_limits(theta0, "theta0")
-    centre = _tips_in_palm(scene, hand.neutral_theta()).mean(axis=0)
+    priors = hand_priors(hand, theta0, approach)
+    opening, centre, axis = priors.opening, priors.centre, priors.approach
     reach = float(np.max(np.linalg.norm(_tips_in_palm(scene, opening), axis=1)))
     lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
     span = np.where(np.isfinite(upper - lower), upper - lower, 2.0 * np.pi)
-    if approach is None:
-        if not np.linalg.norm(centre) > 0:
-            raise InputError("theta0: the fingertips' centroid is at the palm: give approach")
-        axis = centre / np.linalg.norm(centre)
-    else:
-        axis = np.asarray(approach, dtype=float)
-        if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
-            raise InputError(f"approach must be a non-zero 3-vector, got {approach!r}")
-        axis = axis / np.linalg.norm(axis)
-    found: list[tuple[tuple[float, float], NDArray, object, tuple]] = []  # ε, −μ*
+    refiner = GraspRefiner(scene, priors) if method == "optimise" else None
+    found: list[_Kept] = []
 
     def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
-        """Approach along ``normal`` at ``point``, close, score; keep it unless rejected."""
+        """Approach along ``normal`` at ``point``, grasp, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
         pose = _backed_off(scene, posture, rotation, centre, reach, point, normal)
         if pose is None:
             return
-        closed = scene.close(posture, pose, max_penetration=max_penetration)
-        if not closed.contacts or closed.penetration > max_penetration:
-            return
-        try:
-            result = evaluate(scene, closed.theta, pose, model, mass=mass)
-        except InputError:  # no link touches
-            return
-        if result.penetration > max_penetration:
-            return
-        if result.hold.feasible and not np.all(result.within_limits):
-            return  # holding it would need more torque than the joints have
-        score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
-        miss = 0.0 if result.closure.is_closure else _least_friction(result.grasp.grasp)
-        found.append(((score, -miss), pose, result, (point, normal, roll, posture)))
+        if refiner is not None:
+            refined = refiner.refine(posture, pose)
+            theta, pose = refined.theta, refined.palm_pose
+            if refined.penetration > max_penetration:
+                return
+        else:
+            closed = scene.close(posture, pose, max_penetration=max_penetration)
+            if not closed.contacts or closed.penetration > max_penetration:
+                return
+            theta = closed.theta
+        kept = _score(scene, theta, pose, model, mass, max_penetration, protocol)
+        if kept is not None:
+            kept.start = (point, normal, roll, posture)
+            found.append(kept)
 
     random_count = max(1, round((1.0 - refine) * budget))
     points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
@@ -367,30 +431,130 @@ def hand_search(
     spread, tilt, turn, bend = SPREAD * scene.object.max_radius, TILT, TURN, POSTURE
     spent = random_count
     while spent < budget:
-        elite = sorted(found, key=lambda item: item[0], reverse=True)[:ELITE]
+        elite = sorted(found, key=lambda item: item.rank, reverse=True)[:ELITE]
         if not elite:  # nothing kept yet: keep sampling at random
             points, normals = scene.object.sample_surface(1, seed=int(rng.integers(2**31)))
             run(points[0], normals[0], float(rng.uniform(-np.pi, np.pi)), opening)
             spent += 1
             continue
         for _ in range(min(GENERATION, budget - spent)):
-            point, normal, roll, posture = elite[int(rng.integers(len(elite)))][3]
+            point, normal, roll, posture = elite[int(rng.integers(len(elite)))].start
             moved, surface_normal = scene.object.closest(point + rng.normal(0.0, spread, 3))
             side = np.cross(surface_normal, rng.normal(size=3))
             side /= np.linalg.norm(side)
-            approach = rotation_about(side, float(rng.normal(0.0, tilt))) @ surface_normal
+            tilted = rotation_about(side, float(rng.normal(0.0, tilt))) @ surface_normal
             bent = np.clip(posture + rng.normal(0.0, bend, len(posture)) * span, lower, upper)
-            run(moved, approach, roll + float(rng.normal(0.0, turn)), bent)
+            run(moved, tilted, roll + float(rng.normal(0.0, turn)), bent)
             spent += 1
         spread, tilt, turn, bend = (value * SHRINK for value in (spread, tilt, turn, bend))
-    best = sorted(found, key=lambda item: item[0], reverse=True)[:top]
-    p = hand.num_joints
+    ranked = sorted(found, key=lambda item: item.rank, reverse=True)
+    simulation, simulated, held = None, 0, 0
+    if validate:
+        ranked, simulation, simulated, held = _validated(ranked, top, protocol, workers)
+    return _result(ranked[:top], hand.num_joints, spent, simulation, simulated, held)
+
+
+def _score(
+    scene: Scene,
+    theta: NDArray[np.float64],
+    pose: NDArray[np.float64],
+    model: ContactModel,
+    mass: float,
+    max_penetration: float,
+    protocol: DexGraspBench,
+) -> _Kept | None:
+    """Score a grasp and derive its pre-grasp and squeeze; None when it is rejected.
+
+    Rejected: no link touches; a penetration of the object deeper than ``max_penetration``
+    at the grasp or the pre-grasp; hold torques beyond the file's limits; a penetration of
+    the hand into itself deeper than ``max_penetration`` at the pre-grasp, the grasp, or
+    every squeeze of :data:`SQUEEZE_SHARES`.
+    """
+    try:
+        result = evaluate(scene, theta, pose, model, mass=mass)
+    except InputError:  # no link touches
+        return None
+    if result.penetration > max_penetration:
+        return None
+    if result.hold.feasible and not np.all(result.within_limits):
+        return None  # holding it would need more torque than the joints have
+    theta = result.grasp.theta
+    pregrasp = pregrasp_posture(result.grasp, scene.object_pose(pose), protocol.pregrasp_distance)
+    deepest = max(scene.self_penetration(q, pose) for q in (pregrasp, theta))
+    if deepest > max_penetration:
+        return None
+    for share in SQUEEZE_SHARES:  # BODex's 2·grasp − pregrasp first
+        squeeze = clip_to_limits(scene.hand, theta + share * (theta - pregrasp))
+        pressed = scene.self_penetration(squeeze, pose)
+        if pressed <= max_penetration:
+            break
+    else:
+        return None
+    deepest = max(deepest, pressed)
+    opened = min(scene.finger_distances(pregrasp, pose).values(), default=np.inf)
+    if -opened > max_penetration:
+        return None
+    score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
+    miss = 0.0 if result.closure.is_closure else _least_friction(result.grasp.grasp)
+    return _Kept((score, -miss), pose, result, pregrasp, squeeze, deepest, ())
+
+
+def _validated(
+    ranked: list[_Kept], top: int, protocol: DexGraspBench, workers: int | None
+) -> tuple[list[_Kept], SimResult | None, int, int]:
+    """Simulate ``ranked`` best first, ``top`` at a time, until ``top`` have held.
+
+    Returns the held ones (best first, at most ``top``), their simulation, and how many were
+    simulated and held.
+    """
+    from graspkit.sim import evaluate as simulate
+
+    held: list[tuple[_Kept, int, SimResult]] = []
+    simulated = 0
+    while simulated < len(ranked) and len(held) < top:
+        batch = ranked[simulated : simulated + top]
+        records = [_record(k, protocol) for k in batch]
+        outcome = simulate(records, protocol=protocol, workers=workers)
+        held.extend((k, i, outcome) for i, k in enumerate(batch) if outcome.success[i])
+        simulated += len(batch)
+    count = len(held)
+    held = held[:top]
+    if not held:
+        return [], None, simulated, 0
+    parts = [(outcome, index) for _, index, outcome in held]
+    simulation = SimResult(
+        *(np.stack([getattr(o, f.name)[i] for o, i in parts]) for f in fields(SimResult))
+    )
+    return [k for k, _, _ in held], simulation, simulated, count
+
+
+def _record(kept: _Kept, protocol: DexGraspBench) -> BenchmarkGrasp:
+    """A kept grasp as the benchmark stores it: its pre-grasp, grasp and squeeze."""
+    record = BenchmarkGrasp.from_hand_grasp(kept.result.grasp, protocol.pregrasp_distance)
+    return replace(record, pregrasp=kept.pregrasp, squeeze=kept.squeeze)
+
+
+def _result(
+    best: list[_Kept],
+    joints: int,
+    spent: int,
+    simulation: SimResult | None,
+    simulated: int,
+    held: int,
+) -> HandSearchResult:
+    """The search's result from the kept candidates, best first."""
     return HandSearchResult(
-        palm_poses=np.array([pose for _, pose, _, _ in best]).reshape(-1, 4, 4),
-        thetas=np.array([r.grasp.theta for _, _, r, _ in best]).reshape(-1, p),
-        scores=np.array([rank[0] for rank, _, _, _ in best]),
-        grasps=[r.grasp for _, _, r, _ in best],
+        palm_poses=np.array([k.pose for k in best]).reshape(-1, 4, 4),
+        thetas=np.array([k.result.grasp.theta for k in best]).reshape(-1, joints),
+        scores=np.array([k.rank[0] for k in best]),
+        grasps=[k.result.grasp for k in best],
         evaluations=spent,
-        closure=np.array([bool(r.closure.is_closure) for _, _, r, _ in best], dtype=bool),
-        penetration=np.array([r.penetration for _, _, r, _ in best]),
+        closure=np.array([bool(k.result.closure.is_closure) for k in best], dtype=bool),
+        penetration=np.array([k.result.penetration for k in best]),
+        pregrasps=np.array([k.pregrasp for k in best]).reshape(-1, joints),
+        squeezes=np.array([k.squeeze for k in best]).reshape(-1, joints),
+        self_penetration=np.array([k.self_penetration for k in best]),
+        simulation=simulation,
+        simulated=simulated,
+        held=held,
     )

@@ -1,0 +1,338 @@
+r"""Gauss–Newton refinement of a hand grasp: pads on the surface, nothing inside anything.
+
+A hand grasp is the hand's posture ``θ`` and the object's pose relative to the palm. The
+refinement moves both to drive three sets of residuals, in metres, to zero
+(docs/conventions.md §12):
+
+- **Pad gaps** ``w_pad (d_f − d*)``: per finger, the signed distance ``d_f`` between its last
+  link's collision geometry (its pad, :mod:`graspkit.synthesis.hand_priors`) and the object,
+  toward the touching depth ``d* =`` :data:`PAD_DEPTH` (a pad a little inside the surface
+  counts as touching, :data:`~graspkit.scene.TOUCH_DISTANCE`).
+- **Penetrations** ``w_in min(0, d)``: every hand geom against the object.
+- **Self-penetrations** ``w_in min(0, d − g)``: every pair of the hand's geoms that its file
+  lets collide (:class:`~graspkit.scene._hand_file.SelfCollider`), kept a gap
+  ``g =`` :data:`SELF_GAP` apart.
+
+Distances, nearest points ``a`` (on the hand) and ``b`` (on the other body) and unit normals
+``n`` (from ``a`` to ``b``) are MuJoCo's, within :data:`REACH` (a finger farther than that is
+pulled by its tip frame toward its nearest surface point, :meth:`GraspObject.closest`). For a
+link's world spatial Jacobian ``J = (J_v; J_ω)`` (:meth:`Hand.link_jacobians`) a point ``p`` of
+the link moves at ``(J_v − [p]× J_ω) θ̇``; the object turns about its centre of mass ``c`` with
+the world twist ``(v, ω)``, so ``b`` moves at ``v + ω × (b − c)``. Hence
+
+.. math::
+    \partial d / \partial θ = −n^T (J_v − [a]_× J_ω)_{link(a)},\qquad
+    \partial d / \partial (v, ω) = (n^T, ((b − c) × n)^T)
+
+for a hand–object pair, and ``∂d/∂θ = n^T (J(b) − J(a))`` for a pair of the hand's own links.
+Each step solves the damped normal equations ``(JᵀJ + λ (diag JᵀJ + I)) δ = −Jᵀ r``
+(Levenberg–Marquardt: λ shrinks after a step that lowers ``½|r|²`` and grows, the step
+undone, after one that does not), scaled to at most :data:`MAX_JOINT_STEP` rad per joint,
+:data:`MAX_SHIFT` m and :data:`MAX_TURN` rad for the object, and clipped to the joint limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from graspkit.geometry.spatial import inverse_transform, rotation_about
+from graspkit.scene import Scene
+from graspkit.scene._model import OBJECT_BODY, QposLayout, build_spec, compile_spec, link_table
+from graspkit.scene._model import object_pose as place_object
+from graspkit.synthesis.hand_priors import HandPriors
+
+__all__ = [
+    "ITERATIONS",
+    "MAX_JOINT_STEP",
+    "MAX_SHIFT",
+    "MAX_TURN",
+    "PAD_DEPTH",
+    "REACH",
+    "SELF_GAP",
+    "GraspRefiner",
+    "Refined",
+]
+
+REACH = 0.03
+"""Distance (m) within which MuJoCo reports a hand geom's distance to the object."""
+
+PAD_DEPTH = -1e-4
+"""The pad gap the refinement aims at (m): a tenth of a millimetre inside the surface."""
+
+SELF_GAP = 2e-3
+"""Gap (m) the refinement keeps between the hand's own links."""
+
+PAD_WEIGHT = 1.0
+"""Weight of the pad gaps."""
+
+INSIDE_WEIGHT = 3.0
+"""Weight of the penetrations (object and self)."""
+
+ITERATIONS = 40
+"""Gauss–Newton steps at most."""
+
+MAX_JOINT_STEP = 0.15
+"""Largest joint motion of one step (rad, or m for a slide joint)."""
+
+MAX_SHIFT = 0.01
+"""Largest object translation of one step (m)."""
+
+MAX_TURN = 0.1
+"""Largest object rotation of one step (rad)."""
+
+DAMPING = 1e-3
+"""Starting Levenberg–Marquardt damping λ."""
+
+CONVERGED = 2e-4
+"""A refinement stops when every residual is below this (m)."""
+
+
+@dataclass(frozen=True)
+class Refined:
+    """Where a refinement ended.
+
+    Attributes
+    ----------
+    theta : ndarray, shape (N,)
+    palm_pose : ndarray, shape (4, 4)
+        The palm in the object frame.
+    pad_gaps : ndarray, shape (k,)
+        Per finger, its pad's signed distance to the object (m; ``inf`` beyond reach).
+    penetration : float
+        Deepest penetration of the hand into the object (m, ≥ 0).
+    self_penetration : float
+        Deepest penetration of the hand into itself (m, ≥ 0).
+    iterations : int
+        Steps taken.
+
+    """
+
+    theta: NDArray[np.float64]
+    palm_pose: NDArray[np.float64]
+    pad_gaps: NDArray[np.float64]
+    penetration: float
+    self_penetration: float
+    iterations: int
+
+
+@dataclass
+class _Rows:
+    """Residuals and their Jacobian rows, as one step collects them."""
+
+    values: list[float]
+    pairs: list[tuple[Any, ...]]  # (weight, kind, link_a, a, link_b, b, normal)
+
+
+class GraspRefiner:
+    """The refinement of hand grasps in one scene (module docstring).
+
+    Parameters
+    ----------
+    scene : Scene
+        The hand and the object.
+    priors : HandPriors
+        The hand's pads.
+
+    """
+
+    def __init__(self, scene: Scene, priors: HandPriors) -> None:
+        import mujoco
+
+        self._mj = mujoco
+        self.scene, self.hand = scene, scene.hand
+        spec = build_spec(self.hand, scene.object)
+        for geom in spec.body(OBJECT_BODY).geoms:
+            geom.margin = REACH
+        self.model = compile_spec(spec, self.hand)
+        self.data = mujoco.MjData(self.model)
+        self._layout = QposLayout(self.model, self.hand)
+        body = int(self.model.body(OBJECT_BODY).id)
+        self._object_geoms = {
+            g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == body
+        }
+        self._links = link_table(self.model, self.hand)
+        self._pads = {pad: finger for finger, pad in enumerate(priors.pads)}
+        self._self = scene.self_collider_with_margin(SELF_GAP + 2e-3)
+        self._tips = [f.tip for f in self.hand.fingers]
+
+    def _object_pairs(self, theta: NDArray, pose: NDArray) -> tuple[list, dict]:
+        """Hand–object pairs within reach: all of them, and per finger its pad's nearest."""
+        mj, model, data = self._mj, self.model, self.data
+        self._layout.write(data.qpos, pose, theta)
+        mj.mj_fwdPosition(model, data)
+        pairs, pads = [], {}
+        for index in range(data.ncon):
+            contact = data.contact[index]
+            first, second = int(contact.geom1), int(contact.geom2)
+            if first in self._object_geoms:
+                hand_geom, sign = second, -1.0
+            elif second in self._object_geoms:
+                hand_geom, sign = first, 1.0
+            else:
+                continue
+            distance = float(contact.dist)
+            normal = sign * np.array(contact.frame[:3])  # from the hand into the object
+            centre = np.array(contact.pos)
+            link = self._links.get(int(model.geom_bodyid[hand_geom]), (None, 0))
+            item = (
+                distance,
+                link,
+                centre - 0.5 * distance * normal,
+                centre + 0.5 * distance * normal,
+                normal,
+            )
+            pairs.append(item)
+            finger = self._pads.get(link)
+            if finger is not None and distance < pads.get(finger, (np.inf,))[0]:
+                pads[finger] = item
+        return pairs, pads
+
+    def _far_pad(self, finger: int, theta: NDArray, pose: NDArray) -> tuple:
+        """A pad beyond reach: its tip frame and the object's nearest surface point."""
+        tip = self.hand.fingertip_poses(theta)[finger][:3, 3]
+        to_object = inverse_transform(pose)
+        local = to_object[:3, :3] @ tip + to_object[:3, 3]
+        nearest, _ = self.scene.object.closest(local)
+        nearest = pose[:3, :3] @ nearest + pose[:3, 3]
+        gap = nearest - tip
+        distance = float(np.linalg.norm(gap))
+        normal = gap / distance if distance > 0 else np.zeros(3)
+        return distance, self._pad_link(finger), tip, nearest, normal
+
+    def _pad_link(self, finger: int) -> tuple[int, int]:
+        return next(link for link, f in self._pads.items() if f == finger)
+
+    def _collect(self, theta: NDArray, pose: NDArray) -> tuple[_Rows, NDArray, float, float]:
+        """The residuals at ``(θ, g_wo)``, with the pad gaps and the two penetrations."""
+        pairs, pads = self._object_pairs(theta, pose)
+        rows = _Rows([], [])
+        gaps = np.full(len(self._tips), np.inf)
+        for finger in range(len(self._tips)):
+            item = pads.get(finger) or self._far_pad(finger, theta, pose)
+            gaps[finger] = item[0] if finger in pads else np.inf
+            rows.values.append(PAD_WEIGHT * (item[0] - PAD_DEPTH))
+            _, link, a, b, normal = item
+            rows.pairs.append((PAD_WEIGHT, "object", link, a, None, b, normal))
+        deepest = 0.0
+        for distance, link, a, b, normal in pairs:
+            deepest = max(deepest, -distance)
+            if distance < 0 and self._pads.get(link) is None:
+                rows.values.append(INSIDE_WEIGHT * distance)
+                rows.pairs.append((INSIDE_WEIGHT, "object", link, a, None, b, normal))
+        own = 0.0
+        for contact in self._self.contacts(theta):
+            own = max(own, -contact.distance)
+            if contact.distance < SELF_GAP:
+                rows.values.append(INSIDE_WEIGHT * (contact.distance - SELF_GAP))
+                rows.pairs.append(
+                    (
+                        INSIDE_WEIGHT,
+                        "self",
+                        contact.links[0],
+                        contact.point_a,
+                        contact.links[1],
+                        contact.point_b,
+                        contact.normal,
+                    )
+                )
+        return rows, gaps, deepest, own
+
+    def _jacobian(self, theta: NDArray, pose: NDArray, rows: _Rows) -> NDArray[np.float64]:
+        """The residuals' Jacobian in ``(θ, v, ω)`` (module docstring)."""
+        links = sorted(
+            {p[2] for p in rows.pairs} | {p[4] for p in rows.pairs if p[1] == "self"},
+            key=lambda link: (-1 if link[0] is None else link[0], link[1]),
+        )
+        spatial = dict(zip(links, self.hand.link_jacobians(theta, links), strict=True))
+        centre = pose[:3, :3] @ self.scene.object.center_of_mass + pose[:3, 3]
+        count = self.hand.num_joints
+        out = np.zeros((len(rows.pairs), count + 6))
+
+        def point(link: tuple, p: NDArray) -> NDArray:
+            j = spatial[link]
+            return j[:3] - np.cross(p, j[3:].T).T
+
+        for row, (weight, kind, link_a, a, second, b, normal) in enumerate(rows.pairs):
+            if kind == "self":
+                out[row, :count] = weight * normal @ (point(second, b) - point(link_a, a))
+            else:
+                out[row, :count] = -weight * normal @ point(link_a, a)
+                out[row, count : count + 3] = weight * normal
+                out[row, count + 3 :] = weight * np.cross(b - centre, normal)
+        return out
+
+    def refine(
+        self,
+        theta: NDArray[np.float64],
+        palm_pose: NDArray[np.float64],
+        iterations: int = ITERATIONS,
+    ) -> Refined:
+        """Refine one grasp from ``(θ, palm pose)`` (module docstring).
+
+        Parameters
+        ----------
+        theta : ndarray, shape (N,)
+            The start posture, within the joint limits.
+        palm_pose : ndarray, shape (4, 4)
+            The start palm pose in the object frame.
+        iterations : int
+            Steps at most.
+
+        Returns
+        -------
+        Refined
+
+        """
+        hand = self.hand
+        lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
+        theta = hand.check_joint_limits(theta).copy()
+        pose = place_object(hand, palm_pose)
+        rows, gaps, deepest, own = self._collect(theta, pose)
+        cost = float(np.sum(np.square(rows.values)))
+        damping, steps = DAMPING, 0
+        count = hand.num_joints
+        for steps in range(1, iterations + 1):  # noqa: B007 (the count is returned)
+            if max(np.abs(rows.values), default=0.0) < CONVERGED:
+                break
+            jacobian = self._jacobian(theta, pose, rows)
+            normal = jacobian.T @ jacobian
+            gradient = jacobian.T @ np.asarray(rows.values)
+            system = normal + damping * (np.diag(np.diag(normal)) + np.eye(count + 6))
+            step = -np.linalg.solve(system, gradient)
+            scale = max(
+                1.0,
+                float(np.max(np.abs(step[:count]), initial=0.0)) / MAX_JOINT_STEP,
+                float(np.linalg.norm(step[count : count + 3])) / MAX_SHIFT,
+                float(np.linalg.norm(step[count + 3 :])) / MAX_TURN,
+            )
+            step /= scale
+            trial_theta = np.clip(theta + step[:count], lower, upper)
+            trial_pose = _moved(
+                pose, step[count : count + 3], step[count + 3 :], self.scene.object.center_of_mass
+            )
+            trial = self._collect(trial_theta, trial_pose)
+            trial_cost = float(np.sum(np.square(trial[0].values)))
+            if trial_cost < cost:
+                theta, pose, cost = trial_theta, trial_pose, trial_cost
+                rows, gaps, deepest, own = trial
+                damping = max(damping / 3.0, 1e-7)
+            else:
+                damping *= 4.0
+                if damping > 1e4:
+                    break
+        return Refined(theta, inverse_transform(pose) @ hand.base, gaps, deepest, own, steps)
+
+
+def _moved(pose: NDArray, shift: NDArray, turn: NDArray, centre: NDArray) -> NDArray[np.float64]:
+    """The object pose ``g_wo`` moved by the world twist ``(v, ω)`` about its centre of mass."""
+    world_centre = pose[:3, :3] @ centre + pose[:3, 3]
+    angle = float(np.linalg.norm(turn))
+    rotation = rotation_about(turn / angle, angle) if angle > 0 else np.eye(3)
+    out = pose.copy()
+    out[:3, :3] = rotation @ pose[:3, :3]
+    out[:3, 3] = rotation @ (pose[:3, 3] - world_centre) + world_centre + shift
+    return out
