@@ -296,7 +296,13 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
     # −y): force closure, every contact on the ball's surface, none deeper than the limit.
     opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
-        in_scene, budget=3, seed=0, top=3, theta0=opening, approach=(0.0, -1.0, 0.0)
+        in_scene,
+        budget=3,
+        seed=0,
+        top=3,
+        theta0=opening,
+        approach=(0.0, -1.0, 0.0),
+        method="close",
     )
     assert found.grasps and np.all(found.closure) and np.all(found.penetration <= 1e-3)
     for grasp in found.grasps:
@@ -323,7 +329,13 @@ def test_shadow_hand_contacts_on_a_mesh_match_trimesh() -> None:
     in_scene = scene.Scene(shadow, objects.from_trimesh(box))
     opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
-        in_scene, budget=3, seed=0, top=3, theta0=opening, approach=(0.0, -1.0, 0.0)
+        in_scene,
+        budget=3,
+        seed=0,
+        top=3,
+        theta0=opening,
+        approach=(0.0, -1.0, 0.0),
+        method="close",
     )
     contacts = [c for grasp in found.grasps for c in grasp.scene_contacts]
     assert len(contacts) >= 3 and {c.finger for c in contacts} - {None}

@@ -41,7 +41,10 @@ One module per job:
 - :mod:`~graspkit.synthesis.climb`: the climb, the default proposer;
 - :mod:`~graspkit.synthesis.learned`: the learned proposer;
 - :mod:`~graspkit.synthesis.palm_search`: :func:`hand_search`, :class:`HandSearchResult` and
-  :func:`default_palm_pose`.
+  :func:`default_palm_pose`;
+- :mod:`~graspkit.synthesis.hand_priors`: :func:`hand_priors`, a hand's approach axis, opening
+  posture and pads inferred from its model;
+- :mod:`~graspkit.synthesis.refinement`: the Gauss–Newton refinement of palm and joints.
 """
 
 from graspkit.synthesis.climb import (
@@ -60,6 +63,7 @@ from graspkit.synthesis.contact_search import (
     SearchResult,
     search,
 )
+from graspkit.synthesis.hand_priors import HandPriors, hand_priors
 from graspkit.synthesis.learned import LEARNED_CANDIDATES, LEARNED_STEPS
 from graspkit.synthesis.palm_search import HandSearchResult, default_palm_pose, hand_search
 from graspkit.synthesis.sampling import (
@@ -87,11 +91,13 @@ __all__ = [
     "STEP_END",
     "STEP_START",
     "TOP",
+    "HandPriors",
     "HandSearchResult",
     "Progress",
     "SearchResult",
     "antipodal",
     "default_palm_pose",
+    "hand_priors",
     "hand_search",
     "random_grasps",
     "search",

@@ -156,6 +156,18 @@ class HandSearchResult:
     simulated: int = 0
     held: int = 0
 
+    def records(self) -> list[BenchmarkGrasp]:
+        """The grasps as DexGraspBench stores them, for :func:`graspkit.sim.write_dexgraspbench`.
+
+        Each with its palm pose, and its pre-grasp, grasp and squeeze postures as returned.
+        """
+        return [
+            _record(grasp, pregrasp, squeeze)
+            for grasp, pregrasp, squeeze in zip(
+                self.grasps, self.pregrasps, self.squeezes, strict=True
+            )
+        ]
+
     @property
     def held_share(self) -> float:
         """Share of the simulated candidates that held (NaN without validation)."""
@@ -513,7 +525,7 @@ def _validated(
     simulated = 0
     while simulated < len(ranked) and len(held) < top:
         batch = ranked[simulated : simulated + top]
-        records = [_record(k, protocol) for k in batch]
+        records = [_record(k.result.grasp, k.pregrasp, k.squeeze) for k in batch]
         outcome = simulate(records, protocol=protocol, workers=workers)
         held.extend((k, i, outcome) for i, k in enumerate(batch) if outcome.success[i])
         simulated += len(batch)
@@ -528,10 +540,10 @@ def _validated(
     return [k for k, _, _ in held], simulation, simulated, count
 
 
-def _record(kept: _Kept, protocol: DexGraspBench) -> BenchmarkGrasp:
-    """A kept grasp as the benchmark stores it: its pre-grasp, grasp and squeeze."""
-    record = BenchmarkGrasp.from_hand_grasp(kept.result.grasp, protocol.pregrasp_distance)
-    return replace(record, pregrasp=kept.pregrasp, squeeze=kept.squeeze)
+def _record(grasp: HandGrasp, pregrasp: NDArray, squeeze: NDArray) -> BenchmarkGrasp:
+    """A hand grasp as the benchmark stores it, with the pre-grasp and squeeze given."""
+    record = BenchmarkGrasp.from_hand_grasp(grasp, 0.0)  # the palm, the object, the grasp
+    return replace(record, pregrasp=np.asarray(pregrasp), squeeze=np.asarray(squeeze))
 
 
 def _result(

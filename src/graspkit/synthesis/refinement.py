@@ -72,6 +72,7 @@ PAD_WEIGHT = 1.0
 INSIDE_WEIGHT = 3.0
 """Weight of the penetrations (object and self)."""
 
+
 ITERATIONS = 40
 """Gauss–Newton steps at most."""
 
@@ -125,6 +126,16 @@ class _Rows:
 
     values: list[float]
     pairs: list[tuple[Any, ...]]  # (weight, kind, link_a, a, link_b, b, normal)
+
+    @property
+    def vector(self) -> NDArray[np.float64]:
+        """The residuals as an array."""
+        return np.asarray(self.values, dtype=float)
+
+    @property
+    def clear(self) -> bool:
+        """Whether every pad touches and nothing penetrates (the pairs' residuals vanish)."""
+        return max(np.abs(self.values), default=0.0) < CONVERGED
 
 
 class GraspRefiner:
@@ -288,19 +299,27 @@ class GraspRefiner:
 
         """
         hand = self.hand
-        lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
         theta = hand.check_joint_limits(theta).copy()
         pose = place_object(hand, palm_pose)
-        rows, gaps, deepest, own = self._collect(theta, pose)
-        cost = float(np.sum(np.square(rows.values)))
+        theta, pose, steps = self._descend(theta, pose, iterations)
+        _, gaps, deepest, own = self._collect(theta, pose)
+        return Refined(theta, inverse_transform(pose) @ hand.base, gaps, deepest, own, steps)
+
+    def _descend(
+        self, theta: NDArray, pose: NDArray, iterations: int
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+        """Levenberg–Marquardt steps from ``(θ, g_wo)``; where they end and how many."""
+        lower, upper = self.hand.joint_limits[:, 0], self.hand.joint_limits[:, 1]
+        rows = self._collect(theta, pose)[0]
+        cost = float(np.sum(np.square(rows.vector)))
         damping, steps = DAMPING, 0
-        count = hand.num_joints
+        count = self.hand.num_joints
         for steps in range(1, iterations + 1):  # noqa: B007 (the count is returned)
-            if max(np.abs(rows.values), default=0.0) < CONVERGED:
+            if rows.clear:
                 break
             jacobian = self._jacobian(theta, pose, rows)
             normal = jacobian.T @ jacobian
-            gradient = jacobian.T @ np.asarray(rows.values)
+            gradient = jacobian.T @ rows.vector
             system = normal + damping * (np.diag(np.diag(normal)) + np.eye(count + 6))
             step = -np.linalg.solve(system, gradient)
             scale = max(
@@ -314,17 +333,16 @@ class GraspRefiner:
             trial_pose = _moved(
                 pose, step[count : count + 3], step[count + 3 :], self.scene.object.center_of_mass
             )
-            trial = self._collect(trial_theta, trial_pose)
-            trial_cost = float(np.sum(np.square(trial[0].values)))
+            trial = self._collect(trial_theta, trial_pose)[0]
+            trial_cost = float(np.sum(np.square(trial.vector)))
             if trial_cost < cost:
-                theta, pose, cost = trial_theta, trial_pose, trial_cost
-                rows, gaps, deepest, own = trial
+                theta, pose, cost, rows = trial_theta, trial_pose, trial_cost, trial
                 damping = max(damping / 3.0, 1e-7)
             else:
                 damping *= 4.0
                 if damping > 1e4:
                     break
-        return Refined(theta, inverse_transform(pose) @ hand.base, gaps, deepest, own, steps)
+        return theta, pose, steps
 
 
 def _moved(pose: NDArray, shift: NDArray, turn: NDArray, centre: NDArray) -> NDArray[np.float64]:

@@ -1,0 +1,218 @@
+"""The hand search on any hand: inferred priors, self-penetration, the Gauss–Newton refinement
+against finite differences, validated grasps and the motion they replay."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from graspkit import hand, objects, scene, sim, synthesis
+from graspkit.scene._hand_file import reference_posture
+from graspkit.sim.postures import clip_to_limits, pregrasp_posture
+from graspkit.synthesis import palm_search
+from graspkit.synthesis.hand_priors import hand_priors
+from graspkit.synthesis.refinement import GraspRefiner, _moved
+from tests.test_hand_real import ALLEGRO, SHADOW_REACH
+
+THREE = hand.models.load("three_finger")
+
+
+def _tips(h, theta):
+    return palm_search._tips_in_palm(scene.Scene(h, objects.Sphere(0.03)), theta)
+
+
+def test_three_finger_priors_have_the_closed_forms_of_its_symmetry() -> None:
+    # Three identical fingers at 120° about the palm's z: the grasp centre and the approach lie
+    # on that axis, every abduction is a spread (sign 0, mid-range), and the opening posture
+    # puts every fingertip farther from the axis than at mid-range.
+    # (To 1e-6: the file writes the fingers' 120° placements to its own few decimals.)
+    priors = hand_priors(THREE)
+    np.testing.assert_allclose(priors.approach, [0.0, 0.0, 1.0], atol=1e-6)
+    np.testing.assert_allclose(priors.centre[:2], 0.0, atol=1e-6)
+    abduct = [i for i, n in enumerate(THREE.joint_names) if "abduct" in n]
+    assert np.all(priors.closing[abduct] == 0)
+    np.testing.assert_allclose(priors.opening[abduct], THREE.neutral_theta()[abduct])
+    radius = lambda theta: np.linalg.norm(_tips(THREE, theta)[:, :2], axis=1)  # noqa: E731
+    assert np.all(radius(priors.opening) > radius(THREE.neutral_theta()) + 1e-3)
+    assert priors.pads == ((0, 3), (1, 3), (2, 3))
+
+
+@pytest.mark.skipif(SHADOW_REACH is None, reason="needs gymnasium-robotics (the test extra)")
+def test_shadow_priors_face_the_palm_and_open_the_fingers() -> None:
+    # The Shadow hand's palm faces its −y with the fingers along +z (the file's frames): the
+    # inferred approach is within 10° of −y; every finger flexion joint closes with +θ and the
+    # opening posture is between its lower limit and mid-range.
+    shadow = hand.load(SHADOW_REACH)
+    priors = hand_priors(shadow)
+    assert np.degrees(np.arccos(priors.approach @ [0.0, -1.0, 0.0])) < 10.0
+    for name in ("FF", "MF", "RF", "LF"):
+        for joint in (2, 1):
+            index = shadow.joint_names.index(f"robot0:{name}J{joint}")
+            low, high = shadow.joint_limits[index]
+            assert priors.closing[index] == 1
+            assert low < priors.opening[index] < 0.5 * (low + high)
+    # Overrides are taken as they are.
+    given = synthesis.hand_priors(shadow, shadow.neutral_theta(), (0.0, 0.0, 2.0))
+    np.testing.assert_allclose(given.approach, [0.0, 0.0, 1.0])
+    np.testing.assert_allclose(given.opening, shadow.neutral_theta())
+
+
+@pytest.mark.skipif(SHADOW_REACH is None, reason="needs gymnasium-robotics (the test extra)")
+def test_self_penetration_finds_crossed_fingers_and_nothing_at_rest() -> None:
+    shadow = hand.load(SHADOW_REACH)
+    in_scene = scene.Scene(shadow, objects.Sphere(0.03))
+    rest = reference_posture(shadow)
+    assert in_scene.self_penetration(rest, np.eye(4)) == 0.0
+    crossed = rest.copy()  # the fore and middle fingers spread toward each other
+    crossed[shadow.joint_names.index("robot0:FFJ3")] = -0.349
+    crossed[shadow.joint_names.index("robot0:MFJ3")] = 0.349
+    depth = in_scene.self_penetration(crossed, np.eye(4))
+    assert depth > 1e-3
+    _, pair = in_scene.self_collider.penetration(crossed)
+    assert "ffproximal" in pair or "ffknuckle" in pair or "ffmiddle" in pair
+    # MuJoCo's own answer on the hand's file alone agrees on the deepest pair's depth.
+    import mujoco
+
+    model = mujoco.MjModel.from_xml_path(str(SHADOW_REACH))
+    data = mujoco.MjData(model)
+    for name, value in shadow.file_positions(crossed).items():
+        data.qpos[model.joint(name).qposadr[0]] = value
+    mujoco.mj_forward(model, data)
+    names = [
+        [model.body(model.geom_bodyid[g]).name for g in (c.geom1, c.geom2)]
+        for c in data.contact[: data.ncon]
+    ]
+    deepest = max(
+        (
+            -c.dist
+            for c, pair in zip(data.contact[: data.ncon], names, strict=True)
+            if all(n.startswith("robot0:") for n in pair)
+        ),
+        default=0.0,
+    )
+    assert depth == pytest.approx(deepest, abs=1e-6)
+
+
+@pytest.mark.skipif(ALLEGRO is None, reason="needs example-robot-data (the test extra)")
+def test_link_pairs_overlapping_at_rest_are_part_of_the_model() -> None:
+    # The URDF Allegro hand's thumb base sinks 6.8 mm into the palm at every posture: the pair
+    # is left out (as MuJoCo leaves a parent and its child), the thumb tip in the palm is not.
+    allegro = hand.load(ALLEGRO)
+    in_scene = scene.Scene(allegro, objects.Sphere(0.03))
+    assert ("palm_link", "link_13.0") in in_scene.self_collider.built_in
+    assert in_scene.self_penetration(reference_posture(allegro), np.eye(4)) == 0.0
+    closed = allegro.joint_limits[:, 1]
+    assert in_scene.self_penetration(closed, np.eye(4)) > 1e-2
+
+
+def _start(in_scene, priors, seed: int):
+    points, normals = in_scene.object.sample_surface(1, seed=seed)
+    rotation = palm_search._palm_rotation(priors.approach, normals[0], 0.4)
+    reach = float(np.max(np.linalg.norm(_tips(in_scene.hand, priors.opening), axis=1)))
+    return palm_search._backed_off(
+        in_scene, priors.opening, rotation, priors.centre, reach, points[0], normals[0]
+    )
+
+
+def test_refinement_jacobian_matches_finite_differences() -> None:
+    # Part way through a refinement (pads near, some touching), every residual's row against
+    # central differences of the residuals in θ and in the object's twist (v, ω).
+    ball = objects.Sphere(0.035)
+    in_scene = scene.Scene(THREE, ball)
+    priors = hand_priors(THREE)
+    refiner = GraspRefiner(in_scene, priors)
+    start = _start(in_scene, priors, seed=4)
+    partway = refiner.refine(priors.opening, start, iterations=4)
+    theta, pose = partway.theta, in_scene.object_pose(partway.palm_pose)
+    rows = refiner._collect(theta, pose)[0]
+    analytic = refiner._jacobian(theta, pose, rows)
+    count, step = THREE.num_joints, 1e-6
+    numeric = np.zeros_like(analytic)
+    for column in range(count + 6):
+        delta = np.zeros(count + 6)
+        delta[column] = step
+
+        def residuals(sign: float, delta: np.ndarray = delta) -> np.ndarray:
+            moved = _moved(
+                pose,
+                sign * delta[count : count + 3],
+                sign * delta[count + 3 :],
+                ball.center_of_mass,
+            )
+            return refiner._collect(theta + sign * delta[:count], moved)[0].vector
+
+        numeric[:, column] = (residuals(1.0) - residuals(-1.0)) / (2.0 * step)
+    assert len(rows.values) > 3  # pads and penetrations both
+    np.testing.assert_allclose(analytic, numeric, atol=1e-5)
+
+
+def test_refinement_puts_every_pad_on_the_ball_with_nothing_inside() -> None:
+    ball = objects.Sphere(0.035)
+    in_scene = scene.Scene(THREE, ball)
+    priors = hand_priors(THREE)
+    refined = GraspRefiner(in_scene, priors).refine(priors.opening, _start(in_scene, priors, 4))
+    assert np.all(np.abs(refined.pad_gaps) <= 3e-4)
+    assert refined.penetration <= 3e-4 and refined.self_penetration == 0.0
+    touching = {c.finger for c in in_scene.touching(refined.theta, refined.palm_pose)}
+    assert touching == {0, 1, 2}
+
+
+def _check_motion(found, in_scene, protocol) -> None:
+    """Every returned grasp's postures: clear of the object and of the hand itself."""
+    for grasp, pre, theta, squeeze, pose in zip(
+        found.grasps, found.pregrasps, found.thetas, found.squeezes, found.palm_poses, strict=True
+    ):
+        for posture in (pre, theta, squeeze):
+            assert in_scene.self_penetration(posture, pose) <= 1e-3
+        for posture in (pre, theta):
+            deepest = min(in_scene.finger_distances(posture, pose).values(), default=np.inf)
+            assert deepest >= -1e-3
+        expected = pregrasp_posture(grasp, in_scene.object_pose(pose), protocol.pregrasp_distance)
+        np.testing.assert_allclose(pre, expected)
+        shares = [
+            clip_to_limits(in_scene.hand, theta + s * (theta - pre))
+            for s in palm_search.SQUEEZE_SHARES
+        ]
+        assert any(np.allclose(squeeze, s) for s in shares)
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        "three_finger",
+        pytest.param(
+            "shadow",
+            marks=pytest.mark.skipif(
+                SHADOW_REACH is None, reason="needs gymnasium-robotics (the test extra)"
+            ),
+        ),
+    ],
+)
+def test_validated_search_on_a_sphere_returns_held_grasps_whose_motion_replays(
+    name: str, tmp_path
+) -> None:
+    h = THREE if name == "three_finger" else hand.load(SHADOW_REACH)
+    in_scene = scene.Scene(h, objects.Sphere(0.04))
+    protocol = sim.DexGraspBench()
+    found = synthesis.hand_search(in_scene, 8, top=3, seed=0, validate=True, workers=1)
+    assert len(found.grasps) >= 1 and found.simulated >= len(found.grasps)
+    assert found.held >= len(found.grasps) and 0 < found.held_share <= 1
+    assert np.all(found.simulation.success)
+    _check_motion(found, in_scene, protocol)
+    # The motion as the benchmark stores it replays to the same answer.
+    files = sim.write_dexgraspbench(found.records(), tmp_path)
+    again = sim.evaluate(
+        [sim.read_dexgraspbench(f, h)[0] for f in files], protocol=protocol, workers=1
+    )
+    assert np.all(again.success)
+
+
+def test_unvalidated_search_returns_the_motion_too_and_method_close_is_kept() -> None:
+    in_scene = scene.Scene(THREE, objects.Sphere(0.04))
+    found = synthesis.hand_search(in_scene, 6, top=3, seed=1)
+    assert found.simulation is None and found.simulated == 0 and np.isnan(found.held_share)
+    _check_motion(found, in_scene, sim.DexGraspBench())
+    closed = synthesis.hand_search(in_scene, 6, top=3, seed=1, method="close")
+    assert len(closed.grasps) >= 1 and closed.pregrasps.shape == closed.thetas.shape
+    with pytest.raises(Exception, match="method"):
+        synthesis.hand_search(in_scene, 6, method="anneal")
