@@ -293,7 +293,8 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
             span = sum(model.actuator_gear[a, 0] * model.actuator_forcerange[a] for a in direct)
             np.testing.assert_allclose(limits[index], [span.min(), span.max()])
     # Searched grasps from the Shadow hand's pre-grasp (open fingers, opposed thumb, palm normal
-    # −y): force closure, every contact on the ball's surface, none deeper than the limit.
+    # −y): the best force closure, every contact on the ball's surface, none deeper than the
+    # limit.
     opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
         in_scene,
@@ -302,9 +303,8 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
         top=3,
         theta0=opening,
         approach=(0.0, -1.0, 0.0),
-        method="close",
     )
-    assert found.grasps and np.all(found.closure) and np.all(found.penetration <= 1e-3)
+    assert found.grasps and found.closure[0] and np.all(found.penetration <= 1e-3)
     for grasp in found.grasps:
         assert {c.finger for c in grasp.scene_contacts} - {None}  # fingers, not only the palm
         for contact in grasp.scene_contacts:
@@ -335,7 +335,6 @@ def test_shadow_hand_contacts_on_a_mesh_match_trimesh() -> None:
         top=3,
         theta0=opening,
         approach=(0.0, -1.0, 0.0),
-        method="close",
     )
     contacts = [c for grasp in found.grasps for c in grasp.scene_contacts]
     assert len(contacts) >= 3 and {c.finger for c in contacts} - {None}

@@ -117,12 +117,23 @@ def add_parser(commands: Any) -> None:
     parser.add_argument(
         "--budget",
         type=integer(1, MAX_HAND_BUDGET),
-        help="close-and-score evaluations of the search (with --search; default: hand_search's)",
+        help="candidates the search makes and scores (with --search; default: hand_search's)",
     )
     parser.add_argument(
         "--top",
         type=integer(1),
         help="grasps the search reports (with --search; default: hand_search's)",
+    )
+    parser.add_argument(
+        "--validate",
+        action="store_true",
+        help="with --search: simulate the candidates under sim.DexGraspBench() (the benchmark's "
+        "protocol), best first, keep only held ones and print the held share",
+    )
+    parser.add_argument(
+        "--workers",
+        type=integer(1),
+        help="processes for --validate's simulation (default: one per core)",
     )
     seed_option(parser, "seed of the search's random choices (with --search)")
     parser.add_argument(
@@ -130,8 +141,8 @@ def add_parser(commands: Any) -> None:
         type=float,
         nargs=3,
         metavar=("X", "Y", "Z"),
-        help="the palm's approach axis in palm coordinates (with --search; default: from the "
-        "palm to the fingertips' centroid); --theta is then the opening posture",
+        help="the palm's approach axis in palm coordinates (with --search; default: inferred "
+        "from the hand, graspkit.synthesis.hand_priors); --theta is then the opening posture",
     )
     parser.add_argument("--out", help=f"also write the contacts table: {TABLES}")
     parser.add_argument("--plot", help=f"also draw the hand grasp: {PICTURES}")
@@ -194,6 +205,8 @@ def _check_options(args: argparse.Namespace) -> None:
                 ("--budget", args.budget),
                 ("--top", args.top),
                 ("--approach", args.approach),
+                ("--validate", args.validate or None),
+                ("--workers", args.workers),
             )
             if value is not None
         ]
@@ -204,11 +217,14 @@ def _check_options(args: argparse.Namespace) -> None:
 def _search(scene: Any, args: argparse.Namespace, models: Any, theta: Any) -> Any:
     """Run :func:`graspkit.synthesis.hand_search` with the command's options.
 
-    ``--theta`` is the opening posture and ``--approach`` the palm's approach axis.
+    ``--theta`` is the opening posture and ``--approach`` the palm's approach axis (both
+    inferred by the search where not given); ``--validate`` simulates the candidates.
     """
     from graspkit import synthesis
 
-    options: dict[str, Any] = {"seed": args.seed}
+    options: dict[str, Any] = {"seed": args.seed, "validate": args.validate}
+    if args.workers is not None:
+        options["workers"] = args.workers
     if args.budget is not None:
         options["budget"] = args.budget
     if args.top is not None:
@@ -278,9 +294,10 @@ def grasp(args: argparse.Namespace) -> int:
     scene = scenes.Scene(loaded, obj)
     found, reasons = None, None
     if args.search:
-        found = _search(scene, args, models, theta)
+        found = _search(scene, args, models, None if args.theta is None else theta)
         if len(found.scores) == 0:
-            raise InputError("--search: no palm pose closed to a grasp; try a larger --budget")
+            what = "held in simulation" if args.validate else "made a grasp"
+            raise InputError(f"--search: no palm pose {what}; try a larger --budget")
         pose = np.asarray(found.palm_poses[0], dtype=float)
         quaternion = spatial.quaternion_from_rotation(pose[:3, :3])
         theta = np.asarray(found.thetas[0], dtype=float)
@@ -305,6 +322,13 @@ def grasp(args: argparse.Namespace) -> int:
     )
     if found is not None:
         report["search"] = hand_search_rows(found)
+        if args.validate:
+            report["validation"] = {
+                "protocol": "DexGraspBench",
+                "simulated": found.simulated,
+                "held": found.held,
+                "held_share": found.held_share,
+            }
     if args.out:
         write_table(
             args.out,
@@ -322,6 +346,11 @@ def grasp(args: argparse.Namespace) -> int:
             from graspkit.io.grasp_report import hand_search_table
 
             text = hand_search_table(args.hand, args.object, found) + "\n\nBest:\n" + text
+            if args.validate:
+                text = (
+                    f"Validated under DexGraspBench: {found.held} of {found.simulated} simulated "
+                    f"candidates held ({100.0 * found.held_share:.1f} %)\n\n" + text
+                )
         print(text)
     computable = bool(np.isfinite(evaluation.epsilon))
     return warn_not_computable(0 if computable else 1, 1, "epsilon")
