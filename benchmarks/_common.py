@@ -67,6 +67,30 @@ def shadow_hand() -> Path:
     return Path(spec.submodule_search_locations[0]) / "envs" / "assets" / "hand" / "reach.xml"
 
 
+def allegro_hand() -> Path:
+    """example-robot-data's right Allegro hand URDF (a cmeel package), found by its metadata."""
+    import importlib.metadata
+
+    try:
+        files = importlib.metadata.files("example-robot-data") or []
+    except importlib.metadata.PackageNotFoundError:
+        files = []
+    for file in files:
+        if str(file).endswith("allegro_hand_description/urdf/allegro_right_hand.urdf"):
+            return Path(str(file.locate()))
+    raise SystemExit("needs example-robot-data (the test extra): pip install example-robot-data")
+
+
+def test_hand(name: str):
+    """One of the three test hands by name (``three_finger``, ``shadow``, ``allegro``), as its
+    file is: no pre-grasp, no approach axis."""
+    from graspkit import hand
+
+    if name == "three_finger":
+        return hand.models.load("three_finger")
+    return hand.load(shadow_hand() if name == "shadow" else allegro_hand())
+
+
 def load_hand(name: str):
     """The hand and its (theta0, approach) for the search; None means graspkit's defaults."""
     from graspkit import hand

@@ -831,12 +831,27 @@ def test_cli_lists_the_palm_tips_joints_and_couplings(
 # --------------------------------------------------------------------------------------------
 
 
-def test_connect_equality_is_refused_naming_it(capsys: pytest.CaptureFixture) -> None:
-    with pytest.raises(InputError, match="loop") as caught:
-        hand.load(DATA / "connect.xml")
-    assert "\n" not in str(caught.value)
-    assert main(["hand", str(DATA / "connect.xml")]) == 2
-    assert "loop" in capsys.readouterr().err
+def test_connect_equality_closes_a_loop_that_the_loader_solves() -> None:
+    # Two fingers whose tips a connect equality joins: one loop of three hinges, two effective
+    # constraints in the plane: one coordinate. From the connected link up, a_dip is solved
+    # first; a_flex moves the connected point as a_dip does where finger a is straight (at
+    # qpos0), so b_flex is the second; at every a_flex MuJoCo's own kinematics puts the
+    # connect's two points together.
+    looped = hand.load(DATA / "connect.xml")
+    assert looped.joint_names == ["a_flex"]
+    assert looped.joints.loops[0].dependent == ("a_dip", "b_flex")
+    model = mujoco.MjModel.from_xml_path(str(DATA / "connect.xml"))
+    data = mujoco.MjData(model)
+    eq = model.equality("loop")
+    for value in (0.0, 0.1, 0.3):
+        for name, angle in looped.file_positions(np.array([value])).items():
+            data.qpos[model.joint(name).qposadr[0]] = angle
+        mujoco.mj_kinematics(model, data)
+        ends = [
+            data.xmat[int(b)].reshape(3, 3) @ eq.data[k : k + 3] + data.xpos[int(b)]
+            for b, k in ((eq.obj1id[0], 0), (eq.obj2id[0], 3))
+        ]
+        np.testing.assert_allclose(ends[0], ends[1], atol=1e-9)
 
 
 def test_weld_equality_on_the_hand_is_refused_naming_it(tmp_path: Path) -> None:
@@ -852,6 +867,7 @@ def test_weld_equality_on_the_hand_is_refused_naming_it(tmp_path: Path) -> None:
     with pytest.raises(InputError, match="glue") as caught:
         hand.load(path)
     assert "\n" not in str(caught.value)
+    assert main(["hand", str(path)]) == 2
 
 
 def test_ball_joint_below_the_palm_is_refused(tmp_path: Path) -> None:

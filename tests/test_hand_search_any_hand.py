@@ -34,7 +34,7 @@ def test_three_finger_priors_have_the_closed_forms_of_its_symmetry() -> None:
     np.testing.assert_allclose(priors.opening[abduct], THREE.neutral_theta()[abduct])
     radius = lambda theta: np.linalg.norm(_tips(THREE, theta)[:, :2], axis=1)  # noqa: E731
     assert np.all(radius(priors.opening) > radius(THREE.neutral_theta()) + 1e-3)
-    assert priors.pads == ((0, 3), (1, 3), (2, 3))
+    assert priors.pads == tuple(f.name for f in THREE.fingers)  # the tips' bodies
 
 
 @pytest.mark.skipif(SHADOW_REACH is None, reason="needs gymnasium-robotics (the test extra)")
@@ -169,11 +169,14 @@ def _check_motion(found, in_scene, protocol) -> None:
             assert deepest >= -1e-3
         expected = pregrasp_posture(grasp, in_scene.object_pose(pose), protocol.pregrasp_distance)
         np.testing.assert_allclose(pre, expected)
+        pressing = sim.pressing_posture(grasp, protocol)
+        bodex = clip_to_limits(in_scene.hand, 2 * theta - pre)
         shares = [
-            clip_to_limits(in_scene.hand, theta + s * (theta - pre))
+            clip_to_limits(in_scene.hand, theta + s * (full - theta))
             for s in palm_search.SQUEEZE_SHARES
+            for full in (pressing, bodex)
         ]
-        assert any(np.allclose(squeeze, s) for s in shares)
+        assert any(np.allclose(squeeze, s, atol=1e-9) for s in shares)
 
 
 @pytest.mark.parametrize(

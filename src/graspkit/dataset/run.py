@@ -62,8 +62,31 @@ def _dask() -> Any:
 
 
 @contextlib.contextmanager
-def _client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
-    """A Dask client: on a new LocalCluster (``scheduler=None``) or the scheduler given."""
+def client(scheduler: str | None = None, workers: int | None = None) -> Iterator[Any]:
+    """A Dask client: on a new LocalCluster (``scheduler=None``) or the scheduler given.
+
+    The executor of :func:`generate` (single-threaded worker processes, Ctrl-C reaching this
+    process only), for other work that runs on more than one process.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        A scheduler's address; None starts a new ``LocalCluster``.
+    workers : int, optional
+        Worker processes of a new cluster (default: one per core).
+
+    Yields
+    ------
+    dask.distributed.Client
+
+    Raises
+    ------
+    MissingExtraError
+        Without the ``dataset`` extra.
+    InputError
+        If the scheduler does not answer.
+
+    """
     distributed = _dask()
     if scheduler is None:
         count = workers or os.cpu_count() or 1
@@ -127,8 +150,8 @@ def _run(
         return
     if not todo:
         return
-    with _client(scheduler, workers) as client:
-        futures = [client.submit(make, part, parameters, pure=False) for part in todo]
+    with client(scheduler, workers) as dask:
+        futures = [dask.submit(make, part, parameters, pure=False) for part in todo]
         for future in _dask().as_completed(futures):
             done(future.result())
 

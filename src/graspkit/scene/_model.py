@@ -36,6 +36,7 @@ __all__ = [
     "compile_spec",
     "has",
     "link_table",
+    "linkage_table",
     "object_pose",
     "palm_body",
     "subtree_names",
@@ -350,7 +351,9 @@ def link_table(model: Any, hand: Hand) -> dict[int, tuple[int | None, int]]:
     """For each body at or below the palm: the finger it belongs to and how many joints move it.
 
     A body moved by the first ``d`` joints of a finger's chain (palm to tip) is ``(finger,
-    d)``; the palm and bodies that no finger joint moves are ``(None, 0)``.
+    d)``; the palm and bodies that no finger joint moves are ``(None, 0)``; a body that only
+    a closed linkage's joints move (a four-bar's crank, on no finger's chain) is ``(None, −1)``:
+    θ moves it, but no finger Jacobian describes it.
 
     Parameters
     ----------
@@ -371,12 +374,46 @@ def link_table(model: Any, hand: Hand) -> dict[int, tuple[int | None, int]]:
             continue  # not below the palm
         below = chain[: chain.index(palm)] if palm else chain  # the palm's own joints excluded
         path = [names[j] for link in reversed(below) for j in _joints(model, link) if j in names]
-        table[body] = (None, 0)
+        table[body] = (None, -1) if path else (None, 0)
         for finger, joints in enumerate(hand.finger_joints):
             if path and joints[: len(path)] == path:
                 table[body] = (finger, len(path))
                 break
     return table
+
+
+def linkage_table(model: Any, hand: Hand) -> dict[int, tuple[int, int]]:
+    """The bodies that only a closed linkage moves, as links of its sides.
+
+    A body whose joints from the palm are the first ``d`` of side ``k``'s chain
+    (:attr:`Hand.linkage_joints`) is ``(len(hand.fingers) + k, d)``, the link
+    :meth:`Hand.link_jacobians` gives the Jacobian of; bodies a finger's chain holds are not
+    listed (:func:`link_table` has them).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+    hand : Hand
+
+    Returns
+    -------
+    dict of body id to (int, int)
+
+    """
+    names = {int(model.joint(n).id): n for n in hand.joints.file_joints if has(model, "joint", n)}
+    palm = palm_body(model, hand)
+    out = {}
+    for body, link in link_table(model, hand).items():
+        if link[1] >= 0:
+            continue
+        chain = ancestors(model, body)
+        below = chain[: chain.index(palm)] if palm else chain
+        path = [names[j] for link in reversed(below) for j in _joints(model, link) if j in names]
+        for side, joints in enumerate(hand.linkage_joints):
+            if joints[: len(path)] == path:
+                out[body] = (len(hand.fingers) + side, len(path))
+                break
+    return out
 
 
 def tip_frames(model: Any, hand: Hand) -> list[tuple[str, int]]:

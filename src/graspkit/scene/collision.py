@@ -156,6 +156,8 @@ class Collider:
             normal = sign * np.asarray(contact.frame[:3])  # from the hand into the object
             point = np.asarray(contact.pos) + 0.5 * float(contact.dist) * normal
             body = int(self.model.geom_bodyid[hand_geom])
+            if self.links.get(body, (None, 0))[1] < 0:
+                continue  # a linkage's link on no finger's chain: no J_h row (docs §12)
             local = to_object[:3, :3] @ point + to_object[:3, 3]
             found.setdefault(body, []).append((float(contact.dist), local, normal))
         out = []

@@ -21,8 +21,9 @@ value of its range nearest 0, the file's zero):
   :data:`FLEXION_SHARE`: a spread, an abduction).
 - **Opening posture**: each flexing joint :data:`OPENING_SHARE` of the way from mid-range to
   its opening limit (the one against its closing sign), every other joint mid-range.
-- **Pads**: each finger's last link (the one its tip frame rides on), whose collision
-  geometry the search puts on the object first.
+- **Pads**: each finger's tip link (the body its tip frame rides on, not the links rigidly
+  joined to it up the chain: a four-bar's rocker), whose collision geometry the search puts on
+  the object first.
 """
 
 from __future__ import annotations
@@ -64,8 +65,8 @@ class HandPriors:
         The grasp centre in palm coordinates.
     closing : ndarray, shape (N,)
         Each joint's closing sign (+1, −1, 0 for a joint that does not flex).
-    pads : tuple of (int, int)
-        Per finger, its last link as ``(finger, depth)``.
+    pads : tuple of str
+        Per finger, the body its tip frame rides on.
 
     """
 
@@ -73,7 +74,7 @@ class HandPriors:
     opening: NDArray[np.float64]
     centre: NDArray[np.float64]
     closing: NDArray[np.float64]
-    pads: tuple[tuple[int, int], ...]
+    pads: tuple[str, ...]
 
 
 def _tips_in_palm(hand: Hand, theta: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -153,5 +154,5 @@ def hand_priors(
         opening = np.where(closing != 0, middle + OPENING_SHARE * (limit - middle), middle)
     else:
         opening = hand.check_joint_limits(theta0, "theta0").copy()
-    pads = tuple((finger, len(chain)) for finger, chain in enumerate(hand.finger_joints))
+    pads = tuple(finger.name or "" for finger in hand.fingers)
     return HandPriors(axis, opening, centre, closing, pads)

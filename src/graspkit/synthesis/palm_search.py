@@ -43,7 +43,9 @@ from graspkit.errors import InputError
 from graspkit.geometry.spatial import rotation_about
 from graspkit.scene import CONTACT_MARGIN, Evaluation, Scene, evaluate
 from graspkit.sim.benchmark_files import BenchmarkGrasp
+from graspkit.sim.hand_world import HandWorld
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
+from graspkit.sim.pressing import pressing_posture
 from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.friction import min_friction
@@ -57,7 +59,15 @@ if TYPE_CHECKING:
     from graspkit.kinematics.handgrasp import HandGrasp
     from graspkit.statics.grasp import Grasp
 
-__all__ = ["CLEARANCE", "METHODS", "HandSearchResult", "default_palm_pose", "hand_search"]
+__all__ = [
+    "CLEARANCE",
+    "METHODS",
+    "SQUEEZES",
+    "SQUEEZE_SHARES",
+    "HandSearchResult",
+    "default_palm_pose",
+    "hand_search",
+]
 
 METHODS = ("optimise", "close")
 """What :func:`hand_search` does with a candidate after its approach."""
@@ -99,9 +109,12 @@ MISS_TOL = 0.05
 """Relative precision of the least closing μ that ranks the non-closure grasps."""
 
 SQUEEZE_SHARES = (1.0, 0.5, 0.25)
-"""The squeeze ``grasp + s (grasp − pregrasp)`` takes the first ``s`` whose posture keeps the
-hand out of itself: ``s = 1`` is BODex's ``2·grasp − pregrasp``; a full squeeze that would
-drive two fingers into each other where the object is not presses half or a quarter as far."""
+"""The squeeze ``grasp + s (squeeze − grasp)`` takes the first ``s`` whose posture keeps the
+hand out of itself: a full squeeze that would drive two fingers into each other where the
+object is not presses half or a quarter as far."""
+
+SQUEEZES = ("internal_force", "bodex")
+"""The squeeze postures :func:`hand_search` can give its grasps."""
 
 BISECTIONS = 8
 """Halvings of the last approach step (to 20 µm)."""
@@ -131,8 +144,8 @@ class HandSearchResult:
         The pre-grasp postures: every contact backed off the protocol's
         ``pregrasp_distance`` along its normal (:func:`graspkit.sim.pregrasp_posture`).
     squeezes : ndarray, shape (m, N)
-        The squeeze postures ``2·grasp − pregrasp`` within the joint limits (BODex's rule): the
-        targets that press each contact in.
+        The squeeze postures (the ``squeeze`` argument), within the joint limits: the targets
+        that press the contacts.
     self_penetration : ndarray, shape (m,)
         Deepest penetration of the hand into itself over the three postures (m).
     simulation : SimResult or None
@@ -333,6 +346,7 @@ def hand_search(
     mass: float = defaults.OBJECT_MASS,
     refine: float = REFINE,
     method: str = "optimise",
+    squeeze: str = "internal_force",
     validate: bool = False,
     protocol: DexGraspBench | None = None,
     workers: int | None = None,
@@ -370,6 +384,12 @@ def hand_search(
         Gauss–Newton until every pad touches and nothing penetrates
         (:mod:`~graspkit.synthesis.refinement`); ``"close"`` closes the hand GraspIt!-style
         (:meth:`Scene.close`), the search before the refinement existed.
+    squeeze : {"internal_force", "bodex"}
+        The squeeze posture each grasp carries: ``"internal_force"``, the posture whose servo
+        errors under ``protocol`` press with the grasp's internal force
+        (:func:`graspkit.sim.pressing_posture`; BODex's rule for a grasp without one);
+        ``"bodex"``, ``2·grasp − pregrasp``. Either is scaled back (:data:`SQUEEZE_SHARES`)
+        where it would drive the hand into itself.
     validate : bool
         Simulate the kept candidates, best first, under ``protocol`` until ``top`` have held
         (or none is left) and return only held ones, with their :class:`SimResult`.
@@ -397,6 +417,10 @@ def hand_search(
         raise InputError(f"refine must be in [0, 1), got {refine!r}")
     if method not in METHODS:
         raise InputError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    if squeeze not in SQUEEZES:
+        raise InputError(
+            f"squeeze must be one of {', '.join(map(repr, SQUEEZES))}, got {squeeze!r}"
+        )
     top = check_positive_int(top, "top")
     rng = np.random.default_rng(check_seed(seed))
     model = HardFinger(defaults.MU) if models is None else models
@@ -408,6 +432,7 @@ def hand_search(
     lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
     span = np.where(np.isfinite(upper - lower), upper - lower, 2.0 * np.pi)
     refiner = GraspRefiner(scene, priors) if method == "optimise" else None
+    world = HandWorld(hand, scene.object, protocol) if squeeze == "internal_force" else None
     found: list[_Kept] = []
 
     def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
@@ -426,7 +451,7 @@ def hand_search(
             if not closed.contacts or closed.penetration > max_penetration:
                 return
             theta = closed.theta
-        kept = _score(scene, theta, pose, model, mass, max_penetration, protocol)
+        kept = _score(scene, theta, pose, model, mass, max_penetration, protocol, world)
         if kept is not None:
             kept.start = (point, normal, roll, posture)
             found.append(kept)
@@ -474,6 +499,7 @@ def _score(
     mass: float,
     max_penetration: float,
     protocol: DexGraspBench,
+    world: HandWorld | None,
 ) -> _Kept | None:
     """Score a grasp and derive its pre-grasp and squeeze; None when it is rejected.
 
@@ -495,8 +521,12 @@ def _score(
     deepest = max(scene.self_penetration(q, pose) for q in (pregrasp, theta))
     if deepest > max_penetration:
         return None
-    for share in SQUEEZE_SHARES:  # BODex's 2·grasp − pregrasp first
-        squeeze = clip_to_limits(scene.hand, theta + share * (theta - pregrasp))
+    if world is not None and result.closure.is_closure:
+        pressed_in = pressing_posture(result.grasp, protocol, world)
+    else:  # BODex's 2·grasp − pregrasp
+        pressed_in = clip_to_limits(scene.hand, 2.0 * theta - pregrasp)
+    for share in SQUEEZE_SHARES:
+        squeeze = clip_to_limits(scene.hand, theta + share * (pressed_in - theta))
         pressed = scene.self_penetration(squeeze, pose)
         if pressed <= max_penetration:
             break

@@ -8,7 +8,9 @@ refinement moves both to drive three sets of residuals, in metres, to zero
   link's collision geometry (its pad, :mod:`graspkit.synthesis.hand_priors`) and the object,
   toward the touching depth ``d* =`` :data:`PAD_DEPTH` (a pad a little inside the surface
   counts as touching, :data:`~graspkit.scene.TOUCH_DISTANCE`).
-- **Penetrations** ``w_in min(0, d)``: every hand geom against the object.
+- **Penetrations** ``w_in min(0, d)``: every hand geom against the object (a closed
+  linkage's links on no finger's chain, a four-bar's crank, move by their linkage side's
+  Jacobian).
 - **Self-penetrations** ``w_in min(0, d − g)``: every pair of the hand's geoms that its file
   lets collide (:class:`~graspkit.scene._hand_file.SelfCollider`), kept a gap
   ``g =`` :data:`SELF_GAP` apart.
@@ -25,7 +27,9 @@ the world twist ``(v, ω)``, so ``b`` moves at ``v + ω × (b − c)``. Hence
     \partial d / \partial (v, ω) = (n^T, ((b − c) × n)^T)
 
 for a hand–object pair, and ``∂d/∂θ = n^T (J(b) − J(a))`` for a pair of the hand's own links.
-Each step solves the damped normal equations ``(JᵀJ + λ (diag JᵀJ + I)) δ = −Jᵀ r``
+Each step solves the damped normal equations ``(JᵀJ + λ (diag JᵀJ + I)) δ = −Jᵀ r`` in scaled
+variables (the object's shift in units of its largest radius, so that the least-norm step
+does not prefer moving the object to closing a finger)
 (Levenberg–Marquardt: λ shrinks after a step that lowers ``½|r|²`` and grows, the step
 undone, after one that does not), scaled to at most :data:`MAX_JOINT_STEP` rad per joint,
 :data:`MAX_SHIFT` m and :data:`MAX_TURN` rad for the object, and clipped to the joint limits.
@@ -41,7 +45,14 @@ from numpy.typing import NDArray
 
 from graspkit.geometry.spatial import inverse_transform, rotation_about
 from graspkit.scene import Scene
-from graspkit.scene._model import OBJECT_BODY, QposLayout, build_spec, compile_spec, link_table
+from graspkit.scene._model import (
+    OBJECT_BODY,
+    QposLayout,
+    build_spec,
+    compile_spec,
+    link_table,
+    linkage_table,
+)
 from graspkit.scene._model import object_pose as place_object
 from graspkit.synthesis.hand_priors import HandPriors
 
@@ -166,7 +177,11 @@ class GraspRefiner:
             g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == body
         }
         self._links = link_table(self.model, self.hand)
-        self._pads = {pad: finger for finger, pad in enumerate(priors.pads)}
+        self._links.update(linkage_table(self.model, self.hand))  # a linkage's own links too
+        self._pads = {
+            int(self.model.body(pad).id): finger for finger, pad in enumerate(priors.pads)
+        }
+        self._pad_links = [self._links[body] for body in self._pads]
         self._self = scene.self_collider_with_margin(SELF_GAP + 2e-3)
         self._tips = [f.tip for f in self.hand.fingers]
 
@@ -188,7 +203,8 @@ class GraspRefiner:
             distance = float(contact.dist)
             normal = sign * np.array(contact.frame[:3])  # from the hand into the object
             centre = np.array(contact.pos)
-            link = self._links.get(int(model.geom_bodyid[hand_geom]), (None, 0))
+            body = int(model.geom_bodyid[hand_geom])
+            link = self._links.get(body, (None, 0))
             item = (
                 distance,
                 link,
@@ -197,7 +213,7 @@ class GraspRefiner:
                 normal,
             )
             pairs.append(item)
-            finger = self._pads.get(link)
+            finger = self._pads.get(body)
             if finger is not None and distance < pads.get(finger, (np.inf,))[0]:
                 pads[finger] = item
         return pairs, pads
@@ -215,7 +231,8 @@ class GraspRefiner:
         return distance, self._pad_link(finger), tip, nearest, normal
 
     def _pad_link(self, finger: int) -> tuple[int, int]:
-        return next(link for link, f in self._pads.items() if f == finger)
+        """The (finger, depth) of a finger's pad."""
+        return self._pad_links[finger]
 
     def _collect(self, theta: NDArray, pose: NDArray) -> tuple[_Rows, NDArray, float, float]:
         """The residuals at ``(θ, g_wo)``, with the pad gaps and the two penetrations."""
@@ -229,9 +246,11 @@ class GraspRefiner:
             _, link, a, b, normal = item
             rows.pairs.append((PAD_WEIGHT, "object", link, a, None, b, normal))
         deepest = 0.0
-        for distance, link, a, b, normal in pairs:
+        chosen = [id(item) for item in pads.values()]
+        for item in pairs:
+            distance, link, a, b, normal = item
             deepest = max(deepest, -distance)
-            if distance < 0 and self._pads.get(link) is None:
+            if distance < 0 and id(item) not in chosen:  # a pad's nearest pair has its gap row
                 rows.values.append(INSIDE_WEIGHT * distance)
                 rows.pairs.append((INSIDE_WEIGHT, "object", link, a, None, b, normal))
         own = 0.0
@@ -314,14 +333,16 @@ class GraspRefiner:
         cost = float(np.sum(np.square(rows.vector)))
         damping, steps = DAMPING, 0
         count = self.hand.num_joints
+        units = np.ones(count + 6)  # the object's shift in its radius: a joint's peer
+        units[count : count + 3] = self.scene.object.max_radius
         for steps in range(1, iterations + 1):  # noqa: B007 (the count is returned)
             if rows.clear:
                 break
-            jacobian = self._jacobian(theta, pose, rows)
+            jacobian = self._jacobian(theta, pose, rows) * units
             normal = jacobian.T @ jacobian
             gradient = jacobian.T @ rows.vector
             system = normal + damping * (np.diag(np.diag(normal)) + np.eye(count + 6))
-            step = -np.linalg.solve(system, gradient)
+            step = -units * np.linalg.solve(system, gradient)
             scale = max(
                 1.0,
                 float(np.max(np.abs(step[:count]), initial=0.0)) / MAX_JOINT_STEP,

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import adjoint, hat, inverse_transform
 from graspkit.kinematics.hand.finger import Finger
-from graspkit.kinematics.hand.joints import Coupling, JointMap
+from graspkit.kinematics.hand.joints import Coupling, JointMap, LoopClosure
 from graspkit.tolerances import IK_DAMPING, IK_DAMPING_MIN, IK_TOL, REACH_TOL
 from graspkit.validation import check_finite_array, check_transform, check_unit_vectors
 
@@ -76,6 +76,11 @@ class Hand:
         The palm's name (a body name for loaded hands; ``"world"`` when fused into it).
     base_joints : dict of str to float, optional
         The joints above the palm, held at these values to give ``base`` (for the record).
+    source : str or Path, optional
+        The model file it was loaded from.
+    loops : sequence of LoopClosure, optional
+        Closed linkages: joints solved so that two chains meet
+        (:class:`~graspkit.kinematics.hand.joints.LoopClosure`).
 
     Attributes
     ----------
@@ -100,6 +105,7 @@ class Hand:
         palm: str = "palm",
         base_joints: dict[str, float] | None = None,
         source: str | Path | None = None,
+        loops: Sequence[LoopClosure] = (),
     ) -> None:
         self.source = None if source is None else Path(source)
         self.fingers = tuple(fingers)
@@ -128,7 +134,10 @@ class Hand:
                 limits.setdefault(name, bound)
             self.finger_joints.append(list(names))
             self.finger_limits.append(np.asarray(bounds, dtype=float))
-        self.joints = JointMap(list(limits), couplings)
+        for loop in loops:  # joints only a loop moves (a four-bar's crank) are file joints too
+            for name, bound in loop.limits.items():
+                limits.setdefault(name, np.asarray(bound, dtype=float))
+        self.joints = JointMap(list(limits), couplings, loops)
         position = {name: j for j, name in enumerate(self.joints.file_joints)}
         self._chains = [np.array([position[n] for n in names]) for names in self.finger_joints]
         self._limits = np.array([limits[n] for n in self.joints.independent]).reshape(-1, 2)
@@ -136,6 +145,17 @@ class Hand:
         self._world = [
             Finger((lift @ f.twists.T).T, pose @ f.home, f.joint_limits, f.name, f.joint_names)
             for f in self.fingers
+        ]
+        sides = [side for loop in self.joints.loops for side in loop.sides]
+        self.linkage_joints: list[list[str]] = [list(side.joint_names or []) for side in sides]
+        """Per side of each closed linkage (:attr:`JointMap.loops`), its chain's joints; link
+        ``(len(fingers) + k, d)`` of :meth:`link_jacobians` is on side ``k``."""
+        self._side_chains = [
+            np.array([position[n] for n in names]) for names in self.linkage_joints
+        ]
+        self._side_world = [
+            Finger((lift @ f.twists.T).T, pose @ f.home, f.joint_limits, None, f.joint_names)
+            for f in sides
         ]
 
     def __repr__(self) -> str:
@@ -357,7 +377,7 @@ class Hand:
                 None if columns is None else columns[i],
                 chain,
             )
-        if columns is not None and self.couplings:
+        if columns is not None and (self.couplings or self.joints.loops):
             chain_rule = self.joints.derivatives(angles).reshape(size, -1, self.num_joints)
             columns = np.einsum("kcmB,Bmn->kcnB", columns, chain_rule)
         return (
@@ -375,7 +395,9 @@ class Hand:
         Link ``(i, d)`` is the body that the first ``d`` joints of finger ``i`` move (palm to
         tip): its spatial Jacobian is the first ``d`` columns of the finger's (a later joint
         does not move it), then the chain rule of the couplings (docs/conventions.md §11).
-        ``(None, 0)`` is the palm, which θ does not move: a zero Jacobian.
+        ``(None, 0)`` is the palm, which θ does not move: a zero Jacobian. ``i ≥ len(fingers)``
+        names side ``i − len(fingers)`` of a closed linkage (:attr:`linkage_joints`), for its
+        links on no finger's chain (a four-bar's crank).
 
         Parameters
         ----------
@@ -403,15 +425,16 @@ class Hand:
         for index, (finger, depth) in enumerate(links):
             if finger is None:
                 continue
-            if not 0 <= finger < len(self.fingers):
+            chains, passes = self._chains + self._side_chains, self._world + self._side_world
+            if not 0 <= finger < len(chains):
                 raise InputError(f"links[{index}]: no finger {finger}")
-            chain = self._chains[finger]
+            chain = chains[finger]
             if not 0 <= depth <= chain.size:
                 raise InputError(f"links[{index}]: finger {finger} has {chain.size} joints")
             columns = np.zeros((6, count, 1))
-            self._world[finger]._pass(values[chain], None, columns, chain)
+            passes[finger]._pass(values[chain], None, columns, chain)
             out[index][:, chain[:depth]] = columns[:, chain[:depth], 0]
-        if self.couplings:
+        if self.couplings or self.joints.loops:
             out = out @ self.joints.derivatives(angles)
         return out
 

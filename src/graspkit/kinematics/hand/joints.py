@@ -7,9 +7,19 @@ hand's coordinates θ — or coupled: a MuJoCo joint equality (also what MuJoCo 
 .. math:: a - a_0 = \sum_{k=0}^{4} c_k\, (b - b_0)^k,
 
 with ``a_0, b_0`` the joints' reference values (``qpos0``); without ``b``, ``a = a_0 + c_0`` is
-fixed. Couplings may chain (``b`` coupled in turn). The file joints' values and their derivatives
-``∂x/∂θ`` follow by evaluating the couplings in dependency order (the chain rule), so every
-Jacobian in independent coordinates is ``J_file · ∂x/∂θ`` (docs/conventions.md §11).
+fixed. Couplings may chain (``b`` coupled in turn).
+
+A **loop closure** (:class:`LoopClosure`, what a MuJoCo connect equality makes of a closed
+linkage, a four-bar finger) makes some joints implicit functions of the others: two chains
+from the palm end at points ``p_1(x_1)``, ``p_2(x_2)`` that must coincide, and the loop's
+dependent joints ``d`` are whatever solves ``c = p_1 − p_2 = 0`` given the rest (Gauss–Newton
+from their reference values, to :data:`LOOP_TOL`). By the implicit function theorem
+``∂d/∂x_o = −C_d⁺ C_o`` (``C = ∂c/∂x``, its columns of the dependent and of the other loop
+joints; ``C_d`` has full column rank where the linkage is not singular).
+
+The file joints' values and their derivatives ``∂x/∂θ`` follow by evaluating couplings and
+loops in dependency order (the chain rule), so every Jacobian in independent coordinates is
+``J_file · ∂x/∂θ`` (docs/conventions.md §11).
 """
 
 from __future__ import annotations
@@ -21,7 +31,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError
+from graspkit.kinematics.hand.finger import Finger
 from graspkit.validation import check_finite_array
+
+LOOP_TOL = 1e-12
+"""A loop is closed when its two points are this close (m)."""
+
+LOOP_ITERATIONS = 30
+"""Gauss–Newton steps at most to close a loop."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +86,92 @@ class Coupling:
         return np.polynomial.polynomial.polyval(u, slope) * np.ones_like(u)
 
 
+@dataclass(frozen=True)
+class LoopClosure:
+    """Two chains from the palm whose end points coincide (a connect equality).
+
+    Attributes
+    ----------
+    name : str
+        The equality's name (for messages).
+    sides : tuple of Finger
+        The two chains, in palm coordinates, each ending at the connected point (its tip
+        frame's origin).
+    dependent : tuple of str
+        The joints the closure solves for (joints of the sides).
+    reference : tuple of float
+        Their start values (the file's ``qpos0``).
+    limits : dict of str to tuple of float
+        Every joint of the sides and its range (a joint no finger moves becomes a file joint
+        of the hand through its loop).
+
+    """
+
+    name: str
+    sides: tuple[Finger, Finger]
+    dependent: tuple[str, ...]
+    reference: tuple[float, ...]
+    limits: dict[str, tuple[float, float]] = field(default_factory=dict)
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """Every joint of the two sides, each once."""
+        names = [n for side in self.sides for n in side.joint_names]
+        return tuple(dict.fromkeys(names))
+
+    def _gap(self, values: NDArray, index: dict[str, int]) -> tuple[NDArray, NDArray]:
+        """``c = p_1 − p_2`` ``(B, 3)`` and ``∂c/∂x`` over :attr:`joints` ``(B, 3, L)``."""
+        joints = self.joints
+        gap = np.zeros((values.shape[0], 3))
+        slope = np.zeros((values.shape[0], 3, len(joints)))
+        for sign, side in zip((1.0, -1.0), self.sides, strict=True):
+            columns = [index[n] for n in side.joint_names]
+            poses, jacobians = side.kinematics(values[:, columns])
+            point = poses[:, :3, 3]
+            linear = jacobians[:, :3] - np.cross(point[:, :, None], jacobians[:, 3:], axis=1)
+            gap += sign * point
+            for k, name in enumerate(side.joint_names):
+                slope[:, :, joints.index(name)] += sign * linear[:, :, k]
+        return gap, slope
+
+    def solve(self, values: NDArray[np.float64], index: dict[str, int]) -> None:
+        """Fill the dependent joints of ``values (B, M)`` in place (module docstring).
+
+        Raises
+        ------
+        InputError
+            Where the loop does not close (the other joints put its ends out of reach).
+        """
+        joints = self.joints
+        dependent = [joints.index(n) for n in self.dependent]
+        columns = [index[n] for n in self.dependent]
+        values[:, columns] = self.reference
+        for _ in range(LOOP_ITERATIONS):
+            gap, slope = self._gap(values, index)
+            if np.all(np.linalg.norm(gap, axis=1) <= LOOP_TOL):
+                return
+            step = np.linalg.pinv(slope[:, :, dependent]) @ gap[:, :, None]
+            values[:, columns] -= step[:, :, 0]
+        gap, _ = self._gap(values, index)
+        if np.any(np.linalg.norm(gap, axis=1) > 1e3 * LOOP_TOL):
+            raise InputError(
+                f"loop {self.name!r}: the linkage does not close at these joint values "
+                f"(its ends stay {float(np.max(np.linalg.norm(gap, axis=1))):.3g} m apart)"
+            )
+
+    def slopes(self, values: NDArray[np.float64], index: dict[str, int]) -> NDArray[np.float64]:
+        """``∂d/∂x_o`` ``(B, D, L)``: the dependents' change per loop joint.
+
+        The columns of the dependents themselves are zero.
+        """
+        joints = self.joints
+        dependent = [joints.index(n) for n in self.dependent]
+        _, slope = self._gap(values, index)
+        out = -np.linalg.pinv(slope[:, :, dependent]) @ slope
+        out[:, :, dependent] = 0.0
+        return out
+
+
 class JointMap:
     """The file joints of a hand as functions of its independent coordinates.
 
@@ -88,7 +191,12 @@ class JointMap:
 
     """
 
-    def __init__(self, file_joints: Sequence[str], couplings: Sequence[Coupling] = ()) -> None:
+    def __init__(
+        self,
+        file_joints: Sequence[str],
+        couplings: Sequence[Coupling] = (),
+        loops: Sequence[LoopClosure] = (),
+    ) -> None:
         self.file_joints = tuple(file_joints)
         if len(set(self.file_joints)) != len(self.file_joints):
             raise InputError(f"file joints must be distinct, got {self.file_joints}")
@@ -104,12 +212,22 @@ class JointMap:
                 raise InputError(f"joint {coupling.joint!r} is coupled twice")
             by_joint[coupling.joint] = coupling
         self.couplings = tuple(by_joint.values())
-        self.independent = tuple(n for n in self.file_joints if n not in by_joint)
+        self.loops = tuple(loops)
+        solved = set()
+        for loop in self.loops:
+            for name in loop.joints:
+                if name not in index:
+                    raise InputError(f"loop {loop.name!r}: joint {name!r} is not a file joint")
+            for name in loop.dependent:
+                if name in by_joint or name in solved:
+                    raise InputError(f"joint {name!r} is coupled twice (loop {loop.name!r})")
+                solved.add(name)
+        self.independent = tuple(
+            n for n in self.file_joints if n not in by_joint and n not in solved
+        )
+        self._index = index
         self._columns = np.array([index[n] for n in self.independent], dtype=int)
-        self._order = [
-            (index[c.joint], None if c.source is None else index[c.source], c)
-            for c in _dependency_order(by_joint)
-        ]
+        self._order = _evaluation_order(set(self.independent), by_joint, self.loops, index)
 
     @property
     def num_coordinates(self) -> int:
@@ -118,25 +236,80 @@ class JointMap:
 
     def values(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
         """File joint values ``(..., M)`` for independent coordinates ``theta (..., N)``."""
-        out = np.zeros((*theta.shape[:-1], len(self.file_joints)))
-        out[..., self._columns] = theta
-        for target, source, coupling in self._order:
+        batch = theta.shape[:-1]
+        out = np.zeros((int(np.prod(batch)), len(self.file_joints)))
+        out[:, self._columns] = theta.reshape(-1, self.num_coordinates)
+        for step in self._order:
+            if isinstance(step, LoopClosure):
+                step.solve(out, self._index)
+                continue
+            target, source, coupling = step
             if source is None:
-                out[..., target] = coupling.reference + coupling.polycoef[0]
+                out[:, target] = coupling.reference + coupling.polycoef[0]
             else:
-                out[..., target] = coupling.value(out[..., source])
-        return out
+                out[:, target] = coupling.value(out[:, source])
+        return out.reshape(*batch, len(self.file_joints))
 
     def derivatives(self, theta: NDArray[np.float64]) -> NDArray[np.float64]:
         """``∂x/∂θ``, shape ``(..., M, N)``: 1 for an independent joint, the chain rule else."""
-        values = self.values(theta)
-        out = np.zeros((*theta.shape[:-1], len(self.file_joints), self.num_coordinates))
-        out[..., self._columns, np.arange(self.num_coordinates)] = 1.0
-        for target, source, coupling in self._order:
+        batch = theta.shape[:-1]
+        values = self.values(theta).reshape(-1, len(self.file_joints))
+        out = np.zeros((values.shape[0], len(self.file_joints), self.num_coordinates))
+        out[:, self._columns, np.arange(self.num_coordinates)] = 1.0
+        for step in self._order:
+            if isinstance(step, LoopClosure):
+                rows = [self._index[n] for n in step.joints]
+                slopes = step.slopes(values, self._index)  # (B, D, L)
+                change = slopes @ out[:, rows, :]
+                out[:, [self._index[n] for n in step.dependent], :] = change
+                continue
+            target, source, coupling = step
             if source is not None:
-                slope = coupling.derivative(values[..., source])
-                out[..., target, :] = slope[..., None] * out[..., source, :]
-        return out
+                slope = coupling.derivative(values[:, source])
+                out[:, target, :] = slope[:, None] * out[:, source, :]
+        return out.reshape(*batch, len(self.file_joints), self.num_coordinates)
+
+
+def _evaluation_order(
+    known: set[str],
+    by_joint: dict[str, Coupling],
+    loops: tuple[LoopClosure, ...],
+    index: dict[str, int],
+) -> list:
+    """Couplings and loops in an order where each one's inputs come before it.
+
+    A coupling is ready once its source is known, a loop once every joint of it that it does
+    not solve for is; a cycle among them is refused.
+    """
+    _dependency_order(by_joint)  # refuses a cycle of couplings with its path
+    pending: list = [*by_joint.values(), *loops]
+    order: list = []
+    while pending:
+        ready = [
+            item
+            for item in pending
+            if (
+                isinstance(item, LoopClosure)
+                and all(n in known for n in item.joints if n not in item.dependent)
+            )
+            or (isinstance(item, Coupling) and (item.source is None or item.source in known))
+        ]
+        if not ready:
+            names = ", ".join(
+                item.name if isinstance(item, LoopClosure) else item.joint for item in pending
+            )
+            raise InputError(f"couplings and loops depend on each other in a cycle: {names}")
+        for item in ready:
+            pending.remove(item)
+            if isinstance(item, LoopClosure):
+                order.append(item)
+                known.update(item.dependent)
+            else:
+                order.append(
+                    (index[item.joint], None if item.source is None else index[item.source], item)
+                )
+                known.add(item.joint)
+    return order
 
 
 def _dependency_order(by_joint: dict[str, Coupling]) -> list[Coupling]:

@@ -21,10 +21,17 @@ What a real model file holds and how it becomes a :class:`Hand` (docs/convention
   trackers) are ignored. Twists and fingertip frames are read at joint values 0.
 - **Couplings**: MuJoCo joint equalities (``<equality><joint>``, also what MuJoCo makes of a
   URDF ``<mimic>``) make a joint a polynomial of another
-  (:class:`~graspkit.kinematics.hand.joints.Coupling`). Connect and weld equalities on a finger
-  link close kinematic loops, which a tree of fingers cannot represent: they are refused (those
-  elsewhere, holding an object or the palm, are ignored). Tendon equalities couple joints
-  through a tendon's length, which graspkit does not model: they are refused too.
+  (:class:`~graspkit.kinematics.hand.joints.Coupling`).
+- **Closed linkages**: a connect equality between two links below the palm (a four-bar finger,
+  a parallel gripper's linkage) closes a loop: the joints on the two paths from the palm to
+  its two points (those on only one of them) must keep the points together
+  (:class:`~graspkit.kinematics.hand.joints.LoopClosure`). As many of them as the constraint's
+  rank (at ``qpos0``) become dependent: joints that no actuator drives and no joint equality
+  couples, those no finger's chain holds first (a four-bar's coupler), then chain joints from
+  the connected link up; the others stay the hand's coordinates (the driven crank). Weld
+  equalities on a finger link, and
+  tendon equalities (a coupling through a tendon's length), are refused; equalities elsewhere
+  (holding an object or the palm) are ignored.
 - **Mass and inertia** never matter for kinematics: the compiler balances inertias and bounds
   masses, so kinematics-only URDFs (no ``<inertial>``) load. Mesh paths are MuJoCo's, relative
   to the file.
@@ -45,7 +52,7 @@ from graspkit.geometry.spatial import inverse_transform, pose
 from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.kinematics.hand.hand import Hand
-from graspkit.kinematics.hand.joints import Coupling
+from graspkit.kinematics.hand.joints import Coupling, LoopClosure
 from graspkit.validation import check_finite_array
 
 FREE, BALL, SLIDE, HINGE = 0, 1, 2, 3
@@ -309,7 +316,12 @@ class _Reader:
         for joint, value in base_joints.items():
             qpos[self.model.jnt_qposadr[joint]] = value
         chains = [self.chain(palm, body, name) for name, body, _ in tips]
-        for joint in {j for chain in chains for j in chain}:
+        connects = self.connects(palm)
+        sides = [[self.chain(palm, body, label) for body, _ in ends] for label, ends in connects]
+        moved = {j for chain in chains for j in chain} | {
+            j for pair in sides for chain in pair for j in chain
+        }
+        for joint in moved:
             qpos[self.model.jnt_qposadr[joint]] = 0.0  # twists and tips are read at 0
         data = self.mj.MjData(self.model)
         data.qpos[:] = qpos
@@ -320,6 +332,11 @@ class _Reader:
             self.finger(data, to_palm, chain, tip) for chain, tip in zip(chains, tips, strict=True)
         ]
         finger_joints = {self.name("joint", j) for chain in chains for j in chain}
+        loops = [
+            self.loop(data, to_palm, label, ends, pair, finger_joints)
+            for (label, ends), pair in zip(connects, sides, strict=True)
+        ]
+        finger_joints |= {name for loop in loops for name in loop.joints}
         return Hand(
             fingers,
             base=palm_pose,
@@ -329,6 +346,7 @@ class _Reader:
             palm=self.name("body", palm) if palm else "world",
             base_joints={self.name("joint", j): float(v) for j, v in base_joints.items()},
             source=self.file,
+            loops=loops,
         )
 
     def base_joints(self, palm: int, values: dict | None) -> dict[int, float]:
@@ -374,6 +392,24 @@ class _Reader:
         return joints
 
     def finger(self, data, to_palm, chain: list[int], tip: tuple[str, int, bool]) -> Finger:
+        twists, limits = self.twists(data, to_palm, chain)
+        name, body, is_site = tip
+        if is_site:
+            site = self.lookup("site", name)
+            frame = pose(data.site_xmat[site].reshape(3, 3), data.site_xpos[site])
+        else:
+            frame = pose(data.xmat[body].reshape(3, 3), data.xpos[body])
+        return Finger(
+            twists,
+            to_palm @ frame,
+            joint_limits=limits,
+            name=self.name("body", body),
+            joint_names=[self.name("joint", j) for j in chain],
+            tip=name,
+        )
+
+    def twists(self, data, to_palm, chain: list[int]) -> tuple[np.ndarray, np.ndarray]:
+        """The chain's joint twists in palm coordinates (read at 0) and their ranges."""
         twists, limits = [], []
         for joint in chain:
             axis = to_palm[:3, :3] @ data.xaxis[joint]
@@ -390,20 +426,118 @@ class _Reader:
                 )
             bounded = bool(self.model.jnt_limited[joint])
             limits.append([low, high] if bounded else [-np.inf, np.inf])
-        name, body, is_site = tip
-        if is_site:
-            site = self.lookup("site", name)
-            frame = pose(data.site_xmat[site].reshape(3, 3), data.site_xpos[site])
-        else:
-            frame = pose(data.xmat[body].reshape(3, 3), data.xpos[body])
-        return Finger(
-            np.array(twists),
-            to_palm @ frame,
-            joint_limits=np.array(limits, dtype=float),
-            name=self.name("body", body),
-            joint_names=[self.name("joint", j) for j in chain],
-            tip=name,
+        return np.array(twists).reshape(-1, 6), np.array(limits, dtype=float).reshape(-1, 2)
+
+    # -- closed linkages ---------------------------------------------------------------------
+
+    def connects(self, palm: int) -> list[tuple[str, list]]:
+        """The active connect equalities between two bodies below the palm.
+
+        Each as ``(name, [(body1, point1), (body2, point2)])``, the points in their bodies'
+        frames (MuJoCo's ``eq_data``: the anchor on body 1, and where it sits on body 2 at
+        ``qpos0``; a site's own position for a connect between sites).
+        """
+        below = {b for b in range(1, self.model.nbody) if palm in self.ancestors(b)[1:]}
+        out = []
+        for eq in range(self.model.neq):
+            if not self.model.eq_active0[eq] or int(self.model.eq_type[eq]) != CONNECT:
+                continue
+            ends = []
+            for k, index in enumerate((self.model.eq_obj1id[eq], self.model.eq_obj2id[eq])):
+                body = self.equality_body(eq, int(index))
+                if int(self.model.eq_objtype[eq]) == self.mj.mjtObj.mjOBJ_SITE:
+                    point = np.array(self.model.site_pos[int(index)], dtype=float)
+                else:
+                    point = np.array(self.model.eq_data[eq][3 * k : 3 * k + 3], dtype=float)
+                ends.append((body, point))
+            if all(body in below for body, _ in ends):
+                out.append((self.name("equality", eq), ends))
+        return out
+
+    def actuated(self) -> set[int]:
+        """The joints an actuator drives, directly or through a fixed tendon."""
+        out = set()
+        for actuator in range(self.model.nu):
+            kind, target = (
+                int(self.model.actuator_trntype[actuator]),
+                int(self.model.actuator_trnid[actuator, 0]),
+            )
+            if kind == self.mj.mjtTrn.mjTRN_JOINT:
+                out.add(target)
+            elif kind == self.mj.mjtTrn.mjTRN_TENDON:
+                start, count = self.model.tendon_adr[target], self.model.tendon_num[target]
+                for wrap in range(start, start + count):
+                    if self.model.wrap_type[wrap] == self.mj.mjtWrap.mjWRAP_JOINT:
+                        out.add(int(self.model.wrap_objid[wrap]))
+        return out
+
+    def coupled(self) -> set[int]:
+        """The joints a joint equality makes follow another (its first joint)."""
+        return {
+            int(self.model.eq_obj1id[eq])
+            for eq in range(self.model.neq)
+            if self.model.eq_active0[eq] and int(self.model.eq_type[eq]) == JOINT
+        }
+
+    def loop(
+        self, data, to_palm, label: str, ends: list, pair: list, finger_joints: set[str]
+    ) -> LoopClosure:
+        """The loop a connect equality closes (module docstring)."""
+        sides = []
+        for (body, point), chain in zip(ends, pair, strict=True):
+            twists, limits = self.twists(data, to_palm, chain)
+            world = data.xmat[body].reshape(3, 3) @ point + data.xpos[body]
+            frame = to_palm @ pose(np.eye(3), world)
+            names = [self.name("joint", j) for j in chain]
+            sides.append(Finger(twists, frame, joint_limits=limits, joint_names=names))
+        shared = set(pair[0]) & set(pair[1])
+        actuated, on_chains = self.actuated() | self.coupled(), finger_joints
+        candidates = []
+        for chain in pair:  # off the fingers' chains first, then from the connected link up
+            candidates += [j for j in reversed(chain) if j not in shared and j not in actuated]
+        candidates.sort(key=lambda j: self.name("joint", j) in on_chains)
+        loop = LoopClosure(label, (sides[0], sides[1]), (), ())
+        joints = loop.joints
+        index = {name: k for k, name in enumerate(joints)}
+        qpos0 = np.array(
+            [[self.model.qpos0[self.model.jnt_qposadr[self.joint_id(n)]] for n in joints]]
         )
+        gap, slope = loop._gap(qpos0, index)
+        if np.linalg.norm(gap) > 1e-6:
+            raise InputError(
+                f"{self.file}: connect equality {label!r} is not closed at qpos0 (its points are "
+                f"{np.linalg.norm(gap):.3g} m apart); graspkit solves the loop from there"
+            )
+        rank = np.linalg.matrix_rank(slope[0], tol=1e-9)
+        chosen: list[int] = []
+        for joint in candidates:
+            trial = [*chosen, joint]
+            columns = [index[self.name("joint", j)] for j in trial]
+            if np.linalg.matrix_rank(slope[0][:, columns], tol=1e-9) == len(trial):
+                chosen = trial
+            if len(chosen) == rank:
+                break
+        if len(chosen) < rank:
+            raise InputError(
+                f"{self.file}: connect equality {label!r}: the loop's joints that no actuator "
+                "drives and no joint equality couples cannot close it (graspkit solves for "
+                "those only)"
+            )
+        ranges = {
+            self.name("joint", j): tuple(float(v) for v in limit)
+            for chain, side in zip(pair, sides, strict=True)
+            for j, limit in zip(chain, side.joint_limits, strict=True)
+        }
+        return LoopClosure(
+            label,
+            (sides[0], sides[1]),
+            tuple(self.name("joint", j) for j in chosen),
+            tuple(float(qpos0[0, index[self.name("joint", j)]]) for j in chosen),
+            ranges,
+        )
+
+    def joint_id(self, name: str) -> int:
+        return self.mj.mj_name2id(self.model, self.mj.mjtObj.mjOBJ_JOINT, name)
 
     def couplings(
         self, palm: int, tip_bodies: list[int], finger_joints: set[str], base_joints: dict
@@ -420,14 +554,13 @@ class _Reader:
             kind = int(self.model.eq_type[eq])
             first, second = int(self.model.eq_obj1id[eq]), int(self.model.eq_obj2id[eq])
             label = self.name("equality", eq)
-            if kind in (CONNECT, WELD):
+            if kind == WELD:
                 bodies = {self.equality_body(eq, first), self.equality_body(eq, second)}
                 if bodies & links:  # a finger link: the loop runs through the fingers
-                    what = "connect" if kind == CONNECT else "weld"
                     raise InputError(
-                        f"{self.file}: {what} equality {label!r} closes a kinematic loop through "
-                        "the hand; graspkit's hands are trees of fingers (remove the constraint "
-                        "or load the open chain)"
+                        f"{self.file}: weld equality {label!r} closes a kinematic loop through "
+                        "the hand; graspkit solves connect loops only (remove the weld or load "
+                        "the open chain)"
                     )
             elif kind == TENDON:
                 raise InputError(
