@@ -301,8 +301,10 @@ def test_hand_grasps_on_a_tiny_budget(tmp_path):
     assert 0 < rows.num_rows <= 4 == summary.manifest["parameters"]["per_object"]
     for row in rows.to_pylist():
         assert len(row["links"]) == len(row["positions"]) == len(row["normals"]) > 0
-        assert len(row["posture"]) == 9
+        assert len(row["posture"]) == len(row["pregrasp"]) == len(row["squeeze"]) == 9
         assert 0 <= row["penetration"] <= 1e-3
+        palm = np.array(row["palm_pose"]).reshape(4, 4)  # a rigid pose, the palm's
+        np.testing.assert_allclose(palm[:3, :3] @ palm[:3, :3].T, np.eye(3), atol=1e-9)
         grasp = gk.Grasp.from_normals(
             np.array(row["positions"]), np.array(row["normals"]), gk.HardFinger(0.5),
             summary.manifest["objects"][0]["center_of_mass"],

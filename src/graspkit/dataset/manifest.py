@@ -25,7 +25,7 @@ from graspkit.dataset.sources import ObjectSource
 from graspkit.errors import InputError
 from graspkit.statics.contact import MODEL_NAMES
 
-FORMAT = "graspkit-dataset/2"
+FORMAT = "graspkit-dataset/3"
 """The manifest's ``format`` field: which layout and schema the folder follows."""
 
 SEEDING = "numpy.random.default_rng([seed, object index, chunk index])"

@@ -275,11 +275,15 @@ def hand_rows(part: Partition, parameters: Parameters, rng: np.random.Generator)
     columns["normals"] = vectors([g.grasp.rotations[:, :, 2] for g in found.grasps])
     columns["links"] = [[c.body for c in g.scene_contacts] for g in found.grasps]
     columns["posture"] = [list(theta) for theta in found.thetas]
+    columns["palm_pose"] = [list(pose.ravel()) for pose in found.palm_poses]
+    columns["pregrasp"] = [list(theta) for theta in found.pregrasps]
+    columns["squeeze"] = [list(theta) for theta in found.squeezes]
     columns["penetration"] = np.asarray(found.penetration, dtype=float)
-    if parameters.simulate:
+    if parameters.simulate:  # each grasp's own motion, as the benchmark replays its files
         from graspkit import sim
 
-        success = sim.evaluate(found.grasps, seed=int(rng.integers(2**31)), workers=1).success
+        seed = int(rng.integers(2**31))
+        success = sim.evaluate(found.records(), seed=seed, workers=1).success
         columns["sim_success"] = np.atleast_1d(success)
     return table(columns)
 

@@ -57,8 +57,8 @@ def schema() -> Any:
     -------
     pyarrow.Schema
         ``object``, ``grasp``, ``positions``, ``normals``, ``model``, ``mu``, ``torsional``,
-        ``closure``, the :data:`METRICS`, ``links``, ``posture``, ``penetration`` and
-        ``sim_success``.
+        ``closure``, the :data:`METRICS`, ``links``, ``posture``, ``palm_pose`` (16 values,
+        row-major), ``pregrasp``, ``squeeze``, ``penetration`` and ``sim_success``.
 
     """
     pa = pyarrow()
@@ -76,6 +76,9 @@ def schema() -> Any:
             *[(name, pa.float64()) for name in METRICS],
             ("links", pa.list_(pa.string())),
             ("posture", pa.list_(pa.float64())),
+            ("palm_pose", pa.list_(pa.float64(), 16)),
+            ("pregrasp", pa.list_(pa.float64())),
+            ("squeeze", pa.list_(pa.float64())),
             ("penetration", pa.float64()),
             ("sim_success", pa.bool_()),
         ]

@@ -160,18 +160,22 @@ class Collider:
                 continue  # a linkage's link on no finger's chain: no J_h row (docs §12)
             local = to_object[:3, :3] @ point + to_object[:3, 3]
             found.setdefault(body, []).append((float(contact.dist), local, normal))
-        out = []
+        kept_items: list[tuple[int, float, NDArray]] = []
         for body, items in sorted(found.items()):
             items.sort(key=lambda item: item[0])
             kept: list[tuple[float, NDArray, NDArray]] = []
             for item in items:
                 if all(np.linalg.norm(item[1] - k[1]) >= MERGE_DISTANCE for k in kept):
                     kept.append(item)
+            kept_items += [(body, distance, point) for distance, point, _ in kept]
+        if not kept_items:
+            return []
+        surface, inward = self.object.closest(np.array([point for _, _, point in kept_items]))
+        out = []
+        for (body, distance, _), position, normal in zip(kept_items, surface, inward, strict=True):
             finger, depth = self.links.get(body, (None, 0))
             name = self.model.body(body).name
-            for distance, point, _ in kept:
-                surface, inward = self.object.closest(point)
-                out.append(Contact(surface, inward, distance, name, finger, depth))
+            out.append(Contact(position, normal, distance, name, finger, depth))
         return out
 
     def finger_distances(self, theta: ArrayLike, palm_pose: ArrayLike) -> dict[int | None, float]:

@@ -117,6 +117,9 @@ SQUEEZES = ("internal_force", "bodex")
 """The squeeze postures :func:`hand_search` can give its grasps."""
 
 BISECTIONS = 8
+
+TRACE_STEPS = 200
+"""Sphere-tracing steps at most of one approach (each at least half the clearance)."""
 """Halvings of the last approach step (to 20 µm)."""
 
 
@@ -285,6 +288,38 @@ def _backed_off(
     return pose.copy()
 
 
+def _traced(
+    refiner: GraspRefiner,
+    theta0: NDArray,
+    rotation: NDArray,
+    centre: NDArray,
+    reach: float,
+    point: NDArray,
+    normal: NDArray,
+    size: float,
+) -> NDArray[np.float64] | None:
+    """The palm pose of :func:`_backed_off`, found by sphere tracing along the same line.
+
+    From far out (the hand's and the object's bounding spheres apart), each step moves the
+    hand in by its least distance to the object less :data:`CLEARANCE` (never further: a
+    step cannot cross the object), until it is within :data:`CLEARANCE`. None when the hand
+    passes the whole object without meeting it.
+    """
+    pose = np.eye(4)
+    pose[:3, :3] = rotation
+    offset = rotation @ centre
+    standoff = size
+    for _ in range(TRACE_STEPS):
+        pose[:3, 3] = point - standoff * normal - offset
+        gap = refiner.gap(theta0, pose)
+        if gap <= CLEARANCE:
+            return pose.copy() if gap >= 0 else None
+        standoff -= gap - 0.5 * CLEARANCE
+        if standoff < -size:
+            return None
+    return None
+
+
 def default_palm_pose(
     obj: GraspObject, standoff: float = defaults.PALM_STANDOFF
 ) -> NDArray[np.float64]:
@@ -438,7 +473,11 @@ def hand_search(
     def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
         """Approach along ``normal`` at ``point``, grasp, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
-        pose = _backed_off(scene, posture, rotation, centre, reach, point, normal)
+        if refiner is not None:
+            size = 2.0 * (scene.object.max_radius + reach)
+            pose = _traced(refiner, posture, rotation, centre, reach, point, normal, size)
+        else:
+            pose = _backed_off(scene, posture, rotation, centre, reach, point, normal)
         if pose is None:
             return
         if refiner is not None:

@@ -218,6 +218,24 @@ class GraspRefiner:
                 pads[finger] = item
         return pairs, pads
 
+    def gap(self, theta: NDArray, palm_pose: NDArray) -> float:
+        """The least signed distance (m) between the hand and the object, at most :data:`REACH`.
+
+        Parameters
+        ----------
+        theta : ndarray, shape (N,)
+        palm_pose : ndarray, shape (4, 4)
+            The palm in the object frame.
+
+        Returns
+        -------
+        float
+            :data:`REACH` when no hand geom is within it.
+
+        """
+        pairs, _ = self._object_pairs(theta, place_object(self.hand, palm_pose))
+        return min([REACH, *(item[0] for item in pairs)])
+
     def _far_pad(self, finger: int, theta: NDArray, pose: NDArray) -> tuple:
         """A pad beyond reach: its tip frame and the object's nearest surface point."""
         tip = self.hand.fingertip_poses(theta)[finger][:3, 3]
