@@ -240,6 +240,7 @@ PARAMETERS = {
     "ROLLING": "rolling friction of the object's geoms (m), a physical parameter",
     "TOUCH_DISTANCE": "the signed distance (m) at which a link touches: a contact model",
     "PREGRASP_DEPTH": "the penetration (m) a pre-grasp may have: part of the protocol",
+    "PAD_DEPTH": "the pad gap (m) the grasp refinement aims at: a contact model",
     "BOUND_MASS": "the least mass (kg) MuJoCo's compiler gives a massless link",
     "BOUND_INERTIA": "the least inertia (kg m²) MuJoCo's compiler gives a massless link",
     "SPEC_LIMIT": "the largest number a spec file may hold: an input range",

@@ -279,3 +279,25 @@ SLERP_ANGLE_ATOL = 1e-12
 SQUEEZE_FORCE_ATOL = 1e-9
 """An internal force (normal sum 1) whose largest normal push is at most this pushes nowhere: the
 simulator's squeeze then presses every contact equally (:mod:`graspkit.sim.replay`)."""
+
+LOOP_CLOSURE_ATOL = 1e-12
+"""A closed linkage's loop is closed when its two connected points are this close (m)
+(:class:`graspkit.kinematics.hand.joints.LoopClosure`)."""
+
+LOOP_QPOS0_ATOL = 1e-6
+"""A connect equality must be closed at the file's ``qpos0`` to this distance (m): the loop is
+solved from there."""
+
+LOOP_RANK_ATOL = 1e-9
+"""Singular values of a loop's constraint Jacobian below this count as zero (its rank, and the
+rank of the dependent joints' columns)."""
+
+ACTUATOR_LENGTH_STEP = 1e-5
+"""Joint step (rad, or m) of the central differences of actuator lengths in
+:func:`graspkit.sim.pressing_posture`."""
+
+REFINE_CONVERGED_ATOL = 2e-4
+"""A grasp refinement stops when every pad gap and penetration residual is below this (m)."""
+
+LM_DAMPING_MIN = 1e-7
+"""The least Levenberg–Marquardt damping of the grasp refinement."""

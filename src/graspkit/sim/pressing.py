@@ -24,11 +24,9 @@ from graspkit.sim.hand_world import HandWorld
 from graspkit.sim.postures import clip_to_limits
 from graspkit.sim.protocol import DexGraspBench
 from graspkit.sim.replay import _pressing_forces
+from graspkit.tolerances import ACTUATOR_LENGTH_STEP
 
-__all__ = ["LENGTH_STEP", "pressing_posture"]
-
-LENGTH_STEP = 1e-5
-"""Joint step (rad, or m) of the central differences of the actuator lengths."""
+__all__ = ["pressing_posture"]
 
 
 def pressing_posture(
@@ -81,7 +79,9 @@ def pressing_posture(
     slopes = np.empty((world.model.nu, count))
     for joint in range(count):
         step = np.zeros(count)
-        step[joint] = LENGTH_STEP
-        slopes[:, joint] = (lengths(theta + step) - lengths(theta - step)) / (2.0 * LENGTH_STEP)
+        step[joint] = ACTUATOR_LENGTH_STEP
+        slopes[:, joint] = (lengths(theta + step) - lengths(theta - step)) / (
+            2.0 * ACTUATOR_LENGTH_STEP
+        )
     change = np.linalg.lstsq(slopes, controls - lengths(theta), rcond=None)[0]
     return clip_to_limits(grasp.hand, theta + change)

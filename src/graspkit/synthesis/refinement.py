@@ -55,6 +55,7 @@ from graspkit.scene._model import (
 )
 from graspkit.scene._model import object_pose as place_object
 from graspkit.synthesis.hand_priors import HandPriors
+from graspkit.tolerances import LM_DAMPING_MIN, REFINE_CONVERGED_ATOL
 
 __all__ = [
     "ITERATIONS",
@@ -98,9 +99,6 @@ MAX_TURN = 0.1
 
 DAMPING = 1e-3
 """Starting Levenberg–Marquardt damping λ."""
-
-CONVERGED = 2e-4
-"""A refinement stops when every residual is below this (m)."""
 
 
 @dataclass(frozen=True)
@@ -146,7 +144,7 @@ class _Rows:
     @property
     def clear(self) -> bool:
         """Whether every pad touches and nothing penetrates (the pairs' residuals vanish)."""
-        return max(np.abs(self.values), default=0.0) < CONVERGED
+        return max(np.abs(self.values), default=0.0) < REFINE_CONVERGED_ATOL
 
 
 class GraspRefiner:
@@ -376,7 +374,7 @@ class GraspRefiner:
             trial_cost = float(np.sum(np.square(trial.vector)))
             if trial_cost < cost:
                 theta, pose, cost, rows = trial_theta, trial_pose, trial_cost, trial
-                damping = max(damping / 3.0, 1e-7)
+                damping = max(damping / 3.0, LM_DAMPING_MIN)
             else:
                 damping *= 4.0
                 if damping > 1e4:

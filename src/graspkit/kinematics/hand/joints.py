@@ -13,7 +13,8 @@ A **loop closure** (:class:`LoopClosure`, what a MuJoCo connect equality makes o
 linkage, a four-bar finger) makes some joints implicit functions of the others: two chains
 from the palm end at points ``p_1(x_1)``, ``p_2(x_2)`` that must coincide, and the loop's
 dependent joints ``d`` are whatever solves ``c = p_1 − p_2 = 0`` given the rest (Gauss–Newton
-from their reference values, to :data:`LOOP_TOL`). By the implicit function theorem
+from their reference values, to
+:data:`~graspkit.tolerances.LOOP_CLOSURE_ATOL`). By the implicit function theorem
 ``∂d/∂x_o = −C_d⁺ C_o`` (``C = ∂c/∂x``, its columns of the dependent and of the other loop
 joints; ``C_d`` has full column rank where the linkage is not singular).
 
@@ -32,10 +33,8 @@ from numpy.typing import NDArray
 
 from graspkit.errors import InputError
 from graspkit.kinematics.hand.finger import Finger
+from graspkit.tolerances import LOOP_CLOSURE_ATOL
 from graspkit.validation import check_finite_array
-
-LOOP_TOL = 1e-12
-"""A loop is closed when its two points are this close (m)."""
 
 LOOP_ITERATIONS = 30
 """Gauss–Newton steps at most to close a loop."""
@@ -148,12 +147,12 @@ class LoopClosure:
         values[:, columns] = self.reference
         for _ in range(LOOP_ITERATIONS):
             gap, slope = self._gap(values, index)
-            if np.all(np.linalg.norm(gap, axis=1) <= LOOP_TOL):
+            if np.all(np.linalg.norm(gap, axis=1) <= LOOP_CLOSURE_ATOL):
                 return
             step = np.linalg.pinv(slope[:, :, dependent]) @ gap[:, :, None]
             values[:, columns] -= step[:, :, 0]
         gap, _ = self._gap(values, index)
-        if np.any(np.linalg.norm(gap, axis=1) > 1e3 * LOOP_TOL):
+        if np.any(np.linalg.norm(gap, axis=1) > 1e3 * LOOP_CLOSURE_ATOL):
             raise InputError(
                 f"loop {self.name!r}: the linkage does not close at these joint values "
                 f"(its ends stay {float(np.max(np.linalg.norm(gap, axis=1))):.3g} m apart)"

@@ -53,6 +53,7 @@ from graspkit.kinematics._mujoco_warnings import caught_warnings
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.hand.joints import Coupling, LoopClosure
+from graspkit.tolerances import LOOP_QPOS0_ATOL, LOOP_RANK_ATOL
 from graspkit.validation import check_finite_array
 
 FREE, BALL, SLIDE, HINGE = 0, 1, 2, 3
@@ -503,17 +504,17 @@ class _Reader:
             [[self.model.qpos0[self.model.jnt_qposadr[self.joint_id(n)]] for n in joints]]
         )
         gap, slope = loop._gap(qpos0, index)
-        if np.linalg.norm(gap) > 1e-6:
+        if np.linalg.norm(gap) > LOOP_QPOS0_ATOL:
             raise InputError(
                 f"{self.file}: connect equality {label!r} is not closed at qpos0 (its points are "
                 f"{np.linalg.norm(gap):.3g} m apart); graspkit solves the loop from there"
             )
-        rank = np.linalg.matrix_rank(slope[0], tol=1e-9)
+        rank = np.linalg.matrix_rank(slope[0], tol=LOOP_RANK_ATOL)
         chosen: list[int] = []
         for joint in candidates:
             trial = [*chosen, joint]
             columns = [index[self.name("joint", j)] for j in trial]
-            if np.linalg.matrix_rank(slope[0][:, columns], tol=1e-9) == len(trial):
+            if np.linalg.matrix_rank(slope[0][:, columns], tol=LOOP_RANK_ATOL) == len(trial):
                 chosen = trial
             if len(chosen) == rank:
                 break
