@@ -365,15 +365,8 @@ def link_table(model: Any, hand: Hand) -> dict[int, tuple[int | None, int]]:
     dict of body id to (finger or None, depth)
 
     """
-    names = {int(model.joint(n).id): n for n in hand.joints.file_joints if has(model, "joint", n)}
-    palm = palm_body(model, hand)
     table: dict[int, tuple[int | None, int]] = {}
-    for body in range(model.nbody):
-        chain = ancestors(model, body)
-        if palm != 0 and palm not in chain:
-            continue  # not below the palm
-        below = chain[: chain.index(palm)] if palm else chain  # the palm's own joints excluded
-        path = [names[j] for link in reversed(below) for j in _joints(model, link) if j in names]
+    for body, path in _joint_paths(model, hand).items():
         table[body] = (None, -1) if path else (None, 0)
         for finger, joints in enumerate(hand.finger_joints):
             if path and joints[: len(path)] == path:
@@ -400,19 +393,30 @@ def linkage_table(model: Any, hand: Hand) -> dict[int, tuple[int, int]]:
     dict of body id to (int, int)
 
     """
-    names = {int(model.joint(n).id): n for n in hand.joints.file_joints if has(model, "joint", n)}
-    palm = palm_body(model, hand)
     out = {}
-    for body, link in link_table(model, hand).items():
-        if link[1] >= 0:
-            continue
-        chain = ancestors(model, body)
-        below = chain[: chain.index(palm)] if palm else chain
-        path = [names[j] for link in reversed(below) for j in _joints(model, link) if j in names]
+    for body, path in _joint_paths(model, hand).items():
+        if not path or any(joints[: len(path)] == path for joints in hand.finger_joints):
+            continue  # the palm, or a finger's link
         for side, joints in enumerate(hand.linkage_joints):
             if joints[: len(path)] == path:
                 out[body] = (len(hand.fingers) + side, len(path))
                 break
+    return out
+
+
+def _joint_paths(model: Any, hand: Hand) -> dict[int, list[str]]:
+    """For each body at or below the palm, the hand's file joints from the palm down to it."""
+    names = {int(model.joint(n).id): n for n in hand.joints.file_joints if has(model, "joint", n)}
+    palm = palm_body(model, hand)
+    out = {}
+    for body in range(model.nbody):
+        chain = ancestors(model, body)
+        if palm != 0 and palm not in chain:
+            continue  # not below the palm
+        below = chain[: chain.index(palm)] if palm else chain  # the palm's own joints excluded
+        out[body] = [
+            names[j] for link in reversed(below) for j in _joints(model, link) if j in names
+        ]
     return out
 
 
