@@ -167,8 +167,17 @@ def _check_motion(found, in_scene, protocol) -> None:
         for posture in (pre, theta):
             deepest = min(in_scene.finger_distances(posture, pose).values(), default=np.inf)
             assert deepest >= -1e-3
-        expected = pregrasp_posture(grasp, in_scene.object_pose(pose), protocol.pregrasp_distance)
+        # The pre-grasp backs the contacts off by the flexing joints only, swinging none of
+        # them more than OPENING_SWING.
+        flexing = hand_priors(in_scene.hand).closing != 0
+        expected = pregrasp_posture(
+            grasp, in_scene.object_pose(pose), protocol.pregrasp_distance, flexing
+        )
+        swing = np.max(np.abs(expected - theta))
+        if swing > palm_search.OPENING_SWING:
+            expected = theta + (expected - theta) * (palm_search.OPENING_SWING / swing)
         np.testing.assert_allclose(pre, expected)
+        np.testing.assert_allclose(pre[~flexing], theta[~flexing], atol=1e-12)
         pressing = sim.pressing_posture(grasp, protocol)
         bodex = clip_to_limits(in_scene.hand, 2 * theta - pre)
         shares = [

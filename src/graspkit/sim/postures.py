@@ -34,14 +34,19 @@ def clip_to_limits(hand: Hand, theta: NDArray) -> NDArray[np.float64]:
 
 
 def pregrasp_posture(
-    grasp: HandGrasp, object_pose: NDArray, distance: float
+    grasp: HandGrasp,
+    object_pose: NDArray,
+    distance: float,
+    movable: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.float64]:
     """The posture whose contacts are ``distance`` back along their normals.
 
     The least-norm joint motion whose contact points' normal speeds are all ``−1`` (from the
     contacts' link Jacobians), scaled so the fastest moves ``distance``, and clipped to the
     joint limits; halved while any link penetrates the object (at most
-    :data:`PREGRASP_HALVINGS` times, then the grasp's own posture).
+    :data:`PREGRASP_HALVINGS` times, then the grasp's own posture). ``movable`` (a mask over
+    the joints) keeps the others still: a search opens its fingers by their flexing joints,
+    not sideways.
 
     Row ``i`` is ``n_iᵀ (J_v − [p_i]× J_ω)``: the normal speed of contact ``i``'s material
     point for its link's world spatial Jacobian (docs/conventions.md §12).
@@ -51,6 +56,8 @@ def pregrasp_posture(
     points = points @ object_pose[:3, :3].T + object_pose[:3, 3]
     normals = normals @ object_pose[:3, :3].T
     jacobians = grasp.hand.link_jacobians(grasp.theta, grasp.links)
+    if movable is not None:
+        jacobians = jacobians * np.asarray(movable, dtype=float)
     rows = np.array(
         [
             n @ (j[:3] - np.cross(p, j[3:].T).T)

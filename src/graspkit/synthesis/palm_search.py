@@ -108,6 +108,11 @@ SHRINK = 0.85
 MISS_TOL = 0.05
 """Relative precision of the least closing μ that ranks the non-closure grasps."""
 
+OPENING_SWING = 0.3
+"""Largest joint motion (rad, or m) from a grasp's pre-grasp to the grasp: a pre-grasp that would
+back a contact on a short lever off by swinging a joint further is scaled back to it (the
+contacts then back off less than the protocol's distance)."""
+
 SQUEEZE_SHARES = (1.0, 0.5, 0.25)
 """The squeeze ``grasp + s (squeeze − grasp)`` takes the first ``s`` whose posture keeps the
 hand out of itself: a full squeeze that would drive two fingers into each other where the
@@ -467,6 +472,7 @@ def hand_search(
     lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
     span = np.where(np.isfinite(upper - lower), upper - lower, 2.0 * np.pi)
     refiner = GraspRefiner(scene, priors) if method == "optimise" else None
+    flexing = priors.closing != 0  # the joints a pre-grasp opens
     world = HandWorld(hand, scene.object, protocol) if squeeze == "internal_force" else None
     found: list[_Kept] = []
 
@@ -490,7 +496,7 @@ def hand_search(
             if not closed.contacts or closed.penetration > max_penetration:
                 return
             theta = closed.theta
-        kept = _score(scene, theta, pose, model, mass, max_penetration, protocol, world)
+        kept = _score(scene, theta, pose, model, mass, max_penetration, protocol, world, flexing)
         if kept is not None:
             kept.start = (point, normal, roll, posture)
             found.append(kept)
@@ -539,6 +545,7 @@ def _score(
     max_penetration: float,
     protocol: DexGraspBench,
     world: HandWorld | None,
+    flexing: NDArray[np.bool_],
 ) -> _Kept | None:
     """Score a grasp and derive its pre-grasp and squeeze; None when it is rejected.
 
@@ -556,7 +563,11 @@ def _score(
     if result.hold.feasible and not np.all(result.within_limits):
         return None  # holding it would need more torque than the joints have
     theta = result.grasp.theta
-    pregrasp = pregrasp_posture(result.grasp, scene.object_pose(pose), protocol.pregrasp_distance)
+    object_pose = scene.object_pose(pose)
+    pregrasp = pregrasp_posture(result.grasp, object_pose, protocol.pregrasp_distance, flexing)
+    swing = float(np.max(np.abs(pregrasp - theta), initial=0.0))
+    if swing > OPENING_SWING:  # a contact on a short lever: open less, not swing a finger
+        pregrasp = theta + (pregrasp - theta) * (OPENING_SWING / swing)
     deepest = max(scene.self_penetration(q, pose) for q in (pregrasp, theta))
     if deepest > max_penetration:
         return None
