@@ -44,14 +44,14 @@ OBJECTS = (
 HANDS = ("shadow", "allegro", "three_finger")
 
 
-def _replay(found) -> tuple[np.ndarray, float]:
-    """Replay the returned grasps' own motion under the benchmark's protocol."""
+def _replay(found, protocol) -> tuple[np.ndarray, float]:
+    """Replay the returned grasps' own motion under the protocol."""
     from graspkit import sim
 
     if not found.grasps:
         return np.zeros(0, dtype=bool), 0.0
     start = time.perf_counter()
-    result = sim.evaluate(found.records(), protocol=sim.DexGraspBench(), workers=1)
+    result = sim.evaluate(found.records(), protocol=protocol, workers=1)
     return np.atleast_1d(result.success), time.perf_counter() - start
 
 
@@ -74,18 +74,22 @@ def _row(hand_name, object_name, method, found, held, search_s, sim_s) -> dict:
     }
 
 
-def one(hand_name: str, object_name: str, budget: int, seed: int, baselines: bool) -> list:
+def one(
+    hand_name: str, object_name: str, budget: int, seed: int, baselines: bool, kp: float | None
+) -> list:
     """Every method on one hand and object (runs in a Dask worker)."""
-    from graspkit import objects, scene, synthesis
+    from graspkit import objects, scene, sim, synthesis
     from graspkit.synthesis.hand_priors import hand_priors
 
+    protocol = sim.DexGraspBench() if kp is None else sim.DexGraspBench(gains="file", kp=kp)
+    label = "graspkit" if kp is None else f"file-kp{kp:g}"
     grasping = test_hand(hand_name)
     in_scene = scene.Scene(grasping, objects.load_ycb(object_name))
     start = time.perf_counter()
-    found = synthesis.hand_search(in_scene, budget, seed=seed, top=10)
+    found = synthesis.hand_search(in_scene, budget, seed=seed, top=10, protocol=protocol)
     search_s = time.perf_counter() - start
-    held, sim_s = _replay(found)
-    rows = [_row(hand_name, object_name, "graspkit", found, held, search_s, sim_s)]
+    held, sim_s = _replay(found, protocol)
+    rows = [_row(hand_name, object_name, label, found, held, search_s, sim_s)]
     if not baselines:
         return rows
     old = hand_priors(grasping)
@@ -104,7 +108,7 @@ def one(hand_name: str, object_name: str, budget: int, seed: int, baselines: boo
             in_scene, count, seed=seed, top=10, method="close", **options
         )
         spent = time.perf_counter() - start
-        held, sim_s = _replay(other)
+        held, sim_s = _replay(other, protocol)
         rows.append(_row(hand_name, object_name, method, other, held, spent, sim_s))
     return rows
 
@@ -117,6 +121,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2, help="Dask worker processes")
     parser.add_argument("--baselines", action="store_true", help="also the two baselines")
+    parser.add_argument(
+        "--file-gains",
+        type=float,
+        metavar="KP",
+        help="replay under DexGraspBench(gains='file', kp=KP) instead, a variant that is not "
+        "the benchmark (for a hand file whose joint friction the standard ±3 N m cannot move)",
+    )
     args = parser.parse_args()
     from graspkit.dataset.run import client
 
@@ -128,7 +139,9 @@ def main() -> None:
     start = time.perf_counter()
     with client(None, args.workers) as dask:
         futures = [
-            dask.submit(one, h, o, args.budget, args.seed, args.baselines, pure=False)
+            dask.submit(
+                one, h, o, args.budget, args.seed, args.baselines, args.file_gains, pure=False
+            )
             for h, o in jobs
         ]
         rows = [row for future in futures for row in future.result()]
@@ -158,7 +171,7 @@ def main() -> None:
                 f"{method:<10}{h:<13} held {held}/{returned} returned ({share:.1f} %), best held "
                 f"on {top1}/{len(mine)} objects, {held / seconds:.3f} held grasps/s per core"
             )
-    total = sum(r["held"] for r in rows if r["method"] == "graspkit")
+    total = sum(r["held"] for r in rows if r["method"] == rows[0]["method"])
     print(
         f"wall {wall:.0f} s on {args.workers} workers: {total / wall:.3f} held grasps/s "
         f"({total / wall / args.workers:.3f} per core; BODex: 49/s on one RTX 3090)"
