@@ -1,33 +1,38 @@
-r"""The hand search: palm poses of a real hand around an object, closed, scored and refined.
+r"""The hand search: palm poses of a real hand around an object, optimised, scored, validated.
 
 :func:`hand_search` (re-exported as :func:`graspkit.synthesis.hand_search`). The frames and
 rules are those of docs/conventions.md §12.
 
-Each candidate is a palm pose in the object frame. It is made from a surface point ``p`` with
-inward normal ``n``: the palm's approach axis ``a`` (given per hand, as GraspIt! does, or from
-the palm to its grasp centre, the fingertips' centroid with every joint mid-range) is turned onto
+What a person gives GraspIt! per hand — the palm's approach axis, an opening posture, where
+contacts belong — is inferred from the hand's model (:func:`~graspkit.synthesis.hand_priors`;
+``theta0=`` and ``approach=`` override it). Each candidate is a palm pose in the object frame,
+made from a surface point ``p`` with inward normal ``n``: the approach axis is turned onto
 ``n``, a roll about it is drawn (every other draw lays the fingers across the object's longest
-principal axis, so that they wrap it; the others at random), the grasp centre is put on the
-line through ``p`` along ``n``, and the open hand comes in along that line from far out until
-a link is within :data:`CLEARANCE` of the object (GraspIt!'s approach). :meth:`Scene.close`
-then closes the hand and :func:`graspkit.scene.evaluate` scores it: ε with exact cones, 0
-where not force closure. A grasp that penetrates deeper than ``max_penetration`` or whose hold
-torques exceed the file's limits is rejected (never among the results); one that cannot hold
-the object at all stays, with ε = 0 unless it is force closure.
+principal axis, so that they wrap it), the grasp centre is put on the line through ``p`` along
+``n``, and the open hand comes in along that line from far out until a link is within
+:data:`CLEARANCE` of the object (GraspIt!'s approach; sphere-traced). With
+``method="optimise"`` the candidate is then refined by Levenberg–Marquardt on the palm pose and
+the joints (:mod:`~graspkit.synthesis.refinement`: every pad on the surface, nothing inside the
+object or inside the hand); with ``method="close"`` the hand closes GraspIt!-style
+(:meth:`Scene.close`). :func:`graspkit.scene.evaluate` scores the grasp: ε with exact cones, 0
+where not force closure, ties broken by the least friction coefficient that would make it
+closure (:func:`~graspkit.statics.friction.min_friction`, to :data:`MISS_TOL`), so that before
+the first closure the elites are the nearest misses.
 
-Refinement is an elitist **cross-entropy method** on the approach: after the random phase, each
-generation draws new approaches around the :data:`ELITE` best so far (the surface point moved
-by a Gaussian step and projected back onto the surface, the approach tilted off that point's
-normal by a Gaussian angle, the roll turned by another, and the opening posture changed by a
-Gaussian share of each joint's range, :data:`POSTURE`, so that the search also finds the
-pre-grasp that suits the object), approaches and closes each, and shrinks the spreads. It suits
-this score: closing makes it discontinuous in the pose (a finger finds or misses the object)
-and flat in places (ε = 0 for every non-closure), so gradients are useless, while a population
-refitted to its elites spends the budget where closures are, and each generation is a batch
-that could be evaluated in parallel. Grasps of equal ε (every non-closure has 0) rank by the
-least friction coefficient that would make them closure
-(:func:`~graspkit.statics.friction.min_friction`, to :data:`MISS_TOL`), so that before the
-first closure the elites are the nearest misses.
+Each kept grasp carries the motion the benchmark replays: a pre-grasp (the contacts backed off
+the protocol's distance by the flexing joints, no joint swinging more than
+:data:`OPENING_SWING`), the grasp, and a squeeze (``squeeze=``: the internal force's posture, or
+BODex's rule). A grasp is rejected when the hand penetrates the object deeper than
+``max_penetration`` at the pre-grasp or the grasp, penetrates itself that deep at any of the
+three postures, or would need more torque than the file's limits to hold the object.
+
+After the random phase an elitist **cross-entropy method** draws new approaches around the
+:data:`ELITE` best so far (the surface point moved by a Gaussian step and projected back onto
+the surface, the approach tilted off that point's normal, the roll turned, the opening posture
+changed by a Gaussian share of each joint's range, :data:`POSTURE`) and shrinks the spreads.
+With ``validate=True`` the kept candidates are simulated under :class:`graspkit.sim.DexGraspBench`,
+best first, their own motion replayed as the benchmark replays a grasp file, and only the held
+ones are returned.
 """
 
 from __future__ import annotations
