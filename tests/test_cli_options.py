@@ -316,7 +316,7 @@ def test_shared_options_read_the_same_in_every_command() -> None:
     assert {n for n, _ in seen["seed"]} == {
         "sample", "search", "grasp", "validate", "dataset", "learn train",
     }  # fmt: skip
-    assert {n for n, _ in seen["workers"]} == {"validate", "dataset"}
+    assert {n for n, _ in seen["workers"]} == {"validate", "dataset", "grasp"}
     for name, action in seen["seed"]:
         assert action.default == defaults.SEED and action.type("7") == 7, name
         with pytest.raises(argparse.ArgumentTypeError, match="integer >= 0"):

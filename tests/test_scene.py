@@ -298,7 +298,7 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
     opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
         in_scene,
-        budget=3,
+        budget=8,
         seed=0,
         top=3,
         theta0=opening,

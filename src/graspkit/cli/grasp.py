@@ -32,6 +32,7 @@ from graspkit.cli.common import (
     real,
     seed_option,
     warn_not_computable,
+    workers_option,
 )
 from graspkit.errors import InputError
 from graspkit.io.limits import MAX_HAND_BUDGET
@@ -130,11 +131,7 @@ def add_parser(commands: Any) -> None:
         help="with --search: simulate the candidates under sim.DexGraspBench() (the benchmark's "
         "protocol), best first, keep only held ones and print the held share",
     )
-    parser.add_argument(
-        "--workers",
-        type=integer(1),
-        help="processes for --validate's simulation (default: one per core)",
-    )
+    workers_option(parser, "processes for --validate's simulation (default: one per core)")
     seed_option(parser, "seed of the search's random choices (with --search)")
     parser.add_argument(
         "--approach",
