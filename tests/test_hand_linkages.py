@@ -121,8 +121,32 @@ def test_a_loop_that_cannot_close_is_refused_by_name(gripper) -> None:
     # Crank turned −π/2 (beyond its range, as the raw joint map allows): its end is 7.07 cm
     # from the rocker's pivot, beyond the rocker and coupler's 6.56 cm reach.
     assert np.all(np.isfinite(gripper.joints.values(np.array([0.5]))))  # at a limit: closes
-    with pytest.raises(gk.InputError, match="right_loop"):
+    with pytest.raises(gk.LinkageError, match="right_loop"):
         gripper.joints.values(np.array([-np.pi / 2]))
+
+
+def test_linkage_angles_stay_on_their_branch_across_the_range(gripper) -> None:
+    # From one end of the crank's range to the other the solved angles change smoothly (no
+    # jump to the other assembly, no turn by 2π), and stay within their joints' ranges.
+    cranks = np.linspace(-0.35, 0.5, 60)[:, None]
+    values = gripper.joints.values(cranks)
+    assert np.max(np.abs(np.diff(values, axis=0))) < 0.05
+    limits = {n: gripper.joints.loops[0].limits.get(n) for n in gripper.joints.file_joints}
+    for column, name in enumerate(gripper.joints.file_joints):
+        if limits[name] is not None:
+            assert np.all(values[:, column] >= limits[name][0] - 1e-9), name
+            assert np.all(values[:, column] <= limits[name][1] + 1e-9), name
+
+
+def test_a_link_a_connect_equality_holds_ends_no_finger(folder) -> None:
+    # Without tip sites, the fingers are the leaf bodies below a joint: the pads, not the
+    # couplers (leaves too, but held by the connect equalities).
+    path = four_bar_gripper(folder)
+    text = path.read_text()
+    bare = folder / "no_tip_sites.xml"
+    bare.write_text("\n".join(line for line in text.splitlines() if "_tip" not in line))
+    loaded = hand.load(bare)
+    assert [f.name for f in loaded.fingers] == ["right_pad", "left_pad"]
 
 
 def test_the_gripper_closes_and_is_searched_like_any_hand(gripper) -> None:

@@ -39,6 +39,7 @@ _NAMES = {
     "HoldResult": "graspkit.kinematics.handgrasp",
     "GraspkitError": "graspkit.errors",
     "InputError": "graspkit.errors",
+    "LinkageError": "graspkit.errors",
     "SolverError": "graspkit.errors",
     "MissingExtraError": "graspkit.errors",
     "MeshRepairWarning": "graspkit.errors",

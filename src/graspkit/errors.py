@@ -23,6 +23,10 @@ class SpecError(InputError):
     """A spec file is unreadable or invalid; the message names the file and the field."""
 
 
+class LinkageError(InputError):
+    """A closed linkage cannot close at the joint values given (its loop's ends out of reach)."""
+
+
 class SolverError(GraspkitError, RuntimeError):
     """A solver or integrator failed; the message names it and what it reported."""
 

@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit import defaults
-from graspkit.errors import InputError
+from graspkit.errors import InputError, LinkageError
 from graspkit.geometry.spatial import rotation_about
 from graspkit.scene import CONTACT_MARGIN, Evaluation, Scene, evaluate
 from graspkit.sim.benchmark_files import BenchmarkGrasp
@@ -482,6 +482,13 @@ def hand_search(
     found: list[_Kept] = []
 
     def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
+        """Approach, grasp, score; a closed linkage that cannot close there gives nothing."""
+        try:
+            attempt(point, normal, roll, posture)
+        except LinkageError:
+            return
+
+    def attempt(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
         """Approach along ``normal`` at ``point``, grasp, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
         if refiner is not None:

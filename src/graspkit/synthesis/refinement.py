@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit.errors import LinkageError
 from graspkit.geometry.spatial import inverse_transform, rotation_about
 from graspkit.scene import Scene
 from graspkit.scene._model import (
@@ -177,7 +178,8 @@ class GraspRefiner:
         self._links = link_table(self.model, self.hand)
         self._links.update(linkage_table(self.model, self.hand))  # a linkage's own links too
         self._pads = {
-            int(self.model.body(pad).id): finger for finger, pad in enumerate(priors.pads)
+            self._colliding_body(int(self.model.body(pad).id)): finger
+            for finger, pad in enumerate(priors.pads)
         }
         self._pad_links = [self._links[body] for body in self._pads]
         self._self = scene.self_collider_with_margin(SELF_GAP + 2e-3)
@@ -215,6 +217,23 @@ class GraspRefiner:
             if finger is not None and distance < pads.get(finger, (np.inf,))[0]:
                 pads[finger] = item
         return pairs, pads
+
+    def _colliding_body(self, body: int) -> int:
+        """``body``, or the nearest body above it on its link that has collision geoms.
+
+        A tip body of visual geoms only (a gripper's silicone pad over its collision boxes)
+        puts its finger's pad on the body that carries them.
+        """
+        model, link = self.model, self._links.get(body)
+        colliding = {
+            int(model.geom_bodyid[g]) for g in range(model.ngeom) if model.geom_contype[g]
+        }
+        while body not in colliding:
+            parent = int(model.body_parentid[body])
+            if parent == 0 or self._links.get(parent) != link:
+                return body
+            body = parent
+        return body
 
     def gap(self, theta: NDArray, palm_pose: NDArray) -> float:
         """The least signed distance (m) between the hand and the object, at most :data:`REACH`.
@@ -370,8 +389,12 @@ class GraspRefiner:
             trial_pose = _moved(
                 pose, step[count : count + 3], step[count + 3 :], self.scene.object.center_of_mass
             )
-            trial = self._collect(trial_theta, trial_pose)[0]
-            trial_cost = float(np.sum(np.square(trial.vector)))
+            try:
+                trial = self._collect(trial_theta, trial_pose)[0]
+            except LinkageError:  # a closed linkage cannot reach there: a failed step
+                trial_cost = np.inf
+            else:
+                trial_cost = float(np.sum(np.square(trial.vector)))
             if trial_cost < cost:
                 theta, pose, cost, rows = trial_theta, trial_pose, trial_cost, trial
                 damping = max(damping / 3.0, LM_DAMPING_MIN)

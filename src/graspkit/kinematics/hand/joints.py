@@ -13,7 +13,8 @@ A **loop closure** (:class:`LoopClosure`, what a MuJoCo connect equality makes o
 linkage, a four-bar finger) makes some joints implicit functions of the others: two chains
 from the palm end at points ``p_1(x_1)``, ``p_2(x_2)`` that must coincide, and the loop's
 dependent joints ``d`` are whatever solves ``c = p_1 − p_2 = 0`` given the rest (Gauss–Newton
-from their reference values, to
+from their reference values, steps of at most :data:`LOOP_STEP`, hinge angles taken nearest
+their references, to
 :data:`~graspkit.tolerances.LOOP_CLOSURE_ATOL`). By the implicit function theorem
 ``∂d/∂x_o = −C_d⁺ C_o`` (``C = ∂c/∂x``, its columns of the dependent and of the other loop
 joints; ``C_d`` has full column rank where the linkage is not singular).
@@ -31,13 +32,17 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from graspkit.errors import InputError
+from graspkit.errors import InputError, LinkageError
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.tolerances import LOOP_CLOSURE_ATOL
 from graspkit.validation import check_finite_array
 
-LOOP_ITERATIONS = 30
+LOOP_ITERATIONS = 50
 """Gauss–Newton steps at most to close a loop."""
+
+LOOP_STEP = 0.3
+"""Largest change (rad, or m) of a dependent joint in one Gauss–Newton step, so the solution
+stays on the assembly branch it starts from."""
 
 
 @dataclass(frozen=True)
@@ -112,6 +117,14 @@ class LoopClosure:
     reference: tuple[float, ...]
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
 
+    def _is_hinge(self, name: str) -> bool:
+        """Whether a joint of the sides turns (its twist has a rotation)."""
+        for side in self.sides:
+            if side.joint_names and name in side.joint_names:
+                twist = side.twists[list(side.joint_names).index(name)]
+                return bool(np.linalg.norm(twist[3:]) > 0)
+        return False
+
     @property
     def joints(self) -> tuple[str, ...]:
         """Every joint of the two sides, each once."""
@@ -138,22 +151,30 @@ class LoopClosure:
 
         Raises
         ------
-        InputError
+        LinkageError
             Where the loop does not close (the other joints put its ends out of reach).
         """
         joints = self.joints
         dependent = [joints.index(n) for n in self.dependent]
         columns = [index[n] for n in self.dependent]
-        values[:, columns] = self.reference
+        reference = np.asarray(self.reference, dtype=float)
+        hinges = np.array([self._is_hinge(n) for n in self.dependent])
+        values[:, columns] = reference
         for _ in range(LOOP_ITERATIONS):
             gap, slope = self._gap(values, index)
             if np.all(np.linalg.norm(gap, axis=1) <= LOOP_CLOSURE_ATOL):
-                return
-            step = np.linalg.pinv(slope[:, :, dependent]) @ gap[:, :, None]
-            values[:, columns] -= step[:, :, 0]
+                break
+            step = (np.linalg.pinv(slope[:, :, dependent]) @ gap[:, :, None])[:, :, 0]
+            largest = np.max(np.abs(step), axis=1, keepdims=True)  # a step stays on its branch
+            step *= np.minimum(1.0, LOOP_STEP / np.where(largest > 0, largest, 1.0))
+            values[:, columns] -= step
+        # A hinge's angle is the one nearest its reference (the same pose 2π away).
+        turned = values[:, columns] - reference
+        wrapped = np.where(hinges, np.mod(turned + np.pi, 2.0 * np.pi) - np.pi, turned)
+        values[:, columns] = reference + wrapped
         gap, _ = self._gap(values, index)
         if np.any(np.linalg.norm(gap, axis=1) > 1e3 * LOOP_CLOSURE_ATOL):
-            raise InputError(
+            raise LinkageError(
                 f"loop {self.name!r}: the linkage does not close at these joint values "
                 f"(its ends stay {float(np.max(np.linalg.norm(gap, axis=1))):.3g} m apart)"
             )

@@ -9,7 +9,8 @@ What a real model file holds and how it becomes a :class:`Hand` (docs/convention
 - **Tips**: by default the sites whose names contain ``tip`` (one per body; sites that a sensor
   reads, such as touch pads, are skipped), else every leaf body that ends a chain holding at
   least one hinge or slide joint (for a URDF, the leaf link the file defines, fixed tip links
-  included). ``tips=`` names sites or bodies instead.
+  included) and that no connect equality holds (a linkage's coupler ends no finger). ``tips=``
+  names sites or bodies instead.
 - **Palm**: by default the deepest body that is an ancestor of every tip (a URDF's root link;
   ``"world"`` when the fingers hang from the world itself); for a single finger, the last body
   above its first hinge or slide joint.
@@ -250,10 +251,19 @@ class _Reader:
         if found:
             return found
         children = set(self.parent[1:].tolist())
+        linkage = {  # a linkage's link that a connect equality holds ends no finger
+            self.equality_body(eq, int(index))
+            for eq in range(self.model.neq)
+            if self.model.eq_active0[eq] and int(self.model.eq_type[eq]) == CONNECT
+            for index in (self.model.eq_obj1id[eq], self.model.eq_obj2id[eq])
+        }
         return [
             (self.name("body", body), body, False)
             for body in range(1, self.model.nbody)
-            if body not in children and within(body) and self.moving(body, palm or 0)
+            if body not in children
+            and body not in linkage
+            and within(body)
+            and self.moving(body, palm or 0)
         ]
 
     def named_tips(self, names: list[str]) -> list[tuple[str, int, bool]]:
