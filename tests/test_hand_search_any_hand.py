@@ -3,6 +3,8 @@ against finite differences, validated grasps and the motion they replay."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -178,7 +180,8 @@ def _check_motion(found, in_scene, protocol) -> None:
             expected = theta + (expected - theta) * (palm_search.OPENING_SWING / swing)
         np.testing.assert_allclose(pre, expected)
         np.testing.assert_allclose(pre[~flexing], theta[~flexing], atol=1e-12)
-        pressing = sim.pressing_posture(grasp, protocol)
+        grip = dataclasses.replace(protocol, grip_force=palm_search.GRIP_FORCE)
+        pressing = sim.pressing_posture(grasp, grip)
         bodex = clip_to_limits(in_scene.hand, 2 * theta - pre)
         shares = [
             clip_to_limits(in_scene.hand, theta + s * (full - theta))

@@ -57,7 +57,7 @@ from graspkit.statics.friction import min_friction
 from graspkit.synthesis.hand_priors import hand_priors
 from graspkit.synthesis.refinement import GraspRefiner
 from graspkit.tolerances import FINGER_DIRECTION_ATOL, PARALLEL_SINE_ATOL
-from graspkit.validation import check_nonnegative, check_positive_int, check_seed
+from graspkit.validation import check_nonnegative, check_positive, check_positive_int, check_seed
 
 if TYPE_CHECKING:
     from graspkit.geometry.objects import GraspObject
@@ -66,6 +66,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CLEARANCE",
+    "GRIP_FORCE",
     "METHODS",
     "SQUEEZES",
     "SQUEEZE_SHARES",
@@ -122,6 +123,13 @@ SQUEEZE_SHARES = (1.0, 0.5, 0.25)
 """The squeeze ``grasp + s (squeeze − grasp)`` takes the first ``s`` whose posture keeps the
 hand out of itself: a full squeeze that would drive two fingers into each other where the
 object is not presses half or a quarter as far."""
+
+GRIP_FORCE = 20.0
+"""Largest normal force (N) of the internal force a searched grasp's squeeze presses with: four
+times the protocol's default ``grip_force`` (5 N), which held fewer grasps in the benchmark
+(Shadow on five YCB objects, 60 candidates, top 10: 8 of 50 held at 2.5 N, 15 at 5 N, 18 at
+10 N, 22 at 20 N; the three-finger hand on three: 2, 3, 6 and 6 of 30); the standard servos'
+±3 N m caps what any finger reaches."""
 
 SQUEEZES = ("internal_force", "bodex")
 """The squeeze postures :func:`hand_search` can give its grasps."""
@@ -392,6 +400,7 @@ def hand_search(
     refine: float = REFINE,
     method: str = "optimise",
     squeeze: str = "internal_force",
+    grip_force: float = GRIP_FORCE,
     validate: bool = False,
     protocol: DexGraspBench | None = None,
     workers: int | None = None,
@@ -435,6 +444,9 @@ def hand_search(
         (:func:`graspkit.sim.pressing_posture`; BODex's rule for a grasp without one);
         ``"bodex"``, ``2·grasp − pregrasp``. Either is scaled back (:data:`SQUEEZE_SHARES`)
         where it would drive the hand into itself.
+    grip_force : float
+        The largest normal force (N) of the internal force the ``"internal_force"`` squeeze
+        presses with (:data:`GRIP_FORCE`); the servos' force limits cap what it reaches.
     validate : bool
         Simulate the kept candidates, best first, under ``protocol`` until ``top`` have held
         (or none is left) and return only held ones, with their :class:`SimResult`.
@@ -479,6 +491,7 @@ def hand_search(
     refiner = GraspRefiner(scene, priors) if method == "optimise" else None
     flexing = priors.closing != 0  # the joints a pre-grasp opens
     world = HandWorld(hand, scene.object, protocol) if squeeze == "internal_force" else None
+    pressing = replace(protocol, grip_force=check_positive(grip_force, "grip_force"))
     found: list[_Kept] = []
 
     def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
@@ -508,7 +521,7 @@ def hand_search(
             if not closed.contacts or closed.penetration > max_penetration:
                 return
             theta = closed.theta
-        kept = _score(scene, theta, pose, model, mass, max_penetration, protocol, world, flexing)
+        kept = _score(scene, theta, pose, model, mass, max_penetration, pressing, world, flexing)
         if kept is not None:
             kept.start = (point, normal, roll, posture)
             found.append(kept)
