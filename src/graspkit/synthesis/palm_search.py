@@ -464,9 +464,9 @@ def hand_search(
     Raises
     ------
     InputError
-        For a budget, top, seed, refine or method out of range, an opening posture outside
-        the joint limits, or an approach axis that is not a non-zero 3-vector (the message
-        names it).
+        For a budget, top, seed, refine, method, squeeze or grip force out of range, an
+        opening posture outside the joint limits, or an approach axis that is not a non-zero
+        3-vector (the message names it).
 
     """
     budget = check_positive_int(budget, "budget")
@@ -479,6 +479,7 @@ def hand_search(
             f"squeeze must be one of {', '.join(map(repr, SQUEEZES))}, got {squeeze!r}"
         )
     top = check_positive_int(top, "top")
+    grip = check_positive(grip_force, "grip_force")
     rng = np.random.default_rng(check_seed(seed))
     model = HardFinger(defaults.MU) if models is None else models
     protocol = DexGraspBench() if protocol is None else protocol
@@ -491,7 +492,7 @@ def hand_search(
     refiner = GraspRefiner(scene, priors) if method == "optimise" else None
     flexing = priors.closing != 0  # the joints a pre-grasp opens
     world = HandWorld(hand, scene.object, protocol) if squeeze == "internal_force" else None
-    pressing = replace(protocol, grip_force=check_positive(grip_force, "grip_force"))
+    pressing = replace(protocol, grip_force=grip)
     found: list[_Kept] = []
 
     def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
