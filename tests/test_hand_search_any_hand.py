@@ -39,6 +39,18 @@ def test_three_finger_priors_have_the_closed_forms_of_its_symmetry() -> None:
     assert priors.pads == tuple(f.name for f in THREE.fingers)  # the tips' bodies
 
 
+def test_two_straight_fingers_close_toward_each_other() -> None:
+    # The planar two-finger hand: fingers at x = ±3 cm pointing along +z, hinges about +y. Their
+    # tips point at the point beyond the centre, so each is judged toward the centre: the left
+    # finger's joints close with +θ (z turns toward +x), the right finger's with −θ, and the
+    # opening posture spreads them halfway to their limits.
+    planar = hand.models.load("planar_two_finger")
+    priors = hand_priors(planar)
+    np.testing.assert_allclose(priors.approach, [0.0, 0.0, 1.0], atol=1e-12)
+    np.testing.assert_array_equal(priors.closing, [1.0, 1.0, -1.0, -1.0])
+    np.testing.assert_allclose(priors.opening, [-0.785, -0.785, 0.785, 0.785])
+
+
 @pytest.mark.skipif(SHADOW_REACH is None, reason="needs gymnasium-robotics (the test extra)")
 def test_shadow_priors_face_the_palm_and_open_the_fingers() -> None:
     # The Shadow hand's palm faces its −y with the fingers along +z (the file's frames): the

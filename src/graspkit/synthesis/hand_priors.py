@@ -18,7 +18,8 @@ value of its range nearest 0, the file's zero):
   approach line beyond the centre (``−sign(u·v_j)``, ``v_j`` the tip's velocity per unit of
   joint ``j``, ``u`` the unit vector from that point to the tip); 0 for a joint whose tip
   motion is mostly across that line (its share ``|u·v_j| / |v_j|`` below
-  :data:`FLEXION_SHARE`: a spread, an abduction).
+  :data:`FLEXION_SHARE`: a spread, an abduction); a finger none of whose joints flexes toward
+  that point (straight fingers pointing at it, a two-finger gripper's) is judged toward ``c``.
 - **Opening posture**: each flexing joint :data:`OPENING_SHARE` of the way from mid-range to
   its opening limit (the one against its closing sign), every other joint mid-range.
 - **Pads**: each finger's tip link (the body its tip frame rides on, not the links rigidly
@@ -83,24 +84,30 @@ def _tips_in_palm(hand: Hand, theta: NDArray[np.float64]) -> NDArray[np.float64]
     return (tips - hand.base[:3, 3]) @ hand.base[:3, :3]
 
 
-def _closing_signs(hand: Hand, target: NDArray) -> NDArray[np.float64]:
-    """Each joint's closing sign at ``θ_ref`` toward ``target`` (palm coordinates)."""
+def _closing_signs(hand: Hand, targets: tuple[NDArray, ...]) -> NDArray[np.float64]:
+    """Each joint's closing sign at ``θ_ref`` (palm coordinates; module docstring).
+
+    Toward the first target; a finger none of whose joints flexes toward it (its tip points
+    straight at it) is judged toward the next.
+    """
     straight = reference_posture(hand)
     poses, jacobians = hand.kinematics(straight)
     rotation = hand.base[:3, :3]
     signs = np.zeros(hand.num_joints)
     for finger, tip in enumerate(_tips_in_palm(hand, straight)):
-        away = tip - target
-        if not np.linalg.norm(away) > 0:
-            continue
-        away /= np.linalg.norm(away)
         world = poses[finger][:3, 3]
         linear = jacobians[finger][:3] - np.cross(world, jacobians[finger][3:].T).T
         velocity = rotation.T @ linear  # tip velocity per joint, palm coordinates
         speed = np.linalg.norm(velocity, axis=0)
-        along = away @ velocity
-        flexes = (speed > 0) & (np.abs(along) >= FLEXION_SHARE * speed)
-        signs[flexes] = -np.sign(along[flexes])
+        for target in targets:
+            away = tip - target
+            if not np.linalg.norm(away) > 0:
+                continue
+            along = away / np.linalg.norm(away) @ velocity
+            flexes = (speed > 0) & (np.abs(along) >= FLEXION_SHARE * speed)
+            if flexes.any():
+                signs[flexes] = -np.sign(along[flexes])
+                break
     return signs
 
 
@@ -147,7 +154,7 @@ def hand_priors(
         if axis.shape != (3,) or not np.all(np.isfinite(axis)) or not np.linalg.norm(axis) > 0:
             raise InputError(f"approach must be a non-zero 3-vector, got {approach!r}")
         axis = axis / np.linalg.norm(axis)
-    closing = _closing_signs(hand, centre + np.linalg.norm(centre) * axis)
+    closing = _closing_signs(hand, (centre + np.linalg.norm(centre) * axis, centre))
     if theta0 is None:
         lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
         limit = np.where(closing > 0, lower, upper)
