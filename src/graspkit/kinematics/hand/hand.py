@@ -422,10 +422,10 @@ class Hand:
         values = self.joints.values(angles)[:, None]
         count = len(self.joints.file_joints)
         out = np.zeros((len(links), 6, count))
+        chains, passes = self._chains + self._side_chains, self._world + self._side_world
         for index, (finger, depth) in enumerate(links):
             if finger is None:
                 continue
-            chains, passes = self._chains + self._side_chains, self._world + self._side_world
             if not 0 <= finger < len(chains):
                 raise InputError(f"links[{index}]: no finger {finger}")
             chain = chains[finger]

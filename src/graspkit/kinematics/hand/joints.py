@@ -116,34 +116,47 @@ class LoopClosure:
     dependent: tuple[str, ...]
     reference: tuple[float, ...]
     limits: dict[str, tuple[float, float]] = field(default_factory=dict)
+    _joints: tuple[str, ...] = field(init=False, repr=False, compare=False)
+    _side_columns: tuple[list[int], ...] = field(init=False, repr=False, compare=False)
+    _dependent: list[int] = field(init=False, repr=False, compare=False)
+    _hinges: NDArray[np.bool_] = field(init=False, repr=False, compare=False)
 
-    def _is_hinge(self, name: str) -> bool:
-        """Whether a joint of the sides turns (its twist has a rotation)."""
-        for side in self.sides:
-            if side.joint_names and name in side.joint_names:
-                twist = side.twists[list(side.joint_names).index(name)]
-                return bool(np.linalg.norm(twist[3:]) > 0)
-        return False
+    def __post_init__(self) -> None:
+        # What every solve needs, worked out once: the loop's joints, where each side's and
+        # each dependent's are among them, and which dependents turn (a rotation in the twist).
+        names = [n for side in self.sides for n in side.joint_names or []]
+        joints = tuple(dict.fromkeys(names))
+        turns = {
+            name: bool(np.linalg.norm(twist[3:]) > 0)
+            for side in self.sides
+            for name, twist in zip(side.joint_names or [], side.twists, strict=True)
+        }
+        object.__setattr__(self, "_joints", joints)
+        object.__setattr__(
+            self,
+            "_side_columns",
+            tuple([joints.index(n) for n in side.joint_names or []] for side in self.sides),
+        )
+        object.__setattr__(self, "_dependent", [joints.index(n) for n in self.dependent])
+        object.__setattr__(self, "_hinges", np.array([turns[n] for n in self.dependent], bool))
 
     @property
     def joints(self) -> tuple[str, ...]:
         """Every joint of the two sides, each once."""
-        names = [n for side in self.sides for n in side.joint_names]
-        return tuple(dict.fromkeys(names))
+        return self._joints
 
     def _gap(self, values: NDArray, index: dict[str, int]) -> tuple[NDArray, NDArray]:
         """``c = p_1 − p_2`` ``(B, 3)`` and ``∂c/∂x`` over :attr:`joints` ``(B, 3, L)``."""
-        joints = self.joints
         gap = np.zeros((values.shape[0], 3))
-        slope = np.zeros((values.shape[0], 3, len(joints)))
-        for sign, side in zip((1.0, -1.0), self.sides, strict=True):
+        slope = np.zeros((values.shape[0], 3, len(self._joints)))
+        for sign, side, positions in zip((1.0, -1.0), self.sides, self._side_columns, strict=True):
             columns = [index[n] for n in side.joint_names]
             poses, jacobians = side.kinematics(values[:, columns])
             point = poses[:, :3, 3]
             linear = jacobians[:, :3] - np.cross(point[:, :, None], jacobians[:, 3:], axis=1)
             gap += sign * point
-            for k, name in enumerate(side.joint_names):
-                slope[:, :, joints.index(name)] += sign * linear[:, :, k]
+            for k, position in enumerate(positions):
+                slope[:, :, position] += sign * linear[:, :, k]
         return gap, slope
 
     def solve(self, values: NDArray[np.float64], index: dict[str, int]) -> None:
@@ -154,11 +167,9 @@ class LoopClosure:
         LinkageError
             Where the loop does not close (the other joints put its ends out of reach).
         """
-        joints = self.joints
-        dependent = [joints.index(n) for n in self.dependent]
+        dependent, hinges = self._dependent, self._hinges
         columns = [index[n] for n in self.dependent]
         reference = np.asarray(self.reference, dtype=float)
-        hinges = np.array([self._is_hinge(n) for n in self.dependent])
         values[:, columns] = reference
         for _ in range(LOOP_ITERATIONS):
             gap, slope = self._gap(values, index)
@@ -184,8 +195,7 @@ class LoopClosure:
 
         The columns of the dependents themselves are zero.
         """
-        joints = self.joints
-        dependent = [joints.index(n) for n in self.dependent]
+        dependent = self._dependent
         _, slope = self._gap(values, index)
         out = -np.linalg.pinv(slope[:, :, dependent]) @ slope
         out[:, :, dependent] = 0.0
