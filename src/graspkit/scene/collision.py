@@ -120,16 +120,30 @@ class Collider:
             The object in the model's world.
 
         """
-        theta = self.hand.check_joint_limits(theta)
         pose = object_pose(self.hand, palm_pose)
-        self._layout.write(self.data.qpos, pose, theta)
-        self._mj.mj_fwdPosition(self.model, self.data)
+        self.place_object(theta, pose)
         return pose
 
-    def raw(self) -> Iterator[tuple[Any, int, float]]:
-        """MuJoCo's hand-object contacts within the margin: (contact, hand geom, sign).
+    def place_object(self, theta: ArrayLike, pose: NDArray[np.float64]) -> None:
+        """Set the joints and the object at ``pose`` (``g_wo``); run kinematics and collision.
 
-        The sign turns MuJoCo's contact normal into the one from the hand into the object.
+        Parameters
+        ----------
+        theta : array_like, shape (N,)
+            Within the joint limits.
+        pose : ndarray, shape (4, 4)
+            The object in the model's world.
+
+        """
+        self._layout.write(self.data.qpos, pose, self.hand.check_joint_limits(theta))
+        self._mj.mj_fwdPosition(self.model, self.data)
+
+    def raw(self, margin: float = CONTACT_MARGIN) -> Iterator[tuple[Any, int, float]]:
+        """MuJoCo's hand-object contacts within ``margin``: (contact, hand geom, sign).
+
+        The sign turns MuJoCo's contact normal into the one from the hand into the object. A
+        model compiled with a larger geom margin (the search's refinement) reports farther
+        pairs too.
         """
         data = self.data
         for index in range(data.ncon):
@@ -141,7 +155,7 @@ class Collider:
                 hand_geom, sign = first, 1.0
             else:
                 continue
-            if hand_geom in self.collision_geoms and contact.dist <= CONTACT_MARGIN:
+            if hand_geom in self.collision_geoms and contact.dist <= margin:
                 yield contact, hand_geom, sign
 
     def link(self, geom: int) -> tuple[int | None, int]:

@@ -46,15 +46,9 @@ from numpy.typing import NDArray
 from graspkit.errors import LinkageError
 from graspkit.geometry.spatial import inverse_transform, rotation_about
 from graspkit.scene import Scene
-from graspkit.scene._model import (
-    OBJECT_BODY,
-    QposLayout,
-    build_spec,
-    compile_spec,
-    link_table,
-    linkage_table,
-)
+from graspkit.scene._model import OBJECT_BODY, build_spec, compile_spec, linkage_table
 from graspkit.scene._model import object_pose as place_object
+from graspkit.scene.collision import Collider
 from graspkit.synthesis.hand_priors import HandPriors
 from graspkit.tolerances import LM_DAMPING_MIN, REFINE_CONVERGED_ATOL
 
@@ -161,49 +155,29 @@ class GraspRefiner:
     """
 
     def __init__(self, scene: Scene, priors: HandPriors) -> None:
-        import mujoco
-
-        self._mj = mujoco
         self.scene, self.hand = scene, scene.hand
         spec = build_spec(self.hand, scene.object)
         for geom in spec.body(OBJECT_BODY).geoms:
             geom.margin = REACH
-        self.model = compile_spec(spec, self.hand)
-        self.data = mujoco.MjData(self.model)
-        self._layout = QposLayout(self.model, self.hand)
-        body = int(self.model.body(OBJECT_BODY).id)
-        self._object_geoms = {
-            g for g in range(self.model.ngeom) if self.model.geom_bodyid[g] == body
-        }
-        self._links = link_table(self.model, self.hand)
-        self._links.update(linkage_table(self.model, self.hand))  # a linkage's own links too
+        self._collider = Collider(self.hand, scene.object, compile_spec(spec, self.hand))
+        self.model = self._collider.model
+        self._links = {**self._collider.links, **linkage_table(self.model, self.hand)}
         self._pads = {
             self._colliding_body(int(self.model.body(pad).id)): finger
             for finger, pad in enumerate(priors.pads)
         }
         self._pad_links = [self._links[body] for body in self._pads]
         self._self = scene.self_collider_with_margin(SELF_GAP + 2e-3)
-        self._tips = [f.tip for f in self.hand.fingers]
 
     def _object_pairs(self, theta: NDArray, pose: NDArray) -> tuple[list, dict]:
         """Hand–object pairs within reach: all of them, and per finger its pad's nearest."""
-        mj, model, data = self._mj, self.model, self.data
-        self._layout.write(data.qpos, pose, theta)
-        mj.mj_fwdPosition(model, data)
+        self._collider.place_object(theta, pose)
         pairs, pads = [], {}
-        for index in range(data.ncon):
-            contact = data.contact[index]
-            first, second = int(contact.geom1), int(contact.geom2)
-            if first in self._object_geoms:
-                hand_geom, sign = second, -1.0
-            elif second in self._object_geoms:
-                hand_geom, sign = first, 1.0
-            else:
-                continue
+        for contact, hand_geom, sign in self._collider.raw(REACH):
             distance = float(contact.dist)
             normal = sign * np.array(contact.frame[:3])  # from the hand into the object
             centre = np.array(contact.pos)
-            body = int(model.geom_bodyid[hand_geom])
+            body = int(self.model.geom_bodyid[hand_geom])
             link = self._links.get(body, (None, 0))
             item = (
                 distance,
@@ -225,9 +199,7 @@ class GraspRefiner:
         puts its finger's pad on the body that carries them.
         """
         model, link = self.model, self._links.get(body)
-        colliding = {
-            int(model.geom_bodyid[g]) for g in range(model.ngeom) if model.geom_contype[g]
-        }
+        colliding = {int(model.geom_bodyid[g]) for g in self._collider.collision_geoms}
         while body not in colliding:
             parent = int(model.body_parentid[body])
             if parent == 0 or self._links.get(parent) != link:
@@ -263,18 +235,14 @@ class GraspRefiner:
         gap = nearest - tip
         distance = float(np.linalg.norm(gap))
         normal = gap / distance if distance > 0 else np.zeros(3)
-        return distance, self._pad_link(finger), tip, nearest, normal
-
-    def _pad_link(self, finger: int) -> tuple[int, int]:
-        """The (finger, depth) of a finger's pad."""
-        return self._pad_links[finger]
+        return distance, self._pad_links[finger], tip, nearest, normal
 
     def _collect(self, theta: NDArray, pose: NDArray) -> tuple[_Rows, NDArray, float, float]:
         """The residuals at ``(θ, g_wo)``, with the pad gaps and the two penetrations."""
         pairs, pads = self._object_pairs(theta, pose)
         rows = _Rows([], [])
-        gaps = np.full(len(self._tips), np.inf)
-        for finger in range(len(self._tips)):
+        gaps = np.full(len(self.hand.fingers), np.inf)
+        for finger in range(len(self.hand.fingers)):
             item = pads.get(finger) or self._far_pad(finger, theta, pose)
             gaps[finger] = item[0] if finger in pads else np.inf
             rows.values.append(PAD_WEIGHT * (item[0] - PAD_DEPTH))
