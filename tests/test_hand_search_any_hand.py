@@ -12,15 +12,11 @@ from graspkit import hand, objects, scene, sim, synthesis
 from graspkit.scene._hand_file import reference_posture
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
 from graspkit.synthesis import palm_search
-from graspkit.synthesis.hand_priors import hand_priors
+from graspkit.synthesis.hand_priors import hand_priors, tips_in_palm
 from graspkit.synthesis.refinement import GraspRefiner, _moved
 from tests.test_hand_real import ALLEGRO, SHADOW_REACH
 
 THREE = hand.models.load("three_finger")
-
-
-def _tips(h, theta):
-    return palm_search._tips_in_palm(scene.Scene(h, objects.Sphere(0.03)), theta)
 
 
 def test_three_finger_priors_have_the_closed_forms_of_its_symmetry() -> None:
@@ -34,7 +30,7 @@ def test_three_finger_priors_have_the_closed_forms_of_its_symmetry() -> None:
     abduct = [i for i, n in enumerate(THREE.joint_names) if "abduct" in n]
     assert np.all(priors.closing[abduct] == 0)
     np.testing.assert_allclose(priors.opening[abduct], THREE.neutral_theta()[abduct])
-    radius = lambda theta: np.linalg.norm(_tips(THREE, theta)[:, :2], axis=1)  # noqa: E731
+    radius = lambda theta: np.linalg.norm(tips_in_palm(THREE, theta)[:, :2], axis=1)  # noqa: E731
     assert np.all(radius(priors.opening) > radius(THREE.neutral_theta()) + 1e-3)
     assert priors.pads == tuple(f.name for f in THREE.fingers)  # the tips' bodies
 
@@ -122,7 +118,7 @@ def test_link_pairs_overlapping_at_rest_are_part_of_the_model() -> None:
 def _start(in_scene, priors, seed: int):
     points, normals = in_scene.object.sample_surface(1, seed=seed)
     rotation = palm_search._palm_rotation(priors.approach, normals[0], 0.4)
-    reach = float(np.max(np.linalg.norm(_tips(in_scene.hand, priors.opening), axis=1)))
+    reach = float(np.max(np.linalg.norm(tips_in_palm(in_scene.hand, priors.opening), axis=1)))
     return palm_search._backed_off(
         in_scene, priors.opening, rotation, priors.centre, reach, points[0], normals[0]
     )

@@ -14,6 +14,7 @@ import graspkit as gk
 from graspkit import hand, objects, scene, synthesis
 from graspkit.defaults import PALM_STANDOFF
 from graspkit.synthesis import palm_search
+from graspkit.synthesis.hand_priors import tips_in_palm
 
 try:
     import gymnasium_robotics
@@ -230,7 +231,7 @@ def test_the_open_hand_stops_on_the_near_side_of_a_thin_rod(three_finger) -> Non
     # with the hand clear all the way back out.
     rod = scene.Scene(three_finger, objects.Box([0.008, 0.2, 0.008]))
     opening = three_finger.neutral_theta()
-    tips = palm_search._tips_in_palm(rod, opening)
+    tips = tips_in_palm(rod.hand, opening)
     centre, reach = tips.mean(axis=0), float(np.max(np.linalg.norm(tips, axis=1)))
     axis = centre / np.linalg.norm(centre)
     point, normal = np.array([0.0, 0.0, -0.004]), np.array([0.0, 0.0, 1.0])

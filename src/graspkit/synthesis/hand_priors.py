@@ -38,7 +38,14 @@ from graspkit.errors import InputError
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene._hand_file import reference_posture
 
-__all__ = ["FLEXION_SHARE", "OPENING_SHARE", "PALM_NORMAL_SHARE", "HandPriors", "hand_priors"]
+__all__ = [
+    "FLEXION_SHARE",
+    "OPENING_SHARE",
+    "PALM_NORMAL_SHARE",
+    "HandPriors",
+    "hand_priors",
+    "tips_in_palm",
+]
 
 PALM_NORMAL_SHARE = 0.3
 """Least share of ``|c|`` the approach keeps across the straight fingers to be the palm's
@@ -78,8 +85,19 @@ class HandPriors:
     pads: tuple[str, ...]
 
 
-def _tips_in_palm(hand: Hand, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The fingertips' positions at ``theta`` in palm coordinates, ``(k, 3)``."""
+def tips_in_palm(hand: Hand, theta: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The fingertips' positions at ``theta`` in palm coordinates, ``(k, 3)``.
+
+    Parameters
+    ----------
+    hand : Hand
+    theta : ndarray, shape (N,)
+
+    Returns
+    -------
+    ndarray, shape (k, 3)
+
+    """
     tips = hand.fingertip_poses(theta)[:, :3, 3]
     return (tips - hand.base[:3, 3]) @ hand.base[:3, :3]
 
@@ -94,7 +112,7 @@ def _closing_signs(hand: Hand, targets: tuple[NDArray, ...]) -> NDArray[np.float
     poses, jacobians = hand.kinematics(straight)
     rotation = hand.base[:3, :3]
     signs = np.zeros(hand.num_joints)
-    for finger, tip in enumerate(_tips_in_palm(hand, straight)):
+    for finger, tip in enumerate(tips_in_palm(hand, straight)):
         world = poses[finger][:3, 3]
         linear = jacobians[finger][:3] - np.cross(world, jacobians[finger][3:].T).T
         velocity = rotation.T @ linear  # tip velocity per joint, palm coordinates
@@ -137,11 +155,11 @@ def hand_priors(
 
     """
     middle = hand.neutral_theta()
-    centre = _tips_in_palm(hand, middle).mean(axis=0)
+    centre = tips_in_palm(hand, middle).mean(axis=0)
     if approach is None:
         if not np.linalg.norm(centre) > 0:
             raise InputError("hand: the fingertips' centroid is at the palm: give approach")
-        straight = _tips_in_palm(hand, reference_posture(hand)).mean(axis=0)
+        straight = tips_in_palm(hand, reference_posture(hand)).mean(axis=0)
         axis = centre.copy()
         if np.linalg.norm(straight) > 0:
             along = straight / np.linalg.norm(straight)

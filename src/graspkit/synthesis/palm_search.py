@@ -54,7 +54,7 @@ from graspkit.sim.pressing import pressing_posture
 from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.friction import min_friction
-from graspkit.synthesis.hand_priors import hand_priors
+from graspkit.synthesis.hand_priors import hand_priors, tips_in_palm
 from graspkit.synthesis.refinement import GraspRefiner
 from graspkit.tolerances import FINGER_DIRECTION_ATOL, PARALLEL_SINE_ATOL
 from graspkit.validation import check_nonnegative, check_positive, check_positive_int, check_seed
@@ -214,13 +214,6 @@ def _least_friction(grasp: Grasp) -> float:
     return value if np.isfinite(value) else np.inf
 
 
-def _tips_in_palm(scene: Scene, theta: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The fingertips' positions at ``theta`` in palm coordinates, ``(k, 3)``."""
-    hand = scene.hand
-    tips = hand.fingertip_poses(theta)[:, :3, 3]
-    return (tips - hand.base[:3, 3]) @ hand.base[:3, :3]
-
-
 def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.float64]:
     """A rotation taking the palm's approach ``axis`` onto the inward ``normal``, then ``roll``."""
     cross = np.cross(axis, normal)
@@ -290,7 +283,7 @@ def _backed_off(
         pose[:3, 3] = point - standoff * normal - offset
         return not scene.finger_distances(theta0, pose)
 
-    size = 2.0 * (scene.object.max_radius + reach)  # every link is within 2·reach of the centre
+    size = _far_standoff(scene, reach)
     far = size
     while not clear(far):
         far *= 2.0
@@ -306,6 +299,15 @@ def _backed_off(
     return pose.copy()
 
 
+def _far_standoff(scene: Scene, reach: float) -> float:
+    """A stand-off (m) from which the open hand is clear of the object, and the line's far end.
+
+    Every link is within ``2·reach`` of the grasp centre and the object within its largest
+    radius of its own.
+    """
+    return 2.0 * (scene.object.max_radius + reach)
+
+
 def _traced(
     refiner: GraspRefiner,
     theta0: NDArray,
@@ -314,7 +316,6 @@ def _traced(
     reach: float,
     point: NDArray,
     normal: NDArray,
-    size: float,
 ) -> NDArray[np.float64] | None:
     """The palm pose of :func:`_backed_off`, found by sphere tracing along the same line.
 
@@ -326,7 +327,7 @@ def _traced(
     pose = np.eye(4)
     pose[:3, :3] = rotation
     offset = rotation @ centre
-    standoff = size
+    size = standoff = _far_standoff(refiner.scene, reach)
     for _ in range(TRACE_STEPS):
         pose[:3, 3] = point - standoff * normal - offset
         gap = refiner.gap(theta0, pose)
@@ -486,7 +487,7 @@ def hand_search(
     hand = scene.hand
     priors = hand_priors(hand, theta0, approach)
     opening, centre, axis = priors.opening, priors.centre, priors.approach
-    reach = float(np.max(np.linalg.norm(_tips_in_palm(scene, opening), axis=1)))
+    reach = float(np.max(np.linalg.norm(tips_in_palm(hand, opening), axis=1)))
     lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
     span = np.where(np.isfinite(upper - lower), upper - lower, 2.0 * np.pi)
     refiner = GraspRefiner(scene, priors) if method == "optimise" else None
@@ -506,8 +507,7 @@ def hand_search(
         """Approach along ``normal`` at ``point``, grasp, score; keep it unless rejected."""
         rotation = _palm_rotation(axis, normal, roll)
         if refiner is not None:
-            size = 2.0 * (scene.object.max_radius + reach)
-            pose = _traced(refiner, posture, rotation, centre, reach, point, normal, size)
+            pose = _traced(refiner, posture, rotation, centre, reach, point, normal)
         else:
             pose = _backed_off(scene, posture, rotation, centre, reach, point, normal)
         if pose is None:
