@@ -8,6 +8,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+import graspkit as gk
 from graspkit import hand, objects, scene, sim, synthesis
 from graspkit.scene._hand_file import reference_posture
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
@@ -222,8 +223,14 @@ def test_validated_search_on_a_sphere_returns_held_grasps_whose_motion_replays(
     assert found.held >= len(found.grasps) and 0 < found.held_share <= 1
     assert np.all(found.simulation.success)
     _check_motion(found, in_scene, protocol)
-    # The motion as the benchmark stores it replays to the same answer.
-    files = sim.write_dexgraspbench(found.records(), tmp_path)
+    # The motion as the benchmark stores it (the returned postures) replays to the same answer.
+    records = found.records()
+    for record, pre, squeeze in zip(records, found.pregrasps, found.squeezes, strict=True):
+        np.testing.assert_array_equal(record.pregrasp, pre)
+        np.testing.assert_array_equal(record.squeeze, squeeze)
+    with pytest.raises(gk.InputError, match="squeeze"):
+        sim.BenchmarkGrasp.from_hand_grasp(found.grasps[0], squeeze=h.joint_limits[:, 1] + 1.0)
+    files = sim.write_dexgraspbench(records, tmp_path)
     again = sim.evaluate(
         [sim.read_dexgraspbench(f, h)[0] for f in files], protocol=protocol, workers=1
     )

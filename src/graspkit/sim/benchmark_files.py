@@ -98,13 +98,19 @@ class BenchmarkGrasp:
 
     @classmethod
     def from_hand_grasp(
-        cls, grasp: Any, pregrasp_distance: float = DexGraspBench.pregrasp_distance
+        cls,
+        grasp: Any,
+        pregrasp_distance: float = DexGraspBench.pregrasp_distance,
+        pregrasp: NDArray[np.float64] | None = None,
+        squeeze: NDArray[np.float64] | None = None,
     ) -> BenchmarkGrasp:
         """A scene's hand grasp staged as the benchmark stores one, for writing.
 
         The pre-grasp is the posture whose contacts are ``pregrasp_distance`` back along
         their normals (what :func:`graspkit.sim.evaluate` replays), the palm unchanged; the
         squeeze follows BODex's data, ``2·grasp − pregrasp``, clipped to the joint limits.
+        A motion of its own (a search's, :meth:`HandSearchResult.records`) is given as
+        ``pregrasp`` and ``squeeze`` instead.
         The benchmark's world is the scene's (the hand file's): the hand's root at the
         origin, the object where the scene puts it, so that :func:`graspkit.sim.evaluate`
         gives this grasp the hand grasp's answer.
@@ -115,6 +121,9 @@ class BenchmarkGrasp:
             Made by ``HandGrasp.from_scene``.
         pregrasp_distance : float
             How far (m) the pre-grasp backs each contact off.
+        pregrasp, squeeze : ndarray, shape (N,), optional
+            The pre-grasp and squeeze postures to store (within the joint limits); by default
+            derived as above.
 
         Returns
         -------
@@ -128,8 +137,15 @@ class BenchmarkGrasp:
             raise InputError("grasp: a HandGrasp made by HandGrasp.from_scene")
         distance = check_nonnegative(pregrasp_distance, "pregrasp_distance")
         object_pose = grasp.scene.object_pose(grasp.palm_pose)
-        pre = pregrasp_posture(grasp, object_pose, distance)
         theta = np.asarray(grasp.theta, dtype=np.float64)
+        if pregrasp is None:
+            pre = pregrasp_posture(grasp, object_pose, distance)
+        else:
+            pre = grasp.hand.check_joint_limits(pregrasp, "pregrasp").copy()
+        if squeeze is None:
+            pressed = clip_to_limits(grasp.hand, 2.0 * theta - pre)
+        else:
+            pressed = grasp.hand.check_joint_limits(squeeze, "squeeze").copy()
         position = object_pose[:3, 3]
         quaternion = spatial.quaternion_from_rotation(object_pose[:3, :3])
         return cls(
@@ -139,7 +155,7 @@ class BenchmarkGrasp:
             pregrasp_palm_pose=np.asarray(grasp.palm_pose, dtype=np.float64),
             pregrasp=pre,
             grasp=theta,
-            squeeze=clip_to_limits(grasp.hand, 2.0 * theta - pre),
+            squeeze=pressed,
             obj_pose=np.concatenate([position, quaternion]),
         )
 

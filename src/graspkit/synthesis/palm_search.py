@@ -648,8 +648,7 @@ def _validated(
 
 def _record(grasp: HandGrasp, pregrasp: NDArray, squeeze: NDArray) -> BenchmarkGrasp:
     """A hand grasp as the benchmark stores it, with the pre-grasp and squeeze given."""
-    record = BenchmarkGrasp.from_hand_grasp(grasp, 0.0)  # the palm, the object, the grasp
-    return replace(record, pregrasp=np.asarray(pregrasp), squeeze=np.asarray(squeeze))
+    return BenchmarkGrasp.from_hand_grasp(grasp, pregrasp=pregrasp, squeeze=squeeze)
 
 
 def _result(
