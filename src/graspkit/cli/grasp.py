@@ -208,7 +208,8 @@ def _check_options(args: argparse.Namespace) -> None:
             if value is not None
         ]
         if given:
-            raise InputError(f"{', '.join(given)} only go with --search")
+            verb = "go" if len(given) > 1 else "goes"
+            raise InputError(f"{', '.join(given)} only {verb} with --search")
 
 
 def _search(scene: Any, args: argparse.Namespace, models: Any, theta: Any) -> Any:
