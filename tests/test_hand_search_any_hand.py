@@ -11,6 +11,7 @@ import pytest
 import graspkit as gk
 from graspkit import hand, objects, scene, sim, synthesis
 from graspkit.scene._hand_file import reference_posture
+from graspkit.sim.hand_world import HandWorld
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
 from graspkit.synthesis import palm_search
 from graspkit.synthesis.hand_priors import hand_priors, tips_in_palm
@@ -178,9 +179,10 @@ def _check_motion(found, in_scene, protocol) -> None:
         for posture in (pre, theta):
             deepest = min(in_scene.finger_distances(posture, pose).values(), default=np.inf)
             assert deepest >= -1e-3
-        # The pre-grasp backs the contacts off by the flexing joints only, swinging none of
-        # them more than OPENING_SWING.
-        flexing = hand_priors(in_scene.hand).closing != 0
+        # The pre-grasp backs the contacts off by the flexing joints the servos can turn only,
+        # swinging none of them more than OPENING_SWING.
+        world = HandWorld(in_scene.hand, in_scene.object, protocol)
+        flexing = (hand_priors(in_scene.hand).closing != 0) & world.movable()
         expected = pregrasp_posture(
             grasp, in_scene.object_pose(pose), protocol.pregrasp_distance, flexing
         )
@@ -246,3 +248,33 @@ def test_unvalidated_search_returns_the_motion_too_and_method_close_is_kept() ->
     assert len(closed.grasps) >= 1 and closed.pregrasps.shape == closed.thetas.shape
     with pytest.raises(Exception, match="method"):
         synthesis.hand_search(in_scene, 6, method="anneal")
+
+
+def _with_joint_friction(tmp_path, frictions: dict[str, float]):
+    """The three-finger hand with friction loss (N m) on some joints, loaded from a copy."""
+    text = (hand.models.path("three_finger")).read_text()
+    for joint, friction in frictions.items():
+        text = text.replace(f'name="{joint}"', f'name="{joint}" frictionloss="{friction}"', 1)
+    path = tmp_path / "three_finger_friction.xml"
+    path.write_text(text)
+    return hand.load(path)
+
+
+def test_joints_whose_friction_the_servos_cannot_beat_start_at_the_grasp(tmp_path) -> None:
+    # DexGraspBench's servos push at most 3 N m (gear 1): friction loss 3.1 holds a joint,
+    # 2.9 does not. The search's pre-grasp leaves the held joint at its grasp value.
+    stiff = _with_joint_friction(tmp_path, {"f0_flex0": 3.1, "f1_flex0": 2.9})
+    ball = objects.Sphere(0.04)
+    movable = HandWorld(stiff, ball, sim.DexGraspBench()).movable()
+    expected = np.array([name != "f0_flex0" for name in stiff.joints.independent])
+    np.testing.assert_array_equal(movable, expected)
+    assert HandWorld(THREE, ball, sim.DexGraspBench()).movable().all()
+    # Under the file's own gains the added servos are not force-limited: every joint moves.
+    assert HandWorld(stiff, ball, sim.DexGraspBench(gains="file")).movable().all()
+    in_scene = scene.Scene(stiff, ball)
+    found = synthesis.hand_search(in_scene, 6, top=3, seed=1)
+    assert len(found.grasps) >= 1
+    held = list(stiff.joints.independent).index("f0_flex0")
+    np.testing.assert_allclose(found.pregrasps[:, held], found.thetas[:, held], atol=1e-12)
+    assert np.any(found.pregrasps != found.thetas)
+    _check_motion(found, in_scene, sim.DexGraspBench())

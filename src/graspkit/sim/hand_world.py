@@ -201,6 +201,38 @@ class HandWorld(_World):
                 )
                 servo.set_to_position(kp=protocol.kp, kv=protocol.kv)
 
+    def movable(self) -> NDArray[np.bool_]:
+        r"""Which hand coordinates the servos can turn against their joints' friction.
+
+        A file joint ``j`` with friction loss ``f_j`` (N m, MuJoCo's ``frictionloss``; a URDF's
+        ``<dynamics friction>``) does not move under servos that can put at most
+        ``τ_j = Σ_a |M_aj| F_a`` on it (``M`` the actuators' moment arms at the reference
+        posture, ``F_a`` each actuator's force limit, ∞ where none): the motion cannot bring it
+        from a pre-grasp to the grasp when ``f_j ≥ τ_j`` (docs/conventions.md §12). A coordinate
+        is movable when every file joint it moves is.
+
+        Returns
+        -------
+        ndarray of bool, shape (N,)
+            One per hand coordinate (``hand.num_joints``).
+
+        """
+        mj, model, data = self._mj, self.model, self.data
+        data.qpos[:] = model.qpos0
+        mj.mj_fwdPosition(model, data)
+        moments = np.zeros((model.nu, model.nv))
+        mj.mju_sparse2dense(
+            moments, data.actuator_moment, data.moment_rownnz, data.moment_rowadr,
+            data.moment_colind,
+        )  # fmt: skip
+        limited = model.actuator_forcelimited.astype(bool)
+        limits = np.where(limited, np.abs(model.actuator_forcerange).max(axis=1), np.inf)
+        with np.errstate(invalid="ignore"):  # 0 · ∞ where an actuator does not move a joint
+            torque = np.nan_to_num(np.abs(moments[:, self._finger_dofs]) * limits[:, None])
+        stuck = model.dof_frictionloss[self._finger_dofs] >= torque.sum(axis=0)
+        moved = np.abs(self.hand.joints.derivatives(self.hand.neutral_theta())) > 0.0
+        return ~np.any(moved & stuck[:, None], axis=0)
+
     def qpos(
         self, theta: NDArray, object_pose: NDArray, base: NDArray | None = None
     ) -> NDArray[np.float64]:

@@ -20,7 +20,8 @@ closure (:func:`~graspkit.statics.friction.min_friction`, to :data:`MISS_TOL`), 
 the first closure the elites are the nearest misses.
 
 Each kept grasp carries the motion the benchmark replays: a pre-grasp (the contacts backed off
-the protocol's distance by the flexing joints, no joint swinging more than
+the protocol's distance by the flexing joints the protocol's servos can turn against the file's
+joint friction, :meth:`graspkit.sim.hand_world.HandWorld.movable`; no joint swinging more than
 :data:`OPENING_SWING`), the grasp, and a squeeze (``squeeze=``: the internal force's posture, or
 BODex's rule). A grasp is rejected when the hand penetrates the object deeper than
 ``max_penetration`` at the pre-grasp or the grasp, penetrates itself that deep at any of the
@@ -163,7 +164,9 @@ class HandSearchResult:
         Deepest penetration of each into the object (m).
     pregrasps : ndarray, shape (m, N)
         The pre-grasp postures: every contact backed off the protocol's
-        ``pregrasp_distance`` along its normal (:func:`graspkit.sim.pregrasp_posture`).
+        ``pregrasp_distance`` along its normal (:func:`graspkit.sim.pregrasp_posture`) by the
+        joints that close the hand and that the servos can move (a joint whose friction the
+        servos cannot overcome starts at its grasp value).
     squeezes : ndarray, shape (m, N)
         The squeeze postures (the ``squeeze`` argument), within the joint limits: the targets
         that press the contacts.
@@ -491,8 +494,10 @@ def hand_search(
     lower, upper = hand.joint_limits[:, 0], hand.joint_limits[:, 1]
     span = np.where(np.isfinite(upper - lower), upper - lower, 2.0 * np.pi)
     refiner = GraspRefiner(scene, priors) if method == "optimise" else None
-    flexing = priors.closing != 0  # the joints a pre-grasp opens
-    world = HandWorld(hand, scene.object, protocol) if squeeze == "internal_force" else None
+    world = HandWorld(hand, scene.object, protocol)
+    flexing = (priors.closing != 0) & world.movable()  # the joints a pre-grasp opens
+    if squeeze != "internal_force":
+        world = None
     pressing = replace(protocol, grip_force=grip)
     found: list[_Kept] = []
 
