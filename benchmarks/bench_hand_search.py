@@ -4,8 +4,9 @@
         [--objects NAME ...] [--budget 60] [--seed 0] [--workers 2] [--baselines]
 
 For each hand (as its file is: no pre-grasp or approach given) and object, graspkit's search
-(``synthesis.hand_search``: inferred priors, Gauss–Newton refinement, internal-force squeeze)
-makes ``--budget`` candidates and returns its best 10; their motion (pre-grasp, grasp, squeeze,
+(``synthesis.hand_search``: inferred priors, Gauss–Newton refinement, internal-force squeeze,
+the staging of the best candidates replayed until 10 keep the object in place) makes
+``--budget`` candidates and returns its best 10; their motion (pre-grasp, grasp, squeeze,
 ``HandSearchResult.records``) is replayed under ``sim.DexGraspBench()``, the benchmark's
 protocol. Printed per hand and object: how many of the 10 held, whether the best held, the
 deepest hand–object and hand–hand penetration of any returned posture, the search's and the
@@ -86,7 +87,9 @@ def one(
     grasping = test_hand(hand_name)
     in_scene = scene.Scene(grasping, objects.load_ycb(object_name))
     start = time.perf_counter()
-    found = synthesis.hand_search(in_scene, budget, seed=seed, top=10, protocol=protocol)
+    found = synthesis.hand_search(
+        in_scene, budget, seed=seed, top=10, protocol=protocol, workers=1
+    )
     search_s = time.perf_counter() - start
     held, sim_s = _replay(found, protocol)
     rows = [_row(hand_name, object_name, label, found, held, search_s, sim_s)]
@@ -98,7 +101,9 @@ def one(
         "approach": old.centre / np.linalg.norm(old.centre),
         "squeeze": "bodex",
     }
-    for method, options in (("random", {"refine": 0.0}), ("before", {"refine": 0.6, **before})):
+    others = (("random", {"refine": 0.0}), ("before", {"refine": 0.6, **before}))
+    for method, options in others:
+        options = {**options, "settle": False}
         start = time.perf_counter()
         synthesis.hand_search(in_scene, 4, seed=seed, top=10, method="close", **options)
         per_candidate = (time.perf_counter() - start) / 4

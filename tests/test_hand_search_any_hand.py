@@ -189,7 +189,8 @@ def _check_motion(found, in_scene, protocol) -> None:
         swing = np.max(np.abs(expected - theta))
         if swing > palm_search.OPENING_SWING:
             expected = theta + (expected - theta) * (palm_search.OPENING_SWING / swing)
-        np.testing.assert_allclose(pre, expected)
+        # The settling may have chosen to start at the grasp instead.
+        assert np.allclose(pre, expected) or np.array_equal(pre, theta)
         np.testing.assert_allclose(pre[~flexing], theta[~flexing], atol=1e-12)
         grip = dataclasses.replace(protocol, grip_force=palm_search.GRIP_FORCE)
         pressing = sim.pressing_posture(grasp, grip)
@@ -272,9 +273,30 @@ def test_joints_whose_friction_the_servos_cannot_beat_start_at_the_grasp(tmp_pat
     # Under the file's own gains the added servos are not force-limited: every joint moves.
     assert HandWorld(stiff, ball, sim.DexGraspBench(gains="file")).movable().all()
     in_scene = scene.Scene(stiff, ball)
-    found = synthesis.hand_search(in_scene, 6, top=3, seed=1)
+    found = synthesis.hand_search(in_scene, 6, top=3, seed=1, settle=False)  # the pre-grasps
     assert len(found.grasps) >= 1
     held = list(stiff.joints.independent).index("f0_flex0")
     np.testing.assert_allclose(found.pregrasps[:, held], found.thetas[:, held], atol=1e-12)
     assert np.any(found.pregrasps != found.thetas)
     _check_motion(found, in_scene, sim.DexGraspBench())
+
+
+def test_settling_keeps_the_ranked_candidates_whose_staging_holds_with_that_motion() -> None:
+    in_scene = scene.Scene(THREE, objects.Sphere(0.04))
+    protocol = sim.DexGraspBench()
+    ranked = synthesis.hand_search(in_scene, 8, top=8, seed=2, settle=False)
+    assert ranked.settled == 0
+    found = synthesis.hand_search(in_scene, 8, top=3, seed=2, workers=1)
+    assert 1 <= len(found.grasps) <= 3 and found.settled >= len(found.grasps)
+    # The settled grasps are the ranking's, in its order, each with a motion that held.
+    order = [
+        next(i for i, pose in enumerate(ranked.palm_poses) if np.allclose(pose, kept))
+        for kept in found.palm_poses
+    ]
+    assert order == sorted(order)
+    np.testing.assert_allclose(found.thetas, ranked.thetas[order])
+    staged = sim.evaluate(found.records(), protocol=palm_search._settling(protocol), workers=1)
+    assert np.all(staged.success)
+    _check_motion(found, in_scene, protocol)
+    assert palm_search._settling(protocol).disturbances == ((0.0,) * 6,)
+    assert palm_search._settling(protocol).hold_steps == protocol.check_every

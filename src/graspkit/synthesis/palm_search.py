@@ -31,6 +31,10 @@ After the random phase an elitist **cross-entropy method** draws new approaches 
 :data:`ELITE` best so far (the surface point moved by a Gaussian step and projected back onto
 the surface, the approach tilted off that point's normal, the roll turned, the opening posture
 changed by a Gaussian share of each joint's range, :data:`POSTURE`) and shrinks the spreads.
+With ``settle=True`` (the default) the best candidates' staging is replayed under the protocol
+with no disturbance, each trying its motions in turn (backed-off pre-grasp or none, the
+squeeze's shares), and only those with a motion that leaves the object in place are returned:
+a grasp whose staging moves the object fails under every disturbance of the benchmark.
 With ``validate=True`` the kept candidates are simulated under :class:`graspkit.sim.DexGraspBench`,
 best first, their own motion replayed as the benchmark replays a grasp file, and only the held
 ones are returned.
@@ -136,10 +140,10 @@ SQUEEZES = ("internal_force", "bodex")
 """The squeeze postures :func:`hand_search` can give its grasps."""
 
 BISECTIONS = 8
+"""Halvings of the last approach step (to 20 µm)."""
 
 TRACE_STEPS = 200
 """Sphere-tracing steps at most of one approach (each at least half the clearance)."""
-"""Halvings of the last approach step (to 20 µm)."""
 
 
 @dataclass(frozen=True)
@@ -166,14 +170,18 @@ class HandSearchResult:
         The pre-grasp postures: every contact backed off the protocol's
         ``pregrasp_distance`` along its normal (:func:`graspkit.sim.pregrasp_posture`) by the
         joints that close the hand and that the servos can move (a joint whose friction the
-        servos cannot overcome starts at its grasp value).
+        servos cannot overcome starts at its grasp value); with ``settle``, the grasp
+        posture itself where starting there is the motion that held the object.
     squeezes : ndarray, shape (m, N)
         The squeeze postures (the ``squeeze`` argument), within the joint limits: the targets
-        that press the contacts.
+        that press the contacts (with ``settle``, the share of :data:`SQUEEZE_SHARES` whose
+        staging held the object).
     self_penetration : ndarray, shape (m,)
         Deepest penetration of the hand into itself over the three postures (m).
     simulation : SimResult or None
         With ``validate=True``, the simulation of the returned grasps (all held).
+    settled : int
+        How many candidates' staging was simulated (``settle``: the staging alone, no disturbance).
     simulated, held : int
         How many candidates were simulated, and how many of them held (0 without validation).
 
@@ -190,6 +198,7 @@ class HandSearchResult:
     squeezes: NDArray[np.float64]
     self_penetration: NDArray[np.float64]
     simulation: SimResult | None = None
+    settled: int = 0
     simulated: int = 0
     held: int = 0
 
@@ -388,6 +397,7 @@ class _Kept:
     squeeze: NDArray[np.float64]
     self_penetration: float
     start: tuple  # surface point, approach normal, roll, opening posture
+    motions: list[tuple[NDArray[np.float64], NDArray[np.float64]]]  # (pre-grasp, squeeze)
 
 
 def hand_search(
@@ -406,6 +416,7 @@ def hand_search(
     squeeze: str = "internal_force",
     grip_force: float = GRIP_FORCE,
     validate: bool = False,
+    settle: bool = True,
     protocol: DexGraspBench | None = None,
     workers: int | None = None,
 ) -> HandSearchResult:
@@ -454,6 +465,11 @@ def hand_search(
     validate : bool
         Simulate the kept candidates, best first, under ``protocol`` until ``top`` have held
         (or none is left) and return only held ones, with their :class:`SimResult`.
+    settle : bool
+        Replay each candidate's staging (pre-grasp → grasp → squeeze, no disturbance) under
+        ``protocol`` best first, trying its other motions where the object does not stay
+        put, and return only candidates with a motion that holds it
+        (``validate`` then simulates those). False returns the ranked candidates unsimulated.
     protocol : DexGraspBench, optional
         The simulation's protocol (default ``sim.DexGraspBench()``); its
         ``pregrasp_distance`` also sets the pre-grasps.
@@ -561,10 +577,14 @@ def hand_search(
             spent += 1
         spread, tilt, turn, bend = (value * SHRINK for value in (spread, tilt, turn, bend))
     ranked = sorted(found, key=lambda item: item.rank, reverse=True)
-    simulation, simulated, held = None, 0, 0
+    simulation, settled, simulated, held = None, 0, 0, 0
     if validate:
-        ranked, simulation, simulated, held = _validated(ranked, top, protocol, workers)
-    return _result(ranked[:top], hand.num_joints, spent, simulation, simulated, held)
+        ranked, simulation, settled, simulated, held = _validated(
+            ranked, top, protocol, workers, settle
+        )
+    elif settle:
+        ranked, settled = _settled(ranked, top, protocol, workers)
+    return _result(ranked[:top], hand.num_joints, spent, simulation, settled, simulated, held)
 
 
 def _score(
@@ -606,49 +626,110 @@ def _score(
         pressed_in = pressing_posture(result.grasp, protocol, world)
     else:  # BODex's 2·grasp − pregrasp
         pressed_in = clip_to_limits(scene.hand, 2.0 * theta - pregrasp)
+    squeezes = []
     for share in SQUEEZE_SHARES:
         squeeze = clip_to_limits(scene.hand, theta + share * (pressed_in - theta))
         pressed = scene.self_penetration(squeeze, pose)
         if pressed <= max_penetration:
-            break
-    else:
+            squeezes.append(squeeze)
+            deepest = max(deepest, pressed)
+    if not squeezes:
         return None
-    deepest = max(deepest, pressed)
     opened = min(scene.finger_distances(pregrasp, pose).values(), default=np.inf)
     if -opened > max_penetration:
         return None
     score = result.epsilon if np.isfinite(result.epsilon) else -np.inf
     miss = 0.0 if result.closure.is_closure else _least_friction(result.grasp.grasp)
-    return _Kept((score, -miss), pose, result, pregrasp, squeeze, deepest, ())
+    starts = (pregrasp,) if np.array_equal(pregrasp, theta) else (pregrasp, theta)
+    motions = [(start, squeeze) for squeeze in squeezes for start in starts]
+    return _Kept((score, -miss), pose, result, pregrasp, squeezes[0], deepest, (), motions)
+
+
+def _settling(protocol: DexGraspBench) -> DexGraspBench:
+    """The protocol's staging alone: no disturbance, then one check interval at rest.
+
+    The benchmark replays the same staging (pre-grasp → grasp → squeeze, from a fresh reset)
+    before every disturbance, so a grasp whose staging already moves the object beyond the
+    protocol's ``max_displacement`` or ``max_rotation`` fails under each of them: this run, a
+    sixth of one disturbance's steps, finds that out first (docs/conventions.md §12).
+    """
+    rest = protocol.check_every * protocol.timestep
+    return replace(protocol, disturbances=((0.0,) * 6,), hold_time=rest)
+
+
+def _settled(
+    ranked: list[_Kept], wanted: int, protocol: DexGraspBench, workers: int | None
+) -> tuple[list[_Kept], int]:
+    """The first ``wanted`` of ``ranked`` (best first) with a motion whose staging holds.
+
+    Each candidate tries its motions in turn (the pre-grasp backed off, then none; the
+    squeeze's shares from the largest, :data:`SQUEEZE_SHARES`) under :func:`_settling`, and
+    keeps the first that leaves the object in place; one none of whose motions does is
+    dropped. Candidates go as many at a time as are still wanted. Returns the passing ones,
+    each with its motion, and how many were tried.
+    """
+    from graspkit.sim import evaluate as simulate
+
+    staging = _settling(protocol)
+    passed: list[_Kept] = []
+    tried = 0
+    while tried < len(ranked) and len(passed) < wanted:
+        batch = ranked[tried : tried + wanted - len(passed)]
+        tried += len(batch)
+        chosen: dict[int, tuple[NDArray, NDArray]] = {}
+        pending = list(range(len(batch)))
+        for turn in range(max(len(k.motions) for k in batch)):
+            pending = [i for i in pending if turn < len(batch[i].motions)]
+            if not pending:
+                break
+            records = [_record(batch[i].result.grasp, *batch[i].motions[turn]) for i in pending]
+            success = np.atleast_1d(simulate(records, protocol=staging, workers=workers).success)
+            chosen.update(
+                (i, batch[i].motions[turn]) for i, ok in zip(pending, success, strict=True) if ok
+            )
+            pending = [i for i, ok in zip(pending, success, strict=True) if not ok]
+        for index, kept in enumerate(batch):
+            if index in chosen:
+                kept.pregrasp, kept.squeeze = chosen[index]
+                passed.append(kept)
+    return passed, tried
 
 
 def _validated(
-    ranked: list[_Kept], top: int, protocol: DexGraspBench, workers: int | None
-) -> tuple[list[_Kept], SimResult | None, int, int]:
+    ranked: list[_Kept], top: int, protocol: DexGraspBench, workers: int | None, settle: bool
+) -> tuple[list[_Kept], SimResult | None, int, int, int]:
     """Simulate ``ranked`` best first, ``top`` at a time, until ``top`` have held.
 
+    With ``settle`` each batch is first the next ``top`` whose staging holds (:func:`_settled`).
     Returns the held ones (best first, at most ``top``), their simulation, and how many were
-    simulated and held.
+    settled, simulated and held.
     """
     from graspkit.sim import evaluate as simulate
 
     held: list[tuple[_Kept, int, SimResult]] = []
-    simulated = 0
-    while simulated < len(ranked) and len(held) < top:
-        batch = ranked[simulated : simulated + top]
+    simulated = position = 0
+    while position < len(ranked) and len(held) < top:
+        if settle:
+            batch, tried = _settled(ranked[position:], top, protocol, workers)
+        else:
+            batch, tried = ranked[position : position + top], min(top, len(ranked) - position)
+        position += tried
+        if not batch:
+            continue
         records = [_record(k.result.grasp, k.pregrasp, k.squeeze) for k in batch]
         outcome = simulate(records, protocol=protocol, workers=workers)
         held.extend((k, i, outcome) for i, k in enumerate(batch) if outcome.success[i])
         simulated += len(batch)
+    settled = position if settle else 0
     count = len(held)
     held = held[:top]
     if not held:
-        return [], None, simulated, 0
+        return [], None, settled, simulated, 0
     parts = [(outcome, index) for _, index, outcome in held]
     simulation = SimResult(
         *(np.stack([getattr(o, f.name)[i] for o, i in parts]) for f in fields(SimResult))
     )
-    return [k for k, _, _ in held], simulation, simulated, count
+    return [k for k, _, _ in held], simulation, settled, simulated, count
 
 
 def _record(grasp: HandGrasp, pregrasp: NDArray, squeeze: NDArray) -> BenchmarkGrasp:
@@ -661,6 +742,7 @@ def _result(
     joints: int,
     spent: int,
     simulation: SimResult | None,
+    settled: int,
     simulated: int,
     held: int,
 ) -> HandSearchResult:
@@ -677,6 +759,7 @@ def _result(
         squeezes=np.array([k.squeeze for k in best]).reshape(-1, joints),
         self_penetration=np.array([k.self_penetration for k in best]),
         simulation=simulation,
+        settled=settled,
         simulated=simulated,
         held=held,
     )
