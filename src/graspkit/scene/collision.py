@@ -103,6 +103,8 @@ class Collider:
         self.links = link_table(model, hand)
         self._tips = tip_frames(model, hand)
         self._layout = QposLayout(model, hand)
+        self._is_object = np.isin(np.arange(model.ngeom), list(self.object_geoms))
+        self._is_colliding = np.isin(np.arange(model.ngeom), list(self.collision_geoms))
 
     def place(self, theta: ArrayLike, palm_pose: ArrayLike) -> NDArray[np.float64]:
         """Set the joints and the object's pose; run kinematics and collision. Returns g_wo.
@@ -145,18 +147,37 @@ class Collider:
         model compiled with a larger geom margin (the search's refinement) reports farther
         pairs too.
         """
-        data = self.data
-        for index in range(data.ncon):
-            contact = data.contact[index]
-            first, second = int(contact.geom1), int(contact.geom2)
-            if first in self.object_geoms:
-                hand_geom, sign = second, -1.0
-            elif second in self.object_geoms:
-                hand_geom, sign = first, 1.0
-            else:
-                continue
-            if hand_geom in self.collision_geoms and contact.dist <= margin:
-                yield contact, hand_geom, sign
+        for index, hand_geom, sign in zip(*self.pairs(margin), strict=True):
+            yield self.data.contact[int(index)], int(hand_geom), float(sign)
+
+    def pairs(
+        self, margin: float = CONTACT_MARGIN
+    ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.float64]]:
+        """:meth:`raw` as arrays: indices into ``data.contact``, hand geoms and signs.
+
+        Parameters
+        ----------
+        margin : float
+            Farthest distance (m) of a reported pair.
+
+        Returns
+        -------
+        index, hand_geom : ndarray of int, shape (k,)
+        sign : ndarray, shape (k,)
+            ±1: the contact normal times it points from the hand into the object.
+
+        """
+        contact = self.data.contact
+        geoms = np.asarray(contact.geom, dtype=np.intp).reshape(-1, 2)
+        first_is_object = self._is_object[geoms[:, 0]]
+        hand_geom = np.where(first_is_object, geoms[:, 1], geoms[:, 0])
+        keep = (
+            (first_is_object | self._is_object[geoms[:, 1]])
+            & self._is_colliding[hand_geom]
+            & (np.asarray(contact.dist) <= margin)
+        )
+        index = np.flatnonzero(keep)
+        return index, hand_geom[index], np.where(first_is_object[index], -1.0, 1.0)
 
     def link(self, geom: int) -> tuple[int | None, int]:
         """The finger and depth of the link that carries a hand geom."""

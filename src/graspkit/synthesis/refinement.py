@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import LinkageError
-from graspkit.geometry.spatial import inverse_transform, rotation_about
+from graspkit.geometry.spatial import hat, inverse_transform, rotation_about
 from graspkit.scene import Scene
 from graspkit.scene._model import OBJECT_BODY, build_spec, compile_spec, linkage_table
 from graspkit.scene._model import object_pose as place_object
@@ -167,30 +167,42 @@ class GraspRefiner:
             for finger, pad in enumerate(priors.pads)
         }
         self._pad_links = [self._links[body] for body in self._pads]
+        self._pad_finger = np.full(self.model.nbody, -1, dtype=int)  # per body, its pad's finger
+        for body, finger in self._pads.items():
+            self._pad_finger[body] = finger
         self._self = scene.self_collider_with_margin(SELF_GAP + 2e-3)
 
-    def _object_pairs(self, theta: NDArray, pose: NDArray) -> tuple[list, dict]:
-        """Hand–object pairs within reach: all of them, and per finger its pad's nearest."""
+    def _object_pairs(self, theta: NDArray, pose: NDArray) -> tuple[list, dict, float, float]:
+        """Hand–object pairs within reach, read as arrays from MuJoCo's contacts.
+
+        Returns the penetrating pairs that are not a pad's nearest, per finger its pad's
+        nearest pair, the deepest penetration (m, ≥ 0) and the least distance (m, at most
+        :data:`REACH`); a pair is ``(distance, link, a, b, normal)``.
+        """
         self._collider.place_object(theta, pose)
-        pairs, pads = [], {}
-        for contact, hand_geom, sign in self._collider.raw(REACH):
-            distance = float(contact.dist)
-            normal = sign * np.array(contact.frame[:3])  # from the hand into the object
-            centre = np.array(contact.pos)
-            body = int(self.model.geom_bodyid[hand_geom])
-            link = self._links.get(body, (None, 0))
-            item = (
-                distance,
-                link,
-                centre - 0.5 * distance * normal,
-                centre + 0.5 * distance * normal,
-                normal,
-            )
-            pairs.append(item)
-            finger = self._pads.get(body)
-            if finger is not None and distance < pads.get(finger, (np.inf,))[0]:
-                pads[finger] = item
-        return pairs, pads
+        index, hand_geom, sign = self._collider.pairs(REACH)
+        if len(index) == 0:
+            return [], {}, 0.0, REACH
+        contact = self._collider.data.contact
+        distance = np.asarray(contact.dist)[index]
+        normal = sign[:, None] * np.asarray(contact.frame).reshape(-1, 9)[index, :3]
+        centre = np.asarray(contact.pos).reshape(-1, 3)[index]
+        bodies = self.model.geom_bodyid[hand_geom]
+        fingers = self._pad_finger[bodies]
+
+        def item(row: int) -> tuple:
+            half = 0.5 * distance[row] * normal[row]
+            link = self._links.get(int(bodies[row]), (None, 0))
+            return float(distance[row]), link, centre[row] - half, centre[row] + half, normal[row]
+
+        pads, nearest = {}, set()
+        for finger in np.unique(fingers[fingers >= 0]):
+            rows = np.flatnonzero(fingers == finger)
+            row = int(rows[np.argmin(distance[rows])])
+            pads[int(finger)] = item(row)
+            nearest.add(row)
+        inside = [item(int(r)) for r in np.flatnonzero(distance < 0) if int(r) not in nearest]
+        return inside, pads, float(max(0.0, -distance.min())), float(min(REACH, distance.min()))
 
     def _colliding_body(self, body: int) -> int:
         """``body``, or the nearest body above it on its link that has collision geoms.
@@ -222,8 +234,7 @@ class GraspRefiner:
             :data:`REACH` when no hand geom is within it.
 
         """
-        pairs, _ = self._object_pairs(theta, place_object(self.hand, palm_pose))
-        return min([REACH, *(item[0] for item in pairs)])
+        return self._object_pairs(theta, place_object(self.hand, palm_pose))[3]
 
     def _far_pad(self, finger: int, theta: NDArray, pose: NDArray) -> tuple:
         """A pad beyond reach: its tip frame and the object's nearest surface point."""
@@ -239,7 +250,7 @@ class GraspRefiner:
 
     def _collect(self, theta: NDArray, pose: NDArray) -> tuple[_Rows, NDArray, float, float]:
         """The residuals at ``(θ, g_wo)``, with the pad gaps and the two penetrations."""
-        pairs, pads = self._object_pairs(theta, pose)
+        inside, pads, deepest, _ = self._object_pairs(theta, pose)
         rows = _Rows([], [])
         gaps = np.full(len(self.hand.fingers), np.inf)
         for finger in range(len(self.hand.fingers)):
@@ -248,14 +259,9 @@ class GraspRefiner:
             rows.values.append(PAD_WEIGHT * (item[0] - PAD_DEPTH))
             _, link, a, b, normal = item
             rows.pairs.append((PAD_WEIGHT, "object", link, a, None, b, normal))
-        deepest = 0.0
-        chosen = [id(item) for item in pads.values()]
-        for item in pairs:
-            distance, link, a, b, normal = item
-            deepest = max(deepest, -distance)
-            if distance < 0 and id(item) not in chosen:  # a pad's nearest pair has its gap row
-                rows.values.append(INSIDE_WEIGHT * distance)
-                rows.pairs.append((INSIDE_WEIGHT, "object", link, a, None, b, normal))
+        for distance, link, a, b, normal in inside:  # a pad's nearest pair has its gap row
+            rows.values.append(INSIDE_WEIGHT * distance)
+            rows.pairs.append((INSIDE_WEIGHT, "object", link, a, None, b, normal))
         own = 0.0
         for contact in self._self.contacts(theta):
             own = max(own, -contact.distance)
@@ -275,27 +281,35 @@ class GraspRefiner:
         return rows, gaps, deepest, own
 
     def _jacobian(self, theta: NDArray, pose: NDArray, rows: _Rows) -> NDArray[np.float64]:
-        """The residuals' Jacobian in ``(θ, v, ω)`` (module docstring)."""
+        """The residuals' Jacobian in ``(θ, v, ω)`` (module docstring), all rows at once."""
+        pairs = rows.pairs
         links = sorted(
-            {p[2] for p in rows.pairs} | {p[4] for p in rows.pairs if p[1] == "self"},
+            {p[2] for p in pairs} | {p[4] for p in pairs if p[1] == "self"},
             key=lambda link: (-1 if link[0] is None else link[0], link[1]),
         )
-        spatial = dict(zip(links, self.hand.link_jacobians(theta, links), strict=True))
+        spatial = np.stack(self.hand.link_jacobians(theta, links))  # (L, 6, N)
+        slot = {link: i for i, link in enumerate(links)}
+        weight = np.array([p[0] for p in pairs])
+        own = np.array([p[1] == "self" for p in pairs])
+        a, b, normal = (np.array([p[k] for p in pairs]) for k in (3, 5, 6))
+
+        def moving(link_slots: NDArray, points: NDArray) -> NDArray:
+            """``J_v − [p]× J_ω`` of each row's point on its link, ``(R, 3, N)``."""
+            j = spatial[link_slots]
+            return j[:, :3] - hat(points) @ j[:, 3:]
+
+        first = moving(np.array([slot[p[2]] for p in pairs]), a)
+        along = -np.einsum("ri,rin->rn", normal, first)  # ∂d/∂θ of a hand–object pair
+        if own.any():
+            second = np.array([slot[p[4]] for p in pairs if p[1] == "self"])
+            pulled = moving(second, b[own]) - first[own]
+            along[own] = np.einsum("ri,rin->rn", normal[own], pulled)
         centre = pose[:3, :3] @ self.scene.object.center_of_mass + pose[:3, 3]
-        count = self.hand.num_joints
-        out = np.zeros((len(rows.pairs), count + 6))
-
-        def point(link: tuple, p: NDArray) -> NDArray:
-            j = spatial[link]
-            return j[:3] - np.cross(p, j[3:].T).T
-
-        for row, (weight, kind, link_a, a, second, b, normal) in enumerate(rows.pairs):
-            if kind == "self":
-                out[row, :count] = weight * normal @ (point(second, b) - point(link_a, a))
-            else:
-                out[row, :count] = -weight * normal @ point(link_a, a)
-                out[row, count : count + 3] = weight * normal
-                out[row, count + 3 :] = weight * np.cross(b - centre, normal)
+        out = np.zeros((len(pairs), self.hand.num_joints + 6))
+        out[:, : self.hand.num_joints] = weight[:, None] * along
+        body = ~own
+        out[body, -6:-3] = weight[body, None] * normal[body]
+        out[body, -3:] = weight[body, None] * np.cross(b[body] - centre, normal[body])
         return out
 
     def refine(
