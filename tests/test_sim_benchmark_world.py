@@ -199,3 +199,38 @@ def test_a_hand_files_own_scenery_is_left_out() -> None:
     free = [world.joint(j).name for j in range(world.njnt) if world.jnt_type[j] == 0]
     assert sorted(free) == sorted([hand_world.HAND_BASE, scene.OBJECT_BODY])
     assert world.nq == 7 + 7 + len(file_joints(shadow))
+
+
+def test_one_staging_for_every_load_gives_each_loads_fresh_reset_numbers(power_grasp) -> None:
+    # trials() stages once and restores MuJoCo's state before each load; trial() resets and
+    # stages for each. MuJoCo is deterministic: the numbers agree bit for bit, for the loads
+    # that hold and for one that pushes the ball out (a load of 20 N along +y).
+    protocol = sim.DexGraspBench(
+        disturbances=(*sim.DexGraspBench().disturbances, (0, 20, 0, 0, 0, 0))
+    )
+    _, tasks = replay._hand_tasks([power_grasp], protocol, np.zeros((1, 3)))
+    world = hand_world.HandWorld(power_grasp.hand, BALL, protocol)
+    start, _, targets = replay._staging(world, tasks[0])
+    moved, turned = worlds.trials(world, start, targets, protocol.loads)
+    fresh = np.array([worlds.trial(world, start, targets, load) for load in protocol.loads])
+    np.testing.assert_array_equal(moved, fresh[:, 0])
+    np.testing.assert_array_equal(turned, fresh[:, 1])
+    assert moved[-1] >= protocol.max_displacement or turned[-1] >= protocol.max_rotation
+    assert np.all(moved[:-1] < protocol.max_displacement)
+
+
+def test_stopping_at_the_first_failure_keeps_the_answer_and_runs_no_later_load(power_grasp):
+    # The ball holds under the standard pushes and not under 20 N along +y, put first.
+    pushes = ((0, 20, 0, 0, 0, 0), *sim.DexGraspBench().disturbances)
+    protocol = sim.DexGraspBench(disturbances=pushes)
+    everything = sim.evaluate([power_grasp, power_grasp], protocol=protocol, workers=1)
+    stopped = sim.evaluate(
+        [power_grasp, power_grasp], protocol=protocol, workers=1, stop_at_failure=True
+    )
+    np.testing.assert_array_equal(stopped.success, everything.success)
+    assert not np.any(stopped.success)
+    np.testing.assert_array_equal(stopped.displacement[:, 0], everything.displacement[:, 0])
+    assert np.all(np.isnan(stopped.displacement[:, 1:]))
+    assert np.all(np.isfinite(everything.displacement))
+    held = sim.evaluate(power_grasp, stop_at_failure=True)  # nothing fails: every load runs
+    np.testing.assert_array_equal(held.displacement, sim.evaluate(power_grasp).displacement)

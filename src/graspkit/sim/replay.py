@@ -49,7 +49,7 @@ from graspkit.sim.benchmark_files import STAGES, BenchmarkGrasp
 from graspkit.sim.hand_world import HandWorld
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
 from graspkit.sim.protocol import DexGraspBench, SimResult
-from graspkit.sim.worlds import PointWorld, Target, trial
+from graspkit.sim.worlds import PointWorld, Target, trials
 from graspkit.statics.forces import contact_forces
 from graspkit.statics.grasp import Grasp
 from graspkit.tolerances import SQUEEZE_FORCE_ATOL, SURFACE_CONTACT_ATOL
@@ -165,9 +165,9 @@ def _world(key: str, recipe: tuple, protocol: DexGraspBench) -> Any:
     return _WORLDS[key]
 
 
-def _run_job(key: str, recipe: tuple, tasks: list[_Task]) -> list[tuple]:
+def _run_job(key: str, recipe: tuple, tasks: list[_Task], stop: bool) -> list[tuple]:
     """Replay a chunk of grasps that share one world."""
-    return [_run(_world(key, recipe, task.protocol), task) for task in tasks]
+    return [_run(_world(key, recipe, task.protocol), task, stop) for task in tasks]
 
 
 def _staging(world: Any, task: _Task) -> tuple[NDArray, NDArray, list[Target]]:
@@ -203,17 +203,18 @@ def _staging(world: Any, task: _Task) -> tuple[NDArray, NDArray, list[Target]]:
     return start, touching, [(p.ravel(), None) for p in postures]
 
 
-def _run(world: Any, task: _Task) -> tuple[NDArray, NDArray, float, str]:
-    """Replay one grasp under every load: (displacements, rotations, penetration, pair)."""
+def _run(world: Any, task: _Task, stop: bool) -> tuple[NDArray, NDArray, float, str]:
+    """Replay one grasp: (displacements, rotations, penetration, pair).
+
+    Every load, or with ``stop`` the loads until the first one it fails under.
+    """
     protocol = task.protocol
     count = len(protocol.loads)
     start, _, targets = _staging(world, task)
     penetration, pair = world.penetration(start)
     if penetration > protocol.max_penetration:  # refused, as the benchmark refuses
         return np.full(count, np.nan), np.full(count, np.nan), penetration, pair
-    moved, turned = np.empty(count), np.empty(count)
-    for k, load in enumerate(protocol.loads):
-        moved[k], turned[k] = trial(world, start, targets, load)
+    moved, turned = trials(world, start, targets, protocol.loads, stop_at_failure=stop)
     return moved, turned, penetration, ""
 
 
@@ -383,6 +384,7 @@ def evaluate(
     protocol: DexGraspBench | None = None,
     seed: int = 0,
     workers: int | None = None,
+    stop_at_failure: bool = False,
 ) -> SimResult:
     """Whether grasps hold in MuJoCo under the protocol's disturbances (module docstring).
 
@@ -401,6 +403,9 @@ def evaluate(
         Seed of the protocol's random start (``pose_noise``); the result is deterministic.
     workers : int, optional
         Processes for a batch (default: one per core, at most one per grasp; 1 runs here).
+    stop_at_failure : bool
+        Stop a grasp's loads at the first it fails under (the later loads' displacement and
+        rotation NaN): ``success`` is the same, found sooner.
 
     Returns
     -------
@@ -460,7 +465,7 @@ def evaluate(
     for recipe in recipes:  # decompose meshes here once: the workers read the cache
         if isinstance(recipe[1], MeshObject) and (len(recipe) < 4 or recipe[3] is None):
             convex_pieces(recipe[1])
-    outcomes = _map(recipes, tasks, workers)
+    outcomes = _map(recipes, tasks, workers, bool(stop_at_failure))
     moved = np.array([o[0] for o in outcomes]).reshape(*shape, -1)
     turned = np.array([o[1] for o in outcomes]).reshape(*shape, -1)
     penetration = np.array([o[2] for o in outcomes]).reshape(shape)
@@ -472,7 +477,9 @@ def evaluate(
     return SimResult(success, moved, turned, penetration, refused, refusal)
 
 
-def _map(recipes: list[tuple], tasks: list[_Task], workers: int | None) -> list[tuple]:
+def _map(
+    recipes: list[tuple], tasks: list[_Task], workers: int | None, stop: bool = False
+) -> list[tuple]:
     """Run the tasks here (one worker, one task, or :func:`run_here`) or in the pool, in order.
 
     The tasks of one world go in chunks (a few per worker), each with its recipe and the
@@ -485,7 +492,7 @@ def _map(recipes: list[tuple], tasks: list[_Task], workers: int | None) -> list[
     protocol = tasks[0].protocol
     keys = [hashlib.sha256(pickle.dumps((r, protocol))).hexdigest() for r in recipes]
     if size <= 1 or run_here("sim.evaluate", size):
-        return [_run(_world(keys[t.recipe], recipes[t.recipe], protocol), t) for t in tasks]
+        return [_run(_world(keys[t.recipe], recipes[t.recipe], protocol), t, stop) for t in tasks]
     if not _POOL or _POOL[0][0] != size:
         if _POOL:
             _POOL.pop()[1].shutdown()
@@ -497,7 +504,7 @@ def _map(recipes: list[tuple], tasks: list[_Task], workers: int | None) -> list[
         step = max(1, -(-len(mine) // (2 * size)))
         for start in range(0, len(mine), step):
             chunk = mine[start : start + step]
-            future = pool.submit(_run_job, keys[index], recipe, [tasks[p] for p in chunk])
+            future = pool.submit(_run_job, keys[index], recipe, [tasks[p] for p in chunk], stop)
             jobs.append((chunk, future))
     out: list[tuple] = [()] * len(tasks)
     for chunk, future in jobs:

@@ -2,7 +2,8 @@
 
 A world owns one compiled model and one :class:`mujoco.MjData`, reused for every trial. It
 turns a grasp into a start (``qpos``) and the targets of its stages (pre-grasp, grasp,
-squeeze, and the tabletop's lift); :func:`trial` then runs one load from a fresh reset. The
+squeeze, and the tabletop's lift); :func:`trial` then runs one load from a fresh reset, and
+:func:`trials` every load from one staging. The
 hand's world is :class:`graspkit.sim.hand_world.HandWorld`; this module holds what both kinds
 share (the object as the benchmark simulates it, its physics, the trial) and:
 
@@ -309,29 +310,98 @@ def trial(
         return _staged_trial(world, start, targets, load)
 
 
-def _staged_trial(
-    world: _World, start: NDArray, targets: list[Target], load: NDArray
-) -> tuple[float, float]:
-    """:func:`trial`'s simulation, with MuJoCo's warnings handled by the caller."""
+def trials(
+    world: _World,
+    start: NDArray,
+    targets: list[Target],
+    loads: NDArray,
+    stop_at_failure: bool = False,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Every load in turn (:func:`trial` each), the staging simulated once for all of them.
+
+    Outside the tabletop setting no load acts during the staging, so every load's run stages
+    the same state from the same reset: MuJoCo is deterministic, so the state after the
+    staging (:func:`mujoco.mj_getState`, ``mjSTATE_INTEGRATION``, and the warning counters) is
+    saved once and restored before each load, which gives each load's numbers bit for bit
+    (docs/conventions.md §13; a test compares them with fresh resets). The tabletop setting's
+    load acts from the start: each load runs from its own reset.
+
+    Parameters
+    ----------
+    world : HandWorld or PointWorld
+    start : ndarray
+        ``qpos`` at the pre-grasp.
+    targets : list of Target
+        The stages' targets.
+    loads : ndarray, shape (k, 6)
+        The protocol's loads.
+    stop_at_failure : bool
+        Run no load after the first that moves the object beyond the protocol's limits.
+
+    Returns
+    -------
+    displacement, rotation : ndarray, shape (k,)
+        As :func:`trial` returns them for each load (NaN for a load not run).
+
+    """
+    loads = np.asarray(loads, dtype=float).reshape(-1, 6)
+    protocol = world.protocol
+    moved, turned = np.full(len(loads), np.nan), np.full(len(loads), np.nan)
+
+    def failed(k: int) -> bool:
+        return not (moved[k] < protocol.max_displacement and turned[k] < protocol.max_rotation)
+
+    if protocol.setting == "tabletop":
+        for k, load in enumerate(loads):
+            moved[k], turned[k] = trial(world, start, targets, load)
+            if stop_at_failure and failed(k):
+                break
+        return moved, turned
+    mj, model, data = world._mj, world.model, world.data
+    with caught_warnings(mj):
+        centre, quat = _stage(world, start, targets)
+        if _diverged(mj, data):
+            return np.full(len(loads), np.inf), np.full(len(loads), np.inf)
+        kind = mj.mjtState.mjSTATE_INTEGRATION
+        staged = np.empty(mj.mj_stateSize(model, kind))
+        mj.mj_getState(model, data, staged, kind)
+        warnings = [(w.number, w.lastinfo) for w in data.warning]
+        for k, load in enumerate(loads):
+            mj.mj_setState(model, data, staged, kind)
+            for warning, (number, info) in zip(data.warning, warnings, strict=True):
+                warning.number, warning.lastinfo = number, info
+            moved[k], turned[k] = _hold(world, centre, quat, load)
+            if stop_at_failure and failed(k):
+                break
+    return moved, turned
+
+
+def _stage(
+    world: _World, start: NDArray, targets: list[Target], load: NDArray | None = None
+) -> tuple[NDArray, NDArray]:
+    """Reset at ``start`` and run the stages (``load`` on the object throughout, if given).
+
+    Returns the object's frame (position, quaternion) at the reset.
+    """
     mj, model, data, protocol = world._mj, world.model, world.data, world.protocol
-    tabletop = protocol.setting == "tabletop"
     mj.mj_resetData(model, data)
     data.qpos[:] = start
     world.command(targets[0], targets[0], 1.0)
     mj.mj_forward(model, data)
     centre, quat = world.frame()
-    if tabletop:  # the benchmark's stand-in for gravity acts from the start
+    if load is not None:  # the tabletop's stand-in for gravity acts from the start
         data.xfrc_applied[world.body] = load
     for before, after in itertools.pairwise(targets):
         for step in range(1, protocol.waypoints + 1):
             world.command(before, after, step / protocol.waypoints)
             for _ in range(protocol.steps_per_waypoint):
                 mj.mj_step(model, data)
-    if _diverged(mj, data):
-        return np.inf, np.inf
-    if tabletop:  # where the object should be: lifted with the palm
-        lifted, now = centre + np.array([0.0, 0.0, protocol.lift_height]), world.frame()
-        return float(np.linalg.norm(now[0] - lifted)), _quat_angle(quat, now[1])
+    return centre, quat
+
+
+def _hold(world: _World, centre: NDArray, quat: NDArray, load: NDArray) -> tuple[float, float]:
+    """Hold ``load`` on the staged object; its largest motion from the reset seen at a check."""
+    mj, model, data, protocol = world._mj, world.model, world.data, world.protocol
     data.xfrc_applied[world.body] = load
     moved = turned = 0.0
     for step in range(1, protocol.hold_steps + 1):
@@ -345,6 +415,21 @@ def _staged_trial(
             if moved >= protocol.max_displacement or turned >= protocol.max_rotation:
                 break
     return moved, turned
+
+
+def _staged_trial(
+    world: _World, start: NDArray, targets: list[Target], load: NDArray
+) -> tuple[float, float]:
+    """:func:`trial`'s simulation, with MuJoCo's warnings handled by the caller."""
+    mj, data, protocol = world._mj, world.data, world.protocol
+    tabletop = protocol.setting == "tabletop"
+    centre, quat = _stage(world, start, targets, load if tabletop else None)
+    if _diverged(mj, data):
+        return np.inf, np.inf
+    if not tabletop:
+        return _hold(world, centre, quat, load)
+    lifted, now = centre + np.array([0.0, 0.0, protocol.lift_height]), world.frame()
+    return float(np.linalg.norm(now[0] - lifted)), _quat_angle(quat, now[1])
 
 
 def finger_damping(protocol: DexGraspBench, mass: float = FINGER_MASS) -> float:

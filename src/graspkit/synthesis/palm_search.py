@@ -717,7 +717,7 @@ def _validated(
         if not batch:
             continue
         records = [_record(k.result.grasp, k.pregrasp, k.squeeze) for k in batch]
-        outcome = simulate(records, protocol=protocol, workers=workers)
+        outcome = simulate(records, protocol=protocol, workers=workers, stop_at_failure=True)
         held.extend((k, i, outcome) for i, k in enumerate(batch) if outcome.success[i])
         simulated += len(batch)
     settled = position if settle else 0
