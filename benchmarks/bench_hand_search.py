@@ -10,13 +10,16 @@ the staging of the best candidates replayed until 10 keep the object in place) m
 ``HandSearchResult.records``) is replayed under ``sim.DexGraspBench()``, the benchmark's
 protocol. Printed per hand and object: how many of the 10 held, whether the best held, the
 deepest hand–object and hand–hand penetration of any returned posture, the search's and the
-simulation's seconds, and held grasps per second end to end. With ``--baselines`` two
+simulation's seconds, and held grasps per second end to end. The ``validated`` rows time the
+search as a user makes held grasps: ``hand_search(..., top=budget, validate=True)``, every kept
+candidate settled and simulated, only the held ones returned (held of simulated, held grasps
+per second end to end). With ``--baselines`` two
 baselines get the same time (their candidate counts set from a 4-candidate pilot): random
 palm poses closed GraspIt!-style (``method="close"``, ``refine=0``) and the search as it was
 before the refinement (``method="close"``, the neutral opening posture and the approach to the
 fingertips' centroid, BODex's squeeze). Objects run in parallel on the Dask cluster the dataset
-command uses (``--workers`` processes); the last line gives the wall time and held grasps per
-second per core, beside BODex's 49 per second on one RTX 3090.
+command uses (``--workers`` processes); the last line gives the wall time, beside BODex's 49
+grasps per second on one RTX 3090.
 """
 
 from __future__ import annotations
@@ -56,6 +59,11 @@ def _replay(found, protocol) -> tuple[np.ndarray, float]:
     return np.atleast_1d(result.success), time.perf_counter() - start
 
 
+def _yes(flag: bool | None) -> str:
+    """A table cell: yes, no, or - where it does not apply."""
+    return "-" if flag is None else "yes" if flag else "no"
+
+
 def _row(hand_name, object_name, method, found, held, search_s, sim_s) -> dict:
     """One line of the table."""
     deepest = max([0.0, *found.penetration]) * 1e3
@@ -93,6 +101,14 @@ def one(
     search_s = time.perf_counter() - start
     held, sim_s = _replay(found, protocol)
     rows = [_row(hand_name, object_name, label, found, held, search_s, sim_s)]
+    start = time.perf_counter()  # end to end: every kept candidate validated, held ones out
+    validated = synthesis.hand_search(
+        in_scene, budget, seed=seed, top=budget, protocol=protocol, validate=True, workers=1
+    )
+    row = _row(hand_name, object_name, "validated", validated, np.zeros(0, dtype=bool), 0.0, 0.0)
+    row.update(returned=validated.simulated, held=validated.held, top1=None)
+    row["search_s"] = time.perf_counter() - start
+    rows.append(row)
     if not baselines:
         return rows
     old = hand_priors(grasping)
@@ -160,7 +176,7 @@ def main() -> None:
         rate = r["held"] / (r["search_s"] + r["sim_s"])
         print(
             f"{r['hand']:<13}{r['object']:<22}{r['method']:<10}{r['candidates']:>6}"
-            f"{r['held']:>5}/{r['returned']:<4}{'yes' if r['top1'] else 'no':>6}"
+            f"{r['held']:>5}/{r['returned']:<4}{_yes(r['top1']):>6}"
             f"{r['penetration_mm']:>8.2f}{r['self_mm']:>8.2f}{r['search_s']:>10.1f}"
             f"{r['sim_s']:>7.1f}{rate:>8.3f}"
         )
@@ -169,18 +185,21 @@ def main() -> None:
         for h in args.hands:
             mine = [r for r in rows if r["hand"] == h and r["method"] == method]
             held, returned = sum(r["held"] for r in mine), sum(r["returned"] for r in mine)
-            top1 = sum(r["top1"] for r in mine)
             seconds = sum(r["search_s"] + r["sim_s"] for r in mine)
             share = 100.0 * held / returned if returned else float("nan")
+            rate = f"{held / seconds:.3f} held grasps/s per core"
+            if method == "validated":
+                print(
+                    f"{method:<10}{h:<13} held {held} of {returned} simulated "
+                    f"({share:.1f} %), {rate}"
+                )
+                continue
+            top1 = sum(r["top1"] for r in mine)
             print(
                 f"{method:<10}{h:<13} held {held}/{returned} returned ({share:.1f} %), best held "
-                f"on {top1}/{len(mine)} objects, {held / seconds:.3f} held grasps/s per core"
+                f"on {top1}/{len(mine)} objects, {rate}"
             )
-    total = sum(r["held"] for r in rows if r["method"] == rows[0]["method"])
-    print(
-        f"wall {wall:.0f} s on {args.workers} workers: {total / wall:.3f} held grasps/s "
-        f"({total / wall / args.workers:.3f} per core; BODex: 49/s on one RTX 3090)"
-    )
+    print(f"wall {wall:.0f} s on {args.workers} workers (BODex: 49 grasps/s on one RTX 3090)")
 
 
 if __name__ == "__main__":
