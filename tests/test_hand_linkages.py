@@ -158,3 +158,23 @@ def test_the_gripper_closes_and_is_searched_like_any_hand(gripper) -> None:
     assert found.closure[0]  # soft fingers pinching a ball
     # The squeeze presses further in than the grasp (the crank closes with −θ).
     assert found.squeezes[0][0] < found.thetas[0][0] < found.pregrasps[0][0]
+
+
+def test_link_jacobians_of_a_batch_are_each_postures_own(gripper) -> None:
+    # One pass per finger for every posture at once: the same numbers as one posture at a
+    # time, through a closed linkage (its crank side included) and an open hand.
+    three = hand.models.load("three_finger")
+    for h, links in (
+        (gripper, [(0, 1), (0, gripper.fingers[0].num_joints), (1, 1), (2, 1), (None, 0)]),
+        (three, [(0, 1), (0, 3), (1, 2), (2, 3), (None, 0)]),
+    ):
+        rng = np.random.default_rng(4)
+        lower, upper = h.joint_limits[:, 0], h.joint_limits[:, 1]
+        thetas = lower + (upper - lower) * rng.uniform(0.2, 0.8, (2, 3, h.num_joints))
+        batch = h.link_jacobians(thetas, links)
+        assert batch.shape == (2, 3, len(links), 6, h.num_joints)
+        for index in np.ndindex(2, 3):
+            np.testing.assert_allclose(
+                batch[index], h.link_jacobians(thetas[index], links), rtol=0, atol=1e-12
+            )
+        assert np.all(batch[..., -1, :, :] == 0.0)  # the palm

@@ -296,10 +296,13 @@ def test_shadow_hand_contacts_and_torque_limits_from_its_file() -> None:
     # Searched grasps from the Shadow hand's pre-grasp (open fingers, opposed thumb, palm normal
     # −y): the best force closure, every contact on the ball's surface, none deeper than the
     # limit.
+    # 16 candidates, not fewer: before the first closure the search ranks near misses by their
+    # least closing μ, found to 5 % (MISS_TOL), so which near misses lead the cross-entropy
+    # phase of a tiny budget turns on rounding; 16 found closure for every seed tried (0-3).
     opening = shadow_pregrasp(shadow)
     found = synthesis.hand_search(
         in_scene,
-        budget=8,
+        budget=16,
         seed=0,
         top=3,
         theta0=opening,

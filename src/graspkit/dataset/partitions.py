@@ -251,7 +251,11 @@ def hand_rows(part: Partition, parameters: Parameters, rng: np.random.Generator)
     obj = scene.object
     model = _model(parameters)
     seed = int(rng.integers(2**31))
-    found = hand_search(scene, budget=part.count, seed=seed, top=part.count, models=model)
+    # Every kept candidate, unsimulated (settle=False): the rows are what the search finds,
+    # and --simulate labels them; dropping the ones whose staging fails would bias the labels.
+    found = hand_search(
+        scene, budget=part.count, seed=seed, top=part.count, models=model, settle=False
+    )
     if not found.grasps:
         return schema().empty_table()
     rows = len(found.grasps)

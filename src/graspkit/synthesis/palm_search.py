@@ -517,55 +517,81 @@ def hand_search(
     pressing = replace(protocol, grip_force=grip)
     found: list[_Kept] = []
 
-    def run(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
-        """Approach, grasp, score; a closed linkage that cannot close there gives nothing."""
-        try:
-            attempt(point, normal, roll, posture)
-        except LinkageError:
-            return
-
-    def attempt(point: NDArray, normal: NDArray, roll: float, posture: NDArray) -> None:
-        """Approach along ``normal`` at ``point``, grasp, score; keep it unless rejected."""
+    def approach_pose(start: tuple) -> NDArray | None:
+        """The palm pose of an approach along ``normal`` at ``point`` (None: no approach)."""
+        point, normal, roll, posture = start
         rotation = _palm_rotation(axis, normal, roll)
         if refiner is not None:
-            pose = _traced(refiner, posture, rotation, centre, reach, point, normal)
-        else:
-            pose = _backed_off(scene, posture, rotation, centre, reach, point, normal)
-        if pose is None:
+            return _traced(refiner, posture, rotation, centre, reach, point, normal)
+        return _backed_off(scene, posture, rotation, centre, reach, point, normal)
+
+    def grasp(start: tuple, pose: NDArray) -> tuple[NDArray, NDArray] | None:
+        """The closed posture and palm pose of ``method="close"`` (None: rejected)."""
+        closed = scene.close(start[3], pose, max_penetration=max_penetration)
+        if not closed.contacts or closed.penetration > max_penetration:
+            return None
+        return closed.theta, pose
+
+    def run(starts: list[tuple]) -> None:
+        """Approach, grasp (the refinement: all at once), score; keep the ones not rejected.
+
+        A start is (surface point, approach normal, roll, opening posture); a closed linkage
+        that cannot close on the way gives nothing.
+        """
+        approached = []
+        for start in starts:
+            try:
+                pose = approach_pose(start)
+            except LinkageError:
+                continue
+            if pose is not None:
+                approached.append((start, pose))
+        if not approached:
             return
+        grasps: list = []  # the refinement's, all at once
         if refiner is not None:
-            refined = refiner.refine(posture, pose)
-            theta, pose = refined.theta, refined.palm_pose
-            if refined.penetration > max_penetration:
-                return
-        else:
-            closed = scene.close(posture, pose, max_penetration=max_penetration)
-            if not closed.contacts or closed.penetration > max_penetration:
-                return
-            theta = closed.theta
-        kept = _score(scene, theta, pose, model, mass, max_penetration, pressing, world, flexing)
-        if kept is not None:
-            kept.start = (point, normal, roll, posture)
-            found.append(kept)
+            postures = np.array([start[3] for start, _ in approached])
+            refined = refiner.refine_many(postures, np.array([pose for _, pose in approached]))
+            grasps = [
+                None if r is None or r.penetration > max_penetration else (r.theta, r.palm_pose)
+                for r in refined
+            ]
+        for index, (start, pose) in enumerate(approached):
+            try:
+                done = grasps[index] if refiner is not None else grasp(start, pose)
+                if done is None:
+                    continue
+                theta, palm = done
+                kept = _score(
+                    scene, theta, palm, model, mass, max_penetration, pressing, world, flexing
+                )
+            except LinkageError:
+                continue
+            if kept is not None:
+                kept.start = start
+                found.append(kept)
 
     random_count = max(1, round((1.0 - refine) * budget))
     points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
     fingers = centre - (centre @ axis) * axis  # the fingers' direction across the palm
     long_axis = _long_axis(scene)
+    starts = []
     for index, (point, normal) in enumerate(zip(points, normals, strict=True)):
         roll = float(rng.uniform(-np.pi, np.pi))
         if index % 2 == 0:  # every other draw wraps the fingers around the object's long axis
             roll = _wrapping_roll(axis, fingers, normal, long_axis, roll)
-        run(point, normal, roll, opening)
+        starts.append((point, normal, roll, opening))
+    run(starts)
     spread, tilt, turn, bend = SPREAD * scene.object.max_radius, TILT, TURN, POSTURE
     spent = random_count
     while spent < budget:
         elite = sorted(found, key=lambda item: item.rank, reverse=True)[:ELITE]
         if not elite:  # nothing kept yet: keep sampling at random
             points, normals = scene.object.sample_surface(1, seed=int(rng.integers(2**31)))
-            run(points[0], normals[0], float(rng.uniform(-np.pi, np.pi)), opening)
+            run([(points[0], normals[0], float(rng.uniform(-np.pi, np.pi)), opening)])
             spent += 1
             continue
+        starts = []
         for _ in range(min(GENERATION, budget - spent)):
             point, normal, roll, posture = elite[int(rng.integers(len(elite)))].start
             moved, surface_normal = scene.object.closest(point + rng.normal(0.0, spread, 3))
@@ -573,8 +599,9 @@ def hand_search(
             side /= np.linalg.norm(side)
             tilted = rotation_about(side, float(rng.normal(0.0, tilt))) @ surface_normal
             bent = np.clip(posture + rng.normal(0.0, bend, len(posture)) * span, lower, upper)
-            run(moved, tilted, roll + float(rng.normal(0.0, turn)), bent)
+            starts.append((moved, tilted, roll + float(rng.normal(0.0, turn)), bent))
             spent += 1
+        run(starts)
         spread, tilt, turn, bend = (value * SHRINK for value in (spread, tilt, turn, bend))
     ranked = sorted(found, key=lambda item: item.rank, reverse=True)
     simulation, settled, simulated, held = None, 0, 0, 0

@@ -33,6 +33,8 @@ does not prefer moving the object to closing a finger)
 (Levenberg–Marquardt: λ shrinks after a step that lowers ``½|r|²`` and grows, the step
 undone, after one that does not), scaled to at most :data:`MAX_JOINT_STEP` rad per joint,
 :data:`MAX_SHIFT` m and :data:`MAX_TURN` rad for the object, and clipped to the joint limits.
+:meth:`GraspRefiner.refine_many` runs the steps of many grasps in lockstep: one batched pass
+for their link Jacobians and one batched solve per step.
 """
 
 from __future__ import annotations
@@ -280,15 +282,24 @@ class GraspRefiner:
                 )
         return rows, gaps, deepest, own
 
-    def _jacobian(self, theta: NDArray, pose: NDArray, rows: _Rows) -> NDArray[np.float64]:
-        """The residuals' Jacobian in ``(θ, v, ω)`` (module docstring), all rows at once."""
+    def _jacobian(
+        self,
+        theta: NDArray,
+        pose: NDArray,
+        rows: _Rows,
+        spatial: NDArray | None = None,
+        slot: dict | None = None,
+    ) -> NDArray[np.float64]:
+        """The residuals' Jacobian in ``(θ, v, ω)`` (module docstring), all rows at once.
+
+        ``spatial (L, 6, N)`` and ``slot`` (link → index) are the link Jacobians at ``θ``
+        when a batch has them already (:func:`_links_of`); by default they are computed.
+        """
         pairs = rows.pairs
-        links = sorted(
-            {p[2] for p in pairs} | {p[4] for p in pairs if p[1] == "self"},
-            key=lambda link: (-1 if link[0] is None else link[0], link[1]),
-        )
-        spatial = np.stack(self.hand.link_jacobians(theta, links))  # (L, 6, N)
-        slot = {link: i for i, link in enumerate(links)}
+        if spatial is None or slot is None:
+            links = _links_of([rows])
+            spatial = self.hand.link_jacobians(theta, links)  # (L, 6, N)
+            slot = {link: i for i, link in enumerate(links)}
         weight = np.array([p[0] for p in pairs])
         own = np.array([p[1] == "self" for p in pairs])
         a, b, normal = (np.array([p[k] for p in pairs]) for k in (3, 5, 6))
@@ -318,7 +329,7 @@ class GraspRefiner:
         palm_pose: NDArray[np.float64],
         iterations: int = ITERATIONS,
     ) -> Refined:
-        """Refine one grasp from ``(θ, palm pose)`` (module docstring).
+        """Refine one grasp from ``(θ, palm pose)`` (module docstring; :meth:`refine_many`).
 
         Parameters
         ----------
@@ -333,58 +344,143 @@ class GraspRefiner:
         -------
         Refined
 
+        Raises
+        ------
+        LinkageError
+            If a closed linkage cannot close at the start.
+
+        """
+        [refined] = self.refine_many(
+            np.asarray(theta)[None], np.asarray(palm_pose)[None], iterations
+        )
+        if refined is None:
+            raise LinkageError("the hand's closed linkages cannot close at the start posture")
+        return refined
+
+    def refine_many(
+        self,
+        thetas: NDArray[np.float64],
+        palm_poses: NDArray[np.float64],
+        iterations: int = ITERATIONS,
+    ) -> list[Refined | None]:
+        """Refine a batch of grasps at once (module docstring).
+
+        Levenberg–Marquardt runs on every grasp in lockstep: each step collects every live
+        grasp's residuals (MuJoCo's distances, one query per grasp), takes all their link
+        Jacobians in one batched pass (:meth:`Hand.link_jacobians`), solves all their damped
+        normal equations in one batched solve, and accepts or undoes each grasp's step by its
+        own cost; a grasp stops when its residuals vanish or its damping passes 10⁴.
+
+        Parameters
+        ----------
+        thetas : ndarray, shape (B, N)
+            Start postures, within the joint limits.
+        palm_poses : ndarray, shape (B, 4, 4)
+            Start palm poses in the object frame.
+        iterations : int
+            Steps at most.
+
+        Returns
+        -------
+        list of Refined or None
+            One per grasp, in order; None where a closed linkage cannot close at the start.
+
         """
         hand = self.hand
-        theta = hand.check_joint_limits(theta).copy()
-        pose = place_object(hand, palm_pose)
-        theta, pose, steps = self._descend(theta, pose, iterations)
-        _, gaps, deepest, own = self._collect(theta, pose)
-        return Refined(theta, inverse_transform(pose) @ hand.base, gaps, deepest, own, steps)
+        starts = [hand.check_joint_limits(t).copy() for t in np.asarray(thetas, dtype=float)]
+        poses = [place_object(hand, p) for p in np.asarray(palm_poses, dtype=float)]
+        live: list[int] = []
+        rows: list[_Rows | None] = []
+        for index, (theta, pose) in enumerate(zip(starts, poses, strict=True)):
+            try:
+                rows.append(self._collect(theta, pose)[0])
+                live.append(index)
+            except LinkageError:
+                rows.append(None)
+        ended = self._descend(starts, poses, rows, live, iterations)
+        out: list[Refined | None] = [None] * len(starts)
+        for index in live:
+            theta, pose, steps = ended[index]
+            _, gaps, deepest, own = self._collect(theta, pose)
+            palm = inverse_transform(pose) @ hand.base
+            out[index] = Refined(theta, palm, gaps, deepest, own, steps)
+        return out
 
     def _descend(
-        self, theta: NDArray, pose: NDArray, iterations: int
-    ) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
-        """Levenberg–Marquardt steps from ``(θ, g_wo)``; where they end and how many."""
+        self, thetas: list, poses: list, rows: list, live: list[int], iterations: int
+    ) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64], int]]:
+        """Levenberg–Marquardt on the live grasps in lockstep: where each ends, after how many."""
         lower, upper = self.hand.joint_limits[:, 0], self.hand.joint_limits[:, 1]
-        rows = self._collect(theta, pose)[0]
-        cost = float(np.sum(np.square(rows.vector)))
-        damping, steps = DAMPING, 0
         count = self.hand.num_joints
         units = np.ones(count + 6)  # the object's shift in its radius: a joint's peer
         units[count : count + 3] = self.scene.object.max_radius
-        for steps in range(1, iterations + 1):  # noqa: B007 (the count is returned)
-            if rows.clear:
+        centre = self.scene.object.center_of_mass
+        cost = {i: float(np.sum(np.square(rows[i].vector))) for i in live}
+        damping = dict.fromkeys(live, DAMPING)
+        steps = dict.fromkeys(live, 0)
+        going = list(live)
+        for step in range(1, iterations + 1):
+            for i in going:
+                steps[i] = step
+            going = [i for i in going if not rows[i].clear]
+            if not going:
                 break
-            jacobian = self._jacobian(theta, pose, rows) * units
-            normal = jacobian.T @ jacobian
-            gradient = jacobian.T @ rows.vector
-            system = normal + damping * (np.diag(np.diag(normal)) + np.eye(count + 6))
-            step = -units * np.linalg.solve(system, gradient)
-            scale = max(
-                1.0,
-                float(np.max(np.abs(step[:count]), initial=0.0)) / MAX_JOINT_STEP,
-                float(np.linalg.norm(step[count : count + 3])) / MAX_SHIFT,
-                float(np.linalg.norm(step[count + 3 :])) / MAX_TURN,
+            links = _links_of([rows[i] for i in going])
+            spatial = self.hand.link_jacobians(np.array([thetas[i] for i in going]), links)
+            slot = {link: k for k, link in enumerate(links)}
+            jacobians = [
+                self._jacobian(thetas[i], poses[i], rows[i], spatial[k], slot) * units
+                for k, i in enumerate(going)
+            ]
+            normal = np.stack([j.T @ j for j in jacobians])
+            gradient = np.stack(
+                [j.T @ rows[i].vector for j, i in zip(jacobians, going, strict=True)]
             )
-            step /= scale
-            trial_theta = np.clip(theta + step[:count], lower, upper)
-            trial_pose = _moved(
-                pose, step[count : count + 3], step[count + 3 :], self.scene.object.center_of_mass
+            ridge = np.array([damping[i] for i in going])[:, None, None]
+            diagonal = np.einsum("bii->bi", normal)
+            system = normal + ridge * (
+                np.einsum("bi,ij->bij", diagonal, np.eye(count + 6)) + np.eye(count + 6)
             )
-            try:
-                trial = self._collect(trial_theta, trial_pose)[0]
-            except LinkageError:  # a closed linkage cannot reach there: a failed step
-                trial_cost = np.inf
-            else:
-                trial_cost = float(np.sum(np.square(trial.vector)))
-            if trial_cost < cost:
-                theta, pose, cost, rows = trial_theta, trial_pose, trial_cost, trial
-                damping = max(damping / 3.0, LM_DAMPING_MIN)
-            else:
-                damping *= 4.0
-                if damping > 1e4:
-                    break
-        return theta, pose, steps
+            moves = -units * np.linalg.solve(system, gradient[..., None])[..., 0]
+            stopped = []
+            for move, i in zip(moves, going, strict=True):
+                scale = max(
+                    1.0,
+                    float(np.max(np.abs(move[:count]), initial=0.0)) / MAX_JOINT_STEP,
+                    float(np.linalg.norm(move[count : count + 3])) / MAX_SHIFT,
+                    float(np.linalg.norm(move[count + 3 :])) / MAX_TURN,
+                )
+                move = move / scale
+                trial_theta = np.clip(thetas[i] + move[:count], lower, upper)
+                trial_pose = _moved(poses[i], move[count : count + 3], move[count + 3 :], centre)
+                try:
+                    trial = self._collect(trial_theta, trial_pose)[0]
+                except LinkageError:  # a closed linkage cannot reach there: a failed step
+                    trial, trial_cost = None, np.inf
+                else:
+                    trial_cost = float(np.sum(np.square(trial.vector)))
+                if trial_cost < cost[i]:
+                    thetas[i], poses[i], cost[i], rows[i] = (
+                        trial_theta,
+                        trial_pose,
+                        trial_cost,
+                        trial,
+                    )
+                    damping[i] = max(damping[i] / 3.0, LM_DAMPING_MIN)
+                else:
+                    damping[i] *= 4.0
+                    if damping[i] > 1e4:
+                        stopped.append(i)
+            going = [i for i in going if i not in stopped]
+        return {i: (thetas[i], poses[i], steps[i]) for i in live}
+
+
+def _links_of(batch: list[_Rows]) -> list[tuple]:
+    """The links the residual rows of a batch name, in one order (palm first)."""
+    links = set()
+    for rows in batch:
+        links |= {p[2] for p in rows.pairs} | {p[4] for p in rows.pairs if p[1] == "self"}
+    return sorted(links, key=lambda link: (-1 if link[0] is None else link[0], link[1]))
 
 
 def _moved(pose: NDArray, shift: NDArray, turn: NDArray, centre: NDArray) -> NDArray[np.float64]:

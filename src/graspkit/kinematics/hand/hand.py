@@ -397,18 +397,19 @@ class Hand:
         does not move it), then the chain rule of the couplings (docs/conventions.md §11).
         ``(None, 0)`` is the palm, which θ does not move: a zero Jacobian. ``i ≥ len(fingers)``
         names side ``i − len(fingers)`` of a closed linkage (:attr:`linkage_joints`), for its
-        links on no finger's chain (a four-bar's crank).
+        links on no finger's chain (a four-bar's crank). Each finger's chain is passed once
+        for all its links and every posture of the batch.
 
         Parameters
         ----------
-        theta : array_like, shape (N,)
-            Independent joint values (one posture).
+        theta : array_like, shape (..., N)
+            Independent joint values: one posture or a batch.
         links : sequence of (int or None, int)
-            Finger index (or None) and depth per link.
+            Finger index (or None) and depth per link, the same for every posture.
 
         Returns
         -------
-        ndarray, shape (len(links), 6, N)
+        ndarray, shape (..., len(links), 6, N)
 
         Raises
         ------
@@ -417,12 +418,13 @@ class Hand:
 
         """
         angles = self.check_theta(theta)
-        if angles.ndim != 1:
-            raise InputError(f"theta must be one posture ({self.num_joints},)")
-        values = self.joints.values(angles)[:, None]
-        count = len(self.joints.file_joints)
-        out = np.zeros((len(links), 6, count))
+        batch = angles.shape[:-1]
+        flat = angles.reshape(-1, self.num_joints)
+        values = self.joints.values(flat).T  # (M, B): the batch on the last axis
+        count, size = values.shape
+        out = np.zeros((size, len(links), 6, count))
         chains, passes = self._chains + self._side_chains, self._world + self._side_world
+        whole: dict[int, NDArray[np.float64]] = {}  # per finger, its chain's (B, 6, M)
         for index, (finger, depth) in enumerate(links):
             if finger is None:
                 continue
@@ -431,12 +433,14 @@ class Hand:
             chain = chains[finger]
             if not 0 <= depth <= chain.size:
                 raise InputError(f"links[{index}]: finger {finger} has {chain.size} joints")
-            columns = np.zeros((6, count, 1))
-            passes[finger]._pass(values[chain], None, columns, chain)
-            out[index][:, chain[:depth]] = columns[:, chain[:depth], 0]
+            if finger not in whole:
+                columns = np.zeros((6, count, size))
+                passes[finger]._pass(values[chain], None, columns, chain)
+                whole[finger] = np.moveaxis(columns, -1, 0)
+            out[:, index][:, :, chain[:depth]] = whole[finger][:, :, chain[:depth]]
         if self.couplings or self.joints.loops:
-            out = out @ self.joints.derivatives(angles)
-        return out
+            out = out @ self.joints.derivatives(flat)[:, None]
+        return out.reshape(*batch, len(links), 6, self.num_joints)
 
     def body_jacobians(self, theta: ArrayLike) -> NDArray[np.float64]:
         """Body Jacobians of the fingertips, ``Ad_{g_i⁻¹} J^s_i``, in fingertip coordinates.
