@@ -13,7 +13,7 @@ from graspkit import hand, objects, scene, sim, synthesis
 from graspkit.scene._hand_file import reference_posture
 from graspkit.sim.hand_world import HandWorld
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
-from graspkit.synthesis import palm_search
+from graspkit.synthesis import approach, palm_search, screening
 from graspkit.synthesis.hand_priors import hand_priors, tips_in_palm
 from graspkit.synthesis.refinement import GraspRefiner, _moved
 from tests.test_hand_real import ALLEGRO, SHADOW_REACH
@@ -119,10 +119,16 @@ def test_link_pairs_overlapping_at_rest_are_part_of_the_model() -> None:
 
 def _start(in_scene, priors, seed: int):
     points, normals = in_scene.object.sample_surface(1, seed=seed)
-    rotation = palm_search._palm_rotation(priors.approach, normals[0], 0.4)
+    rotation = approach.palm_rotation(priors.approach, normals[0], 0.4)
     reach = float(np.max(np.linalg.norm(tips_in_palm(in_scene.hand, priors.opening), axis=1)))
-    return palm_search._backed_off(
-        in_scene, priors.opening, rotation, priors.centre, reach, points[0], normals[0]
+    return approach.backed_off(
+        in_scene,
+        priors.opening,
+        rotation,
+        priors.centre,
+        reach=reach,
+        point=points[0],
+        normal=normals[0],
     )
 
 
@@ -295,8 +301,8 @@ def test_settling_keeps_the_ranked_candidates_whose_staging_holds_with_that_moti
     ]
     assert order == sorted(order)
     np.testing.assert_allclose(found.thetas, ranked.thetas[order])
-    staged = sim.evaluate(found.records(), protocol=palm_search._settling(protocol), workers=1)
+    staged = sim.evaluate(found.records(), protocol=screening.settling(protocol), workers=1)
     assert np.all(staged.success)
     _check_motion(found, in_scene, protocol)
-    assert palm_search._settling(protocol).disturbances == ((0.0,) * 6,)
-    assert palm_search._settling(protocol).hold_steps == protocol.check_every
+    assert screening.settling(protocol).disturbances == ((0.0,) * 6,)
+    assert screening.settling(protocol).hold_steps == protocol.check_every

@@ -13,7 +13,7 @@ import trimesh
 import graspkit as gk
 from graspkit import hand, objects, scene, synthesis
 from graspkit.defaults import PALM_STANDOFF
-from graspkit.synthesis import palm_search
+from graspkit.synthesis import approach
 from graspkit.synthesis.hand_priors import tips_in_palm
 
 try:
@@ -236,10 +236,12 @@ def test_the_open_hand_stops_on_the_near_side_of_a_thin_rod(three_finger) -> Non
     axis = centre / np.linalg.norm(centre)
     point, normal = np.array([0.0, 0.0, -0.004]), np.array([0.0, 0.0, 1.0])
     for roll in (0.0, 1.0, 2.5):
-        rotation = palm_search._palm_rotation(axis, normal, roll)
-        pose = palm_search._backed_off(rod, opening, rotation, centre, reach, point, normal)
+        rotation = approach.palm_rotation(axis, normal, roll)
+        pose = approach.backed_off(
+            rod, opening, rotation, centre, reach=reach, point=point, normal=normal
+        )
         assert pose is not None
-        for back in np.arange(0.0, 0.3, palm_search.APPROACH_STEP / 2):
+        for back in np.arange(0.0, 0.3, approach.APPROACH_STEP / 2):
             out = pose.copy()
             out[:3, 3] -= back * normal
             assert not rod.finger_distances(opening, out), back  # clear on the way out

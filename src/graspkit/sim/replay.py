@@ -382,6 +382,7 @@ def evaluate(
     grasp: HandGrasp | BenchmarkGrasp | Sequence[HandGrasp | BenchmarkGrasp] | Grasp,
     obj: GraspObject | None = None,
     protocol: DexGraspBench | None = None,
+    *,
     seed: int = 0,
     workers: int | None = None,
     stop_at_failure: bool = False,

@@ -42,7 +42,7 @@ ones are returned.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -51,7 +51,7 @@ from numpy.typing import NDArray
 from graspkit import defaults
 from graspkit.errors import InputError, LinkageError
 from graspkit.geometry.spatial import rotation_about
-from graspkit.scene import CONTACT_MARGIN, Evaluation, Scene, evaluate
+from graspkit.scene import Scene, evaluate
 from graspkit.sim.benchmark_files import BenchmarkGrasp
 from graspkit.sim.hand_world import HandWorld
 from graspkit.sim.postures import clip_to_limits, pregrasp_posture
@@ -59,9 +59,17 @@ from graspkit.sim.pressing import pressing_posture
 from graspkit.sim.protocol import DexGraspBench, SimResult
 from graspkit.statics.contact import ContactModel, HardFinger
 from graspkit.statics.friction import min_friction
+from graspkit.synthesis.approach import (
+    CLEARANCE,
+    backed_off,
+    longest_axis,
+    palm_rotation,
+    traced,
+    wrapping_roll,
+)
 from graspkit.synthesis.hand_priors import hand_priors, tips_in_palm
 from graspkit.synthesis.refinement import GraspRefiner
-from graspkit.tolerances import FINGER_DIRECTION_ATOL, PARALLEL_SINE_ATOL
+from graspkit.synthesis.screening import Candidate, keep_held, keep_settled, record
 from graspkit.validation import check_nonnegative, check_positive, check_positive_int, check_seed
 
 if TYPE_CHECKING:
@@ -82,14 +90,6 @@ __all__ = [
 
 METHODS = ("optimise", "close")
 """What :func:`hand_search` does with a candidate after its approach."""
-
-CLEARANCE = CONTACT_MARGIN
-"""Gap (m) between the open hand and the object at the start of closing (the scene's contact
-margin: a link nearer than this is a contact)."""
-
-APPROACH_STEP = 5e-3
-"""Step (m) of the open hand's approach along the normal: thinner than any link of a hand, so
-the approach cannot step over an object."""
 
 REFINE = 0.6
 """Default share of the budget spent refining (the rest goes to random palm poses first)."""
@@ -138,12 +138,6 @@ times the protocol's default ``grip_force`` (5 N), which held fewer grasps in th
 
 SQUEEZES = ("internal_force", "bodex")
 """The squeeze postures :func:`hand_search` can give its grasps."""
-
-BISECTIONS = 8
-"""Halvings of the last approach step (to 20 µm)."""
-
-TRACE_STEPS = 200
-"""Sphere-tracing steps at most of one approach (each at least half the clearance)."""
 
 
 @dataclass(frozen=True)
@@ -208,7 +202,7 @@ class HandSearchResult:
         Each with its palm pose, and its pre-grasp, grasp and squeeze postures as returned.
         """
         return [
-            _record(grasp, pregrasp, squeeze)
+            record(grasp, pregrasp, squeeze)
             for grasp, pregrasp, squeeze in zip(
                 self.grasps, self.pregrasps, self.squeezes, strict=True
             )
@@ -224,131 +218,6 @@ def _least_friction(grasp: Grasp) -> float:
     """The least μ that makes ``grasp`` closure (inf if none; a miss's distance to closure)."""
     value = float(min_friction(grasp, tol=MISS_TOL))
     return value if np.isfinite(value) else np.inf
-
-
-def _palm_rotation(axis: NDArray, normal: NDArray, roll: float) -> NDArray[np.float64]:
-    """A rotation taking the palm's approach ``axis`` onto the inward ``normal``, then ``roll``."""
-    cross = np.cross(axis, normal)
-    sine, cosine = np.linalg.norm(cross), float(axis @ normal)
-    if sine < PARALLEL_SINE_ATOL:
-        turn = np.eye(3) if cosine > 0 else rotation_about(_perpendicular(axis), np.pi)
-    else:
-        turn = rotation_about(cross / sine, float(np.arctan2(sine, cosine)))
-    return rotation_about(normal, roll) @ turn
-
-
-def _long_axis(scene: Scene) -> NDArray[np.float64]:
-    """The object's longest principal direction (of surface samples), a unit vector."""
-    points, _ = scene.object.sample_surface(512, seed=0)
-    centred = points - points.mean(axis=0)
-    _, vectors = np.linalg.eigh(centred.T @ centred)
-    return vectors[:, -1]
-
-
-def _wrapping_roll(
-    axis: NDArray, fingers: NDArray, normal: NDArray, long_axis: NDArray, fallback: float
-) -> float:
-    """The roll about ``normal`` that lays the fingers across ``long_axis`` (so they wrap it).
-
-    ``fallback`` where the approach runs along the long axis or the hand has no finger
-    direction (fingers all around the approach axis).
-    """
-    across = long_axis - (long_axis @ normal) * normal
-    if np.linalg.norm(across) < 0.3 or np.linalg.norm(fingers) < FINGER_DIRECTION_ATOL:
-        return fallback
-    start = _palm_rotation(axis, normal, 0.0) @ (fingers / np.linalg.norm(fingers))
-    target = np.cross(normal, across / np.linalg.norm(across))  # in the plane, ⟂ the long axis
-    if fallback < 0:
-        target = -target
-    return float(np.arctan2(np.cross(start, target) @ normal, start @ target))
-
-
-def _perpendicular(vector: NDArray) -> NDArray[np.float64]:
-    """A unit vector perpendicular to ``vector``."""
-    other = np.eye(3)[int(np.argmin(np.abs(vector)))]
-    out = np.cross(vector, other)
-    return out / np.linalg.norm(out)
-
-
-def _backed_off(
-    scene: Scene,
-    theta0: NDArray,
-    rotation: NDArray,
-    centre: NDArray,
-    reach: float,
-    point: NDArray,
-    normal: NDArray,
-) -> NDArray[np.float64] | None:
-    """The palm pose with its grasp centre on the line ``point − s·normal``, or None.
-
-    GraspIt!'s approach: the open hand starts far out (``s`` beyond the object and the hand's
-    reach) and moves in along ``normal`` in steps of :data:`APPROACH_STEP` until a link comes
-    within :data:`CLEARANCE`; the last clear stand-off is then refined by bisection. None when
-    the hand passes the whole object without meeting it. (A bisection over the whole line
-    would not do: a hand moved through a thin object clears it again on the far side.)
-    """
-    pose = np.eye(4)
-    pose[:3, :3] = rotation
-    offset = rotation @ centre
-
-    def clear(standoff: float) -> bool:
-        pose[:3, 3] = point - standoff * normal - offset
-        return not scene.finger_distances(theta0, pose)
-
-    size = _far_standoff(scene, reach)
-    far = size
-    while not clear(far):
-        far *= 2.0
-    near = far - APPROACH_STEP
-    while clear(near):
-        if near < -size:
-            return None
-        far, near = near, near - APPROACH_STEP
-    for _ in range(BISECTIONS):
-        middle = 0.5 * (near + far)
-        near, far = (near, middle) if clear(middle) else (middle, far)
-    pose[:3, 3] = point - far * normal - offset
-    return pose.copy()
-
-
-def _far_standoff(scene: Scene, reach: float) -> float:
-    """A stand-off (m) from which the open hand is clear of the object, and the line's far end.
-
-    Every link is within ``2·reach`` of the grasp centre and the object within its largest
-    radius of its own.
-    """
-    return 2.0 * (scene.object.max_radius + reach)
-
-
-def _traced(
-    refiner: GraspRefiner,
-    theta0: NDArray,
-    rotation: NDArray,
-    centre: NDArray,
-    reach: float,
-    point: NDArray,
-    normal: NDArray,
-) -> NDArray[np.float64] | None:
-    """The palm pose of :func:`_backed_off`, found by sphere tracing along the same line.
-
-    From far out (the hand's and the object's bounding spheres apart), each step moves the
-    hand in by its least distance to the object less :data:`CLEARANCE` (never further: a
-    step cannot cross the object), until it is within :data:`CLEARANCE`. None when the hand
-    passes the whole object without meeting it.
-    """
-    pose = np.eye(4)
-    pose[:3, :3] = rotation
-    offset = rotation @ centre
-    size = standoff = _far_standoff(refiner.scene, reach)
-    for _ in range(TRACE_STEPS):
-        pose[:3, 3] = point - standoff * normal - offset
-        gap = refiner.gap(theta0, pose)
-        if gap <= CLEARANCE:
-            return pose.copy() if gap >= 0 else None
-        standoff -= gap - 0.5 * CLEARANCE
-        if standoff < -size:
-            return None
-    return None
 
 
 def default_palm_pose(
@@ -384,20 +253,6 @@ def default_palm_pose(
     pose = np.eye(4)
     pose[:3, 3] = [centre[0], centre[1], float(obj.bounds[0, 2]) - gap]
     return pose
-
-
-@dataclass
-class _Kept:
-    """A candidate the search keeps: its rank, pose, evaluation, postures and how it began."""
-
-    rank: tuple[float, float]  # ε, −(least closing μ)
-    pose: NDArray[np.float64]
-    result: Evaluation
-    pregrasp: NDArray[np.float64]
-    squeeze: NDArray[np.float64]
-    self_penetration: float
-    start: tuple  # surface point, approach normal, roll, opening posture
-    motions: list[tuple[NDArray[np.float64], NDArray[np.float64]]]  # (pre-grasp, squeeze)
 
 
 def hand_search(
@@ -515,15 +370,19 @@ def hand_search(
     if squeeze != "internal_force":
         world = None
     pressing = replace(protocol, grip_force=grip)
-    found: list[_Kept] = []
+    found: list[Candidate] = []
 
     def approach_pose(start: tuple) -> NDArray | None:
         """The palm pose of an approach along ``normal`` at ``point`` (None: no approach)."""
         point, normal, roll, posture = start
-        rotation = _palm_rotation(axis, normal, roll)
+        rotation = palm_rotation(axis, normal, roll)
         if refiner is not None:
-            return _traced(refiner, posture, rotation, centre, reach, point, normal)
-        return _backed_off(scene, posture, rotation, centre, reach, point, normal)
+            return traced(
+                refiner, posture, rotation, centre, reach=reach, point=point, normal=normal
+            )
+        return backed_off(
+            scene, posture, rotation, centre, reach=reach, point=point, normal=normal
+        )
 
     def grasp(start: tuple, pose: NDArray) -> tuple[NDArray, NDArray] | None:
         """The closed posture and palm pose of ``method="close"`` (None: rejected)."""
@@ -574,12 +433,12 @@ def hand_search(
     random_count = max(1, round((1.0 - refine) * budget))
     points, normals = scene.object.sample_surface(random_count, seed=int(rng.integers(2**31)))
     fingers = centre - (centre @ axis) * axis  # the fingers' direction across the palm
-    long_axis = _long_axis(scene)
+    long_axis = longest_axis(scene)
     starts = []
     for index, (point, normal) in enumerate(zip(points, normals, strict=True)):
         roll = float(rng.uniform(-np.pi, np.pi))
         if index % 2 == 0:  # every other draw wraps the fingers around the object's long axis
-            roll = _wrapping_roll(axis, fingers, normal, long_axis, roll)
+            roll = wrapping_roll(axis, fingers, normal, long_axis, roll)
         starts.append((point, normal, roll, opening))
     run(starts)
     spread, tilt, turn, bend = SPREAD * scene.object.max_radius, TILT, TURN, POSTURE
@@ -606,11 +465,11 @@ def hand_search(
     ranked = sorted(found, key=lambda item: item.rank, reverse=True)
     simulation, settled, simulated, held = None, 0, 0, 0
     if validate:
-        ranked, simulation, settled, simulated, held = _validated(
+        ranked, simulation, settled, simulated, held = keep_held(
             ranked, top, protocol, workers, settle
         )
     elif settle:
-        ranked, settled = _settled(ranked, top, protocol, workers)
+        ranked, settled = keep_settled(ranked, top, protocol, workers)
     return _result(ranked[:top], hand.num_joints, spent, simulation, settled, simulated, held)
 
 
@@ -624,7 +483,7 @@ def _score(
     protocol: DexGraspBench,
     world: HandWorld | None,
     flexing: NDArray[np.bool_],
-) -> _Kept | None:
+) -> Candidate | None:
     """Score a grasp and derive its pre-grasp and squeeze; None when it is rejected.
 
     Rejected: no link touches; a penetration of the object deeper than ``max_penetration``
@@ -669,103 +528,11 @@ def _score(
     miss = 0.0 if result.closure.is_closure else _least_friction(result.grasp.grasp)
     starts = (pregrasp,) if np.array_equal(pregrasp, theta) else (pregrasp, theta)
     motions = [(start, squeeze) for squeeze in squeezes for start in starts]
-    return _Kept((score, -miss), pose, result, pregrasp, squeezes[0], deepest, (), motions)
-
-
-def _settling(protocol: DexGraspBench) -> DexGraspBench:
-    """The protocol's staging alone: no disturbance, then one check interval at rest.
-
-    The benchmark replays the same staging (pre-grasp → grasp → squeeze, from a fresh reset)
-    before every disturbance, so a grasp whose staging already moves the object beyond the
-    protocol's ``max_displacement`` or ``max_rotation`` fails under each of them: this run, a
-    sixth of one disturbance's steps, finds that out first (docs/conventions.md §12).
-    """
-    rest = protocol.check_every * protocol.timestep
-    return replace(protocol, disturbances=((0.0,) * 6,), hold_time=rest)
-
-
-def _settled(
-    ranked: list[_Kept], wanted: int, protocol: DexGraspBench, workers: int | None
-) -> tuple[list[_Kept], int]:
-    """The first ``wanted`` of ``ranked`` (best first) with a motion whose staging holds.
-
-    Each candidate tries its motions in turn (the pre-grasp backed off, then none; the
-    squeeze's shares from the largest, :data:`SQUEEZE_SHARES`) under :func:`_settling`, and
-    keeps the first that leaves the object in place; one none of whose motions does is
-    dropped. Candidates go as many at a time as are still wanted. Returns the passing ones,
-    each with its motion, and how many were tried.
-    """
-    from graspkit.sim import evaluate as simulate
-
-    staging = _settling(protocol)
-    passed: list[_Kept] = []
-    tried = 0
-    while tried < len(ranked) and len(passed) < wanted:
-        batch = ranked[tried : tried + wanted - len(passed)]
-        tried += len(batch)
-        chosen: dict[int, tuple[NDArray, NDArray]] = {}
-        pending = list(range(len(batch)))
-        for turn in range(max(len(k.motions) for k in batch)):
-            pending = [i for i in pending if turn < len(batch[i].motions)]
-            if not pending:
-                break
-            records = [_record(batch[i].result.grasp, *batch[i].motions[turn]) for i in pending]
-            success = np.atleast_1d(simulate(records, protocol=staging, workers=workers).success)
-            chosen.update(
-                (i, batch[i].motions[turn]) for i, ok in zip(pending, success, strict=True) if ok
-            )
-            pending = [i for i, ok in zip(pending, success, strict=True) if not ok]
-        for index, kept in enumerate(batch):
-            if index in chosen:
-                kept.pregrasp, kept.squeeze = chosen[index]
-                passed.append(kept)
-    return passed, tried
-
-
-def _validated(
-    ranked: list[_Kept], top: int, protocol: DexGraspBench, workers: int | None, settle: bool
-) -> tuple[list[_Kept], SimResult | None, int, int, int]:
-    """Simulate ``ranked`` best first, ``top`` at a time, until ``top`` have held.
-
-    With ``settle`` each batch is first the next ``top`` whose staging holds (:func:`_settled`).
-    Returns the held ones (best first, at most ``top``), their simulation, and how many were
-    settled, simulated and held.
-    """
-    from graspkit.sim import evaluate as simulate
-
-    held: list[tuple[_Kept, int, SimResult]] = []
-    simulated = position = 0
-    while position < len(ranked) and len(held) < top:
-        if settle:
-            batch, tried = _settled(ranked[position:], top, protocol, workers)
-        else:
-            batch, tried = ranked[position : position + top], min(top, len(ranked) - position)
-        position += tried
-        if not batch:
-            continue
-        records = [_record(k.result.grasp, k.pregrasp, k.squeeze) for k in batch]
-        outcome = simulate(records, protocol=protocol, workers=workers, stop_at_failure=True)
-        held.extend((k, i, outcome) for i, k in enumerate(batch) if outcome.success[i])
-        simulated += len(batch)
-    settled = position if settle else 0
-    count = len(held)
-    held = held[:top]
-    if not held:
-        return [], None, settled, simulated, 0
-    parts = [(outcome, index) for _, index, outcome in held]
-    simulation = SimResult(
-        *(np.stack([getattr(o, f.name)[i] for o, i in parts]) for f in fields(SimResult))
-    )
-    return [k for k, _, _ in held], simulation, settled, simulated, count
-
-
-def _record(grasp: HandGrasp, pregrasp: NDArray, squeeze: NDArray) -> BenchmarkGrasp:
-    """A hand grasp as the benchmark stores it, with the pre-grasp and squeeze given."""
-    return BenchmarkGrasp.from_hand_grasp(grasp, pregrasp=pregrasp, squeeze=squeeze)
+    return Candidate((score, -miss), pose, result, pregrasp, squeezes[0], deepest, (), motions)
 
 
 def _result(
-    best: list[_Kept],
+    best: list[Candidate],
     joints: int,
     spent: int,
     simulation: SimResult | None,
