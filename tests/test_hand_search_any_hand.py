@@ -294,15 +294,23 @@ def test_settling_keeps_the_ranked_candidates_whose_staging_holds_with_that_moti
     assert ranked.settled == 0
     found = synthesis.hand_search(in_scene, 8, top=3, seed=2, workers=1)
     assert 1 <= len(found.grasps) <= 3 and found.settled >= len(found.grasps)
-    # The settled grasps are the ranking's, in its order, each with a motion that held.
+    # The settled grasps are the ranking's, each with a motion that held, the steadiest first:
+    # force closure first, then the least motion of the object in its settling.
     order = [
         next(i for i, pose in enumerate(ranked.palm_poses) if np.allclose(pose, kept))
         for kept in found.palm_poses
     ]
-    assert order == sorted(order)
     np.testing.assert_allclose(found.thetas, ranked.thetas[order])
     staged = sim.evaluate(found.records(), protocol=screening.settling(protocol), workers=1)
     assert np.all(staged.success)
+    motion = np.maximum(
+        staged.displacement[:, 0] / protocol.max_displacement,
+        staged.rotation[:, 0] / protocol.max_rotation,
+    )
+    steadiness = list(zip(~found.closure, motion, strict=True))
+    assert steadiness == sorted(steadiness)
+    # It settled candidates until SETTLE_POOL times the 3 wanted had passed, or all of them.
+    assert found.settled >= min(len(ranked.grasps), screening.SETTLE_POOL * 3)
     _check_motion(found, in_scene, protocol)
     assert screening.settling(protocol).disturbances == ((0.0,) * 6,)
     assert screening.settling(protocol).hold_steps == protocol.check_every

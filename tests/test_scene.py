@@ -214,8 +214,9 @@ def test_the_default_palm_pose_is_under_a_meshs_centre_of_mass_below_its_lowest_
 
 
 def test_search_finds_force_closure_grasps_best_first_and_is_deterministic(ball_scene) -> None:
-    found = synthesis.hand_search(ball_scene, budget=16, seed=3, top=5)
-    again = synthesis.hand_search(ball_scene, budget=16, seed=3, top=5)
+    # Unsettled, the search returns its candidates by ε (settled, the steadiest first).
+    found = synthesis.hand_search(ball_scene, budget=16, seed=3, top=5, settle=False)
+    again = synthesis.hand_search(ball_scene, budget=16, seed=3, top=5, settle=False)
     assert found.evaluations == 16 and len(found.scores) >= 1
     assert np.all(np.diff(found.scores) <= 0)
     assert np.all(found.closure) and np.all(found.penetration <= 1e-3)

@@ -33,8 +33,10 @@ the surface, the approach tilted off that point's normal, the roll turned, the o
 changed by a Gaussian share of each joint's range, :data:`POSTURE`) and shrinks the spreads.
 With ``settle=True`` (the default) the best candidates' staging is replayed under the protocol
 with no disturbance, each trying its motions in turn (backed-off pre-grasp or none, the
-squeeze's shares), and only those with a motion that leaves the object in place are returned:
-a grasp whose staging moves the object fails under every disturbance of the benchmark.
+squeeze's shares), and only those with a motion that leaves the object in place are returned,
+the steadiest first (:mod:`~graspkit.synthesis.screening`): a grasp whose staging moves the
+object fails under every disturbance of the benchmark, and one that barely moves it holds most
+often.
 With ``validate=True`` the kept candidates are simulated under :class:`graspkit.sim.DexGraspBench`,
 best first, their own motion replayed as the benchmark replays a grasp file, and only the held
 ones are returned.
@@ -323,8 +325,10 @@ def hand_search(
     settle : bool
         Replay each candidate's staging (pre-grasp → grasp → squeeze, no disturbance) under
         ``protocol`` best first, trying its other motions where the object does not stay
-        put, and return only candidates with a motion that holds it
-        (``validate`` then simulates those). False returns the ranked candidates unsimulated.
+        put, until twice ``top`` have a motion that holds it, and return the steadiest of
+        those (force closure first, then the least motion of the object;
+        :func:`~graspkit.synthesis.screening.keep_settled`); ``validate`` then simulates them
+        in that order. False returns the candidates by ε, unsimulated.
     protocol : DexGraspBench, optional
         The simulation's protocol (default ``sim.DexGraspBench()``); its
         ``pregrasp_distance`` also sets the pre-grasps.

@@ -22,7 +22,13 @@ from graspkit.sim.protocol import DexGraspBench, SimResult
 if TYPE_CHECKING:
     from graspkit.kinematics.handgrasp import HandGrasp
 
-__all__ = ["Candidate", "keep_held", "keep_settled", "record", "settling"]
+__all__ = ["SETTLE_POOL", "Candidate", "keep_held", "keep_settled", "record", "settling"]
+
+SETTLE_POOL = 2
+"""How many more candidates than are wanted the settling keeps before it picks the steadiest:
+the object's motion while a grasp settles predicts its hold better than ε (of the Shadow and
+Allegro hands' settled force-closure grasps on four hard YCB objects, 71 % of those that moved
+the object less than 1 mm held, 32 % of those that moved it 3–10 mm, 7 % beyond 1 cm)."""
 
 
 @dataclass
@@ -37,6 +43,12 @@ class Candidate:
     self_penetration: float
     start: tuple  # surface point, approach normal, roll, opening posture
     motions: list[tuple[NDArray[np.float64], NDArray[np.float64]]]  # (pre-grasp, squeeze)
+    settled_motion: float = np.inf  # the object's motion in its settling, over the limits
+
+    @property
+    def steadiness(self) -> tuple[bool, float]:
+        """Sort key of the settled: force closure first, then the least settling motion."""
+        return (not self.result.closure.is_closure, self.settled_motion)
 
 
 def settling(protocol: DexGraspBench) -> DexGraspBench:
@@ -54,39 +66,47 @@ def settling(protocol: DexGraspBench) -> DexGraspBench:
 def keep_settled(
     ranked: list[Candidate], wanted: int, protocol: DexGraspBench, workers: int | None
 ) -> tuple[list[Candidate], int]:
-    """The first ``wanted`` of ``ranked`` (best first) with a motion whose staging holds.
+    """The steadiest of ``ranked`` whose staging holds the object, and how many were tried.
 
-    Each candidate tries its motions in turn (the pre-grasp backed off, then none; the
-    squeeze's shares from the largest, :data:`SQUEEZE_SHARES`) under :func:`settling`, and
+    Each candidate, best first, tries its motions in turn (the pre-grasp backed off, then
+    none; the squeeze's shares from the largest,
+    :data:`~graspkit.synthesis.palm_search.SQUEEZE_SHARES`) under :func:`settling` and
     keeps the first that leaves the object in place; one none of whose motions does is
-    dropped. Candidates go as many at a time as are still wanted. Returns the passing ones,
-    each with its motion, and how many were tried.
+    dropped. Candidates go as many at a time as are still needed until
+    :data:`SETTLE_POOL` times ``wanted`` have passed (or none is left). The passing ones come
+    back force closure first, then by how little the object moved while they settled (the
+    larger of its displacement and its rotation, each over the protocol's limit), each with
+    the motion that passed.
     """
     from graspkit.sim import evaluate as simulate
 
     staging = settling(protocol)
+    pool = SETTLE_POOL * wanted
     passed: list[Candidate] = []
     tried = 0
-    while tried < len(ranked) and len(passed) < wanted:
-        batch = ranked[tried : tried + wanted - len(passed)]
+    while tried < len(ranked) and len(passed) < pool:
+        batch = ranked[tried : tried + pool - len(passed)]
         tried += len(batch)
-        chosen: dict[int, tuple[NDArray, NDArray]] = {}
         pending = list(range(len(batch)))
         for turn in range(max(len(k.motions) for k in batch)):
             pending = [i for i in pending if turn < len(batch[i].motions)]
             if not pending:
                 break
             records = [record(batch[i].result.grasp, *batch[i].motions[turn]) for i in pending]
-            success = np.atleast_1d(simulate(records, protocol=staging, workers=workers).success)
-            chosen.update(
-                (i, batch[i].motions[turn]) for i, ok in zip(pending, success, strict=True) if ok
-            )
-            pending = [i for i, ok in zip(pending, success, strict=True) if not ok]
-        for index, kept in enumerate(batch):
-            if index in chosen:
-                kept.pregrasp, kept.squeeze = chosen[index]
-                passed.append(kept)
-    return passed, tried
+            outcome = simulate(records, protocol=staging, workers=workers)
+            still = []
+            for row, index in enumerate(pending):
+                if not np.atleast_1d(outcome.success)[row]:
+                    still.append(index)
+                    continue
+                kept = batch[index]
+                kept.pregrasp, kept.squeeze = kept.motions[turn]
+                moved = np.atleast_2d(outcome.displacement)[row, 0] / protocol.max_displacement
+                turned = np.atleast_2d(outcome.rotation)[row, 0] / protocol.max_rotation
+                kept.settled_motion = float(max(moved, turned))
+            pending = still
+        passed += [kept for kept in batch if np.isfinite(kept.settled_motion)]
+    return sorted(passed, key=lambda kept: kept.steadiness), tried
 
 
 def keep_held(
@@ -94,7 +114,7 @@ def keep_held(
 ) -> tuple[list[Candidate], SimResult | None, int, int, int]:
     """Simulate ``ranked`` best first, ``top`` at a time, until ``top`` have held.
 
-    With ``settle`` each batch is first the next ``top`` whose staging holds
+    With ``settle`` each batch is the steadiest of the next candidates whose staging holds
     (:func:`keep_settled`). Returns the held ones (best first, at most ``top``), their
     simulation, and how many were settled, simulated and held.
     """
