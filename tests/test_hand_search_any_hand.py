@@ -219,12 +219,19 @@ def _check_motion(found, in_scene, protocol) -> None:
                 SHADOW_REACH is None, reason="needs gymnasium-robotics (the test extra)"
             ),
         ),
+        pytest.param(
+            "allegro",
+            marks=pytest.mark.skipif(
+                ALLEGRO is None, reason="needs example-robot-data (the test extra)"
+            ),
+        ),
     ],
 )
 def test_validated_search_on_a_sphere_returns_held_grasps_whose_motion_replays(
     name: str, tmp_path
 ) -> None:
-    h = THREE if name == "three_finger" else hand.load(SHADOW_REACH)
+    h = {"three_finger": THREE, "shadow": SHADOW_REACH, "allegro": ALLEGRO}[name]
+    h = h if isinstance(h, hand.Hand) else hand.load(h)
     in_scene = scene.Scene(h, objects.Sphere(0.04))
     protocol = sim.DexGraspBench()
     found = synthesis.hand_search(in_scene, 8, top=3, seed=0, validate=True, workers=1)
