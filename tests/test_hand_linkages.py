@@ -156,8 +156,13 @@ def test_the_gripper_closes_and_is_searched_like_any_hand(gripper) -> None:
     best = found.grasps[0]
     assert {c.finger for c in best.scene_contacts} >= {0, 1}  # both fingers on the ball
     assert found.closure[0]  # soft fingers pinching a ball
-    # The squeeze presses further in than the grasp (the crank closes with −θ).
-    assert found.squeezes[0][0] < found.thetas[0][0] < found.pregrasps[0][0]
+    # The squeeze presses further in than the grasp (the crank closes with −θ); the pre-grasp
+    # opens it, or is the grasp itself where starting there is the motion that settled.
+    assert found.squeezes[0][0] < found.thetas[0][0] <= found.pregrasps[0][0]
+    ranked = synthesis.hand_search(
+        in_scene, 6, top=3, seed=0, models=gk.SoftFinger(0.5, 0.01), settle=False
+    )
+    assert ranked.squeezes[0][0] < ranked.thetas[0][0] < ranked.pregrasps[0][0]
 
 
 def test_link_jacobians_of_a_batch_are_each_postures_own(gripper) -> None:
