@@ -8,6 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from graspkit.errors import InputError
 from graspkit.geometry.spatial import (
+    point_jacobian,
     quaternion_from_rotation,
     rotation_about,
     rotation_from_quaternion,
@@ -88,3 +89,24 @@ def test_unit_quaternion_normalises_and_refuses_zero_naming_the_argument():
         unit_quaternion([1.0, 0.0, 0.0], "q")
     with pytest.raises(InputError, match="q must be finite"):
         unit_quaternion([np.nan, 0.0, 0.0, 1.0], "q")
+
+
+def test_point_jacobian_moves_a_point_fixed_to_a_fingertip_as_finite_differences_do():
+    from graspkit.kinematics.hand import models
+
+    three = models.load("three_finger")
+    theta = np.linspace(-0.2, 0.9, three.num_joints)
+    local = np.array([0.004, -0.003, 0.01])  # a point fixed in each fingertip frame
+    poses, jacobians = three.kinematics(theta)
+    points = poses[:, :3, :3] @ local + poses[:, :3, 3]
+    analytic = point_jacobian(jacobians, points)  # every finger at once
+    step = 1e-6
+    for joint in range(three.num_joints):
+        moved = [three.fingertip_poses(theta + sign * step * np.eye(three.num_joints)[joint])
+                 for sign in (1.0, -1.0)]  # fmt: skip
+        ends = [p[:, :3, :3] @ local + p[:, :3, 3] for p in moved]
+        np.testing.assert_allclose(
+            analytic[:, :, joint], (ends[0] - ends[1]) / (2 * step), atol=1e-8
+        )
+    # One body's Jacobian and one point give the single answer.
+    np.testing.assert_allclose(point_jacobian(jacobians[1], points[1]), analytic[1], atol=0)

@@ -27,6 +27,20 @@ def hat(vectors: NDArray[np.float64]) -> NDArray[np.float64]:
     )
 
 
+def point_jacobian(
+    jacobians: NDArray[np.float64], points: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """Velocity Jacobians ``J_v − p̂ J_ω`` of world points ``p`` fixed to bodies.
+
+    A body with world spatial Jacobian ``J = (J_v; J_ω)`` moves its material point at ``p`` with
+    velocity ``v_s + ω × p`` (docs/conventions.md §2): ``(..., 6, N)`` and ``(..., 3)`` ->
+    ``(..., 3, N)``, batch axes broadcast.
+    """
+    jacobians = np.asarray(jacobians, dtype=float)
+    points = np.asarray(points, dtype=float)
+    return jacobians[..., :3, :] - np.cross(points[..., :, None], jacobians[..., 3:, :], axis=-2)
+
+
 def wrench_transform(
     positions: NDArray[np.float64], rotations: NDArray[np.float64]
 ) -> NDArray[np.float64]:

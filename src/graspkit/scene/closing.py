@@ -17,6 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from graspkit import defaults
 from graspkit.errors import InputError
+from graspkit.geometry.spatial import point_jacobian
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene._model import object_pose
 from graspkit.scene.collision import TOUCH_DISTANCE, Collider, Contact
@@ -235,7 +236,7 @@ def _closing_step(
     if given is not None:
         step[columns] = given[columns]
     else:
-        linear = jacobian[:3] - np.cross(tip, jacobian[3:].T).T
+        linear = point_jacobian(jacobian, tip)
         step[columns] = np.linalg.pinv(linear[:, columns]) @ (centre - tip)
     size = np.max(np.abs(step))
     if not size > 0:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from graspkit.geometry.spatial import point_jacobian
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.kinematics.handgrasp import HandGrasp
 from graspkit.tolerances import OPENING_SPEED_ATOL
@@ -58,12 +59,7 @@ def pregrasp_posture(
     jacobians = grasp.hand.link_jacobians(grasp.theta, grasp.links)
     if movable is not None:
         jacobians = jacobians * np.asarray(movable, dtype=float)
-    rows = np.array(
-        [
-            n @ (j[:3] - np.cross(p, j[3:].T).T)
-            for n, p, j in zip(normals, points, jacobians, strict=True)
-        ]
-    )
+    rows = np.einsum("ki,kin->kn", normals, point_jacobian(jacobians, points))
     if not np.any(np.abs(rows) > 0):
         return grasp.theta.copy()  # palm contacts only: nothing to open
     step = np.linalg.pinv(rows, rcond=PREGRASP_RCOND) @ np.full(len(rows), -1.0)

@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from graspkit.errors import InputError
+from graspkit.geometry.spatial import point_jacobian
 from graspkit.kinematics.hand.hand import Hand
 from graspkit.scene._hand_file import reference_posture
 
@@ -114,7 +115,7 @@ def _closing_signs(hand: Hand, targets: tuple[NDArray, ...]) -> NDArray[np.float
     signs = np.zeros(hand.num_joints)
     for finger, tip in enumerate(tips_in_palm(hand, straight)):
         world = poses[finger][:3, 3]
-        linear = jacobians[finger][:3] - np.cross(world, jacobians[finger][3:].T).T
+        linear = point_jacobian(jacobians[finger], world)
         velocity = rotation.T @ linear  # tip velocity per joint, palm coordinates
         speed = np.linalg.norm(velocity, axis=0)
         for target in targets:

@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import LinkageError
-from graspkit.geometry.spatial import hat, inverse_transform, rotation_about
+from graspkit.geometry.spatial import inverse_transform, point_jacobian, rotation_about
 from graspkit.scene import Scene
 from graspkit.scene._model import OBJECT_BODY, build_spec, compile_spec, linkage_table
 from graspkit.scene._model import object_pose as place_object
@@ -304,16 +304,11 @@ class GraspRefiner:
         own = np.array([p[1] == "self" for p in pairs])
         a, b, normal = (np.array([p[k] for p in pairs]) for k in (3, 5, 6))
 
-        def moving(link_slots: NDArray, points: NDArray) -> NDArray:
-            """``J_v − [p]× J_ω`` of each row's point on its link, ``(R, 3, N)``."""
-            j = spatial[link_slots]
-            return j[:, :3] - hat(points) @ j[:, 3:]
-
-        first = moving(np.array([slot[p[2]] for p in pairs]), a)
+        first = point_jacobian(spatial[[slot[p[2]] for p in pairs]], a)  # (R, 3, N)
         along = -np.einsum("ri,rin->rn", normal, first)  # ∂d/∂θ of a hand–object pair
         if own.any():
             second = np.array([slot[p[4]] for p in pairs if p[1] == "self"])
-            pulled = moving(second, b[own]) - first[own]
+            pulled = point_jacobian(spatial[second], b[own]) - first[own]
             along[own] = np.einsum("ri,rin->rn", normal[own], pulled)
         centre = pose[:3, :3] @ self.scene.object.center_of_mass + pose[:3, 3]
         out = np.zeros((len(pairs), self.hand.num_joints + 6))
@@ -436,11 +431,10 @@ class GraspRefiner:
             gradient = np.stack(
                 [j.T @ rows[i].vector for j, i in zip(jacobians, going, strict=True)]
             )
-            ridge = np.array([damping[i] for i in going])[:, None, None]
-            diagonal = np.einsum("bii->bi", normal)
-            system = normal + ridge * (
-                np.einsum("bi,ij->bij", diagonal, np.eye(count + 6)) + np.eye(count + 6)
-            )
+            ridge = np.array([damping[i] for i in going])[:, None]
+            system = normal.copy()  # JᵀJ + λ (diag JᵀJ + I): only the diagonal changes
+            diagonal = np.arange(count + 6)
+            system[:, diagonal, diagonal] += ridge * (normal[:, diagonal, diagonal] + 1.0)
             moves = -units * np.linalg.solve(system, gradient[..., None])[..., 0]
             stopped = []
             for move, i in zip(moves, going, strict=True):

@@ -94,17 +94,16 @@ def keep_settled(
                 break
             records = [record(batch[i].result.grasp, *batch[i].motions[turn]) for i in pending]
             outcome = simulate(records, protocol=staging, workers=workers)
-            still = []
+            motion = np.maximum(  # the one load's, each over the protocol's limit
+                outcome.displacement[:, 0] / protocol.max_displacement,
+                outcome.rotation[:, 0] / protocol.max_rotation,
+            )
             for row, index in enumerate(pending):
-                if not np.atleast_1d(outcome.success)[row]:
-                    still.append(index)
-                    continue
-                kept = batch[index]
-                kept.pregrasp, kept.squeeze = kept.motions[turn]
-                moved = np.atleast_2d(outcome.displacement)[row, 0] / protocol.max_displacement
-                turned = np.atleast_2d(outcome.rotation)[row, 0] / protocol.max_rotation
-                kept.settled_motion = float(max(moved, turned))
-            pending = still
+                if outcome.success[row]:
+                    kept = batch[index]
+                    kept.pregrasp, kept.squeeze = kept.motions[turn]
+                    kept.settled_motion = float(motion[row])
+            pending = [i for i, ok in zip(pending, outcome.success, strict=True) if not ok]
         passed += [kept for kept in batch if np.isfinite(kept.settled_motion)]
     return sorted(passed, key=lambda kept: kept.steadiness), tried
 

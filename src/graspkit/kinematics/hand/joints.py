@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from graspkit.errors import InputError, LinkageError
+from graspkit.geometry.spatial import point_jacobian
 from graspkit.kinematics.hand.finger import Finger
 from graspkit.tolerances import LOOP_CLOSURE_ATOL
 from graspkit.validation import check_finite_array
@@ -153,7 +154,7 @@ class LoopClosure:
             columns = [index[n] for n in side.joint_names]
             poses, jacobians = side.kinematics(values[:, columns])
             point = poses[:, :3, 3]
-            linear = jacobians[:, :3] - np.cross(point[:, :, None], jacobians[:, 3:], axis=1)
+            linear = point_jacobian(jacobians, point)
             gap += sign * point
             for k, position in enumerate(positions):
                 slope[:, :, position] += sign * linear[:, :, k]
