@@ -140,6 +140,21 @@ def test_a_script_without_a_main_guard_evaluates_a_batch(tmp_path) -> None:
     assert 'if __name__ == "__main__":' in done.stderr
 
 
+def test_a_script_read_from_standard_input_evaluates_a_batch(tmp_path) -> None:
+    # `python -`: its __file__ is "<stdin>", which spawn's workers cannot run again.
+    done = subprocess.run(
+        [sys.executable, "-"],
+        input=UNGUARDED,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == ["held [True, True]"]
+    assert "sim.evaluate runs in this process" in done.stderr and "<stdin>" in done.stderr
+
+
 def test_a_diverging_simulation_is_a_failure_not_a_hold(tmp_path, monkeypatch) -> None:
     # MuJoCo resets a diverged state to qpos0 and carries on: without the check the ball
     # would read as never having moved.

@@ -89,7 +89,9 @@ def run_here(what: str, workers: int) -> bool:
     but a call made from the script's top level outside such a block would run again in every
     worker, which then starts workers of its own: Python refuses, and the pool breaks. So when
     this call comes from the main script's top-level code outside the guard, the work runs
-    here, and a warning (once per script line) says how to get the workers back.
+    here, and a warning (once per script line) says how to get the workers back. A main
+    script that is not a file (``python -`` reads it from standard input, ``__file__`` is
+    ``<stdin>``) cannot be run again by a worker at all: its work runs here too, with a warning.
 
     Parameters
     ----------
@@ -101,14 +103,23 @@ def run_here(what: str, workers: int) -> bool:
     Returns
     -------
     bool
-        True for a script without the guard around the call; False otherwise (a guarded
-        script, a module, an interactive session or notebook, whose ``__main__`` has no file).
+        True for a script without the guard around the call, or one that is not a file;
+        False otherwise (a guarded script, a module, an interactive session or notebook,
+        whose ``__main__`` has no file).
 
     """
     main = sys.modules.get("__main__")
     path = getattr(main, "__file__", None)
     if main is None or path is None:
         return False
+    if not Path(path).is_file():
+        warnings.warn(
+            f"{what} runs in this process, not in {workers} worker processes: they would run "
+            f"the main script {path} again, which is not a file",
+            UserWarning,
+            stacklevel=3,
+        )
+        return True
     line = None
     frame = sys._getframe(1)
     while frame is not None:  # the outermost frame of the script's top-level code
